@@ -21,7 +21,8 @@ function(momenta_add_cpputest name)
 endfunction()
 
 # Each area of proof has its own folder; a folder is picked up once it has a CMakeLists.txt.
-foreach(area codegen reference closed_form dynamics kdl tools bench model_eval core core_bench)
+foreach(area codegen reference closed_form dynamics kdl tools bench model_eval core core_bench
+             sil_plant sil can_catalogue can_drivers platform_linux vm firmware)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -1,6 +1,6 @@
 # tests/core/: proof of core/ (residuals, observers, detection, isolation, identification).
 # Each area has its own folder, picked up once it has a CMakeLists.txt.
-foreach(area trig residuals estimation detection fixed_point)
+foreach(area trig residuals estimation detection fixed_point control reaction)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
