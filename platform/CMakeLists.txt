@@ -5,7 +5,7 @@ target_include_directories(momenta_platform_hal INTERFACE ${CMAKE_CURRENT_SOURCE
 
 # Each implementation folder decides itself whether it applies to this build
 # (host: linux, sil; bare-metal cross builds: cortex_m).
-foreach(part linux sil cortex_m)
+foreach(part linux sil cortex_m controller)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

@@ -21,8 +21,12 @@ function(momenta_add_cpputest name)
 endfunction()
 
 # Each area of proof has its own folder; a folder is picked up once it has a CMakeLists.txt.
-foreach(area codegen reference closed_form dynamics kdl tools bench model_eval core core_bench
-             sil_plant sil can_catalogue can_drivers platform_linux vm firmware)
+set(areas codegen reference closed_form dynamics kdl tools bench model_eval core core_bench
+          sil_plant sil can_catalogue can_drivers platform_linux vm firmware controller_node can)
+if(MOMENTA_CROSS_UNIT_TESTS)
+  set(areas core)  # cross build (toolchains/check_cross.sh aarch64): the core/ suites only
+endif()
+foreach(area ${areas})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -24,9 +24,12 @@ if(MOMENTA_TARGET_SCALAR STREQUAL "float" AND MOMENTA_TARGET_BARE_METAL)
 endif()
 
 if(MOMENTA_TARGET_BARE_METAL)
+  # The memory budget of the toolchain file around the shared section layout; the startup
+  # is the platform's (platform/cortex_m: momenta_cortex_m_startup, ld/cortex_m_sections.ld).
+  if(NOT TARGET momenta_cortex_m_startup)
+    message(FATAL_ERROR "target_check: platform/cortex_m (momenta_cortex_m_startup) is missing")
+  endif()
   configure_file(target.ld.in ${CMAKE_CURRENT_BINARY_DIR}/target.ld @ONLY)
-  add_library(momenta_target_startup OBJECT startup.c)
-  target_compile_options(momenta_target_startup PRIVATE -Wall -Wextra -Werror)
 endif()
 
 # momenta_target_program(<name> SOURCES ... [LIBS ...] [EXPECT_HEAP] [EXPECT_SOFT_DOUBLE])
@@ -37,10 +40,11 @@ function(momenta_target_program name)
   set(map ${CMAKE_CURRENT_BINARY_DIR}/${name}.map)
   if(MOMENTA_TARGET_BARE_METAL)
     set_target_properties(${name} PROPERTIES SUFFIX .elf)
-    target_sources(${name} PRIVATE $<TARGET_OBJECTS:momenta_target_startup>)
-    target_link_options(${name} PRIVATE -nostartfiles -T ${CMAKE_CURRENT_BINARY_DIR}/target.ld
-                        -Wl,-Map=${map} -Wl,--cref)
-    set_property(TARGET ${name} APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/target.ld)
+    target_link_libraries(${name} PRIVATE momenta_cortex_m_startup)
+    target_link_options(${name} PRIVATE -nostartfiles -L${MOMENTA_CORTEX_M_LD_DIR}
+                        -T ${CMAKE_CURRENT_BINARY_DIR}/target.ld -Wl,-Map=${map} -Wl,--cref)
+    set_property(TARGET ${name} APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/target.ld
+                 ${MOMENTA_CORTEX_M_LD_DIR}/cortex_m_sections.ld)
   else()
     target_link_options(${name} PRIVATE -Wl,--gc-sections -Wl,-Map=${map})
   endif()

@@ -1,0 +1,82 @@
+# platform/cortex_m: bare-metal Cortex-M support (README.md). Bare-metal cross builds only
+# (toolchains/cortex-m7.cmake, cortex-m4f.cmake); on host and Linux builds this does nothing.
+if(NOT MOMENTA_TARGET_BARE_METAL)
+  return()
+endif()
+
+# Startup (vector table, reset, fault handlers), semihosting console/exit, SysTick ticks,
+# stack high-water mark.
+# An OBJECT library: every bare-metal program links these objects directly.
+add_library(momenta_cortex_m_startup OBJECT src/startup.c src/semihosting.c src/systick.c src/stack.c)
+target_include_directories(momenta_cortex_m_startup PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_options(momenta_cortex_m_startup PRIVATE -Wall -Wextra -Werror)
+# Linker scripts: the board scripts and cortex_m_sections.ld (INCLUDEd by every script,
+# also toolchains/target_check/target.ld.in), found through -L this directory.
+set(MOMENTA_CORTEX_M_LD_DIR ${CMAKE_CURRENT_SOURCE_DIR}/ld CACHE INTERNAL "platform/cortex_m linker scripts")
+
+# The firmware image (firmware/README.md). Needs the scripted inputs, a header generated on
+# the host (tools/firmware: momenta-firmware-inputs); tools/firmware/run_firmware.sh passes
+# its path as MOMENTA_FIRMWARE_INPUTS. Without it (e.g. toolchains/check_cross.sh) there is
+# no image.
+set(MOMENTA_FIRMWARE_INPUTS "" CACHE FILEPATH "Generated momenta_firmware_inputs.h for the firmware image")
+if(NOT MOMENTA_FIRMWARE_INPUTS)
+  return()
+endif()
+if(NOT EXISTS ${MOMENTA_FIRMWARE_INPUTS})
+  message(FATAL_ERROR "MOMENTA_FIRMWARE_INPUTS=${MOMENTA_FIRMWARE_INPUTS} does not exist "
+                      "(generate it with tools/firmware/run_firmware.sh)")
+endif()
+if(MOMENTA_TARGET_NAME STREQUAL "cortex-m7")
+  set(board mps2_an500)
+elseif(MOMENTA_TARGET_NAME STREQUAL "cortex-m4f")
+  set(board mps2_an386)
+else()
+  message(FATAL_ERROR "platform/cortex_m: no QEMU board for target '${MOMENTA_TARGET_NAME}'")
+endif()
+get_filename_component(inputs_dir ${MOMENTA_FIRMWARE_INPUTS} DIRECTORY)
+
+# Canaries (canary/README.md): a fault and a non-zero main must reach QEMU's exit status.
+foreach(canary fault_canary exit_canary)
+  add_executable(${canary} canary/${canary}.c)
+  set_target_properties(${canary} PROPERTIES SUFFIX .elf)
+  target_link_libraries(${canary} PRIVATE momenta_cortex_m_startup)
+  target_compile_options(${canary} PRIVATE -Wall -Wextra -Werror)
+  target_link_options(${canary} PRIVATE -nostartfiles -L${MOMENTA_CORTEX_M_LD_DIR} -T ${MOMENTA_CORTEX_M_LD_DIR}/${board}.ld)
+endforeach()
+
+add_executable(momenta_firmware firmware/firmware_main.cpp firmware/board_cortex_m.cpp)
+set_target_properties(momenta_firmware PROPERTIES SUFFIX .elf)
+target_include_directories(momenta_firmware PRIVATE firmware ${inputs_dir})
+target_link_libraries(momenta_firmware PRIVATE momenta_core momenta_robot_${MOMENTA_DEFAULT_ROBOT}
+                      momenta_cortex_m_startup)
+target_compile_definitions(momenta_firmware PRIVATE
+  MOMENTA_ROBOT=${MOMENTA_DEFAULT_ROBOT}
+  "MOMENTA_ROBOT_HEADER=<momenta/robots/${MOMENTA_DEFAULT_ROBOT}.h>"
+  MOMENTA_SCALAR=${MOMENTA_TARGET_SCALAR})
+momenta_product_flags(momenta_firmware)
+# -ffp-contract=off: no fused multiply-add (GCC's default for C++ is to contract where the
+# FPU has VFMA, as both of these do), so each operation rounds as on the host reference
+# and the outputs can be compared bit for bit (tools/firmware/README.md).
+target_compile_options(momenta_firmware PRIVATE -ffp-contract=off -Wconversion -Wsign-conversion
+                       -Wdouble-promotion -Wold-style-cast -fstack-usage)
+set(map ${CMAKE_CURRENT_BINARY_DIR}/momenta_firmware.map)
+target_link_options(momenta_firmware PRIVATE -nostartfiles -L${MOMENTA_CORTEX_M_LD_DIR}
+                    -T ${MOMENTA_CORTEX_M_LD_DIR}/${board}.ld -Wl,-Map=${map} -Wl,--cref)
+set_property(TARGET momenta_firmware APPEND PROPERTY LINK_DEPENDS
+             ${MOMENTA_CORTEX_M_LD_DIR}/${board}.ld ${MOMENTA_CORTEX_M_LD_DIR}/cortex_m_sections.ld)
+
+# The same post-link checks as the target check programs: no heap, and on the
+# single-precision M4F no software double arithmetic.
+set(soft_double ignore)
+if(MOMENTA_TARGET_SCALAR STREQUAL "float")
+  set(soft_double forbid)
+endif()
+set(stamp ${CMAKE_CURRENT_BINARY_DIR}/momenta_firmware.checked)
+add_custom_command(OUTPUT ${stamp}
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DELF=$<TARGET_FILE:momenta_firmware> -DMAP=${map}
+          -DSOFT_DOUBLE=${soft_double} -DSTAMP=${stamp}
+          -P ${PROJECT_SOURCE_DIR}/toolchains/target_check/check_elf.cmake
+  DEPENDS momenta_firmware ${PROJECT_SOURCE_DIR}/toolchains/target_check/check_elf.cmake
+  COMMENT "target check: momenta_firmware"
+  VERBATIM)
+add_custom_target(momenta_firmware_check ALL DEPENDS ${stamp})

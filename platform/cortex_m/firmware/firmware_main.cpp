@@ -1,0 +1,153 @@
+// Momenta firmware image: runs the collision pipeline (momenta_cycle.h) of the default
+// robot on the scripted inputs generated at build time (momenta_firmware_inputs.h, from
+// tools/firmware/generate_inputs.cpp) and prints one record per cycle. The same source is
+// the target image (board_cortex_m.cpp) and the host reference (tools/firmware/host_board.cpp).
+//
+// Build definitions: MOMENTA_ROBOT=<id>, MOMENTA_ROBOT_HEADER=<momenta/robots/<id>.h>,
+// MOMENTA_SCALAR=double|float. Output (tools/firmware/README.md "Record format"):
+//   M <robot> <scalar> <dof> <samples> <contact_sample> <contact_body>   once
+//   X <tau_K,0 .. tau_K,N-1 over the last interval: double bits>          once
+//   C ...                                                                per cycle
+//   T <k> <ticks>                                                        per cycle, target only
+//   S <peak stack bytes> <stack reserve bytes>                           once, target only
+//   E <cycles> <failed cycles> <OR of all fault words, hex>              once
+// Exit status: 0 when every stage of every cycle returned kOk, 1 otherwise (all records
+// are still printed), 2 when the inputs do not belong to this robot or a line overflowed.
+#include MOMENTA_ROBOT_HEADER
+
+#include "board.h"
+#include "momenta_cycle.h"
+#include "momenta_firmware_inputs.h"
+
+#include <cstring>
+#include <type_traits>
+
+namespace {
+
+using Robot = momenta::robots::MOMENTA_ROBOT;
+using S = MOMENTA_SCALAR;
+using Vector = Robot::Vector<S>;
+namespace inputs = momenta_firmware_inputs;
+static_assert(inputs::kDof == Robot::kDof, "momenta_firmware_inputs.h was generated for another robot");
+static_assert(inputs::kSamples >= 2, "at least one cycle after the initial sample");
+
+constexpr const char* kScalarName = std::is_same<S, double>::value ? "double" : "float";
+
+// Sample k of the scripted inputs in S (float images read the float tables: no conversion
+// at run time).
+void load(int k, Vector& q, Vector& tau) {
+  for (int j = 0; j < Robot::kDof; ++j) {
+    if constexpr (std::is_same<S, double>::value) {
+      q(j) = inputs::kQ[k][j];
+      tau(j) = inputs::kTau[k][j];
+    } else {
+      q(j) = inputs::kQFloat[k][j];
+      tau(j) = inputs::kTauFloat[k][j];
+    }
+  }
+}
+
+S sample_time() {
+  if constexpr (std::is_same<S, double>::value) {
+    return inputs::kDt;
+  } else {
+    return inputs::kDtFloat;
+  }
+}
+
+// Static: the pipeline's state lives in .bss, not on the stack.
+momenta::firmware::Cycle<Robot, S> g_cycle;
+momenta::firmware::CycleRecord<Robot, S> g_record;
+momenta::firmware::LineWriter g_line;
+
+}  // namespace
+
+int main() {
+  namespace board = momenta::firmware::board;
+  board::init();
+  if (std::strcmp(inputs::kRobotName, Robot::kName) != 0) {
+    board::write("ERROR firmware_main: momenta_firmware_inputs.h was generated for robot '");
+    board::write(inputs::kRobotName);
+    board::write("', the image is built for '");
+    board::write(Robot::kName);
+    board::write("'\n");
+    return 2;
+  }
+  g_line.clear();
+  g_line.put("M ");
+  g_line.put(Robot::kName);
+  g_line.put_char(' ');
+  g_line.put(kScalarName);
+  const int header_fields[4] = {Robot::kDof, inputs::kSamples, inputs::kContactSample, inputs::kContactBody};
+  for (int v : header_fields) {
+    g_line.put_char(' ');
+    g_line.put_int(v);
+  }
+  g_line.put_char('\n');
+  board::write(g_line.c_str());
+  // The generator's contact torque over the last interval (bits copied, no arithmetic).
+  g_line.clear();
+  g_line.put("X");
+  for (unsigned long long bits : inputs::kContactTorqueEndBits) {
+    g_line.put_char(' ');
+    g_line.put_hex(bits, 16);
+  }
+  g_line.put_char('\n');
+  board::write(g_line.c_str());
+
+  Vector q, tau;
+  load(0, q, tau);
+  momenta::FaultWord all_faults;
+  if (!g_cycle.reset(q, all_faults)) {
+    board::write("ERROR firmware_main: the pipeline did not start (configuration or first sample invalid)\n");
+    return 1;
+  }
+  const S dt = sample_time();
+  int failed = 0;
+  bool overflow = false;
+  for (int k = 1; k < inputs::kSamples; ++k) {
+    load(k, q, tau);
+    momenta_fw_cycle_begin();
+    g_cycle.step(k, q, tau, dt, g_record);
+    momenta_fw_cycle_end();
+    failed += g_record.ok() ? 0 : 1;
+    all_faults.set(g_record.faults);
+    momenta::firmware::format_record(g_record, g_line);
+    overflow = overflow || g_line.overflowed();
+    board::write(g_line.c_str());
+    const std::int64_t ticks = board::last_cycle_ticks();
+    if (ticks >= 0) {
+      g_line.clear();
+      g_line.put("T ");
+      g_line.put_int(k);
+      g_line.put_char(' ');
+      g_line.put_int(ticks);
+      g_line.put_char('\n');
+      board::write(g_line.c_str());
+    }
+  }
+  const std::int64_t stack = board::stack_peak_bytes();
+  if (stack >= 0) {
+    g_line.clear();
+    g_line.put("S ");
+    g_line.put_int(stack);
+    g_line.put_char(' ');
+    g_line.put_int(board::stack_reserve_bytes());
+    g_line.put_char('\n');
+    board::write(g_line.c_str());
+  }
+  g_line.clear();
+  g_line.put("E ");
+  g_line.put_int(inputs::kSamples - 1);
+  g_line.put_char(' ');
+  g_line.put_int(failed);
+  g_line.put_char(' ');
+  g_line.put_hex(all_faults.raw, 8);
+  g_line.put_char('\n');
+  board::write(g_line.c_str());
+  if (overflow) {
+    board::write("ERROR firmware_main: a record did not fit the line buffer\n");
+    return 2;
+  }
+  return failed == 0 ? 0 : 1;
+}

@@ -1,0 +1,100 @@
+// Momenta Linux platform — the real-time loop thread and the watchdog thread.
+//
+// RealtimeThread: a pthread (stack allocated at start-up, never per cycle) that first
+// applies RealtimeConfig (realtime.h: mlockall, affinity, SCHED_FIFO or a warned fallback)
+// and then calls the entry function — typically LoopRunner::run over a LinuxLoopTimer.
+//
+// WatchdogThread: a supervisor that calls LoopWatchdog::check() every check_period_ns on
+// CLOCK_MONOTONIC (absolute deadlines) and calls the handler on kTripped and kRecovered.
+// The handler is the safe reaction to a stuck loop and runs in the watchdog thread, so it
+// must not depend on the stuck loop: e.g. send the drives a hold/stop frame on its own
+// CanPort and set the watchdog fault bit for the status frame. Run it at a higher
+// SCHED_FIFO priority than the loop (or on another core), or a spinning loop starves it.
+#pragma once
+
+#include <pthread.h>
+
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+
+#include "momenta/platform/linux/realtime.h"
+#include "momenta/platform/watchdog.h"
+
+namespace momenta {
+namespace platform {
+namespace linux_rt {
+
+class RealtimeThread {
+ public:
+  using Entry = void (*)(void* context, const RealtimeResult& realtime);
+
+  RealtimeThread() = default;
+  ~RealtimeThread() { join(); }
+  RealtimeThread(const RealtimeThread&) = delete;
+  RealtimeThread& operator=(const RealtimeThread&) = delete;
+
+  // false with last_error() when the thread cannot be created (or one is running).
+  bool start(const RealtimeConfig& config, Entry entry, void* context, ReportSink* sink,
+             std::size_t stack_bytes = 512 * 1024);
+  // Waits for the entry function to return. Safe to call twice or without start().
+  void join();
+  bool running() const { return started_; }
+  const RealtimeResult& realtime() const { return result_; }  // valid once entry runs
+  const char* last_error() const { return error_; }
+
+ private:
+  static void* trampoline(void* self);
+  pthread_t thread_{};
+  bool started_ = false;
+  RealtimeConfig config_;
+  Entry entry_ = nullptr;
+  void* context_ = nullptr;
+  ReportSink* sink_ = nullptr;
+  RealtimeResult result_;
+  char error_[96] = {};
+};
+
+struct WatchdogEvent {
+  WatchdogVerdict verdict = WatchdogVerdict::kAlive;  // kTripped or kRecovered
+  std::int64_t now_ns = 0;
+  std::uint32_t trips = 0;
+};
+
+class WatchdogThread {
+ public:
+  using Handler = void (*)(void* context, const WatchdogEvent& event);
+
+  WatchdogThread() = default;
+  ~WatchdogThread() { stop(); }
+  WatchdogThread(const WatchdogThread&) = delete;
+  WatchdogThread& operator=(const WatchdogThread&) = delete;
+
+  // false with last_error() for timeout/period <= 0, a null handler, a running watchdog or
+  // a failed pthread_create. fifo_priority > 0 asks for SCHED_FIFO (warned fallback).
+  bool start(LoopWatchdog& watchdog, std::int64_t timeout_ns, std::int64_t check_period_ns,
+             Handler handler, void* context, int fifo_priority = 0, ReportSink* sink = nullptr);
+  void stop();  // returns after the thread has exited; safe to call twice
+  std::uint64_t checks() const { return checks_.load(std::memory_order_relaxed); }
+  const char* last_error() const { return error_; }
+
+ private:
+  static void* trampoline(void* self);
+  void loop();
+  pthread_t thread_{};
+  bool started_ = false;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> checks_{0};
+  LoopWatchdog* watchdog_ = nullptr;
+  std::int64_t timeout_ns_ = 0;
+  std::int64_t period_ns_ = 0;
+  Handler handler_ = nullptr;
+  void* context_ = nullptr;
+  int fifo_priority_ = 0;
+  ReportSink* sink_ = nullptr;
+  char error_[96] = {};
+};
+
+}  // namespace linux_rt
+}  // namespace platform
+}  // namespace momenta

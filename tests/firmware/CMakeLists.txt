@@ -1,0 +1,27 @@
+# tests/firmware: the Cortex-M firmware image against the host build of the same source
+# (README.md). Label "firmware"; run with  ctest -L firmware.
+set(runner ${PROJECT_SOURCE_DIR}/tools/firmware/run_firmware.sh)
+foreach(target cortex-m7 cortex-m4f)
+  # Builds the image (its own cross tree under this build), boots it twice in
+  # qemu-system-arm, compares with the host reference; fails on any mismatch, a fault, a
+  # timeout, a failed scenario check or differing instruction counts.
+  add_test(NAME firmware_${target}
+           COMMAND ${runner} --target ${target} --host-build ${CMAKE_BINARY_DIR} --no-host-build --timeout 30)
+  # the first run compiles the robot model for the target (a minute or two on 2 cores)
+  set_tests_properties(firmware_${target} PROPERTIES LABELS firmware TIMEOUT 900)
+endforeach()
+
+# The comparer and the scenario checks are not blind: single-bit and decision changes in a
+# copy of the host output must fail them.
+add_test(NAME firmware_compare_canary
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare_canary.sh
+                 $<TARGET_FILE:momenta-firmware-compare> $<TARGET_FILE:momenta-firmware-host-double>
+                 $<TARGET_FILE:momenta-firmware-host-float> ${CMAKE_CURRENT_BINARY_DIR}/canary)
+set_tests_properties(firmware_compare_canary PROPERTIES LABELS firmware)
+
+# The firmware's record formatter and cycle wiring on the host (platform/cortex_m/firmware/momenta_cycle.h).
+momenta_add_cpputest(momenta_firmware_unit_tests
+  SOURCES test_firmware_records_and_cycle.cpp
+  LIBS momenta_core momenta_robot_default
+  LABELS firmware)
+target_include_directories(momenta_firmware_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/platform/cortex_m/firmware)

@@ -1,0 +1,42 @@
+# tools/firmware (host): what ./momenta firmware needs besides the cross build
+# (README.md): the input generator, the host reference build of the firmware source, the
+# output comparer and the QEMU instruction-counting plugin.
+set(fw_src ${PROJECT_SOURCE_DIR}/platform/cortex_m/firmware)
+
+add_executable(momenta-firmware-inputs generate_inputs.cpp)
+target_link_libraries(momenta-firmware-inputs PRIVATE momenta_robot_default Eigen3::Eigen)
+momenta_tool_flags(momenta-firmware-inputs)
+
+# The scripted inputs, generated at build time; the cross build of the image reads the
+# same file (run_firmware.sh passes its path as MOMENTA_FIRMWARE_INPUTS).
+set(inputs_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set(inputs ${inputs_dir}/momenta_firmware_inputs.h)
+add_custom_command(OUTPUT ${inputs}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${inputs_dir}
+  COMMAND momenta-firmware-inputs --out ${inputs}
+  DEPENDS momenta-firmware-inputs
+  COMMENT "firmware: generating the scripted inputs"
+  VERBATIM)
+add_custom_target(momenta_firmware_inputs ALL DEPENDS ${inputs})
+
+# The host reference: the firmware's own main and cycle, console on stdout. Built like the
+# image for bit-exact comparison: no FMA contraction, and no Eigen SIMD (the Cortex-M
+# builds have none; vectorised reductions would sum in another order).
+foreach(scalar double float)
+  set(name momenta-firmware-host-${scalar})
+  add_executable(${name} ${fw_src}/firmware_main.cpp host_board.cpp ${inputs})
+  target_include_directories(${name} PRIVATE ${fw_src} ${inputs_dir})
+  target_link_libraries(${name} PRIVATE momenta_core momenta_robot_default)
+  target_compile_definitions(${name} PRIVATE MOMENTA_ROBOT=${MOMENTA_DEFAULT_ROBOT}
+    "MOMENTA_ROBOT_HEADER=<momenta/robots/${MOMENTA_DEFAULT_ROBOT}.h>" MOMENTA_SCALAR=${scalar}
+    EIGEN_DONT_VECTORIZE)
+  target_compile_options(${name} PRIVATE -ffp-contract=off)
+  momenta_product_flags(${name})
+endforeach()
+
+add_executable(momenta-firmware-compare compare.cpp)
+momenta_tool_flags(momenta-firmware-compare)
+
+# QEMU TCG plugin (C, no QEMU or glib headers needed).
+add_library(momenta-qemu-insn MODULE insn_count_plugin.c)
+target_compile_options(momenta-qemu-insn PRIVATE -Wall -Wextra -Werror -fvisibility=hidden)

@@ -1,0 +1,276 @@
+// momenta-firmware-compare: checks a firmware run against the host reference run of the
+// same source on the same inputs (tools/firmware/README.md).
+//
+//   momenta-firmware-compare --reference HOST.txt --target TARGET.txt
+//                            (--exact | --r-tol NM --v-tol RAD_S)
+//
+// Both files: the records of platform/cortex_m/firmware/firmware_main.cpp. Checks:
+//  1. each file on its own (the physics of the scripted scenario, independent of the
+//     other run): every stage kOk in every cycle, no detection before the contact sample,
+//     detection within kMaxDetectionDelay samples after it, the isolated body at the end
+//     of the run = the body the force acts on (seed: "Momentum-based isolation"), |r| small
+//     before the contact and r close to the generator's tau_K = J_K^T F (X record) at the end;
+//  2. target against reference:
+//     --exact   every cycle record identical (statuses, faults, decisions, and every
+//               residual and velocity bit for bit);
+//     --r-tol / --v-tol  (a float target against the double reference) every residual
+//               within NM and velocity within RAD_S, and the decisions (level, severity,
+//               isolated body, contact mask) compared: each differing cycle is listed.
+// Prints what it measured; exit 0 on success, 1 on a failed check, 2 on unreadable input
+// (file, line and reason named).
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr int kMaxDetectionDelay = 50;  // samples (50 ms at 1 kHz)
+// Residual before the contact: the model is exact, so only discretisation and the
+// observer's lag remain (measured 3.8e-3 Nm); bound 0.05 Nm, 1/12 of the smallest contact
+// threshold (0.6 Nm). A 2 % velocity error gives 0.21 Nm.
+constexpr double kMaxResidualWithoutContact = 0.05;  // Nm
+// At the end (200 ms = 5/K_I after the step) r tracks tau_K up to the filter's lag on the
+// slowly changing tau_K and the observer's bias under contact (core's observer: its error
+// settles at M e ~ tau_K / k0, which leaks into joints beyond the contact, measured
+// 0.51 Nm on joint 5 for k0 = 50/s); bound 10 % of max |tau_K|.
+constexpr double kMaxTrackingError = 0.10;
+
+struct Record {
+  int sample = 0;
+  int status[4] = {0, 0, 0, 0};
+  std::string faults, mask;
+  int level = 0, severity = 0, body = -1;
+  std::vector<std::string> r_bits, v_bits;
+  std::vector<double> r, v;
+  std::string line;
+};
+
+struct Run {
+  std::string path, robot, scalar;
+  int dof = 0, samples = 0, contact_sample = 0, contact_body = -1;
+  std::vector<Record> records;
+  bool has_end = false;
+  int end_failed = -1;
+  std::vector<double> contact_torque_end;  // X record: the generator's tau_K, last interval
+};
+
+[[noreturn]] void unreadable(const std::string& path, int line, const std::string& why) {
+  std::fprintf(stderr, "momenta-firmware-compare: %s:%d: %s\n", path.c_str(), line, why.c_str());
+  std::exit(2);
+}
+
+double decode(const std::string& hex, bool is_double, const std::string& path, int line) {
+  if (hex.size() != (is_double ? 16u : 8u) || hex.find_first_not_of("0123456789abcdef") != std::string::npos)
+    unreadable(path, line, "'" + hex + "' is not a " + (is_double ? "16" : "8") + "-digit IEEE-754 bit pattern");
+  const unsigned long long bits = std::strtoull(hex.c_str(), nullptr, 16);
+  if (is_double) {
+    double d;
+    const std::uint64_t b = bits;
+    std::memcpy(&d, &b, sizeof d);
+    return d;
+  }
+  float f;
+  const std::uint32_t b = static_cast<std::uint32_t>(bits);
+  std::memcpy(&f, &b, sizeof f);
+  return static_cast<double>(f);
+}
+
+Run read_run(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) unreadable(path, 0, "cannot open");
+  Run run;
+  run.path = path;
+  std::string text;
+  int n = 0;
+  while (std::getline(in, text)) {
+    ++n;
+    if (text.empty()) continue;
+    std::istringstream s(text);
+    std::string tag;
+    s >> tag;
+    if (tag == "M") {
+      if (!(s >> run.robot >> run.scalar >> run.dof >> run.samples >> run.contact_sample >> run.contact_body))
+        unreadable(path, n, "malformed M record: " + text);
+      if (run.scalar != "double" && run.scalar != "float") unreadable(path, n, "unknown scalar '" + run.scalar + "'");
+    } else if (tag == "C") {
+      if (run.dof <= 0) unreadable(path, n, "C record before the M record");
+      Record r;
+      r.line = text;
+      std::string word;
+      if (!(s >> r.sample >> r.status[0] >> r.status[1] >> r.status[2] >> r.status[3] >> r.faults >> r.level >>
+            r.severity >> r.body >> r.mask >> word) || word != "r")
+        unreadable(path, n, "malformed C record: " + text);
+      for (int j = 0; j < run.dof; ++j) {
+        if (!(s >> word)) unreadable(path, n, "C record: too few residuals");
+        r.r_bits.push_back(word);
+        r.r.push_back(decode(word, run.scalar == "double", path, n));
+      }
+      if (!(s >> word) || word != "v") unreadable(path, n, "C record: no 'v' after the residuals");
+      for (int j = 0; j < run.dof; ++j) {
+        if (!(s >> word)) unreadable(path, n, "C record: too few velocities");
+        r.v_bits.push_back(word);
+        r.v.push_back(decode(word, run.scalar == "double", path, n));
+      }
+      if (s >> word) unreadable(path, n, "C record: trailing '" + word + "'");
+      run.records.push_back(r);
+    } else if (tag == "X") {
+      std::string word;
+      while (s >> word) run.contact_torque_end.push_back(decode(word, true, path, n));
+      if (static_cast<int>(run.contact_torque_end.size()) != run.dof)
+        unreadable(path, n, "X record: expected " + std::to_string(run.dof) + " contact torques");
+    } else if (tag == "T" || tag == "S") {
+      continue;  // target ticks and stack peak: not part of the comparison
+    } else if (tag == "E") {
+      int cycles = 0;
+      if (!(s >> cycles >> run.end_failed)) unreadable(path, n, "malformed E record: " + text);
+      run.has_end = true;
+    } else {
+      unreadable(path, n, "unexpected output (the run failed?): " + text);
+    }
+  }
+  if (run.dof <= 0) unreadable(path, n, "no M record (empty or truncated output)");
+  if (!run.has_end) unreadable(path, n, "no E record: the run did not finish");
+  if (run.contact_torque_end.empty()) unreadable(path, n, "no X record (the generator's contact torque)");
+  if (static_cast<int>(run.records.size()) != run.samples - 1)
+    unreadable(path, n, "expected " + std::to_string(run.samples - 1) + " cycle records, found " +
+                            std::to_string(run.records.size()));
+  return run;
+}
+
+// Check 1 (header comment). Returns the number of failed checks.
+int check_scenario(const Run& run) {
+  int failures = 0;
+  auto fail = [&](const std::string& why) {
+    std::printf("  FAIL %s: %s\n", run.path.c_str(), why.c_str());
+    ++failures;
+  };
+  int first_detection = -1;
+  for (const Record& r : run.records) {
+    for (int st : r.status)
+      if (st != 0) {
+        fail("cycle " + std::to_string(r.sample) + ": a stage returned status " + std::to_string(st));
+        break;
+      }
+    if (r.level != 0 && first_detection < 0) first_detection = r.sample;
+  }
+  if (run.end_failed != 0) fail("E record: " + std::to_string(run.end_failed) + " failed cycles");
+  if (first_detection >= 0 && first_detection < run.contact_sample)
+    fail("false alarm at cycle " + std::to_string(first_detection) + " (contact from " +
+         std::to_string(run.contact_sample) + ")");
+  if (first_detection < 0) fail("the contact was never detected");
+  if (first_detection > run.contact_sample + kMaxDetectionDelay)
+    fail("detected at cycle " + std::to_string(first_detection) + ", more than " +
+         std::to_string(kMaxDetectionDelay) + " after the contact");
+  const Record& last = run.records.back();
+  if (last.body != run.contact_body)
+    fail("isolated body " + std::to_string(last.body) + " at the end, the force acts on body " +
+         std::to_string(run.contact_body));
+  // Residual vs the generator's contact torque (an independent reference: r ~ tau_K
+  // filtered by K_I/(s + K_I); seed: "Monitoring collisions").
+  double pre_contact = 0.0;
+  for (const Record& r : run.records)
+    if (r.sample < run.contact_sample)
+      for (double x : r.r) pre_contact = std::max(pre_contact, std::fabs(x));
+  if (!(pre_contact <= kMaxResidualWithoutContact))
+    fail("residual " + std::to_string(pre_contact) + " Nm before the contact (bound " +
+         std::to_string(kMaxResidualWithoutContact) + " Nm)");
+  double tau_k_max = 0.0, tracking = 0.0;
+  for (int j = 0; j < run.dof; ++j) tau_k_max = std::max(tau_k_max, std::fabs(run.contact_torque_end[static_cast<std::size_t>(j)]));
+  for (int j = 0; j < run.dof; ++j)
+    tracking = std::max(tracking, std::fabs(last.r[static_cast<std::size_t>(j)] - run.contact_torque_end[static_cast<std::size_t>(j)]));
+  if (!(tracking <= kMaxTrackingError * tau_k_max))
+    fail("residual at the end differs from tau_K by " + std::to_string(tracking) + " Nm (bound " +
+         std::to_string(kMaxTrackingError * tau_k_max) + " Nm)");
+  std::printf("  %s: max |r| before the contact %.3g Nm (bound %.3g), max |r - tau_K| at the end %.3g Nm "
+              "(bound %.3g = %.0f %% of max |tau_K| %.3g)\n",
+              run.path.c_str(), pre_contact, kMaxResidualWithoutContact, tracking, kMaxTrackingError * tau_k_max,
+              100.0 * kMaxTrackingError, tau_k_max);
+  int max_level = 0;
+  for (const Record& r : run.records) max_level = std::max(max_level, r.level);
+  std::printf("  %s (%s): contact at cycle %d, detected at cycle %d (delay %d), max level %d, isolated body %d\n",
+              run.path.c_str(), run.scalar.c_str(), run.contact_sample, first_detection,
+              first_detection - run.contact_sample, max_level, last.body);
+  return failures;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string reference_path, target_path;
+  bool exact = false;
+  double r_tol = -1.0, v_tol = -1.0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) unreadable("(command line)", 0, a + ": missing value");
+      return argv[++i];
+    };
+    if (a == "--reference") reference_path = value();
+    else if (a == "--target") target_path = value();
+    else if (a == "--exact") exact = true;
+    else if (a == "--r-tol") r_tol = std::atof(value().c_str());
+    else if (a == "--v-tol") v_tol = std::atof(value().c_str());
+    else unreadable("(command line)", 0, "unknown option '" + a + "'");
+  }
+  if (reference_path.empty() || target_path.empty() || (!exact && (r_tol <= 0.0 || v_tol <= 0.0)))
+    unreadable("(command line)", 0,
+               "usage: --reference HOST.txt --target TARGET.txt (--exact | --r-tol NM --v-tol RAD_S)");
+  const Run ref = read_run(reference_path);
+  const Run tgt = read_run(target_path);
+  if (ref.robot != tgt.robot || ref.dof != tgt.dof || ref.samples != tgt.samples ||
+      ref.contact_sample != tgt.contact_sample || ref.contact_body != tgt.contact_body) {
+    std::printf("FAIL: the two runs are of different scenarios (M records differ)\n");
+    return 1;
+  }
+  if (exact && ref.scalar != tgt.scalar) {
+    std::printf("FAIL: --exact needs the same scalar (reference %s, target %s)\n", ref.scalar.c_str(), tgt.scalar.c_str());
+    return 1;
+  }
+  int failures = check_scenario(ref) + check_scenario(tgt);
+
+  double max_dr = 0.0, max_dv = 0.0, max_r = 0.0;
+  int max_dr_sample = -1, max_dv_sample = -1, differing = 0, decision_differences = 0;
+  for (std::size_t k = 0; k < ref.records.size(); ++k) {
+    const Record& a = ref.records[k];
+    const Record& b = tgt.records[k];
+    if (exact) {
+      if (a.line != b.line) {
+        if (differing < 5) std::printf("  differs at cycle %d:\n    host   %s\n    target %s\n", a.sample, a.line.c_str(), b.line.c_str());
+        ++differing;
+      }
+      continue;
+    }
+    for (int j = 0; j < ref.dof; ++j) {
+      const double dr = std::fabs(a.r[static_cast<std::size_t>(j)] - b.r[static_cast<std::size_t>(j)]);
+      const double dv = std::fabs(a.v[static_cast<std::size_t>(j)] - b.v[static_cast<std::size_t>(j)]);
+      max_r = std::max(max_r, std::fabs(a.r[static_cast<std::size_t>(j)]));
+      if (!(dr <= max_dr)) { max_dr = dr; max_dr_sample = a.sample; }
+      if (!(dv <= max_dv)) { max_dv = dv; max_dv_sample = a.sample; }
+    }
+    if (a.level != b.level || a.severity != b.severity || a.body != b.body || a.mask != b.mask) {
+      if (decision_differences < 10)
+        std::printf("  decisions differ at cycle %d: level %d/%d severity %d/%d body %d/%d mask %s/%s (host/target)\n",
+                    a.sample, a.level, b.level, a.severity, b.severity, a.body, b.body, a.mask.c_str(), b.mask.c_str());
+      ++decision_differences;
+    }
+  }
+  if (exact) {
+    std::printf("  exact comparison: %zu cycle records, %d differ\n", ref.records.size(), differing);
+    if (differing) ++failures;
+  } else {
+    std::printf("  bounded comparison (%s target vs %s reference): max |dr| = %.3g Nm (cycle %d; bound %.3g, max |r| %.3g), "
+                "max |dv| = %.3g rad/s (cycle %d; bound %.3g), %d cycles with different decisions\n",
+                tgt.scalar.c_str(), ref.scalar.c_str(), max_dr, max_dr_sample, r_tol, max_r, max_dv, max_dv_sample, v_tol,
+                decision_differences);
+    if (!(max_dr <= r_tol) || !(max_dv <= v_tol)) ++failures;
+  }
+  std::printf("%s\n", failures == 0 ? "PASS" : "FAIL");
+  return failures == 0 ? 0 : 1;
+}

@@ -1,0 +1,212 @@
+// momenta-firmware-inputs: writes the scripted inputs of the firmware image
+// (platform/cortex_m/firmware) as a C++ header, deterministically (no randomness, no
+// clock): a smooth joint trajectory of the default robot with the motor torques that
+// realise it, and a contact force on one link from a given sample on.
+//
+//   momenta-firmware-inputs --out FILE [--samples N] [--dt S] [--contact-sample K]
+//                           [--contact-body B] [--force FX,FY,FZ]
+//
+// Trajectory (starts at rest, so the observer may start with qd_hat = 0):
+//   q_j(t) = c_j + A_j (1 - cos(w_j t)),  qd_j = A_j w_j sin(w_j t),  qdd_j = A_j w_j^2 cos(w_j t)
+// Sample k is taken at t_k = k dt. Its torque is the one held over (t_{k-1}, t_k]
+// (TorqueSampling::kHeldOverInterval): inverse dynamics at the interval midpoint (the
+// residual integrates a held torque as dt tau, and the midpoint rule makes that exact to
+// O(dt^3) per step), minus the contact's joint torque J_K^T F for every interval from
+// `contact_sample` on: M qdd + c + g = tau + tau_K (seed: "Monitoring collisions"), so
+// with the motion unchanged the motor torque is ID - tau_K and the residual sees tau_K.
+// F acts in the root frame at a fixed point of the contact body (kContactPoint).
+//
+// The file is written to FILE.tmp and renamed: never a half-written header. Errors (bad
+// arguments, a trajectory outside the joint limits, a contact that would not be
+// isolable) name the argument or the joint and exit 2.
+#include MOMENTA_DEFAULT_ROBOT_HEADER
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace {
+
+using Robot = momenta::robots::MOMENTA_DEFAULT_ROBOT;
+using Vector = Robot::Vector<double>;
+constexpr int N = Robot::kDof;
+
+[[noreturn]] void fail(const std::string& message) {
+  std::fprintf(stderr, "momenta-firmware-inputs: error: %s\n", message.c_str());
+  std::exit(2);
+}
+
+double parse_double(const char* option, const char* text) {
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  if (end == text || *end != '\0' || !std::isfinite(v)) fail(std::string(option) + ": not a finite number: '" + text + "'");
+  return v;
+}
+long parse_int(const char* option, const char* text) {
+  char* end = nullptr;
+  const long v = std::strtol(text, &end, 10);
+  if (end == text || *end != '\0') fail(std::string(option) + ": not an integer: '" + text + "'");
+  return v;
+}
+
+struct Trajectory {
+  Vector centre, amplitude, omega;
+  void at(double t, Vector& q, Vector& qd, Vector& qdd) const {
+    for (int j = 0; j < N; ++j) {
+      const double wt = omega(j) * t;
+      q(j) = centre(j) + amplitude(j) * (1.0 - std::cos(wt));
+      qd(j) = amplitude(j) * omega(j) * std::sin(wt);
+      qdd(j) = amplitude(j) * omega(j) * omega(j) * std::cos(wt);
+    }
+  }
+};
+
+// Joint j: centre in the middle of its range, shifted down by the amplitude so the motion
+// (c .. c + 2A) stays centred; amplitude 6-12 % of the range, 0.4-1.0 Hz.
+Trajectory make_trajectory() {
+  Trajectory tr;
+  for (int j = 0; j < N; ++j) {
+    const double lo = Robot::kPositionLower[static_cast<std::size_t>(j)];
+    const double hi = Robot::kPositionUpper[static_cast<std::size_t>(j)];
+    const double range = Robot::kHasPositionLimits[static_cast<std::size_t>(j)] ? hi - lo : 2.0 * 3.14159265358979;
+    const double mid = Robot::kHasPositionLimits[static_cast<std::size_t>(j)] ? 0.5 * (lo + hi) : 0.0;
+    tr.amplitude(j) = range * (0.06 + 0.01 * j);
+    tr.centre(j) = mid - tr.amplitude(j);
+    tr.omega(j) = 2.0 * 3.14159265358979323846 * (0.4 + 0.1 * j);
+  }
+  return tr;
+}
+
+void put_row(std::FILE* f, const Vector& v, bool as_float) {
+  std::fputs("    {", f);
+  for (int j = 0; j < N; ++j) {
+    if (as_float) {
+      std::fprintf(f, "%s%af", j ? ", " : "", static_cast<double>(static_cast<float>(v(j))));
+    } else {
+      std::fprintf(f, "%s%a", j ? ", " : "", v(j));
+    }
+  }
+  std::fputs("},\n", f);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out;
+  long samples = 400;
+  double dt = 0.001;
+  long contact_sample = 200;
+  long contact_body = 3;  // panda_link4 on the default robot
+  Eigen::Vector3d force(0.0, 0.0, -60.0);
+  for (int i = 1; i < argc; ++i) {
+    const char* a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (!has_value) fail(std::string(a) + ": missing value (usage: --out FILE [--samples N] [--dt S] "
+                                          "[--contact-sample K] [--contact-body B] [--force FX,FY,FZ])");
+    const char* v = argv[++i];
+    if (!std::strcmp(a, "--out")) out = v;
+    else if (!std::strcmp(a, "--samples")) samples = parse_int(a, v);
+    else if (!std::strcmp(a, "--dt")) dt = parse_double(a, v);
+    else if (!std::strcmp(a, "--contact-sample")) contact_sample = parse_int(a, v);
+    else if (!std::strcmp(a, "--contact-body")) contact_body = parse_int(a, v);
+    else if (!std::strcmp(a, "--force")) {
+      if (std::sscanf(v, "%lf,%lf,%lf", &force(0), &force(1), &force(2)) != 3 || !force.allFinite())
+        fail(std::string("--force: expected FX,FY,FZ in N, got '") + v + "'");
+    } else {
+      fail(std::string("unknown option '") + a + "'");
+    }
+  }
+  if (out.empty()) fail("--out FILE is required");
+  if (samples < 2 || samples > 100000) fail("--samples: must be in 2..100000");
+  if (!(dt > 0.0 && dt <= 0.1)) fail("--dt: must be in (0, 0.1] s");
+  if (contact_sample < 1 || contact_sample >= samples) fail("--contact-sample: must be in 1..samples-1");
+  if (contact_body < 0 || contact_body >= N) fail("--contact-body: must be a body index 0.." + std::to_string(N - 1));
+
+  const Trajectory tr = make_trajectory();
+  const Eigen::Vector3d contact_point(-0.04, 0.2, 0.0);  // in the contact body's frame [m]
+  std::vector<Vector> q_rows, tau_rows;
+  double min_isolating_torque = 1e300;
+  Vector last_contact_torque = Vector::Zero();  // J_K^T F over the last interval
+  for (long k = 0; k < samples; ++k) {
+    Vector q, qd, qdd, tau;
+    tr.at(static_cast<double>(k) * dt, q, qd, qdd);
+    for (int j = 0; j < N; ++j) {
+      if (Robot::kHasPositionLimits[static_cast<std::size_t>(j)] &&
+          (q(j) < Robot::kPositionLower[static_cast<std::size_t>(j)] || q(j) > Robot::kPositionUpper[static_cast<std::size_t>(j)]))
+        fail("the trajectory leaves the limits of joint " + std::string(Robot::kJointNames[static_cast<std::size_t>(j)]) +
+             " at sample " + std::to_string(k));
+    }
+    Vector qm, qdm, qddm;  // interval midpoint (sample 0 has no interval: at rest, t = 0)
+    tr.at(k == 0 ? 0.0 : (static_cast<double>(k) - 0.5) * dt, qm, qdm, qddm);
+    Robot::inverse_dynamics(qm, qdm, qddm, tau);
+    if (k >= contact_sample) {
+      Robot::Jacobian<double> J;
+      if (!Robot::point_jacobian(static_cast<int>(contact_body), contact_point, qm, J)) fail("point_jacobian failed");
+      const Vector tau_k = J.topRows<3>().transpose() * force;
+      tau -= tau_k;
+      last_contact_torque = tau_k;
+      // Isolation needs |tau_K| on the contact body's joint well above its significance
+      // threshold (5 % of the effort limit, momenta_cycle.h).
+      const double threshold = 0.05 * Robot::kEffortLimit[static_cast<std::size_t>(contact_body)];
+      min_isolating_torque = std::min(min_isolating_torque, std::fabs(tau_k(contact_body)) / threshold);
+    }
+    q_rows.push_back(q);
+    tau_rows.push_back(tau);
+  }
+  if (min_isolating_torque < 2.0)
+    fail("the contact force gives only " + std::to_string(min_isolating_torque) +
+         " x the isolation threshold on joint " + std::to_string(contact_body) + ": choose another --force");
+
+  const std::string tmp = out + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f) fail("cannot write '" + tmp + "': " + std::strerror(errno));
+  std::fprintf(f,
+               "// Generated by momenta-firmware-inputs (tools/firmware/generate_inputs.cpp): do not edit.\n"
+               "// %ld samples at dt = %g s of a smooth %s trajectory; contact force (%g, %g, %g) N on body %ld\n"
+               "// (%s) at (%g, %g, %g) m from sample %ld on. kTau[k]: torque held over (t_{k-1}, t_k].\n"
+               "#pragma once\n\nnamespace momenta_firmware_inputs {\n\n",
+               samples, dt, Robot::kName, force(0), force(1), force(2), contact_body,
+               Robot::kBodyLinkNames[static_cast<std::size_t>(contact_body)], contact_point(0), contact_point(1),
+               contact_point(2), contact_sample);
+  std::fprintf(f, "constexpr const char* kRobotName = \"%s\";\nconstexpr int kDof = %d;\nconstexpr int kSamples = %ld;\n",
+               Robot::kName, N, samples);
+  std::fprintf(f, "constexpr int kContactSample = %ld;\nconstexpr int kContactBody = %ld;\n", contact_sample, contact_body);
+  std::fprintf(f, "constexpr double kDt = %a;\nconstexpr float kDtFloat = %af;\n\n", dt,
+               static_cast<double>(static_cast<float>(dt)));
+  // The contact torque of the last interval as IEEE-754 bits: the image prints them (X
+  // record) without any floating-point operation, for the comparer's scenario check.
+  std::fputs("// tau_K = J_K^T F over the last interval [Nm], as the bits of doubles.\n"
+             "constexpr unsigned long long kContactTorqueEndBits[kDof] = {", f);
+  for (int j = 0; j < N; ++j) {
+    unsigned long long bits;
+    std::memcpy(&bits, &last_contact_torque(j), sizeof bits);
+    std::fprintf(f, "%s0x%016llxull", j ? ", " : "", bits);
+  }
+  std::fputs("};\n\n", f);
+  const char* names[4] = {"kQ", "kTau", "kQFloat", "kTauFloat"};
+  for (int table = 0; table < 4; ++table) {
+    const bool as_float = table >= 2;
+    std::fprintf(f, "constexpr %s %s[kSamples][kDof] = {\n", as_float ? "float" : "double", names[table]);
+    const auto& rows = table % 2 == 0 ? q_rows : tau_rows;
+    for (const Vector& row : rows) put_row(f, row, as_float);
+    std::fputs("};\n\n", f);
+  }
+  std::fputs("}  // namespace momenta_firmware_inputs\n", f);
+  const bool write_ok = std::ferror(f) == 0;
+  if (std::fclose(f) != 0 || !write_ok) {
+    std::remove(tmp.c_str());
+    fail("writing '" + tmp + "' failed");
+  }
+  if (std::rename(tmp.c_str(), out.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    fail("cannot rename '" + tmp + "' to '" + out + "': " + std::strerror(errno));
+  }
+  return 0;
+}

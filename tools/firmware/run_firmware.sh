@@ -1,0 +1,194 @@
+#!/usr/bin/env bash
+# Builds the Momenta firmware image for a Cortex-M target, runs it in qemu-system-arm,
+# checks its output against the host build of the same source on the same inputs, and
+# prints its footprint and the instructions executed per control cycle (README.md).
+#
+#   tools/firmware/run_firmware.sh --target cortex-m7|cortex-m4f [--host-build DIR]
+#                                  [--cross-build DIR] [--no-host-build] [--timeout SECONDS]
+#
+#   --host-build DIR   host build tree (default build/host) with the tools/firmware targets:
+#                      inputs generator, host reference, comparer, QEMU plugin
+#   --no-host-build    do not build them (ctest: the host tree is already built)
+#   --cross-build DIR  cross build tree of the image (default <host build>/firmware-<target>)
+#   --timeout S        wall-clock limit of each QEMU run (default 30)
+#
+# cortex-m7  (qemu -M mps2-an500, double): bit for bit against the host double build.
+# cortex-m4f (qemu -M mps2-an386, float):  bit for bit against the host float build, and
+#            within R_TOL_FLOAT / V_TOL_FLOAT of the host double build.
+# The image runs twice (with the instruction-counting plugin): the per-cycle counts of the
+# two runs must be identical. Exit 0 when every check passes, 1 on a failed check, 2 on a
+# usage or environment error (named).
+set -uo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+JOBS="${MOMENTA_JOBS:-$(nproc 2>/dev/null || echo 2)}"
+# Float image vs double reference: measured max |dr| 1.0e-4 Nm, |dv| 6.4e-6 rad/s on the
+# shipped scenario (README.md); the bounds leave a factor ~10 and stay far below the
+# smallest detection threshold (0.6 Nm).
+R_TOL_FLOAT=1e-3   # Nm
+V_TOL_FLOAT=1e-4   # rad/s
+# -icount shift=5: virtual time advances 32 ns per instruction, SysTick runs on the 25 MHz
+# board clock, so one tick = 40/32 = 1.25 instructions (a check of the plugin's count).
+ICOUNT_SHIFT=5
+
+log() { printf '\033[1m[firmware]\033[0m %s\n' "$*" >&2; }
+die() { printf '[firmware] error: %s\n' "$*" >&2; exit 2; }
+
+target="" host_build="$ROOT/build/host" cross_build="" build_host=1 timeout_s=30
+while (($#)); do
+  case "$1" in
+    --target) target="${2:-}"; shift 2 ;;
+    --host-build) host_build="${2:-}"; shift 2 ;;
+    --cross-build) cross_build="${2:-}"; shift 2 ;;
+    --no-host-build) build_host=0; shift ;;
+    --timeout) timeout_s="${2:-}"; shift 2 ;;
+    -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) die "unknown argument '$1' (try --help)" ;;
+  esac
+done
+case "$target" in
+  cortex-m7) machine=mps2-an500 scalar=double ;;
+  cortex-m4f) machine=mps2-an386 scalar=float ;;
+  *) die "--target must be cortex-m7 or cortex-m4f (got '${target}')" ;;
+esac
+[[ "$timeout_s" =~ ^[0-9]+$ ]] || die "--timeout: not a number of seconds: '$timeout_s'"
+# absolute: the cross tree reads the generated inputs from the host tree
+if ((build_host)); then mkdir -p "$host_build"; fi
+[[ -d "$host_build" ]] || die "--host-build $host_build: no such directory"
+host_build="$(cd "$host_build" && pwd)"
+cross_build="${cross_build:-$host_build/firmware-$target}"
+for tool in qemu-system-arm:qemu-system-arm arm-none-eabi-g++:gcc-arm-none-eabi \
+            arm-none-eabi-size:binutils-arm-none-eabi arm-none-eabi-nm:binutils-arm-none-eabi; do
+  command -v "${tool%%:*}" >/dev/null || die "${tool%%:*} not found (Debian package: ${tool#*:})"
+done
+
+fw="$host_build/tools/firmware"
+inputs="$fw/generated/momenta_firmware_inputs.h"
+if ((build_host)); then
+  if [[ ! -f "$host_build/build.ninja" ]]; then
+    log "configuring the host build ($host_build)"
+    cmake --preset host -S "$ROOT" -B "$host_build" >&2 || die "host configure failed"
+  fi
+  log "building the host tools (inputs, reference, comparer, plugin)"
+  cmake --build "$host_build" -j "$JOBS" --target momenta_firmware_inputs momenta-firmware-host-double \
+    momenta-firmware-host-float momenta-firmware-compare momenta-qemu-insn >&2 || die "host build failed"
+fi
+for f in "$inputs" "$fw/momenta-firmware-host-$scalar" "$fw/momenta-firmware-compare" "$fw/libmomenta-qemu-insn.so"; do
+  [[ -e "$f" ]] || die "$f is missing: build the host tree first (without --no-host-build)"
+done
+
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+if [[ ! -f "$cross_build/build.ninja" ]] ||
+   ! grep -qx "MOMENTA_FIRMWARE_INPUTS:FILEPATH=$inputs" "$cross_build/CMakeCache.txt"; then
+  log "$target: configuring $cross_build"
+  cmake --preset "$target" -S "$ROOT" -B "$cross_build" "${launcher[@]}" \
+    -DMOMENTA_FIRMWARE_INPUTS="$inputs" >"$cross_build.configure.log" 2>&1 ||
+    { cat "$cross_build.configure.log" >&2; die "$target: configure failed"; }
+fi
+log "$target: building the image"
+cmake --build "$cross_build" -j "$JOBS" --target momenta_firmware_check fault_canary exit_canary >&2 ||
+  die "$target: image build or target check failed"
+elf="$cross_build/platform/cortex_m/momenta_firmware.elf"
+
+run="$cross_build/run"
+mkdir -p "$run"
+rm -f "$run"/*
+symbol() { arm-none-eabi-nm "$elf" | awk -v s="$1" '$3 == s {print "0x" $1}'; }
+begin="$(symbol momenta_fw_cycle_begin)" end="$(symbol momenta_fw_cycle_end)"
+[[ -n "$begin" && -n "$end" ]] || die "$elf: marker functions momenta_fw_cycle_begin/end not found"
+
+status=0
+# Canaries first (platform/cortex_m/canary): a fault must print its report and exit
+# 100 + 6 (UsageFault), main's return value 42 must come out as the exit status.
+canary() {  # canary NAME EXPECTED_STATUS [EXPECTED_OUTPUT_REGEX]
+  local out="$run/$1.txt" rc
+  timeout "$timeout_s" qemu-system-arm -M "$machine" -nographic -monitor none -serial none \
+    -chardev file,id=semihosting,path="$out" -semihosting-config enable=on,target=native,chardev=semihosting \
+    -kernel "$cross_build/platform/cortex_m/$1.elf" 2>"$run/$1.err"
+  rc=$?
+  if ((rc == $2)) && { [[ -z "${3:-}" ]] || grep -qE "$3" "$out"; }; then
+    log "$target: canary $1: exit $rc as expected${3:+, printed '$(head -c 60 "$out" | tr -d '\n')...'}"
+  else
+    log "$target: FAIL: canary $1 exited $rc (expected $2${3:+ and output matching '$3'}): the checks are blind"
+    cat "$out" "$run/$1.err" >&2
+    status=1
+  fi
+}
+canary fault_canary 106 '^FAULT UsageFault exception=0x00000006 pc='
+canary exit_canary 42
+
+run_qemu() {  # run_qemu N: one run, output run/target.N.txt, counts run/insn.N.txt
+  local n="$1" rc start_ns
+  start_ns=$(date +%s%N)
+  timeout "$timeout_s" qemu-system-arm -M "$machine" -nographic -monitor none -serial none \
+    -icount shift=$ICOUNT_SHIFT \
+    -chardev file,id=semihosting,path="$run/target.$n.txt" \
+    -semihosting-config enable=on,target=native,chardev=semihosting \
+    -plugin "$fw/libmomenta-qemu-insn.so,begin=$begin,end=$end,out=$run/insn.$n.txt" \
+    -kernel "$elf" 2>"$run/qemu.$n.err"
+  rc=$?
+  log "$target: qemu-system-arm -M $machine run $n: exit $rc, $(( ($(date +%s%N) - start_ns) / 1000000 )) ms wall"
+  if ((rc == 124)); then
+    log "$target: TIMEOUT after ${timeout_s} s"; status=1
+  elif ((rc != 0)); then
+    log "$target: the image exited with $rc (>= 100: a fault, see below)"
+    grep -h -E "^(FAULT|ERROR)" "$run/target.$n.txt" >&2
+    cat "$run/qemu.$n.err" >&2
+    status=1
+  fi
+}
+run_qemu 1
+run_qemu 2
+
+log "$target: host reference ($scalar)"
+"$fw/momenta-firmware-host-$scalar" >"$run/host-$scalar.txt" || { log "host reference exited non-zero"; status=1; }
+log "$target: comparing (target run 1 vs host $scalar: bit for bit)"
+"$fw/momenta-firmware-compare" --reference "$run/host-$scalar.txt" --target "$run/target.1.txt" --exact >&2 || status=1
+if [[ "$scalar" == float ]]; then
+  "$fw/momenta-firmware-host-double" >"$run/host-double.txt" || { log "host double reference exited non-zero"; status=1; }
+  log "$target: comparing (float target vs host double: |dr| <= $R_TOL_FLOAT Nm, |dv| <= $V_TOL_FLOAT rad/s)"
+  "$fw/momenta-firmware-compare" --reference "$run/host-double.txt" --target "$run/target.1.txt" \
+    --r-tol "$R_TOL_FLOAT" --v-tol "$V_TOL_FLOAT" >&2 || status=1
+fi
+if ! cmp -s "$run/target.1.txt" "$run/target.2.txt"; then
+  log "$target: FAIL: the two runs printed different records"; status=1
+fi
+
+# Footprint: flash = text + data (initialised data is stored in flash); static RAM =
+# data + bss without the reserved stack; of the flash, the scripted input tables.
+read -r text data bss _ < <(arm-none-eabi-size -B -d "$elf" | awk 'NR == 2')
+stack="$(arm-none-eabi-size -A -d "$elf" | awk '$1 == ".stack" {print $2}')"
+tables="$(arm-none-eabi-nm -S -C --radix=d "$elf" | awk '/momenta_firmware_inputs::/ {s += $2} END {print s + 0}')"
+read -r peak reserve < <(awk '$1 == "S" {print $2, $3}' "$run/target.1.txt")
+log "$target: footprint: flash $((text + data)) B (of which scripted inputs $tables B, code+constants $((text + data - tables)) B), static RAM $((data + bss - ${stack:-0})) B + stack reserve ${stack:-0} B (peak stack use measured: ${peak:-?} of ${reserve:-?} B)"
+# A peak of the whole reserve means the stack overflowed it (or painting failed).
+if [[ -z "${peak:-}" || -z "${reserve:-}" ]] || ((peak <= 0 || peak >= reserve)); then
+  log "$target: FAIL: stack peak '${peak}' B not within the reserve (S record missing, painting failed or overflow)"; status=1
+fi
+
+# Instructions per control cycle (plugin) and SysTick ticks (firmware T records).
+if [[ ! -s "$run/insn.1.txt" ]] || grep -q '^error' "$run/insn.1.txt"; then
+  log "$target: FAIL: no instruction counts from the plugin"; status=1
+else
+  if ! cmp -s "$run/insn.1.txt" "$run/insn.2.txt"; then
+    log "$target: FAIL: instruction counts differ between two runs of the same image"; status=1
+  fi
+  stats() { sort -n | awk '{v[NR] = $1} END {if (NR) printf "min %d / median %d / max %d over %d cycles", v[1], v[int((NR + 1) / 2)], v[NR], NR}'; }
+  log "$target: instructions per control cycle: $(awk '$1 != "total" {print $2}' "$run/insn.1.txt" | stats) (identical in both runs)"
+  log "$target:   distinct counts (cycles x instructions): $(awk '$1 != "total" {print $2}' "$run/insn.1.txt" | sort -n | uniq -c | awk '{printf "%s%dx%d", (NR > 1 ? ", " : ""), $1, $2}')"
+  # By detector state (level of the C record): the pipeline's arithmetic is the same every
+  # cycle; what differs is the detector's state-dependent logic (README.md "Determinism").
+  log "$target:   by detector level: $(paste -d' ' <(awk '$1 == "C" {print $8}' "$run/target.1.txt") \
+    <(awk '$1 != "total" {print $2}' "$run/insn.1.txt") | sort -n -k1,1 -k2,2 | awk '
+      { if (!($1 in lo)) { lo[$1] = $2; order[++n] = $1 } hi[$1] = $2; c[$1]++ }
+      END { for (i = 1; i <= n; i++) { l = order[i]; printf "%slevel %d: %d cycles, %d..%d", (i > 1 ? "; " : ""), l, c[l], lo[l], hi[l] } }')"
+  log "$target:   whole run $(awk '$1 == "total" {print $2}' "$run/insn.1.txt") instructions"
+  # Independent check of the plugin: SysTick under -icount ticks once per 40/2^shift instructions.
+  bad_ticks=$(paste -d' ' <(awk '$1 == "T" {print $3}' "$run/target.1.txt") <(awk '$1 != "total" {print $2}' "$run/insn.1.txt") |
+    awk -v r=$((40)) -v d=$((1 << ICOUNT_SHIFT)) '{ e = $1 * r / d - $2; if (e < 0) e = -e; if (e > 2 * r / d + 16) n++ } END {print n + 0}')
+  log "$target: SysTick ticks per cycle: $(awk '$1 == "T" {print $3}' "$run/target.1.txt" | stats) (x 40/$((1 << ICOUNT_SHIFT)) = instructions; $bad_ticks cycles disagree with the plugin)"
+  ((bad_ticks == 0)) || status=1
+fi
+if ((status == 0)); then log "$target: PASS"; else log "$target: FAILED"; fi
+exit $status
