@@ -1,0 +1,33 @@
+# tests/can_catalogue/: proof of the CAN message catalogue (drivers/catalogue) and the DBC
+# tools (tools/dbc).
+#   momenta_can_catalogue_tests   CppUTest: codec round trips, boundaries, one LSB, rejection
+#                                 with reasons; C++ codec vs momenta.dbc through the generic
+#                                 DBC reader, both directions; DBC reader and candump parser
+#                                 on hand-made inputs; the momenta-dbc-decode CLI on a log
+#   momenta_can_catalogue_flags   compile-only: every encode/decode under product flags +
+#                                 -Wconversion -Wsign-conversion -Wdouble-promotion -Wold-style-cast
+find_package(nlohmann_json 3 REQUIRED)  # the CLI test reads its JSON lines
+momenta_add_cpputest(momenta_can_catalogue_tests
+  SOURCES test_codec_roundtrip.cpp test_codec_rejects.cpp test_codec_vs_dbc.cpp test_dbc_reader.cpp
+          test_decode_cli.cpp test_config_protocol.cpp
+  LIBS momenta_can_catalogue momenta_dbc nlohmann_json::nlohmann_json momenta_robot_panda
+  LABELS can catalogue)
+target_compile_definitions(momenta_can_catalogue_tests PRIVATE
+  MOMENTA_CAN_DBC="${MOMENTA_CAN_DBC}"
+  MOMENTA_DBC_DECODE="$<TARGET_FILE:momenta-dbc-decode>")
+add_dependencies(momenta_can_catalogue_tests momenta-dbc-decode)
+
+add_library(momenta_can_catalogue_flags OBJECT catalogue_product_flags.cpp)
+target_link_libraries(momenta_can_catalogue_flags PRIVATE momenta_can_catalogue)
+momenta_product_flags(momenta_can_catalogue_flags)
+target_compile_options(momenta_can_catalogue_flags PRIVATE -Wconversion -Wsign-conversion
+                       -Wdouble-promotion -Wold-style-cast -Wpedantic)
+add_dependencies(momenta_can_catalogue_tests momenta_can_catalogue_flags)
+
+# momenta.dbc through a third-party reader (Debian's python3-canmatrix) vs momenta-dbc-decode;
+# reported as Skipped (not passed) when python3-canmatrix is not installed. Debian's python:
+# the python3 on PATH may not be Debian's (testing-on-this-machine.md).
+add_test(NAME momenta_can_dbc_vs_canmatrix
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_dbc_with_canmatrix.py
+                 ${MOMENTA_CAN_DBC} $<TARGET_FILE:momenta-dbc-decode>)
+set_tests_properties(momenta_can_dbc_vs_canmatrix PROPERTIES SKIP_RETURN_CODE 77 LABELS "can;catalogue")
