@@ -1,0 +1,612 @@
+// Momenta SIL — the simulated arm (platform/sil/README.md).
+//
+// Rigid joints (seed: robot dynamics with a collision):
+//     M(q) qdd + c(q, qd) + g(q) = tau_m - tau_F(qd) + tau_ext
+// Elastic joints (seed: flexible-joint model, link side / motor side):
+//     M(q) qdd + c(q, qd) + g(q) = tau_J + tau_ext
+//     B thetadd + tau_J          = tau_m - tau_F(thetad)
+//     tau_J = K (theta - q) + D (thetad - qd)
+// Friction (momenta/model_types.h, JointDriveParameters):
+//     tau_F = fv v + (fc + (fs - fc) exp(-(v/vs)^2)) tanh(v / v_eps)
+// tau_ext = sum_K J_K(q)^T F_K over the contacts (contacts.h); a payload is part of M, c, g.
+// "True" dynamics = mass_scale * the generated model (a model error the controller does not
+// know about), so qdd = FD_model(q, qd, tau_link / mass_scale) without a payload.
+//
+// Integration: classic RK4 with a fixed substep <= integration_dt_s; the command is held
+// over one advance() (zero-order hold, the controller period); contacts, the position loop
+// and friction are evaluated at every RK4 stage. The work done by the actuators, by
+// dissipation and by the contacts is integrated with the same RK4 stages, so the energy
+// balance  E(t) - E(0) = actuator_work - dissipated + external_work  closes to the
+// integration error (tests/sil_plant).
+//
+// No exceptions; setup (init, contacts().add_*) may allocate, advance() never does.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <array>
+#include <cmath>
+#include <string>
+
+#include <momenta/model_types.h>
+#include <momenta/sil/contacts.h>
+
+namespace momenta::sil {
+
+// Link-side (rigid) or motor-side (elastic) friction of one joint; field meaning as in
+// JointDriveParameters: fv [Nms/rad], fc [Nm], fs [Nm], vs [rad/s], v_eps [rad/s].
+struct FrictionJoint {
+  double fv = 0.0;
+  double fc = 0.0;
+  double fs = 0.0;
+  double vs = 0.1;
+  double v_eps = 0.01;
+};
+
+// kTorque: the command is the motor torque tau_m. kPositionLoop: the command is a joint
+// position reference q_ref and the drive closes its own stiff PD loop (a "closed
+// architecture" industrial controller) at the integration rate:
+//   tau_m = Kp (q_ref - x) - Kd x_dot + g_model(q_ref)   (x = theta when elastic, else q).
+enum class DriveMode : unsigned char { kTorque = 0, kPositionLoop = 1 };
+
+template <class Robot>
+class Plant {
+ public:
+  static constexpr int N = Robot::kDof;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  using Vec3 = Eigen::Vector3d;
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  using Mat = Eigen::Matrix<double, N, N>;
+  using Jac = typename Robot::template Jacobian<double>;
+  using BodyPoses = typename Robot::template BodyPoses<double>;
+
+  struct Options {  // defaults from Robot::kDrive where it has them
+    double integration_dt_s = 1e-4;  // largest RK4 substep
+    double mass_scale = 1.0;         // true M, c, g = mass_scale * model's
+    bool friction = false;
+    std::array<FrictionJoint, N> friction_params = default_friction();
+    bool elastic = false;
+    Vec stiffness_Nm_per_rad = drive_column(&JointDriveParameters::stiffness);
+    Vec damping_Nms_per_rad = drive_column(&JointDriveParameters::damping);
+    Vec motor_inertia_kgm2 = drive_column(&JointDriveParameters::motor_inertia);
+    Vec torque_limit_Nm = drive_column(&JointDriveParameters::torque_limit_Nm);  // 0 = none
+    DriveMode drive = DriveMode::kTorque;
+    Vec position_kp = Vec::Zero();  // [Nm/rad], kPositionLoop only (> 0 there)
+    Vec position_kd = Vec::Zero();  // [Nms/rad], kPositionLoop only (>= 0)
+    bool position_gravity_feedforward = true;  // kPositionLoop: add g_model(q_ref)
+  };
+
+  // A plant is usable as constructed (default options, at q = qd = 0).
+  Plant() {
+    std::string ignored;
+    init(Options{}, &ignored);
+  }
+
+  // Checks every option (finite; > 0 where a division or a stiffness needs it; the RK4
+  // stability of the elastic joints). On failure returns false, says which field and why,
+  // and keeps the previous options. On success the plant is reset to q = qd = 0.
+  bool init(const Options& options, std::string* error) {
+    std::string why;
+    if (!validate(options, why)) {
+      if (error != nullptr) *error = "sil::Plant<" + std::string(Robot::kName) + ">::init: " + why;
+      return false;
+    }
+    options_ = options;
+    reset(Vec::Zero(), Vec::Zero());
+    return true;
+  }
+  const Options& options() const { return options_; }
+
+  // Start state; time and the energy ledger restart from zero, dummy heads go to rest.
+  // Elastic: theta0 = q0 + K^-1 g_true(q0) (springs hold the arm), thetad0 = qd0.
+  // Non-finite input: the state is set to zero and false is returned.
+  bool reset(const Vec& q0, const Vec& qd0) {
+    const bool ok = detail::all_finite(q0) && detail::all_finite(qd0);
+    x_.q = ok ? q0 : Vec::Zero();
+    x_.qd = ok ? qd0 : Vec::Zero();
+    t_s_ = 0.0;
+    contacts_.reset_heads();
+    payload_state_ = payload_mask(t_s_);
+    if (options_.elastic) {
+      Vec g;
+      true_gravity(x_.q, g);
+      x_.theta = x_.q + g.cwiseQuotient(options_.stiffness_Nm_per_rad);
+      x_.theta_dot = x_.qd;
+    } else {
+      x_.theta = x_.q;
+      x_.theta_dot = x_.qd;
+    }
+    x_.actuator_work = x_.dissipated = x_.external_work = 0.0;
+    command_.setZero();
+    if (options_.drive == DriveMode::kPositionLoop) command_ = x_.q;
+    refresh_gravity_feedforward();
+    diverged_ = false;
+    rejected_commands_ = 0;
+    refresh_outputs();
+    initial_energy_ = kinetic_energy() + potential_energy();
+    return ok;
+  }
+
+  // Command held over the next advance(): tau_m [Nm] (kTorque) or q_ref [rad] (kPositionLoop).
+  // The outputs (qdd, tau_*, reports) are refreshed for the new command at once.
+  // A non-finite command is refused (false, the previous command stays, counted).
+  bool set_command(const Vec& u) {
+    if (!detail::all_finite(u)) {
+      ++rejected_commands_;
+      return false;
+    }
+    command_ = u;
+    refresh_gravity_feedforward();
+    refresh_outputs();
+    return true;
+  }
+  int rejected_commands() const { return rejected_commands_; }
+
+  // Integrates over duration_s (> 0, finite) with ceil(duration / integration_dt_s) equal
+  // RK4 substeps. Payloads attach/detach at substep boundaries. If the state ever becomes
+  // non-finite (e.g. a far too stiff contact), the last finite state is kept, time still
+  // advances, and diverged() turns true for good (until reset()).
+  void advance(double duration_s) {
+    if (!std::isfinite(duration_s) || !(duration_s > 0.0)) return;
+    const double n_real = std::ceil(duration_s / options_.integration_dt_s - 1e-9);
+    const long steps = n_real < 1.0 ? 1L : static_cast<long>(n_real);
+    const double h = duration_s / static_cast<double>(steps);
+    const double t0 = t_s_;
+    for (long k = 0; k < steps; ++k) {
+      const double t = t0 + static_cast<double>(k) * h;
+      update_payload_state(t);
+      if (!diverged_) rk4_step(t, h);
+    }
+    t_s_ = t0 + duration_s;
+    update_payload_state(t_s_);
+    refresh_outputs();
+  }
+
+  double time_s() const { return t_s_; }
+  const Vec& q() const { return x_.q; }
+  const Vec& qd() const { return x_.qd; }
+  const Vec& qdd() const { return out_.qdd; }
+  const Vec& theta() const { return x_.theta; }          // = q when rigid
+  const Vec& theta_dot() const { return x_.theta_dot; }  // = qd when rigid
+  bool diverged() const { return diverged_; }
+
+  // What a link-side joint torque sensor reads: elastic K(theta-q)+D(thetad-qd); rigid
+  // tau_m - tau_F.
+  Vec tau_joint() const { return out_.tau_joint; }
+  Vec tau_motor() const { return out_.tau_motor; }        // after the loop and saturation
+  Vec tau_friction() const { return out_.tau_friction; }  // tau_F (opposes the motion)
+  Vec tau_external() const { return out_.tau_external; }  // sum J_K^T F_K, ground truth
+  // Joint torque the payload exerts on the arm (-(M_p qdd + b_p)); 0 without payload.
+  Vec tau_payload() const { return out_.tau_payload; }
+  // Wrench (force; torque about the flange origin; root frame) of everything beyond the
+  // flange = Robot::kTipBody pose * kTipOffset: contacts there and the payload's
+  // m (gravity - a_com).
+  Vec6 wrist_wrench() const { return out_.wrist; }
+  // Tip link (flange) position in the root frame.
+  Vec3 flange_position() const { return out_.flange_p; }
+
+  // Energies [J] (root-frame gravity of the generated model).
+  // kinetic: mass_scale * T(q,qd) + payload 1/2 m |v_c|^2 + (elastic) 1/2 thetad^T B thetad
+  double kinetic_energy() const {
+    double e = options_.mass_scale * Robot::kinetic_energy(x_.q, x_.qd) + payload_kinetic(x_);
+    if (options_.elastic) {
+      e += 0.5 * x_.theta_dot.dot(options_.motor_inertia_kgm2.cwiseProduct(x_.theta_dot));
+    }
+    return e;
+  }
+  // potential: mass_scale * U(q) + payload -m g.p_c + (elastic) 1/2 (theta-q)^T K (theta-q)
+  double potential_energy() const {
+    double e = options_.mass_scale * Robot::potential_energy(x_.q) + payload_potential(x_.q);
+    if (options_.elastic) {
+      const Vec d = x_.theta - x_.q;
+      e += 0.5 * d.dot(options_.stiffness_Nm_per_rad.cwiseProduct(d));
+    }
+    return e;
+  }
+  double actuator_work_J() const { return x_.actuator_work; }  // int tau_m . (theta_dot|qd)
+  double dissipated_J() const { return x_.dissipated; }        // friction + joint damping >= 0
+  // int tau_ext . qd dt, plus the energy step when a payload attaches/detaches while moving.
+  double external_work_J() const { return x_.external_work; }
+  // E(t) - E(0) - (actuator - dissipated + external): 0 up to integration error.
+  double energy_balance_residual_J() const {
+    return kinetic_energy() + potential_energy() - initial_energy_ -
+           (x_.actuator_work - x_.dissipated + x_.external_work);
+  }
+
+  ContactSet<Robot>& contacts() { return contacts_; }
+  const ContactSet<Robot>& contacts() const { return contacts_; }
+
+  // Friction law of one joint (exposed for tests and for the scenario's friction models).
+  static double friction_torque(const FrictionJoint& f, double v) {
+    // exp(-x) underflows past x ~ 708; the Stribeck bump is long gone by then.
+    const double x = (v / f.vs) * (v / f.vs);
+    const double stribeck = x < 700.0 ? (f.fs - f.fc) * std::exp(-x) : 0.0;
+    return f.fv * v + (f.fc + stribeck) * std::tanh(v / f.v_eps);
+  }
+
+ private:
+  static constexpr int kMaxPayloads = ContactSet<Robot>::kMaxPayloads;
+
+  struct State {
+    Vec q = Vec::Zero(), qd = Vec::Zero(), theta = Vec::Zero(), theta_dot = Vec::Zero();
+    double actuator_work = 0.0, dissipated = 0.0, external_work = 0.0;
+  };
+  struct Derivative {
+    Vec qd = Vec::Zero(), qdd = Vec::Zero(), theta_dot = Vec::Zero(), theta_ddot = Vec::Zero();
+    double actuator_power = 0.0, dissipated_power = 0.0, external_power = 0.0;
+  };
+  struct Outputs {
+    Vec qdd = Vec::Zero(), tau_joint = Vec::Zero(), tau_motor = Vec::Zero();
+    Vec tau_friction = Vec::Zero(), tau_external = Vec::Zero(), tau_payload = Vec::Zero();
+    Vec6 wrist = Vec6::Zero();
+    Vec3 flange_p = Vec3::Zero();
+  };
+
+  static std::array<FrictionJoint, N> default_friction() {
+    std::array<FrictionJoint, N> f{};
+    for (int i = 0; i < N; ++i) {
+      const JointDriveParameters& d = Robot::kDrive[static_cast<std::size_t>(i)];
+      f[static_cast<std::size_t>(i)] =
+          FrictionJoint{d.viscous_Nms, d.coulomb_Nm, d.stribeck_Nm, d.stribeck_velocity,
+                        d.smoothing_velocity};
+    }
+    return f;
+  }
+  static Vec drive_column(double JointDriveParameters::*field) {
+    Vec v;
+    for (int i = 0; i < N; ++i) v(i) = Robot::kDrive[static_cast<std::size_t>(i)].*field;
+    return v;
+  }
+
+  static bool validate(const Options& o, std::string& why) {
+    auto fail = [&why](const std::string& m) {
+      why = m;
+      return false;
+    };
+    auto joint = [](const char* field, int i) {
+      return std::string(field) + "(" + std::to_string(i) + ") [" +
+             Robot::kJointNames[static_cast<std::size_t>(i)] + "]";
+    };
+    if (!(std::isfinite(o.integration_dt_s) && o.integration_dt_s > 0.0 &&
+          o.integration_dt_s <= 0.01)) {
+      return fail("integration_dt_s must be in (0, 0.01] s (got " +
+                  std::to_string(o.integration_dt_s) + ")");
+    }
+    if (!(std::isfinite(o.mass_scale) && o.mass_scale > 0.0)) {
+      return fail("mass_scale must be finite and > 0 (got " + std::to_string(o.mass_scale) + ")");
+    }
+    for (int i = 0; i < N; ++i) {
+      if (!(std::isfinite(o.torque_limit_Nm(i)) && o.torque_limit_Nm(i) >= 0.0)) {
+        return fail(joint("torque_limit_Nm", i) + " must be finite and >= 0 (0 = no limit)");
+      }
+    }
+    if (o.friction) {
+      for (int i = 0; i < N; ++i) {
+        const FrictionJoint& f = o.friction_params[static_cast<std::size_t>(i)];
+        const std::string j = joint("friction_params", i);
+        if (!(std::isfinite(f.fv) && std::isfinite(f.fc) && std::isfinite(f.fs) &&
+              std::isfinite(f.vs) && std::isfinite(f.v_eps))) {
+          return fail(j + ": every field must be finite");
+        }
+        if (f.fv < 0.0 || f.fc < 0.0 || f.fs < 0.0) {
+          return fail(j + ": fv, fc, fs must be >= 0 (friction dissipates)");
+        }
+        if (!(f.vs > 0.0) || !(f.v_eps > 0.0)) {
+          return fail(j + ": vs and v_eps must be > 0 (they divide the velocity)");
+        }
+      }
+    }
+    if (o.elastic) {
+      for (int i = 0; i < N; ++i) {
+        const double K = o.stiffness_Nm_per_rad(i), D = o.damping_Nms_per_rad(i);
+        const double B = o.motor_inertia_kgm2(i);
+        if (!(std::isfinite(K) && K > 0.0)) {
+          return fail(joint("stiffness_Nm_per_rad", i) +
+                      " must be finite and > 0 for elastic joints (robot config default is " +
+                      std::to_string(Robot::kDrive[static_cast<std::size_t>(i)].stiffness) + ")");
+        }
+        if (!(std::isfinite(D) && D >= 0.0)) {
+          return fail(joint("damping_Nms_per_rad", i) + " must be finite and >= 0");
+        }
+        if (!(std::isfinite(B) && B > 0.0)) {
+          return fail(joint("motor_inertia_kgm2", i) +
+                      " must be finite and > 0 for elastic joints (robot config default is " +
+                      std::to_string(Robot::kDrive[static_cast<std::size_t>(i)].motor_inertia) +
+                      ")");
+        }
+        // RK4 is stable on the imaginary axis up to |lambda h| = 2.83; the motor-side
+        // oscillator has lambda = sqrt(K/B) (the link side only raises it slightly), so keep
+        // h sqrt(K/B) well inside at 1.0.
+        if (o.integration_dt_s * std::sqrt(K / B) > 1.0) {
+          return fail(joint("stiffness_Nm_per_rad", i) + " / motor_inertia_kgm2: sqrt(K/B) = " +
+                      std::to_string(std::sqrt(K / B)) + " rad/s is too fast for integration_dt_s " +
+                      std::to_string(o.integration_dt_s) + " (need dt*sqrt(K/B) <= 1)");
+        }
+      }
+    }
+    if (o.drive == DriveMode::kPositionLoop) {
+      for (int i = 0; i < N; ++i) {
+        if (!(std::isfinite(o.position_kp(i)) && o.position_kp(i) > 0.0)) {
+          return fail(joint("position_kp", i) + " must be finite and > 0 in kPositionLoop");
+        }
+        if (!(std::isfinite(o.position_kd(i)) && o.position_kd(i) >= 0.0)) {
+          return fail(joint("position_kd", i) + " must be finite and >= 0 in kPositionLoop");
+        }
+      }
+    } else if (o.drive != DriveMode::kTorque) {
+      return fail("drive is not a DriveMode");
+    }
+    return true;
+  }
+
+  // --- dynamics ------------------------------------------------------------------------------
+  void true_gravity(const Vec& q, Vec& g) const {
+    Robot::gravity_torque(q, g);
+    g *= options_.mass_scale;
+    if (payload_state_ == 0U) return;
+    Jac J;
+    const Vec3 grav(Robot::kGravity[0], Robot::kGravity[1], Robot::kGravity[2]);
+    for_each_active_payload([&](const auto& e) {
+      Robot::point_jacobian(Robot::kTipBody, e.point_in_body, q, J);
+      g.noalias() -= J.template topRows<3>().transpose() * (e.payload.mass_kg * grav);
+    });
+  }
+
+  void refresh_gravity_feedforward() {
+    if (options_.drive == DriveMode::kPositionLoop && options_.position_gravity_feedforward) {
+      Robot::gravity_torque(command_, gravity_ff_);  // the controller's model: no mass error
+    } else {
+      gravity_ff_.setZero();
+    }
+  }
+
+  Vec motor_torque(const State& x) const {
+    Vec tau;
+    if (options_.drive == DriveMode::kPositionLoop) {
+      const Vec& pos = options_.elastic ? x.theta : x.q;
+      const Vec& vel = options_.elastic ? x.theta_dot : x.qd;
+      tau = options_.position_kp.cwiseProduct(command_ - pos) -
+            options_.position_kd.cwiseProduct(vel) + gravity_ff_;
+    } else {
+      tau = command_;
+    }
+    for (int i = 0; i < N; ++i) {
+      const double lim = options_.torque_limit_Nm(i);
+      if (lim > 0.0) tau(i) = std::clamp(tau(i), -lim, lim);
+    }
+    return tau;
+  }
+
+  // xdot = f(t, x). With `refresh` the outputs, reports and wrist wrench are refreshed.
+  void derivative(double t, const State& x, Derivative& dx, bool refresh) {
+    const Vec tau_m = motor_torque(x);
+    const Vec& v_m = options_.elastic ? x.theta_dot : x.qd;
+    Vec tau_f = Vec::Zero();
+    if (options_.friction) {
+      for (int i = 0; i < N; ++i) {
+        tau_f(i) = friction_torque(options_.friction_params[static_cast<std::size_t>(i)], v_m(i));
+      }
+    }
+    Vec tau_ext = Vec::Zero();
+    BodyPoses poses;
+    const bool kin = refresh || contacts_.needs_kinematics();
+    if (kin) {
+      Robot::forward_kinematics(x.q, poses);
+      contacts_.evaluate(t, x.q, x.qd, poses, refresh, tau_ext, refresh ? &out_.wrist : nullptr);
+    }
+    Vec tau_j;
+    Vec tau_link;
+    if (options_.elastic) {
+      tau_j = options_.stiffness_Nm_per_rad.cwiseProduct(x.theta - x.q) +
+              options_.damping_Nms_per_rad.cwiseProduct(x.theta_dot - x.qd);
+      tau_link = tau_j + tau_ext;
+      dx.theta_ddot = (tau_m - tau_f - tau_j).cwiseQuotient(options_.motor_inertia_kgm2);
+    } else {
+      tau_j = tau_m - tau_f;
+      tau_link = tau_j + tau_ext;
+      dx.theta_ddot.setZero();
+    }
+    Vec tau_p = Vec::Zero();
+    if (payload_state_ == 0U) {
+      // (s M) qdd = tau - s (c + g)  <=>  qdd = FD_model(q, qd, tau / s)
+      Robot::forward_dynamics(x.q, x.qd, Vec(tau_link / options_.mass_scale), dx.qdd);
+    } else {
+      // Point-mass payload at the CoM c: (s M + m Jc^T Jc) qdd + s(c+g) + m Jc^T (Jcdot qd - gravity) = tau
+      Mat M;
+      Robot::mass_matrix(x.q, M);
+      M *= options_.mass_scale;
+      Vec bias;
+      const Vec zero = Vec::Zero();
+      Robot::inverse_dynamics(x.q, x.qd, zero, bias);
+      bias *= options_.mass_scale;
+      Mat Mp = Mat::Zero();
+      Vec bp = Vec::Zero();
+      Jac J;
+      Vec6 jdqd;
+      const Vec3 grav(Robot::kGravity[0], Robot::kGravity[1], Robot::kGravity[2]);
+      for_each_active_payload([&](const auto& e) {
+        Robot::point_jacobian(Robot::kTipBody, e.point_in_body, x.q, J);
+        Robot::point_jacobian_dot_qd(Robot::kTipBody, e.point_in_body, x.q, x.qd, jdqd);
+        const double m = e.payload.mass_kg;
+        Mp.noalias() += m * J.template topRows<3>().transpose() * J.template topRows<3>();
+        bp.noalias() += m * J.template topRows<3>().transpose() * (jdqd.template head<3>() - grav);
+      });
+      const Mat Mt = M + Mp;
+      dx.qdd = Mt.llt().solve(tau_link - bias - bp);
+      tau_p = -(Mp * dx.qdd + bp);
+      if (refresh) add_payload_wrench(x, dx.qdd, poses);
+    }
+    dx.qd = x.qd;
+    dx.theta_dot = options_.elastic ? x.theta_dot : x.qd;
+    dx.actuator_power = tau_m.dot(v_m);
+    dx.dissipated_power = tau_f.dot(v_m);
+    if (options_.elastic) {
+      const Vec rel = x.theta_dot - x.qd;
+      dx.dissipated_power += rel.dot(options_.damping_Nms_per_rad.cwiseProduct(rel));
+    }
+    dx.external_power = tau_ext.dot(x.qd);
+    if (refresh) {
+      out_.qdd = dx.qdd;
+      out_.tau_motor = tau_m;
+      out_.tau_friction = tau_f;
+      out_.tau_joint = tau_j;
+      out_.tau_external = tau_ext;
+      out_.tau_payload = tau_p;
+      Eigen::Matrix3d Rs;
+      Vec3 ps;
+      ContactSet<Robot>::sensor_frame(poses, Rs, ps);
+      out_.flange_p = ps;
+      contacts_.heads_latch_acceleration();
+    }
+  }
+
+  // The payload pushes on the flange with m (gravity - a_c), a_c = Jc qdd + Jcdot qd.
+  void add_payload_wrench(const State& x, const Vec& qdd, const BodyPoses& poses) {
+    Eigen::Matrix3d Rs;
+    Vec3 ps;
+    ContactSet<Robot>::sensor_frame(poses, Rs, ps);
+    const Vec3 grav(Robot::kGravity[0], Robot::kGravity[1], Robot::kGravity[2]);
+    Jac J;
+    Vec6 jdqd;
+    const auto& tip = poses[static_cast<std::size_t>(Robot::kTipBody)];
+    for_each_active_payload([&](const auto& e) {
+      Robot::point_jacobian(Robot::kTipBody, e.point_in_body, x.q, J);
+      Robot::point_jacobian_dot_qd(Robot::kTipBody, e.point_in_body, x.q, x.qd, jdqd);
+      const Vec3 a = J.template topRows<3>() * qdd + jdqd.template head<3>();
+      const Vec3 F = e.payload.mass_kg * (grav - a);
+      const Vec3 p = tip.p + tip.R * e.point_in_body;
+      out_.wrist.template head<3>() += F;
+      out_.wrist.template tail<3>() += (p - ps).cross(F);
+    });
+  }
+
+  void rk4_step(double t, double h) {
+    const State x0 = x_;
+    Derivative k1, k2, k3, k4;
+    contacts_.heads_begin();
+    derivative(t, x0, k1, false);
+    contacts_.heads_stage_done(1.0, 0.5 * h);
+    derivative(t + 0.5 * h, stage(x0, k1, 0.5 * h), k2, false);
+    contacts_.heads_stage_done(2.0, 0.5 * h);
+    derivative(t + 0.5 * h, stage(x0, k2, 0.5 * h), k3, false);
+    contacts_.heads_stage_done(2.0, h);
+    derivative(t + h, stage(x0, k3, h), k4, false);
+    contacts_.heads_stage_done(1.0, 0.0);
+    const double w = h / 6.0;
+    State x1 = x0;
+    x1.q += w * (k1.qd + 2.0 * k2.qd + 2.0 * k3.qd + k4.qd);
+    x1.qd += w * (k1.qdd + 2.0 * k2.qdd + 2.0 * k3.qdd + k4.qdd);
+    if (options_.elastic) {
+      x1.theta += w * (k1.theta_dot + 2.0 * k2.theta_dot + 2.0 * k3.theta_dot + k4.theta_dot);
+      x1.theta_dot +=
+          w * (k1.theta_ddot + 2.0 * k2.theta_ddot + 2.0 * k3.theta_ddot + k4.theta_ddot);
+    } else {
+      x1.theta = x1.q;
+      x1.theta_dot = x1.qd;
+    }
+    x1.actuator_work += w * (k1.actuator_power + 2.0 * k2.actuator_power +
+                             2.0 * k3.actuator_power + k4.actuator_power);
+    x1.dissipated += w * (k1.dissipated_power + 2.0 * k2.dissipated_power +
+                          2.0 * k3.dissipated_power + k4.dissipated_power);
+    x1.external_work += w * (k1.external_power + 2.0 * k2.external_power +
+                             2.0 * k3.external_power + k4.external_power);
+    contacts_.heads_commit(h);
+    const bool finite = detail::all_finite(x1.q) && detail::all_finite(x1.qd) && detail::all_finite(x1.theta) &&
+                        detail::all_finite(x1.theta_dot) && std::isfinite(x1.actuator_work) &&
+                        std::isfinite(x1.dissipated) && std::isfinite(x1.external_work) &&
+                        contacts_.heads_finite();
+    if (finite) {
+      x_ = x1;
+    } else {
+      contacts_.heads_restore();
+      diverged_ = true;
+    }
+  }
+
+  State stage(const State& x0, const Derivative& k, double a) const {
+    State s = x0;
+    s.q += a * k.qd;
+    s.qd += a * k.qdd;
+    if (options_.elastic) {
+      s.theta += a * k.theta_dot;
+      s.theta_dot += a * k.theta_ddot;
+    } else {
+      s.theta = s.q;
+      s.theta_dot = s.qd;
+    }
+    return s;
+  }
+
+  void refresh_outputs() {
+    Derivative d;
+    contacts_.heads_begin();  // stage state = committed state
+    derivative(t_s_, x_, d, true);
+  }
+
+  // --- payloads ------------------------------------------------------------------------------
+  template <class F>
+  void for_each_active_payload(F&& f) const {
+    int i = 0;
+    for (const auto& e : contacts_.entries_) {
+      if (e.kind != ContactKind::kPayload) continue;
+      if (i < kMaxPayloads && ((payload_state_ >> i) & 1U) != 0U) f(e);
+      ++i;
+    }
+  }
+  unsigned payload_mask(double t) const {
+    unsigned mask = 0U;
+    int i = 0;
+    for (const auto& e : contacts_.entries_) {
+      if (e.kind != ContactKind::kPayload) continue;
+      if (i < kMaxPayloads && contacts_.payload_active(e, t)) mask |= (1U << i);
+      ++i;
+    }
+    return mask;
+  }
+  // Attaching a mass to a moving arm changes its energy without any force in the model: the
+  // step is booked as external work so that the balance still closes.
+  void update_payload_state(double t) {
+    const unsigned mask = payload_mask(t);
+    if (mask == payload_state_) return;
+    const double before = kinetic_energy() + potential_energy();
+    payload_state_ = mask;
+    x_.external_work += kinetic_energy() + potential_energy() - before;
+  }
+  double payload_kinetic(const State& x) const {
+    if (payload_state_ == 0U) return 0.0;
+    double e = 0.0;
+    Jac J;
+    for_each_active_payload([&](const auto& p) {
+      Robot::point_jacobian(Robot::kTipBody, p.point_in_body, x.q, J);
+      const Vec3 v = J.template topRows<3>() * x.qd;
+      e += 0.5 * p.payload.mass_kg * v.squaredNorm();
+    });
+    return e;
+  }
+  double payload_potential(const Vec& q) const {
+    if (payload_state_ == 0U) return 0.0;
+    BodyPoses poses;
+    Robot::forward_kinematics(q, poses);
+    const auto& tip = poses[static_cast<std::size_t>(Robot::kTipBody)];
+    const Vec3 grav(Robot::kGravity[0], Robot::kGravity[1], Robot::kGravity[2]);
+    double e = 0.0;
+    for_each_active_payload([&](const auto& p) {
+      e -= p.payload.mass_kg * grav.dot(tip.p + tip.R * p.point_in_body);
+    });
+    return e;
+  }
+
+  Options options_;
+  State x_;
+  Outputs out_;
+  Vec command_ = Vec::Zero();
+  Vec gravity_ff_ = Vec::Zero();
+  double t_s_ = 0.0;
+  double initial_energy_ = 0.0;
+  unsigned payload_state_ = 0U;
+  bool diverged_ = false;
+  int rejected_commands_ = 0;
+  ContactSet<Robot> contacts_;
+};
+
+}  // namespace momenta::sil

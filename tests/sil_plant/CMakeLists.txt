@@ -1,0 +1,35 @@
+# tests/sil_plant/: proof of the SIL plant (platform/sil) on panda (7R), ur5 (6R), planar2r.
+#   test_sil_plant            CppUTest: energy balance, agreement with KDL and closed forms,
+#                             contacts, payload, sensors, bad input, no heap in advance()
+#   sil_plant_product_flags   compile-only: the plant headers under product flags
+#                             (-fno-exceptions -fno-rtti -Wshadow -Werror) for every robot
+#   sil-plant-bench           µs per advance(1 ms) at 10 kHz (built -O2; not a ctest)
+if(NOT TARGET momenta_sil_plant)
+  return()
+endif()
+
+set(sil_robots momenta_robot_panda momenta_robot_ur5 momenta_robot_planar2r)
+if(NOT TARGET momenta_kdl_reference)
+  message(STATUS "tests/sil_plant: no momenta_kdl_reference, skipped")
+  return()
+endif()
+
+momenta_add_cpputest(test_sil_plant
+  SOURCES test_energy.cpp test_reference.cpp test_contacts.cpp test_sensors.cpp test_bad_input.cpp
+  LIBS momenta_sil_plant momenta_kdl_reference ${sil_robots}
+  LABELS sil sil_plant)
+# The KDL reference reads the same URDFs the models were generated from.
+foreach(id panda ur5 planar2r)
+  get_target_property(urdf momenta_robot_${id} MOMENTA_URDF)
+  target_compile_definitions(test_sil_plant PRIVATE MOMENTA_URDF_${id}="${urdf}")
+endforeach()
+
+add_library(sil_plant_product_flags OBJECT product_flags.cpp)
+target_link_libraries(sil_plant_product_flags PRIVATE momenta_sil_plant ${sil_robots})
+momenta_product_flags(sil_plant_product_flags)
+add_dependencies(test_sil_plant sil_plant_product_flags)
+
+add_executable(sil-plant-bench sil_plant_bench.cpp)
+target_link_libraries(sil-plant-bench PRIVATE momenta_sil_plant momenta_robot_panda)
+momenta_tool_flags(sil-plant-bench)
+target_compile_options(sil-plant-bench PRIVATE -O2)  # after the build type's -O1: wins
