@@ -17,6 +17,9 @@ endif()
 if(MOMENTA_TARGET_ONLY)
   set(MOMENTA_HOST_TOOLS OFF)
 endif()
+# Cross builds with an emulator (aarch64 + qemu-aarch64): also the core/ CppUTest suites,
+# run by ctest through CMAKE_CROSSCOMPILING_EMULATOR; still no codegen/KDL/bench tools.
+option(MOMENTA_CROSS_UNIT_TESTS "Target-only build: also build and ctest tests/core" OFF)
 
 include(MomentaWarnings)
 
@@ -37,4 +40,8 @@ if(MOMENTA_HOST_TOOLS)
   endif()
 else()
   add_subdirectory(toolchains/target_check)
+  if(MOMENTA_CROSS_UNIT_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+  endif()
 endif()

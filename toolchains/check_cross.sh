@@ -9,7 +9,9 @@
 # -fno-exceptions -fno-rtti), if a program does not fit the toolchain's memory budget,
 # if heap functions are linked, or (single-precision FPU) if software double arithmetic
 # is (toolchains/target_check). Then prints flash/RAM per shipped robot and the largest
-# stack frames of the generated functions. aarch64 programs are also run under qemu-aarch64.
+# stack frames of the generated functions. aarch64 programs are also run under qemu-aarch64,
+# and the tests/core CppUTest suites are built for aarch64 and run by ctest under
+# qemu-aarch64 (preset aarch64: MOMENTA_CROSS_UNIT_TESTS, CMAKE_CROSSCOMPILING_EMULATOR).
 # Exits non-zero if any target failed; the other targets are still checked.
 set -uo pipefail
 
@@ -52,12 +54,13 @@ report_sizes() {  # report_sizes SIZE_TOOL DIR SUFFIX
 failed=()
 for target in "${targets[@]}"; do
   dir="$ROOT/build/$target"
+  target_start=$SECONDS
   case "$target" in
     cortex-m7|cortex-m4f) compiler=arm-none-eabi-g++ size_tool=arm-none-eabi-size suffix=.elf
                           scalar=double; [[ "$target" == cortex-m4f ]] && scalar=float
                           pkgs="gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib" ;;
     aarch64) compiler=aarch64-linux-gnu-g++ size_tool=aarch64-linux-gnu-size suffix="" scalar=double
-             pkgs="crossbuild-essential-arm64 qemu-user" ;;
+             pkgs="crossbuild-essential-arm64 qemu-user libcpputest-dev:arm64" ;;
     *) log "unknown target '$target' (cortex-m7, cortex-m4f, aarch64)"; failed+=("$target"); continue ;;
   esac
   if ! command -v "$compiler" >/dev/null; then
@@ -65,7 +68,16 @@ for target in "${targets[@]}"; do
     failed+=("$target")
     continue
   fi
-  if [[ ! -f "$dir/build.ninja" ]]; then
+  # aarch64's unit tests need CppUTest built for arm64 (Debian multiarch).
+  if [[ "$target" == aarch64 && ! -f /usr/lib/aarch64-linux-gnu/pkgconfig/cpputest.pc ]]; then
+    log "aarch64: libcpputest-dev:arm64 not installed (dpkg --add-architecture arm64;" \
+        "apt-get update; apt-get install libcpputest-dev:arm64)"
+    failed+=("$target")
+    continue
+  fi
+  # aarch64 is always re-configured: a build folder from before MOMENTA_CROSS_UNIT_TESTS
+  # would otherwise keep building without the unit tests.
+  if [[ ! -f "$dir/build.ninja" || "$target" == aarch64 ]]; then
     log "$target: configuring"
     mkdir -p "$ROOT/build"
     if ! cmake --preset "$target" -S "$ROOT" "${launcher[@]}" >"$dir.configure.log" 2>&1; then
@@ -98,6 +110,14 @@ for target in "${targets[@]}"; do
         failed+=("$target")
       fi
     done
+    log "aarch64: tests/core CppUTest suites under qemu-aarch64 (ctest)"
+    # --no-tests=error: a build without the suites (MOMENTA_CROSS_UNIT_TESTS off) must not pass.
+    if ctest --test-dir "$dir" --output-on-failure --no-tests=error -j "$JOBS"; then
+      log "aarch64: configure + build + runs took $((SECONDS - target_start)) s"
+    else
+      log "aarch64: unit tests FAILED under qemu-aarch64"
+      failed+=("$target")
+    fi
   fi
 done
 

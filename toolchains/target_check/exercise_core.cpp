@@ -1,7 +1,7 @@
 // Target check for core/: the per-cycle classes of core/include/momenta, instantiated for
 // the default robot in the target's scalar (MOMENTA_SCALAR: double on cortex-m7, float on
 // cortex-m4f) and run as one cycle of the pipeline the controller will run:
-//   velocity observer -> residuals -> detection -> isolation.
+//   velocity observer -> residuals -> detection -> isolation -> reaction -> control.
 // Inputs come from volatile objects and results go to one, so nothing folds away; the
 // build proves core/ compiles with product flags, links, and pulls in no heap
 // (check_elf.cmake) and, on cortex-m4f, no software double arithmetic.
@@ -17,6 +17,10 @@
 #include <momenta/estimation/reduced_order_velocity_observer.h>
 #include <momenta/identification/payload.h>
 #include <momenta/residuals/residuals.h>
+#include <momenta/control/cartesian_impedance.h>
+#include <momenta/control/joint_controllers.h>
+#include <momenta/reaction/reaction_manager.h>
+#include <momenta/reaction/task_preservation.h>
 
 namespace {
 
@@ -114,6 +118,53 @@ __attribute__((noinline)) int one_cycle() {
   momenta::WristFtFusion<Robot, S> fusion(wp);
   bad += fusion.update(q, Robot::Vector6<S>::Zero(), dt, faults) != momenta::Status::kOk;
   bad += fusion.classify(momentum.residual(), faults) != momenta::Status::kOk;
+
+  // Control and reaction: the nominal controller, then the reaction manager's command.
+  using Gains = momenta::JointGains<Robot, S>;
+  const Gains gains = Gains::uniform(momenta::scalar::from_double<S>(100.0), momenta::scalar::from_double<S>(20.0));
+  V tau_nominal;
+  momenta::JointPdGravity<Robot, S> pd(gains);
+  bad += pd.compute(q, qd, tau_j, V::Zero(), tau_nominal, faults) != momenta::Status::kOk;
+  sink(tau_nominal);
+  momenta::ComputedTorque<Robot, S> computed(gains);
+  bad += computed.compute(q, qd, tau_j, V::Zero(), V::Zero(), tau_nominal, faults) != momenta::Status::kOk;
+  sink(tau_nominal);
+  momenta::CartesianImpedance<Robot, S> impedance(momenta::CartesianImpedance<Robot, S>::Params::uniform(
+      momenta::scalar::from_double<S>(500.0), momenta::scalar::from_double<S>(50.0),
+      momenta::scalar::from_double<S>(40.0), momenta::scalar::from_double<S>(4.0)));
+  typename Robot::Pose<S> tip;
+  Robot::tip_pose(q, tip);
+  V tau_impedance;
+  const momenta::Status is = impedance.compute(q, qd, tip.p, tip.R, Robot::Vector6<S>::Zero(), tau_impedance, faults);
+  bad += is != momenta::Status::kOk && is != momenta::Status::kIllConditioned;
+  sink(tau_impedance);
+
+  using Manager = momenta::ReactionManager<Robot, S>;
+  typename Manager::Params mp;
+  mp.portfolio.by_severity = {{momenta::Strategy::kNone, momenta::Strategy::kReflex, momenta::Strategy::kReflex,
+                               momenta::Strategy::kStopHold, momenta::Strategy::kStopHold}};
+  mp.reflex_gain.setConstant(momenta::scalar::from_double<S>(1.0));
+  mp.hold_gains = gains;
+  Manager manager(mp);
+  typename Manager::Inputs in;
+  in.q = q;
+  in.qd = qd;
+  in.residual_Nm = momentum.residual();
+  in.nominal.kind = Manager::CommandType::kTorque;
+  in.nominal.value = tau_nominal;
+  in.detected = detector.output().detected;
+  in.severity = detector.output().severity;
+  in.isolated_link = isolator.result().body;
+  typename Manager::CommandType command;
+  bad += manager.compute(in, dt, command, faults) != momenta::Status::kOk;
+  sink(command.value);
+  g_sink_int = static_cast<int>(command.kind);
+
+  momenta::TaskPreservingReflex<Robot, S> task(typename momenta::TaskPreservingReflex<Robot, S>::Params{});
+  typename Manager::CommandType task_command;
+  const momenta::Status ts = task.compute(q, momentum.residual(), tau_nominal, S(0), task_command, faults);
+  bad += ts != momenta::Status::kOk && ts != momenta::Status::kIllConditioned;
+  sink(task_command.value);
 
   sink(momentum.residual());
   g_sink = energy.residual();

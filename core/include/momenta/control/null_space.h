@@ -77,7 +77,14 @@ struct DynamicallyConsistentProjection {
     }
     const Eigen::LDLT<Matrix> mass_ldlt(mass_matrix);
     // M⁻¹ Jᵀ (N×6)
-    const Eigen::Matrix<S, Robot::kDof, 6> minv_jt = mass_ldlt.solve(masked_jacobian.transpose());
+    // Column by column: a matrix right-hand side goes through Eigen's blocked triangular
+    // solver, which takes a scratch buffer from the heap where alloca is unavailable
+    // (bare-metal newlib); vector solves never allocate.
+    Eigen::Matrix<S, Robot::kDof, 6> minv_jt;
+    for (int c = 0; c < 6; ++c) {
+      const typename Robot::template Vector<S> column = masked_jacobian.row(c).transpose();
+      minv_jt.col(c) = mass_ldlt.solve(column);
+    }
     Matrix6 a = masked_jacobian * minv_jt;
     for (int row = 0; row < 6; ++row) {
       if ((row_mask & (1u << row)) == 0u) {
@@ -96,7 +103,10 @@ struct DynamicallyConsistentProjection {
       projector.setZero();
       return Status::kIllConditioned;
     }
-    lambda = task_ldlt.solve(Matrix6::Identity());
+    for (int c = 0; c < 6; ++c) {
+      const typename Robot::template Vector6<S> unit = Robot::template Vector6<S>::Unit(c);
+      lambda.col(c) = task_ldlt.solve(unit);
+    }
     // N = I − Jᵀ Λ (J M⁻¹) ; J M⁻¹ = (M⁻¹ Jᵀ)ᵀ since M is symmetric.
     projector = Matrix::Identity() - masked_jacobian.transpose() * lambda * minv_jt.transpose();
     return Status::kOk;

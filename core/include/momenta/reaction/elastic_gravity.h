@@ -145,31 +145,49 @@ class ElasticGravity {
     return Status::kOk;
   }
 
+  // The model's constants converted to S at compile time: a runtime double -> float
+  // conversion is software double arithmetic on single-precision FPUs (Cortex-M4F).
+  template <std::size_t M>
+  static constexpr std::array<S, M> to_scalar(const std::array<double, M>& a) {
+    std::array<S, M> out{};
+    for (std::size_t i = 0; i < M; ++i) out[i] = static_cast<S>(a[i]);
+    return out;
+  }
+  template <std::size_t M>
+  static constexpr std::array<std::array<S, 3>, M> to_scalar(const std::array<std::array<double, 3>, M>& a) {
+    std::array<std::array<S, 3>, M> out{};
+    for (std::size_t i = 0; i < M; ++i) out[i] = to_scalar(a[i]);
+    return out;
+  }
+
   // The model's row-sum bound G_i = Σ_j G_ij (header); false for a prismatic joint.
   static bool model_gradient_row_bound(Vector& row_bound) {
+    static constexpr std::array<S, static_cast<std::size_t>(kDof)> kMass = to_scalar(Robot::kBodyMass);
+    static constexpr std::array<std::array<S, 3>, static_cast<std::size_t>(kDof)> kCom = to_scalar(Robot::kBodyCom);
+    static constexpr std::array<S, 3> kGravity = to_scalar(Robot::kGravity);
     row_bound.setZero();
     bool revolute = true;
     for (int j = 0; j < kDof; ++j) revolute = revolute && Robot::kJointTypes[static_cast<std::size_t>(j)] == JointType::kRevolute;
     // Segment lengths |o_{l+1} − o_l| are configuration independent (rigid body l).
-    typename Robot::template BodyPoses<double> poses;
-    Robot::forward_kinematics(typename Robot::template Vector<double>(Robot::template Vector<double>::Zero()), poses);
-    std::array<double, static_cast<std::size_t>(kDof)> segment{};
+    typename Robot::template BodyPoses<S> poses;
+    Robot::forward_kinematics(typename Robot::template Vector<S>(Robot::template Vector<S>::Zero()), poses);
+    std::array<S, static_cast<std::size_t>(kDof)> segment{};  // S throughout: no software double on single-precision targets
     for (int l = 0; l + 1 < kDof; ++l) segment[static_cast<std::size_t>(l)] = (poses[static_cast<std::size_t>(l + 1)].p - poses[static_cast<std::size_t>(l)].p).norm();
-    const double g_norm = Eigen::Vector3d(Robot::kGravity[0], Robot::kGravity[1], Robot::kGravity[2]).norm();
+    const S g_norm = Eigen::Matrix<S, 3, 1>(kGravity[0], kGravity[1], kGravity[2]).norm();
     for (int i = 0; i < kDof; ++i) {
-      double row = 0.0;
+      S row = S(0);
       for (int j = 0; j < kDof; ++j) {
         const int a = i > j ? i : j;
-        double entry = 0.0;
+        S entry = S(0);
         for (int k = a; k < kDof; ++k) {
-          const auto& com = Robot::kBodyCom[static_cast<std::size_t>(k)];
-          double d = Eigen::Vector3d(com[0], com[1], com[2]).norm();
+          const auto& com = kCom[static_cast<std::size_t>(k)];
+          S d = Eigen::Matrix<S, 3, 1>(com[0], com[1], com[2]).norm();
           for (int l = a; l < k; ++l) d += segment[static_cast<std::size_t>(l)];
-          entry += Robot::kBodyMass[static_cast<std::size_t>(k)] * d;
+          entry += kMass[static_cast<std::size_t>(k)] * d;
         }
         row += g_norm * entry;
       }
-      row_bound(i) = scalar::from_double<S>(row);
+      row_bound(i) = row;
     }
     return revolute;
   }
