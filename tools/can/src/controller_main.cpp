@@ -1,0 +1,200 @@
+// momenta-controller — the controller node on a SocketCAN interface (tools/can/README.md).
+//
+//   momenta-controller --iface vcan0 [--robot panda] [--rate HZ] [--cycles N | --seconds S]
+//                      [--fd] [--timer] [--wait-ms MS]
+//
+// Clock modes:
+//   lock-step (default): one cycle per complete joint-state sample received (the drives
+//     advance one period per command set), so the run is independent of the machine's
+//     speed (a VM under emulation). A cycle also runs when no complete sample came within
+//     --wait-ms of wall time, so the node's own timeout logic still sees a silent bus.
+//     Time passed to the node = cycle index × period.
+//   --timer: a periodic loop at --rate on CLOCK_MONOTONIC (DeadlineLoopTimer + LoopRunner);
+//     overruns are passed to the node (fault::kLoopOverrun); a WatchdogThread trips after
+//     max(20 periods, 20 ms) without progress and the node stops (fault::kWatchdog).
+// Prints one summary line at the end ("momenta-controller: ..."); exit 0 when the run
+// completed, 1 when the interface could not be opened, 2 on bad usage.
+#include "buffered_port.h"
+#include "options.h"
+
+#include <momenta/controller/controller_node.h>
+#include <momenta/drivers/socketcan_port.h>
+#include <momenta/platform/linux/linux_clock.h>
+#include <momenta/platform/linux/threads.h>
+#include <momenta/platform/loop_runner.h>
+#include <momenta/robots/panda.h>
+
+#include <poll.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <string>
+
+namespace {
+
+using Robot = momenta::robots::panda;
+using Node = momenta::controller::ControllerNode<Robot, double>;
+const char* const kProgram = "momenta-controller";
+
+void usage(FILE* out) {
+  std::fprintf(out,
+               "usage: %s --iface IFACE [--robot panda] [--rate HZ] [--cycles N | --seconds S]\n"
+               "          [--fd] [--timer] [--wait-ms MS]\n"
+               "  --iface IFACE  SocketCAN interface (vcan0, can0)\n"
+               "  --robot ID     robot model (built in: panda)\n"
+               "  --rate HZ      control rate = joint-state sample rate (default 1000)\n"
+               "  --cycles N     cycles to run (default 1000); --seconds S = S * rate cycles\n"
+               "  --fd           send commands and residuals as CAN FD frames\n"
+               "  --timer        periodic loop on the monotonic clock instead of lock-step\n"
+               "  --wait-ms MS   lock-step: wall time to wait for a sample before cycling anyway (default 2000)\n",
+               kProgram);
+}
+
+struct TimerBody final : momenta::platform::LoopBody {
+  Node* node = nullptr;
+  momenta::tools::BufferedPort* port = nullptr;
+  double period_s = 1e-3;
+  bool run_cycle(const momenta::platform::LoopTick& tick) override {
+    port->fill();
+    port->consumed();
+    node->run_cycle(static_cast<std::uint64_t>(static_cast<double>(tick.cycle) * period_s * 1e6), tick.overrun);
+    return true;
+  }
+};
+
+// The supervisor thread's verdict reaches the node lock-free (notify_watchdog_trip).
+void on_watchdog(void* context, const momenta::platform::linux_rt::WatchdogEvent& event) {
+  if (event.verdict == momenta::platform::WatchdogVerdict::kTripped) static_cast<Node*>(context)->notify_watchdog_trip();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string iface, robot = "panda";
+  double rate_hz = 1000.0, seconds = 0.0, cycles_d = 1000.0, wait_ms = 2000.0;
+  bool fd = false, timer = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (a == "--help" || a == "-h") {
+      usage(stdout);
+      return 0;
+    } else if (a == "--iface" && has_value) {
+      iface = argv[++i];
+    } else if (a == "--robot" && has_value) {
+      robot = argv[++i];
+    } else if (a == "--rate" && has_value) {
+      if (!momenta::tools::parse_positive(kProgram, "--rate", argv[++i], rate_hz)) return 2;
+    } else if (a == "--cycles" && has_value) {
+      if (!momenta::tools::parse_positive(kProgram, "--cycles", argv[++i], cycles_d)) return 2;
+    } else if (a == "--seconds" && has_value) {
+      if (!momenta::tools::parse_positive(kProgram, "--seconds", argv[++i], seconds)) return 2;
+    } else if (a == "--wait-ms" && has_value) {
+      if (!momenta::tools::parse_positive(kProgram, "--wait-ms", argv[++i], wait_ms)) return 2;
+    } else if (a == "--fd") {
+      fd = true;
+    } else if (a == "--timer") {
+      timer = true;
+    } else {
+      std::fprintf(stderr, "%s: unknown option or missing value: '%s'\n", kProgram, a.c_str());
+      usage(stderr);
+      return 2;
+    }
+  }
+  if (iface.empty()) {
+    std::fprintf(stderr, "%s: --iface IFACE is required\n", kProgram);
+    usage(stderr);
+    return 2;
+  }
+  if (robot != "panda") {
+    std::fprintf(stderr, "%s: --robot '%s' is not built into this program (built in: panda)\n", kProgram,
+                 robot.c_str());
+    return 2;
+  }
+  const long cycles = seconds > 0.0 ? static_cast<long>(seconds * rate_hz + 0.5) : static_cast<long>(cycles_d + 0.5);
+  if (cycles < 1 || rate_hz > 20000.0) {
+    std::fprintf(stderr, "%s: need at least one cycle and --rate <= 20000 (got %ld cycles at %g Hz)\n", kProgram,
+                 cycles, rate_hz);
+    return 2;
+  }
+
+  momenta::drivers::SocketCanPort socket_port;
+  momenta::drivers::SocketCanOptions so;
+  so.enable_fd = fd;
+  if (!socket_port.open(iface.c_str(), so)) {
+    std::fprintf(stderr, "%s: cannot open %s: %s\n", kProgram, iface.c_str(), socket_port.last_error());
+    return 1;
+  }
+  if (fd && !socket_port.fd_enabled()) {
+    std::fprintf(stderr, "%s: --fd asked but %s is classic-only (MTU 16)\n", kProgram, iface.c_str());
+    return 1;
+  }
+  Node::Config config = Node::default_config();
+  config.period_s = 1.0 / rate_hz;
+  config.fd_commands = fd;
+  config.fd_reports = fd;
+  // The node's big (Eigen, fixed-size) state lives on the heap once at start-up, not on the stack.
+  auto buffered = std::make_unique<momenta::tools::BufferedPort>(socket_port, Robot::kDof, config.ids);
+  auto node = std::make_unique<Node>(*buffered);
+  if (node->configure(config) != momenta::Status::kOk) {
+    std::fprintf(stderr, "%s: the default configuration was refused (fault word 0x%08x)\n", kProgram,
+                 node->fault_word());
+    return 1;
+  }
+  std::printf("%s: %s, %s frames, %g Hz, %ld cycles, %s\n", kProgram, iface.c_str(), fd ? "FD" : "classic",
+              rate_hz, cycles, timer ? "timer" : "lock-step");
+  std::fflush(stdout);
+
+  long waits_expired = 0;
+  if (timer) {
+    momenta::platform::linux_rt::LinuxLoopTimer loop_timer(static_cast<std::int64_t>(1e9 / rate_hz));
+    loop_timer.timer().start();
+    // Stuck-loop supervision: 20 periods (at least 20 ms) without a kick trips the watchdog.
+    momenta::platform::LoopWatchdog watchdog;
+    const std::int64_t period_ns = static_cast<std::int64_t>(1e9 / rate_hz);
+    const std::int64_t timeout_ns = std::max<std::int64_t>(20 * period_ns, 20000000);
+    watchdog.arm(loop_timer.clock().now_ns(), timeout_ns);
+    momenta::platform::linux_rt::WatchdogThread supervisor;
+    if (!supervisor.start(watchdog, timeout_ns, timeout_ns / 4, on_watchdog, node.get())) {
+      std::fprintf(stderr, "%s: watchdog thread: %s\n", kProgram, supervisor.last_error());
+      return 1;
+    }
+    auto runner =
+        std::make_unique<momenta::platform::LoopRunner<2000>>(loop_timer.clock(), loop_timer.timer(), &watchdog);
+    TimerBody body;
+    body.node = node.get();
+    body.port = buffered.get();
+    body.period_s = config.period_s;
+    runner->run(body, static_cast<std::uint64_t>(cycles));
+    std::printf("%s: latency p50 %lld ns p99 %lld ns max %lld ns, overruns %llu\n", kProgram,
+                static_cast<long long>(runner->latency().percentile_ns(0.5)),
+                static_cast<long long>(runner->latency().percentile_ns(0.99)),
+                static_cast<long long>(runner->latency().max_ns()),
+                static_cast<unsigned long long>(runner->overruns()));
+  } else {
+    for (long k = 0; k < cycles; ++k) {
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<long>(wait_ms));
+      while (buffered->fill() == 0) {
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+        if (left.count() <= 0) {
+          ++waits_expired;
+          break;
+        }
+        pollfd p{socket_port.native_handle(), POLLIN, 0};
+        poll(&p, 1, static_cast<int>(left.count()));
+      }
+      buffered->consumed();
+      node->run_cycle(static_cast<std::uint64_t>(static_cast<double>(k) * config.period_s * 1e6 + 0.5));
+    }
+  }
+  const momenta::controller::NodeCounters& c = node->counters();
+  std::printf("%s: done: cycles %u samples %u stale %u rejected %u gaps %u dropped_reports %u dropped_commands %u "
+              "config_writes %u waits_expired %ld fault_word 0x%08x mode %d isolated_body %d\n",
+              kProgram, c.cycles, c.samples_used, c.samples_stale, c.samples_rejected, c.sequence_gaps,
+              c.dropped_reports, c.dropped_commands, c.config_writes, waits_expired, node->fault_word(),
+              static_cast<int>(node->mode()), node->isolated_body());
+  return 0;
+}
