@@ -5,8 +5,10 @@
 //    reach round-off: K(θ − q̄) = g(q̄) to 1e-12 of |g|. The error ratio per iteration must
 //    be <= ρ (the bound is a guarantee, not an estimate) up to 1e-15 absolute round-off.
 //  - zero gravity: τ = g(q) makes rest an equilibrium: |Δq| < 1e-12 after 2 s. Pushed, the
-//    kinetic energy equals the work of the push, ∫ q̇ᵀτ_ext dt (gravity cancelled), 1e-6
-//    relative (RK4 at 1 ms, trapezoid work).
+//    kinetic energy equals the work of the push, ∫ q̇ᵀτ_ext dt, plus the work of the held
+//    torque g(q_k) against g(q(t)) over each sample, whose first-order part is predicted
+//    (−T/2 q̇ᵀΔg per sample); the rest is O(T²): 2e-6 relative at T = 0.1 ms (measured
+//    3.9e-7, and 3.9e-5 at 1 ms: second order). A 0.1 % gravity error is 6.5e-4.
 //  - time scaling: |s̈| <= a_max exactly (it is clamped), stop within ⌈ṡ/(a T)⌉ samples.
 #include <Eigen/Dense>
 
@@ -144,6 +146,15 @@ void check_gradient_bound() {
     }
   }
   CHECK(tightest > 0.1);  // the bound is not vacuous
+  // The float bound (single-precision targets compute it in S, from constants converted at
+  // compile time) is the double one to float round-off: each of the ≤ N² + N rounded
+  // products and sums adds ≤ 2⁻²⁴ relative, all terms being positive (+8: the norms and
+  // the zero-pose forward kinematics of the segment lengths).
+  typename Robot::template Vector<float> bound_float = Robot::template Vector<float>::Zero();
+  CHECK((momenta::ElasticGravity<Robot, float>::model_gradient_row_bound(bound_float)));
+  const double float_tolerance = (Robot::kDof * Robot::kDof + Robot::kDof + 8) * std::ldexp(1.0, -24);
+  for (int i = 0; i < Robot::kDof; ++i)
+    CHECK(std::fabs(static_cast<double>(bound_float(i)) - bound(i)) <= float_tolerance * bound(i));
 }
 
 TEST(ElasticGravity, ModelGradientBoundHoldsEverywhere) {
@@ -236,27 +247,39 @@ TEST(Strategies, ZeroGravityKeepsRestAndConvertsPushWorkIntoKineticEnergy) {
   // Push at the tip for 0.2 s; work = ∫ q̇ᵀτ_ext dt must equal the kinetic energy.
   const Eigen::Vector3d tip(ur5::kTipOffset.p[0], ur5::kTipOffset.p[1], ur5::kTipOffset.p[2]);
   const Eigen::Vector3d force(0.0, 15.0, 5.0);
-  double work = 0.0;
+  double work = 0.0, hold_work = 0.0;
+  // Gravity for the sample-and-hold estimate from RNEA, not from gravity_torque (which the
+  // strategy uses): an independent path in the model.
+  auto gravity = [](const V& q) {
+    V g = V::Zero();
+    ur5::inverse_dynamics(q, V(V::Zero()), V(V::Zero()), g);
+    return g;
+  };
+  const double T = kT / 10;  // control and work at 10 kHz
   for (int k = 0; k < 400; ++k) {
     const bool pushing = k < 200;
     auto ext = [&](double, const V& q, const V&) {
       return pushing ? V(momenta_test::RigidArmSim<ur5>::joint_torque_of_force(ur5::kTipBody, tip, force, q))
                      : V(V::Zero());
     };
-    // Control and work at 10 kHz: a held g(q_k) does work q̇ᵀ(g(q_k) − g(q)) (0.16 % of the
-    // push's work at 1 kHz, measured), which is the ZOH's, not the strategy's.
     for (int sub = 0; sub < 10; ++sub) {
       CHECK((momenta::reaction::zero_gravity<ur5, double>(sim.q(), out, faults) == Status::kOk));
-      const V qd_before = sim.qd(), tau_before = ext(0.0, sim.q(), sim.qd());
-      sim.step(kT / 10, out.value, ext);
+      const V q_before = sim.q(), qd_before = sim.qd(), tau_before = ext(0.0, sim.q(), sim.qd());
+      sim.step(T, out.value, ext);
       const V tau_after = ext(0.0, sim.q(), sim.qd());
-      work += 0.5 * kT / 10 * (qd_before.dot(tau_before) + sim.qd().dot(tau_after));
+      work += 0.5 * T * (qd_before.dot(tau_before) + sim.qd().dot(tau_after));
+      // The torque g(q_k) is held while g(q(t)) moves on: over the sample it does the work
+      // ∫ q̇ᵀ(g(q_k) − g(q(t))) dt = −T/2 q̇ᵀ(g(q_{k+1}) − g(q_k)) + O(T³), the ZOH's, not the
+      // strategy's (0.16 % of the push's work at 1 kHz).
+      hold_work -= 0.5 * T * (0.5 * (qd_before + sim.qd())).dot(gravity(sim.q()) - gravity(q_before));
     }
   }
   CHECK((sim.q() - q0).cwiseAbs().maxCoeff() > 1e-2);  // it moved
   const double kinetic = ur5::kinetic_energy(sim.q(), sim.qd());
   CHECK(work > 0.1);
-  DOUBLES_EQUAL(work, kinetic, 3e-4 * work);  // gravity cancelled: T gains only the push's work
+  CHECK(std::fabs(hold_work) < 1e-3 * work);  // the sampling term is a correction, not the result
+  // Gravity cancelled: T gains only the push's work and the (predicted) sampling term.
+  DOUBLES_EQUAL(work + hold_work, kinetic, 2e-6 * work);
   CHECK_FALSE(faults.any());
 }
 
