@@ -1,0 +1,25 @@
+# tests/sil: the scenario runner (tools/sil) — library tests, the bad-scenario suite, and
+# every shipped scenario as a regression test whose pass/fail is the file's own "expect".
+# tools/ is added after tests/: the targets momenta-sil and momenta_sil_runner are resolved
+# at generate time. nlohmann_json is found here too (imported targets are directory-scoped).
+find_package(nlohmann_json 3 REQUIRED)
+
+momenta_add_cpputest(sil_runner_unit SOURCES test_sil_runner.cpp LIBS momenta_sil_runner LABELS sil)
+target_compile_definitions(sil_runner_unit PRIVATE
+  MOMENTA_SIL_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios"
+  MOMENTA_SIL_GOOD_DIR="${CMAKE_CURRENT_SOURCE_DIR}/good")
+
+add_test(NAME sil_bad_scenarios
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_scenarios.sh $<TARGET_FILE:momenta-sil>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/bad ${CMAKE_CURRENT_SOURCE_DIR}/good/planar2r_step_force.json
+                 ${CMAKE_CURRENT_BINARY_DIR}/bad_scenarios)
+set_tests_properties(sil_bad_scenarios PROPERTIES LABELS sil)
+
+# One ctest per shipped scenario: exit 0 only when every expectation of the file holds.
+file(GLOB scenario_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.json)
+foreach(f ${scenario_files})
+  get_filename_component(stem ${f} NAME_WE)
+  add_test(NAME sil_scenario_${stem}
+           COMMAND momenta-sil ${f} --out ${CMAKE_CURRENT_BINARY_DIR}/runs/${stem} --quiet)
+  set_tests_properties(sil_scenario_${stem} PROPERTIES LABELS "sil;sil_scenario" TIMEOUT 600)
+endforeach()

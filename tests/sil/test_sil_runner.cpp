@@ -1,0 +1,305 @@
+// momenta-sil runner library (tools/sil): loader, expectation check, outputs and one
+// physics identity of the whole loop.
+//   - every shipped scenario loads (the suite's files are valid against the format);
+//   - a file with several problems reports all of them, each "FILE: key.path: reason";
+//   - evaluate_expectations names each failed expectation with expected and actual values;
+//   - detection delay on a step contact = the residual's first-order dynamics,
+//     t_d = -ln(1 - gamma/tau_K)/K_I (SPEC "What good means"), within one sample, with
+//     tau_K = J_K^T F computed here independently from the generated Jacobian;
+//   - the trace has the documented columns and honours trace_decimation;
+//   - an abandoned output stage leaves nothing behind; a committed one has every file.
+#include <momenta/robots/planar2r.h>
+#include <momenta/sil_runner/outputs.h>
+#include <momenta/sil_runner/run.h>
+#include <momenta/sil_runner/scenario.h>
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <filesystem>
+#include <unistd.h>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <CppUTest/TestHarness.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace momenta::sil_runner;
+
+// Function-local statics of the library allocate on first use: do it before the leak
+// checker starts watching the first test.
+const bool kWarm = [] {
+  (void)known_robots();
+  return true;
+}();
+
+class MemorySink : public TraceSink {
+ public:
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> rows;
+  void columns(const std::vector<std::string>& n) override { names = n; }
+  void row(const std::vector<double>& v) override { rows.push_back(v); }
+};
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+bool contains(const std::vector<std::string>& lines, const std::string& text) {
+  for (const auto& l : lines) {
+    if (l.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
+int column(const MemorySink& sink, const std::string& name) {
+  for (std::size_t i = 0; i < sink.names.size(); ++i) {
+    if (sink.names[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+}  // namespace
+
+TEST_GROUP(SilLoader){};
+
+TEST(SilLoader, EveryShippedScenarioLoads) {
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(MOMENTA_SIL_SCENARIO_DIR)) {
+    if (entry.path().extension() != ".json") continue;
+    Scenario s;
+    std::vector<std::string> errors;
+    const bool ok = load_scenario(entry.path().string(), s, errors);
+    CHECK_TEXT(ok, (entry.path().string() + ": " + (errors.empty() ? "" : errors.front())).c_str());
+    ++count;
+  }
+  CHECK(count >= 4);
+}
+
+TEST(SilLoader, ReportsEveryProblemWithFileKeyAndReason) {
+  const std::string text = R"({
+    // comments are allowed
+    "name": "two problems", "robot": "planar2r", "duration_s": 1.0,
+    "trajectory": {"type": "hold", "q": [0.1, 0.2], "speed": 3},
+    "controller": {"type": "pd_gravity", "kp": -1.0, "kd": 1.0},
+    "detector": {"contact_Nm": 1.0, "collision_Nm": 2.0},
+    "expect": {}
+  })";
+  Scenario s;
+  std::vector<std::string> errors;
+  CHECK_FALSE(parse_scenario(text, "mem.json", s, errors));
+  LONGS_EQUAL(2, errors.size());
+  CHECK(contains(errors, "mem.json: trajectory.speed: unknown key"));
+  CHECK(contains(errors, "mem.json: controller.kp: must be in (0, 1e+07], got -1"));
+}
+
+TEST(SilLoader, ForcePointIsInTheLinkFrameAndThresholdsFromRatedTorque) {
+  const std::string text = R"({
+    "name": "x", "robot": "planar2r", "duration_s": 1.0,
+    "trajectory": {"type": "hold", "q": [0.1, 0.2]},
+    "controller": {"type": "pd_gravity", "kp": 10, "kd": 1},
+    "contacts": [{"type": "force", "link": "tip", "point": [0.1, 0, 0], "direction_mode": "loading",
+                  "sign": -1, "profile": {"shape": "ramp", "t0_s": 0.2, "rise_s": 0.1, "peak_N": 3}}],
+    "detector": {"contact_fraction_of_rated": 0.05, "collision_fraction_of_rated": 0.1},
+    "expect": {"isolated_link": "link2"}
+  })";
+  Scenario s;
+  std::vector<std::string> errors;
+  CHECK_TEXT(parse_scenario(text, "mem.json", s, errors), errors.empty() ? "" : errors.front().c_str());
+  LONGS_EQUAL(1, s.contacts[0].body);  // "tip" moves with body 1 (link2)
+  DOUBLES_EQUAL(0.05 * momenta::robots::planar2r::kEffortLimit[0], s.detector.contact_Nm[0], 1e-12);
+  DOUBLES_EQUAL(0.10 * momenta::robots::planar2r::kEffortLimit[1], s.detector.collision_Nm[1], 1e-12);
+}
+
+TEST_GROUP(SilExpectations){};
+
+TEST(SilExpectations, EachFailedExpectationIsNamedWithExpectedAndActual) {
+  Scenario s;
+  s.expect.detected = true;
+  s.expect.isolated_link = "link2";
+  s.expect.max_delay_ms = 20.0;
+  s.expect.max_false_positives = 0;
+  s.expect.min_peak_contact_force_N = 5.0;
+  RunResult r;
+  r.detected = true;
+  r.isolated_link = "link1";
+  r.true_link = "link2";
+  r.delay_ms = 35.0;
+  r.false_positives = 2;
+  r.peak_contact_force_N = 4.0;
+  evaluate_expectations(s, r);
+  CHECK_FALSE(r.passed);
+  LONGS_EQUAL(4, r.failed_expectations.size());
+  CHECK(contains(r.failed_expectations, "isolated_link: expected link2, got link1"));
+  CHECK(contains(r.failed_expectations, "max_delay_ms: expected <= 20 ms, got 35 ms"));
+  CHECK(contains(r.failed_expectations, "max_false_positives: expected <= 0, got 2"));
+  CHECK(contains(r.failed_expectations, "min_peak_contact_force_N: expected >= 5 N, got 4 N"));
+  r.isolated_link = "link2";
+  r.delay_ms = 20.0;
+  r.false_positives = 0;
+  r.peak_contact_force_N = 5.0;
+  evaluate_expectations(s, r);
+  CHECK(r.passed);  // the bounds are inclusive
+}
+
+TEST_GROUP(SilRun){};
+
+// Step response of the residual to tau_K, as a fraction of tau_K, at time t after the step.
+// Seed: with the true velocity r_j(s)/tau_K,j(s) = K_I/(s + K_I). Fed by the reduced-order
+// observer (k0), whose error obeys M e' = -k0 M e + tau_K near rest, the residual sees
+// k0 M e instead of tau_K: a cascade K_I k0 / ((s + K_I)(s + k0)).
+double step_response(double t, double K_I, double k0) {
+  if (k0 <= 0.0) return 1.0 - std::exp(-K_I * t);
+  return 1.0 - (k0 * std::exp(-K_I * t) - K_I * std::exp(-k0 * t)) / (k0 - K_I);
+}
+
+// Detection time of the first joint whose response reaches its threshold (bisection on the
+// monotone step response). Ideal sensors, exact model, stiff hold: the arm barely moves, so
+// tau_K stays J_K^T F at the hold pose, computed here from the generated point Jacobian.
+double predicted_delay_s(const Scenario& s, double k0) {
+  using Robot = momenta::robots::planar2r;
+  Robot::Vector<double> q;
+  q << s.trajectory.q0[0], s.trajectory.q0[1];
+  Robot::Jacobian<double> J;
+  const Eigen::Vector3d point(s.contacts[0].point_in_link[0], s.contacts[0].point_in_link[1], s.contacts[0].point_in_link[2]);
+  Robot::point_jacobian(s.contacts[0].body, point, q, J);
+  const Eigen::Vector3d F = s.contacts[0].profile.peak_N * Eigen::Vector3d(s.contacts[0].direction.data());
+  const Robot::Vector<double> tau_K = J.topRows<3>().transpose() * F;
+  double best = 1e9;
+  for (int j = 0; j < Robot::kDof; ++j) {
+    const double ratio = s.detector.contact_Nm[static_cast<std::size_t>(j)] / std::fabs(tau_K(j));
+    if (!(ratio < 1.0)) continue;
+    double lo = 0.0, hi = 10.0;
+    for (int i = 0; i < 100; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (step_response(mid, s.detector.residual_gain_per_s, k0) < ratio ? lo : hi) = mid;
+    }
+    best = std::fmin(best, hi);
+  }
+  return best;
+}
+
+void check_delay(Scenario& s, double k0) {
+  RunResult r;
+  std::string error;
+  CHECK_TEXT(run_scenario(s, nullptr, r, error), error.c_str());
+  const double t_d = predicted_delay_s(s, k0);
+  CHECK(t_d > 2.0 * s.control_dt_s && t_d < 0.5);
+  CHECK(r.detected);
+  // Detection is checked at the samples: the first sample at or after t_d, one more for the
+  // step falling inside a sample interval (and ND's half-sample lag).
+  CHECK_TEXT(r.delay_ms >= 1e3 * t_d - 1e-6, ("delay " + std::to_string(r.delay_ms) + " ms, t_d " + std::to_string(1e3 * t_d)).c_str());
+  CHECK_TEXT(r.delay_ms <= 1e3 * (t_d + 2.0 * s.control_dt_s) + 1e-6,
+             ("delay " + std::to_string(r.delay_ms) + " ms, t_d " + std::to_string(1e3 * t_d)).c_str());
+  STRCMP_EQUAL("link2", r.isolated_link.c_str());
+  STRCMP_EQUAL("link2", r.true_link.c_str());
+  LONGS_EQUAL(0, r.false_positives);
+}
+
+TEST(SilRun, DetectionDelayWithNumericalDifferentiationIsTheFirstOrderResidualResponse) {
+  Scenario s;
+  std::vector<std::string> errors;
+  CHECK(load_scenario(std::string(MOMENTA_SIL_GOOD_DIR) + "/planar2r_step_force.json", s, errors));
+  s.estimator.type = "numerical_differentiation";
+  s.estimator.low_pass = false;  // raw backward difference: exact for ideal encoders up to T/2
+  check_delay(s, 0.0);
+}
+
+TEST(SilRun, DetectionDelayWithTheObserverIsTheCascadeResponse) {
+  Scenario s;
+  std::vector<std::string> errors;
+  CHECK(load_scenario(std::string(MOMENTA_SIL_GOOD_DIR) + "/planar2r_step_force.json", s, errors));
+  CHECK(s.estimator.type == "observer");
+  check_delay(s, s.estimator.gain_per_s);
+}
+
+TEST(SilRun, ResidualSettlesAtTheContactTorque) {
+  using Robot = momenta::robots::planar2r;
+  Scenario s;
+  std::vector<std::string> errors;
+  CHECK(load_scenario(std::string(MOMENTA_SIL_GOOD_DIR) + "/planar2r_step_force.json", s, errors));
+  MemorySink sink;
+  RunResult r;
+  std::string error;
+  CHECK(run_scenario(s, &sink, r, error));
+  CHECK(r.passed);
+  // unit DC gain: 1 s after the step r = tau_K = J_K^T F at the (barely moved) pose
+  const int q1 = column(sink, "q1"), r1 = column(sink, "r1");
+  const std::vector<double>& last = sink.rows.back();
+  Robot::Vector<double> q;
+  q << last[static_cast<std::size_t>(q1)], last[static_cast<std::size_t>(q1 + 1)];
+  Robot::Jacobian<double> J;
+  Robot::point_jacobian(s.contacts[0].body, Eigen::Vector3d(s.contacts[0].point_in_link.data()), q, J);
+  const Robot::Vector<double> tau_K =
+      J.topRows<3>().transpose() * (s.contacts[0].profile.peak_N * Eigen::Vector3d(s.contacts[0].direction.data()));
+  for (int j = 0; j < Robot::kDof; ++j) DOUBLES_EQUAL(tau_K(j), last[static_cast<std::size_t>(r1 + j)], 1e-3 * tau_K.norm());
+}
+
+TEST(SilRun, TraceHasTheDocumentedColumnsAndHonoursDecimation) {
+  Scenario s;
+  std::vector<std::string> errors;
+  CHECK(load_scenario(std::string(MOMENTA_SIL_GOOD_DIR) + "/planar2r_step_force.json", s, errors));
+  s.output.trace_decimation = 10;
+  MemorySink sink;
+  RunResult r;
+  std::string error;
+  CHECK(run_scenario(s, &sink, r, error));
+  for (const char* name : {"t_s", "q1", "q2", "qd2", "qd_est1", "tau2", "r1", "th_contact2", "th_collision1", "detected",
+                           "level", "isolated_body", "reaction_active", "contact_active", "contact_force_N"}) {
+    CHECK_TEXT(column(sink, name) >= 0, name);
+  }
+  LONGS_EQUAL(sink.names.size(), sink.rows.front().size());
+  // every 10th of 1501 cycles (151 rows) plus the rows where a flag changed (contact on,
+  // detection on: each adds at most one row)
+  CHECK(sink.rows.size() >= 151u);
+  CHECK(sink.rows.size() <= 151u + 4u);
+  DOUBLES_EQUAL(s.duration_s, sink.rows.back()[0], 1e-9);
+}
+
+TEST_GROUP(SilOutputs){};
+
+TEST(SilOutputs, AbandonedStageLeavesNothingCommittedStageHasEveryFile) {
+  const fs::path dir = fs::temp_directory_path() / ("momenta-sil-test-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  Scenario s;
+  std::vector<std::string> errors;
+  CHECK(load_scenario(std::string(MOMENTA_SIL_GOOD_DIR) + "/planar2r_step_force.json", s, errors));
+  s.output.plots = false;
+  {
+    OutputStage stage;
+    std::string error;
+    CHECK(stage.open(dir.string(), error));
+    stage.trace()->columns({"t_s"});
+    stage.trace()->row({0.0});
+    stage.abandon();
+  }
+  CHECK(fs::is_empty(dir));  // the directory exists (created by open) but holds nothing
+  {
+    OutputStage stage;
+    std::string error, warning;
+    CHECK(stage.open(dir.string(), error));
+    RunResult r;
+    CHECK(run_scenario(s, stage.trace(), r, error));
+    CHECK(stage.commit(s, r, warning, error));
+  }
+  CHECK(fs::file_size(dir / "trace.csv") > 1000u);
+  const std::string summary = read((dir / "summary.json").string());
+  for (const char* key : {"\"detected\": true", "\"t_contact_s\"", "\"t_detect_s\"", "\"delay_ms\"",
+                          "\"isolated_link\": \"link2\"", "\"true_link\": \"link2\"", "\"peak_contact_force_N\"",
+                          "\"reaction\": \"none\"", "\"false_positives\": 0", "\"passed\": true"}) {
+    CHECK_TEXT(summary.find(key) != std::string::npos, key);
+  }
+  int staging = 0;
+  for (const auto& e : fs::directory_iterator(dir)) staging += e.path().filename().string().rfind(".staging", 0) == 0;
+  LONGS_EQUAL(0, staging);
+  // An output path that cannot be a directory is an error, not a crash.
+  OutputStage bad;
+  std::string error;
+  CHECK_FALSE(bad.open((dir / "trace.csv" / "sub").string(), error));
+  CHECK(error.find("cannot create the output directory") != std::string::npos);
+  fs::remove_all(dir);
+}

@@ -1,0 +1,45 @@
+// momenta-sil — run outputs: DIR/summary.json, DIR/trace.csv, DIR/plots/*.svg|png.
+//
+// Atomic: everything is first written into a staging directory DIR/.staging-<pid>; only a
+// complete run moves the files into DIR (rename(2), each file replaced whole), so DIR never
+// holds a half-written file, and a failed run leaves DIR as it was (the staging directory
+// is removed).
+#pragma once
+
+#include <momenta/sil_runner/run.h>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+
+namespace momenta::sil_runner {
+
+class OutputStage {
+ public:
+  OutputStage();
+  ~OutputStage();  // abandons an unfinished stage
+  OutputStage(const OutputStage&) = delete;
+  OutputStage& operator=(const OutputStage&) = delete;
+
+  // Creates DIR (and parents) and the staging directory. false + error when impossible.
+  bool open(const std::string& dir, std::string& error);
+  // The CSV sink for run_scenario (valid after open()).
+  TraceSink* trace();
+  // Writes summary.json and, if asked, the plots, then moves everything into DIR.
+  // A plot failure (gnuplot missing or failing) is not fatal: it is reported in
+  // summary.json ("plots": {"written": false, "reason": ...}) and in `warning`.
+  bool commit(const Scenario& s, const RunResult& result, std::string& warning, std::string& error);
+  // Removes the staging directory and everything in it.
+  void abandon();
+
+ private:
+  class CsvSink;
+  std::string dir_, stage_;
+  std::unique_ptr<CsvSink> csv_;
+  bool open_ = false;
+};
+
+// summary.json content (also used by tests).
+std::string summary_json(const Scenario& s, const RunResult& r, const std::string& plots_reason, bool plots_written);
+
+}  // namespace momenta::sil_runner
