@@ -23,3 +23,16 @@ foreach(f ${scenario_files})
            COMMAND momenta-sil ${f} --out ${CMAKE_CURRENT_BINARY_DIR}/runs/${stem} --quiet)
   set_tests_properties(sil_scenario_${stem} PROPERTIES LABELS "sil;sil_scenario" TIMEOUT 600)
 endforeach()
+
+# Threshold calibration: the bound holds on fresh seeds (test_calibration.cpp; < 60 s).
+momenta_add_cpputest(sil_calibration SOURCES test_calibration.cpp LIBS momenta_sil_runner LABELS sil)
+target_compile_definitions(sil_calibration PRIVATE
+  MOMENTA_SIL_CALIBRATION_DIR="${CMAKE_CURRENT_SOURCE_DIR}/calibration")
+
+# Quality report: aggregation on a hand-made shard pair (test_quality.cpp) and the command end
+# to end on 8 draws as two shards + merge (quality_cli.sh).
+momenta_add_cpputest(sil_quality_merge SOURCES test_quality.cpp LIBS momenta_sil_runner LABELS sil)
+add_test(NAME sil_quality_cli
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/quality_cli.sh $<TARGET_FILE:momenta-sil>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/quality/panda_base.json ${CMAKE_CURRENT_BINARY_DIR}/quality_cli)
+set_tests_properties(sil_quality_cli PROPERTIES LABELS sil TIMEOUT 300)

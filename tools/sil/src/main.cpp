@@ -1,5 +1,7 @@
 // momenta-sil SCENARIO --out DIR [--quiet]
 // momenta-sil --suite DIR --out OUT [--robot NAME]   (every DIR/*.json; suite.h)
+// momenta-sil calibrate SCENARIO... --out FILE [...]   (thresholds; calibrate.h)
+// momenta-sil quality [--runs N] [--shard i/n] [--out DIR] [--merge ...]   (quality.h)
 //
 // Runs one scenario file (tests/sil/SCENARIO_FORMAT.md) and writes DIR/summary.json,
 // DIR/trace.csv, DIR/plots/. Exit status:
@@ -7,7 +9,9 @@
 //   1  ran, some expectation failed (listed on stderr and in summary.json)
 //   2  bad command line or bad scenario file ("FILE: key.path: reason"), nothing written
 //   3  the run or the outputs failed (a component rejected its setup, disk error)
+#include <momenta/sil_runner/calibrate.h>
 #include <momenta/sil_runner/outputs.h>
+#include <momenta/sil_runner/quality.h>
 #include <momenta/sil_runner/run.h>
 #include <momenta/sil_runner/scenario.h>
 #include <momenta/sil_runner/suite.h>
@@ -35,6 +39,9 @@ int usage(const char* why) {
 
 int main(int argc, char** argv) {
   using namespace momenta::sil_runner;
+  // sub-commands: calibrate (calibrate.h), quality (quality.h)
+  if (argc >= 2 && std::strcmp(argv[1], "calibrate") == 0) return calibrate_main(argc - 1, argv + 1);
+  if (argc >= 2 && std::strcmp(argv[1], "quality") == 0) return quality_main(argc - 1, argv + 1);
   std::string file, out_dir, suite_dir, robot;
   bool quiet = false;
   for (int i = 1; i < argc; ++i) {

@@ -192,6 +192,8 @@ std::string run_gnuplot(const std::string& dir, const std::string& script) {
 
 }  // namespace
 
+std::string run_gnuplot_script(const std::string& dir, const std::string& script) { return run_gnuplot(dir, script); }
+
 std::string summary_json(const Scenario& s, const RunResult& r, const std::string& plots_reason, bool plots_written) {
   using json = nlohmann::ordered_json;
   auto time_or_null = [](double t) { return t >= 0.0 ? json(t) : json(nullptr); };

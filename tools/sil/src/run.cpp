@@ -275,6 +275,23 @@ bool setup_plant(const Scenario& s, const Reference<Robot>& reference, sil::Plan
   return true;
 }
 
+// Per joint / per phase max |r_j| and max |sigma| of the counted samples (RunResult, run.h).
+template <class V>
+void record_block_maxima(const Scenario& s, double t, const V& r, double sigma, RunResult& out) {
+  const auto n = static_cast<std::size_t>(r.size());
+  out.max_abs_residual_Nm.resize(n, 0.0);
+  out.phase_max_abs_residual_Nm.resize(s.phases.size(), std::vector<double>(n, 0.0));
+  for (std::size_t j = 0; j < n; ++j) {
+    const double a = std::fabs(r(static_cast<Eigen::Index>(j)));
+    out.max_abs_residual_Nm[j] = std::max(out.max_abs_residual_Nm[j], a);
+    for (std::size_t p = 0; p < s.phases.size(); ++p) {
+      if (t >= s.phases[p].t_start_s && t < s.phases[p].t_end_s)
+        out.phase_max_abs_residual_Nm[p][j] = std::max(out.phase_max_abs_residual_Nm[p][j], a);
+    }
+  }
+  out.max_abs_sigma_W = std::max(out.max_abs_sigma_W, std::fabs(sigma));
+}
+
 template <class Robot>
 std::vector<std::string> trace_columns() {
   std::vector<std::string> c = {"t_s"};
@@ -512,6 +529,10 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
     }
     const bool false_positive_onset = d.detected && !was_detected && !in_episode && t >= s.detector.ignore_before_s;
     if (false_positive_onset) ++out.false_positives;
+    if (t >= s.detector.ignore_before_s) {  // block maxima and collision-free time (run.h)
+      record_block_maxima(s, t, r, phases.sigma(), out);
+      if (!in_episode && k < cycles) out.collision_free_s += T;
+    }
     phases.record(t, T, d.detected, false_positive_onset, residual_ratio, plant.qd());
     was_detected = d.detected;
 

@@ -1,6 +1,7 @@
 // momenta-sil — scenario loader: JSON (comments allowed) -> Scenario, validated key by key
 // (tests/sil/SCENARIO_FORMAT.md). Every problem is reported as "FILE: key.path: reason";
 // all problems of a file are collected (not only the first) so a user fixes them in one go.
+#include <momenta/sil_runner/calibrate.h>
 #include <momenta/sil_runner/scenario.h>
 #include <momenta/sil_runner/suite.h>
 
@@ -605,17 +606,31 @@ void read_estimator(ObjectReader o, EstimatorSpec& e) {
   o.finish();
 }
 
-void read_detector(ObjectReader o, const RobotInfo& robot, DetectorSpec& d) {
+void read_detector(ObjectReader o, const RobotInfo& robot, const std::string& scenario_file, DetectorSpec& d) {
   const int n = robot.dof;
   o.number("residual_gain_per_s", d.residual_gain_per_s, false, 0.0, 1e5, true);
   o.choice("residual", d.residual, false, {"momentum", "elastic_joint"});
-  // Thresholds: absolute per joint, or a fraction of the rated (URDF effort) torque.
+  // Thresholds: absolute per joint, or a fraction of the rated (URDF effort) torque, or a
+  // calibration file (calibrate.h; its path relative to the scenario file).
   const bool absolute = o.has("contact_Nm") || o.has("collision_Nm");
   const bool fraction = o.has("contact_fraction_of_rated") || o.has("collision_fraction_of_rated");
-  if (absolute && fraction) {
-    o.errors().add(o.path(), "give thresholds either as contact_Nm/collision_Nm or as *_fraction_of_rated, not both");
+  const bool from_file = o.has("thresholds_file");
+  if ((absolute ? 1 : 0) + (fraction ? 1 : 0) + (from_file ? 1 : 0) > 1) {
+    o.errors().add(o.path(), "give thresholds either as contact_Nm/collision_Nm, as *_fraction_of_rated or as "
+                             "thresholds_file, not several");
   }
-  if (fraction) {
+  if (from_file) {
+    std::string rel;
+    if (o.string("thresholds_file", rel, true)) {
+      d.thresholds_file = resolve_relative_to(scenario_file, rel);
+      std::string why;
+      if (!read_thresholds_file(d.thresholds_file, robot, d.contact_Nm, d.collision_Nm, why)) {
+        o.errors().add(o.key_path("thresholds_file"), why);
+        d.contact_Nm.clear();
+        d.collision_Nm.clear();
+      }
+    }
+  } else if (fraction) {
     double fc = 0.0, fk = 0.0;
     const bool a = o.number("contact_fraction_of_rated", fc, true, 0.0, 10.0, true);
     const bool b = o.number("collision_fraction_of_rated", fk, true, 0.0, 10.0, true);
@@ -1116,7 +1131,7 @@ bool parse_scenario(const std::string& text, const std::string& file, Scenario& 
     }
   }
   if (auto o = top.object("estimator", false)) read_estimator(*o, s.estimator);
-  if (auto o = top.object("detector", true)) read_detector(*o, *robot, s.detector);
+  if (auto o = top.object("detector", true)) read_detector(*o, *robot, file, s.detector);
   if (auto o = top.object("intent", false)) read_intent(*o, s.intent);
   if (auto o = top.object("reaction", false)) read_reaction(*o, s, s.reaction);
   if (auto o = top.object("output", false)) read_output(*o, s.output);

@@ -39,6 +39,9 @@ class OutputStage {
   bool open_ = false;
 };
 
+// Runs gnuplot on `script` in `dir` (its working directory): "" on success, else why not.
+std::string run_gnuplot_script(const std::string& dir, const std::string& script);
+
 // summary.json content (also used by tests).
 std::string summary_json(const Scenario& s, const RunResult& r, const std::string& plots_reason, bool plots_written);
 

@@ -52,6 +52,14 @@ struct RunResult {
   int detected_events = 0;
   std::vector<ContactEvent> events;
   double max_abs_residual_ratio = 0.0;  // max_j |r_j| / contact threshold_j over the run
+  // Block maxima for threshold calibration (calibrate.h), over the counted time t >= detector.
+  // ignore_before_s: per joint max |r_j| [Nm]; the same per scenario phase (index = Scenario::
+  // phases); max |sigma| of the energy residual (0 when disabled); the counted control-cycle
+  // time outside every contact episode (collision-free time of the false-positive rate).
+  std::vector<double> max_abs_residual_Nm;
+  std::vector<std::vector<double>> phase_max_abs_residual_Nm;
+  double max_abs_sigma_W = 0.0;
+  double collision_free_s = 0.0;
   std::uint32_t fault_word = 0;    // core fault bits seen (faults.h)
   long long rejected_updates = 0;  // core updates that returned a status other than kOk
   long long cycles = 0;

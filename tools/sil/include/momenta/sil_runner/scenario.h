@@ -134,6 +134,10 @@ struct DetectorSpec {
   double hysteresis_ratio = 0.8;
   int debounce_on_samples = 1, debounce_off_samples = 1;
   double ignore_before_s = 0.0;  // start-up transient: flags before this are not counted
+  // "thresholds_file": a calibration file (./momenta calibrate, calibrate.h) that gave
+  // contact_Nm / collision_Nm; the path as resolved (relative to the scenario file). Empty:
+  // the thresholds were given in the scenario.
+  std::string thresholds_file;
 };
 
 struct ReactionSpec {
