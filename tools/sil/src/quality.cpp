@@ -404,7 +404,7 @@ bool run_quality_shard(const QualityOptions& o, QualityShard& out, std::string& 
       return false;
     }
     for (const char* est_name : estimators()) {
-    const std::string est = est_name;
+      const std::string est = est_name;
       const Scenario s = apply_draw(base, rec.draw, est);
       SigmaWatcher sigma(s.detector.ignore_before_s, episode_window_s(s));
       RunResult r;
