@@ -232,8 +232,9 @@ Scenario apply_draw(const Scenario& base, const QualityDraw& d, const std::strin
 }
 
 // Energy-residual verdicts from the trace (sigma is a monitor in run.cpp: no detector
-// output of its own): detection = first |sigma| >= threshold inside the contact episode
-// (onset .. release + window), false positives = rising edges outside it after ignore_before_s.
+// output of its own): detection = the first rising edge of |sigma| >= threshold inside the
+// contact episode (onset .. release + window), false positives = rising edges outside it
+// after ignore_before_s.
 class SigmaWatcher : public TraceSink {
  public:
   SigmaWatcher(double ignore_before_s, double window_s) : ignore_(ignore_before_s), window_(window_s) {}
@@ -253,7 +254,9 @@ class SigmaWatcher : public TraceSink {
     if (active && t_onset_ < 0.0) t_onset_ = t;
     if (active) t_last_active_ = t;
     const bool in_episode = t_onset_ >= 0.0 && t - t_last_active_ <= window_;
-    if (in_episode && over && t_detect_ < 0.0) t_detect_ = t;
+    // a rising edge inside the episode: an alarm already raised before the onset (a false
+    // positive still on) is not attributed to the contact
+    if (in_episode && over && !was_over_ && t_detect_ < 0.0) t_detect_ = t;
     if (!in_episode && over && !was_over_ && t >= ignore_) ++false_positives_;
     was_over_ = over;
   }
@@ -754,7 +757,7 @@ std::string plot_data_and_script(const QualityAggregate& a, std::string& data) {
   }
   data = d.str();
   std::ostringstream g;
-  g << "set terminal pngcairo size 900,560\nset datafile missing 'NaN'\n";
+  g << "set terminal pngcairo size 900,560 noenhanced\nset datafile missing 'NaN'\n";
   g << "set output 'detection_rate_vs_force.png'\nset title 'Detection rate vs force magnitude'\n";
   g << "set logscale x\nset xlabel 'force [N] (bin centre)'\nset ylabel 'detected fraction'\nset yrange [0:1.05]\nset key bottom right\n";
   g << "plot ";
