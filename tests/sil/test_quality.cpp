@@ -185,4 +185,9 @@ TEST(QualityMerge, PoissonUpperBoundMatchesClosedForms) {
   // k = 1: exp(-lambda)(1 + lambda) = 0.05  =>  lambda = 4.743865 (check the identity)
   const double l1 = poisson_upper95(1, 1.0);
   DOUBLES_EQUAL(0.05, std::exp(-l1) * (1.0 + l1), 1e-9);
+  // large k: between the normal approximation's k + 1.645 sqrt(k) and that + 2 (continuity,
+  // skewness), and above k itself (the 95 % upper bound of 1000 events is ~1053)
+  const double l1000 = poisson_upper95(1000, 1.0);
+  CHECK(l1000 > 1000.0 + 1.645 * std::sqrt(1000.0));
+  CHECK(l1000 < 1000.0 + 1.645 * std::sqrt(1000.0) + 2.0);
 }

@@ -1,5 +1,6 @@
 // momenta-sil — threshold calibration (calibrate.h has the method and the bound's formula).
 #include <momenta/sil_runner/calibrate.h>
+#include <momenta/sil_runner/quality.h>
 #include <momenta/sil_runner/run.h>
 
 #include <nlohmann/json.hpp>
@@ -188,6 +189,10 @@ bool calibrate(const CalibrationOptions& o, Calibration& out, std::string& error
                              " contact(s) removed: calibration runs are collision-free");
     }
     sc.block_s = base.duration_s - base.detector.ignore_before_s;
+    if (base.detector.ignore_before_s <= 0.0) {
+      out.warnings.push_back(base.file + ": detector.ignore_before_s is 0: the estimators' start-up transient is "
+                             "part of every block maximum (thresholds too high for the motion itself)");
+    }
     sc.joints.resize(static_cast<std::size_t>(n));
     for (int j = 0; j < n; ++j) sc.joints[static_cast<std::size_t>(j)].name = robot->joint_names[static_cast<std::size_t>(j)];
     sc.has_sigma = base.energy_residual.enabled;
@@ -201,7 +206,12 @@ bool calibrate(const CalibrationOptions& o, Calibration& out, std::string& error
     }
     for (int k = 0; k < o.seeds; ++k) {
       Scenario s = base;
-      seed_draw(s, o.first_seed + static_cast<unsigned>(k));
+      const unsigned seed = o.first_seed + static_cast<unsigned>(k);
+      if (o.draw_plant) {
+        apply_plant_draw(s, draw_plant(seed, s.trajectory.type == "joint_sinusoid"));
+      } else {
+        seed_draw(s, seed);
+      }
       RunResult r;
       if (!run_scenario(s, nullptr, r, error)) {
         error = base.file + " (seed " + std::to_string(o.first_seed + static_cast<unsigned>(k)) + "): " + error;
@@ -281,6 +291,7 @@ std::string calibration_json(const Calibration& c) {
       "F_j = Gumbel fit of the per-run maxima of |r_j| (method of moments), D = counted run time in hours, "
       "runs taken as independent blocks; thresholds chosen with 1 - F_j(x_j) = (1 - (1 - P)^D)/n";
   j["model"] = "gumbel, method of moments";
+  j["plant_draws"] = c.options.draw_plant;
   j["seeds"] = c.options.seeds;
   j["first_seed"] = c.options.first_seed;
   json scen = json::array();
@@ -429,10 +440,11 @@ int calibrate_usage(const std::string& why) {
   std::fprintf(stderr,
                "momenta-sil calibrate: %s\n"
                "usage: momenta-sil calibrate SCENARIO.json... --out FILE [--seeds N] [--first-seed S]\n"
-               "                             [--false-positive-rate P_per_hour] [--collision-ratio R]\n"
+               "                             [--false-positive-rate P_per_hour] [--collision-ratio R] [--draw-plant]\n"
                "  runs each collision-free scenario over N seeds (default 20, from S = 1), fits a Gumbel\n"
                "  distribution to the per-run maxima of |r_j| and writes per-joint thresholds with\n"
-               "  P(false positive per hour) <= P (default 1e-3); collision = R x contact (default 2).\n",
+               "  P(false positive per hour) <= P (default 1e-3); collision = R x contact (default 2).\n"
+               "  --draw-plant: each seed also draws speed, mass_scale, friction, noise as the quality report does.\n",
                why.c_str());
   return 2;
 }
@@ -471,6 +483,8 @@ int calibrate_main(int argc, char** argv) {
     } else if (a == "--collision-ratio") {
       if (!value(v)) return calibrate_usage("--collision-ratio needs a number > 1");
       o.collision_ratio = v;
+    } else if (a == "--draw-plant") {
+      o.draw_plant = true;
     } else if (a == "-h" || a == "--help") {
       calibrate_usage("help");
       return 0;

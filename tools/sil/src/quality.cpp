@@ -88,12 +88,13 @@ bool make_draw(const Scenario& base, int k, unsigned long long master, QualityDr
   d.index = k;
   d.seed = draw_seed(master, k);
   Rng rng(d.seed);
-  // motion speed, plant and sensors
-  d.speed_factor = base.trajectory.type == "joint_sinusoid" ? rng.uniform(0.5, 1.5) : 1.0;
-  d.mass_scale = rng.uniform(0.95, 1.05);
-  d.friction = rng.uniform() < 0.5;
-  d.noise_counts = rng.uniform(0.25, 1.0);
-  d.sensor_seed = static_cast<unsigned>(rng.next() & 0x7fffffffULL);
+  // motion speed, plant and sensors (a stream of their own: draw_plant)
+  const PlantDraw pd = draw_plant(d.seed ^ 0x5DEECE66DULL, base.trajectory.type == "joint_sinusoid");
+  d.speed_factor = pd.speed_factor;
+  d.mass_scale = pd.mass_scale;
+  d.friction = pd.friction;
+  d.noise_counts = pd.noise_counts;
+  d.sensor_seed = pd.sensor_seed;
   // force
   d.magnitude_N = rng.log_uniform(3.0, 150.0);
   d.duration_s = rng.log_uniform(0.05, 0.4);
@@ -196,6 +197,31 @@ bool make_draw(const Scenario& base, int k, unsigned long long master, QualityDr
   return true;
 }
 
+}  // namespace
+
+PlantDraw draw_plant(unsigned long long seed, bool sinusoid) {
+  Rng rng(seed);
+  PlantDraw p;
+  p.speed_factor = sinusoid ? rng.uniform(0.5, 1.5) : 1.0;
+  p.mass_scale = rng.uniform(0.95, 1.05);
+  p.friction = rng.uniform() < 0.5;
+  p.noise_counts = rng.uniform(0.25, 1.0);
+  p.sensor_seed = static_cast<unsigned>(rng.next() & 0x7fffffffULL);
+  return p;
+}
+
+void apply_plant_draw(Scenario& s, const PlantDraw& p) {
+  seed_draw(s, p.sensor_seed);
+  s.sensors.encoder_noise_counts = p.noise_counts;
+  s.plant.mass_scale = p.mass_scale;
+  s.plant.friction = p.friction;
+  if (s.trajectory.type == "joint_sinusoid") {
+    for (double& T : s.trajectory.period_s) T /= p.speed_factor;
+  }
+}
+
+namespace {
+
 bool make_draw_any(const Scenario& base, int k, unsigned long long master, QualityDraw& d, std::string& error) {
   if (base.robot == "panda") return make_draw<robots::panda>(base, k, master, d, error);
   if (base.robot == "ur5") return make_draw<robots::ur5>(base, k, master, d, error);
@@ -207,11 +233,13 @@ bool make_draw_any(const Scenario& base, int k, unsigned long long master, Quali
 // The draw applied to the base scenario (the plant block is what varies per draw).
 Scenario apply_draw(const Scenario& base, const QualityDraw& d, const std::string& estimator) {
   Scenario s = base;
-  seed_draw(s, d.sensor_seed);
-  s.sensors.encoder_noise_counts = d.noise_counts;
-  s.plant.mass_scale = d.mass_scale;
-  s.plant.friction = d.friction;
-  for (double& T : s.trajectory.period_s) T /= d.speed_factor;
+  PlantDraw p;
+  p.speed_factor = d.speed_factor;
+  p.mass_scale = d.mass_scale;
+  p.friction = d.friction;
+  p.noise_counts = d.noise_counts;
+  p.sensor_seed = d.sensor_seed;
+  apply_plant_draw(s, p);
   ContactSpec c;
   c.type = "force";
   c.link = d.link;
@@ -566,14 +594,20 @@ double poisson_upper95(int k, double hours) {
   if (!(hours > 0.0)) return -1.0;
   // one-sided 95 %: the lambda with P(X <= k | lambda) = 0.05, by bisection on the CDF
   double lo = 0.0, hi = 10.0 + 3.0 * k;
+  hi = k + 10.0 + 10.0 * std::sqrt(k + 1.0);  // far above the bound (~ k + 1.645 sqrt(k))
   for (int it = 0; it < 200; ++it) {
     const double mid = 0.5 * (lo + hi);
-    double term = std::exp(-mid), cdf = term;
-    for (int i = 1; i <= k; ++i) {
-      term *= mid / i;
-      cdf += term;
+    // ln P(X <= k) = ln sum_i exp(-mid + i ln mid - ln i!), summed in log space (no underflow)
+    double log_max = -1e300;
+    std::vector<double> terms;
+    for (int i = 0; i <= k; ++i) {
+      terms.push_back(-mid + i * std::log(mid) - std::lgamma(i + 1.0));
+      log_max = std::max(log_max, terms.back());
     }
-    (cdf > 0.05 ? lo : hi) = mid;
+    double sum = 0.0;
+    for (double t : terms) sum += t - log_max > -700.0 ? std::exp(t - log_max) : 0.0;
+    const double log_cdf = log_max + std::log(sum);
+    (log_cdf > std::log(0.05) ? lo : hi) = mid;
   }
   return 0.5 * (lo + hi) / hours;
 }

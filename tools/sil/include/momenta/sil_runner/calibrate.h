@@ -70,6 +70,12 @@ struct CalibrationOptions {
   unsigned first_seed = 1;
   double fp_rate_per_hour = 1e-3;
   double collision_ratio = 2.0;
+  // Each seed also draws the plant (quality.h draw_plant: speed, mass_scale, friction,
+  // noise), so the thresholds cover the model-error distribution the quality report draws.
+  // The maxima are then a mixture over plants: the moment fit's scale includes the spread
+  // between plants (a wider, more conservative tail), and the bound is per hour of motion
+  // drawn from that distribution.
+  bool draw_plant = false;
 };
 
 struct ChannelCalibration {  // one joint (or sigma)

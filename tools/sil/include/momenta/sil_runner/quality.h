@@ -27,6 +27,19 @@
 
 namespace momenta::sil_runner {
 
+// The plant / sensor / motion part of a draw (shared with `calibrate --draw-plant`, so the
+// thresholds can be calibrated over the same model-error distribution the report draws).
+struct PlantDraw {
+  double speed_factor = 1.0;  // joint_sinusoid periods / f, f in [0.5, 1.5] (1 for other paths)
+  double mass_scale = 1.0;    // uniform [0.95, 1.05]
+  bool friction = false;      // p = 0.5
+  double noise_counts = 0.5;  // uniform [0.25, 1] counts
+  unsigned sensor_seed = 1;
+};
+PlantDraw draw_plant(unsigned long long seed, bool sinusoid);
+// Applies it to a scenario (plant block, sensors, motion speed). The truth block goes here.
+void apply_plant_draw(Scenario& s, const PlantDraw& p);
+
 struct QualityDraw {
   int index = 0;
   unsigned long long seed = 0;
