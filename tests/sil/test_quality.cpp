@@ -44,6 +44,7 @@ QualityRecord record(int index, double force, double visibility, double min_dela
   r.draw.visibility = visibility;
   r.draw.min_delay_ms = min_delay;
   r.draw.friction = friction;
+  r.draw.isolable_link = visibility >= 1.0 ? "panda_link4" : "none";
   r.runs = {obs, nd};
   return r;
 }
@@ -136,6 +137,8 @@ TEST(QualityMerge, HandMadeShardPairGivesHandCountedTotals) {
   LONGS_EQUAL(1, mo.delay_hist[0]);
   LONGS_EQUAL(1, mo.delay_hist[2]);
   LONGS_EQUAL(0, mo.false_isolations);
+  LONGS_EQUAL(2, mo.isolable_detected);  // detected and visible: draws 2, 3 (isolable link4)
+  LONGS_EQUAL(0, mo.isolable_mismatch);
   LONGS_EQUAL(1, mo.false_positives);
   DOUBLES_EQUAL(3.0, mo.collision_free_h, 1e-12);  // 1 + 0.5 + 1 + 0.5
   LONGS_EQUAL(0, mo.fp_friction);                  // draws 2, 3
@@ -146,6 +149,8 @@ TEST(QualityMerge, HandMadeShardPairGivesHandCountedTotals) {
   const DetectorAggregate& mn = find(a, "momentum/numerical_differentiation");
   LONGS_EQUAL(4, mn.detected);
   LONGS_EQUAL(2, mn.false_isolations);  // draws 0, 2
+  LONGS_EQUAL(3, mn.isolable_detected);  // draws 1, 2, 3 (draw 0 is not visible)
+  LONGS_EQUAL(1, mn.isolable_mismatch);  // draw 2: isolated link3, isolable link4
   LONGS_EQUAL(6, mn.false_positives);   // 2 + 0 + 3 + 1
   LONGS_EQUAL(4, mn.fp_friction);       // 3 + 1
   DOUBLES_EQUAL(20.0, mn.delay_median_ms, 1e-12);  // {8, 20, 25, 30}: 2nd

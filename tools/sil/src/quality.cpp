@@ -185,10 +185,12 @@ bool make_draw(const Scenario& base, int k, unsigned long long master, QualityDr
   const double reach = 1.0 - std::exp(-K * d.duration_s);
   d.visibility = 0.0;
   d.min_delay_ms = -1.0;
+  d.isolable_link = "none";
   for (int j = 0; j < Robot::kDof; ++j) {
     const double g = base.detector.contact_Nm[static_cast<std::size_t>(j)];
     const double a = std::fabs(tau(j));
     d.visibility = std::max(d.visibility, a * reach / g);
+    if (a * reach >= g) d.isolable_link = Robot::kBodyLinkNames[static_cast<std::size_t>(j)];  // most distal wins
     if (a > g) {
       const double td = -std::log(1.0 - g / a) / K * 1e3;
       if (td <= d.duration_s * 1e3 && (d.min_delay_ms < 0.0 || td < d.min_delay_ms)) d.min_delay_ms = td;
@@ -322,7 +324,8 @@ json draw_json(const QualityDraw& d) {
               {"noise_counts", d.noise_counts},
               {"sensor_seed", d.sensor_seed},
               {"visibility", d.visibility},
-              {"min_delay_ms", d.min_delay_ms}};
+              {"min_delay_ms", d.min_delay_ms},
+              {"isolable_link", d.isolable_link}};
 }
 
 json run_json(const QualityRun& r) {
@@ -531,6 +534,7 @@ bool parse_quality_shard(const std::string& text, const std::string& where, Qual
       r.draw.sensor_seed = need<unsigned>(d, "sensor_seed", w);
       r.draw.visibility = need<double>(d, "visibility", w);
       r.draw.min_delay_ms = need<double>(d, "min_delay_ms", w);
+      r.draw.isolable_link = need<std::string>(d, "isolable_link", w);
       for (const nlohmann::json& x : recs[i].at("runs")) {
         QualityRun q;
         q.estimator = need<std::string>(x, "estimator", w);
@@ -649,6 +653,10 @@ QualityAggregate aggregate_quality(const QualityShard& s) {
             if (momentum && r.draw.min_delay_ms >= 0.0) excess.push_back(delay - r.draw.min_delay_ms);
           }
           if (momentum && q.false_isolation) ++d.false_isolations;
+          if (momentum && det && r.draw.isolable_link != "none") {
+            ++d.isolable_detected;
+            d.isolable_mismatch += q.isolated_link != r.draw.isolable_link ? 1 : 0;
+          }
           d.false_positives += fp;
           const double h = q.collision_free_s / 3600.0;
           d.collision_free_h += h;
@@ -699,6 +707,8 @@ std::string quality_json(const QualityShard& s, const QualityAggregate& a) {
     x["false_isolation_rate"] =
         d.false_isolations >= 0 && d.detected > 0 ? json(static_cast<double>(d.false_isolations) / d.detected)
                                                   : json(nullptr);
+    x["isolable_detected"] = d.isolable_detected;
+    x["isolated_not_isolable"] = d.isolable_mismatch;
     x["false_positives"] = d.false_positives;
     x["collision_free_h"] = d.collision_free_h;
     x["false_positives_per_h"] = d.collision_free_h > 0.0 ? d.false_positives / d.collision_free_h : 0.0;
@@ -723,19 +733,23 @@ std::string quality_markdown(const QualityShard& s, const QualityAggregate& a) {
     << "`); each draw is run with the velocity observer and with numerical differentiation; the energy residual "
        "sigma (threshold " << fmt(s.sigma_threshold_W) << " W) runs alongside the momentum residual in the same run.\n\n";
   m << "| detector | detected | visible detected | delay median / p90 / max [ms] | delay - analytic min, median [ms] | "
-       "false isolations | false positives | collision-free h | FP per h (95 % upper) |\n";
-  m << "|---|---|---|---|---|---|---|---|---|\n";
+       "false isolations (vs true link) | isolated != isolable link | false positives | collision-free h | FP per h (95 % upper) |\n";
+  m << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const DetectorAggregate& d : a.detectors) {
     m << "| " << d.name << " | " << d.detected << "/" << d.events << " | " << d.visible_detected << "/" << d.visible
       << " | " << (d.delays_ms.empty() ? std::string("-") : fmt(d.delay_median_ms) + " / " + fmt(d.delay_p90_ms) + " / " + fmt(d.delay_max_ms))
       << " | " << (d.excess_count > 0 ? fmt(d.excess_delay_median_ms) : std::string("-"))
       << " | " << (d.false_isolations >= 0 ? std::to_string(d.false_isolations) + "/" + std::to_string(d.detected) : std::string("n/a"))
+      << " | " << (d.false_isolations >= 0 ? std::to_string(d.isolable_mismatch) + "/" + std::to_string(d.isolable_detected) : std::string("n/a"))
       << " | " << d.false_positives << " | " << fmt(d.collision_free_h, "%.4f") << " | "
       << fmt(d.collision_free_h > 0.0 ? d.false_positives / d.collision_free_h : 0.0) << " ("
       << fmt(poisson_upper95(d.false_positives, d.collision_free_h)) << ") |\n";
   }
   m << "\nvisible: the analytic residual peak max_j |tau_j| (1 - exp(-K_I D)) reaches the contact threshold "
-       "(tau = J_p^T F at the reference pose of the onset); a miss of a visible event is a real miss.\n\n";
+       "(tau = J_p^T F at the reference pose of the onset); a miss of a visible event is a real miss. "
+       "isolable link: the most distal joint whose analytic peak reaches its threshold (a force on link k loads "
+       "no joint beyond k); 'false isolations' is the runner's (isolated != the link touched), the next column "
+       "compares with what the isolation rule can physically name.\n\n";
   m << "Detection rate vs force magnitude:\n\n| force [N] |";
   for (const DetectorAggregate& d : a.detectors) m << " " << d.name << " |";
   m << "\n|---|";

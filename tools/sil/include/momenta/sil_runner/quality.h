@@ -55,6 +55,11 @@ struct QualityDraw {
   // threshold), and the step's minimum delay (-1: no joint over its threshold)
   double visibility = 0.0;
   double min_delay_ms = -1.0;
+  // the most distal joint whose analytic residual peak |tau_j| (1 - exp(-K_I D)) reaches its
+  // contact threshold, as its body's link ("none": not visible). A force on link k loads no
+  // joint beyond k, so this is the best the isolation rule can name; it differs from the true
+  // link when the force hardly loads joint k (e.g. nearly along its axis).
+  std::string isolable_link = "none";
 };
 
 struct QualityRun {  // one estimator on one draw
@@ -116,6 +121,7 @@ struct DetectorAggregate {
   double excess_delay_median_ms = -1.0;  // delay - analytic minimum (momentum, detected, a minimum exists)
   int excess_count = 0;
   int false_isolations = -1;  // -1: no isolation (energy residual)
+  int isolable_detected = 0, isolable_mismatch = 0;  // detected visible events; isolated != isolable_link
   int false_positives = 0;
   double collision_free_h = 0.0;
   int fp_friction = 0, fp_no_friction = 0;
