@@ -7,13 +7,21 @@ find_package(nlohmann_json 3 REQUIRED)
 momenta_add_cpputest(sil_runner_unit SOURCES test_sil_runner.cpp LIBS momenta_sil_runner LABELS sil)
 target_compile_definitions(sil_runner_unit PRIVATE
   MOMENTA_SIL_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios"
-  MOMENTA_SIL_GOOD_DIR="${CMAKE_CURRENT_SOURCE_DIR}/good")
+  MOMENTA_SIL_GOOD_DIR="${CMAKE_CURRENT_SOURCE_DIR}/good"
+  MOMENTA_SIL_WRONG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/wrong")
 
 add_test(NAME sil_bad_scenarios
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_scenarios.sh $<TARGET_FILE:momenta-sil>
                  ${CMAKE_CURRENT_SOURCE_DIR}/bad ${CMAKE_CURRENT_SOURCE_DIR}/good/planar2r_step_force.json
                  ${CMAKE_CURRENT_BINARY_DIR}/bad_scenarios)
 set_tests_properties(sil_bad_scenarios PROPERTIES LABELS sil)
+
+# Physically wrong expectations (a link that cannot be isolated, an undetectable contact, a
+# delay below the analytic minimum) must fail with exit 1 and name the physics.
+add_test(NAME sil_wrong_expectations
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/wrong_expectations.sh $<TARGET_FILE:momenta-sil>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/wrong ${CMAKE_CURRENT_BINARY_DIR}/wrong_expectations)
+set_tests_properties(sil_wrong_expectations PROPERTIES LABELS sil)
 
 # One ctest per shipped scenario: exit 0 only when every expectation of the file holds.
 file(GLOB scenario_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.json)

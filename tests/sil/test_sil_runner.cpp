@@ -129,6 +129,8 @@ TEST(SilExpectations, EachFailedExpectationIsNamedWithExpectedAndActual) {
   r.isolated_link = "link1";
   r.true_link = "link2";
   r.delay_ms = 35.0;
+  r.worst_delay_ms = 35.0;  // max_delay_ms bounds every detected event's delay
+  r.detected_events = 1;
   r.false_positives = 2;
   r.peak_contact_force_N = 4.0;
   evaluate_expectations(s, r);
@@ -140,6 +142,7 @@ TEST(SilExpectations, EachFailedExpectationIsNamedWithExpectedAndActual) {
   CHECK(contains(r.failed_expectations, "min_peak_contact_force_N: expected >= 5 N, got 4 N"));
   r.isolated_link = "link2";
   r.delay_ms = 20.0;
+  r.worst_delay_ms = 20.0;
   r.false_positives = 0;
   r.peak_contact_force_N = 5.0;
   evaluate_expectations(s, r);
@@ -260,6 +263,180 @@ TEST(SilRun, TraceHasTheDocumentedColumnsAndHonoursDecimation) {
   DOUBLES_EQUAL(s.duration_s, sink.rows.back()[0], 1e-9);
 }
 
+// Per-event expectations: each kind of failure named; known_miss turns code failures into
+// known misses, never physics failures, and fails once the miss is gone.
+TEST(SilExpectations, PerEventKeysPhysicsFailuresAndKnownMisses) {
+  Scenario s;
+  EventExpect e0;
+  e0.detected = true;
+  e0.isolated_link = "isolable";
+  e0.max_delay_over_min_ms = 5.0;
+  EventExpect e1;
+  e1.isolated_link = "link2";  // physics says link1: can never be right
+  s.expect.events = {e0, e1};
+  RunResult r;
+  ContactEvent a;
+  a.detected = true;
+  a.delay_ms = 30.0;
+  a.min_delay_ms = 20.0;
+  a.isolated_link = "link1";
+  a.isolable_link = "link2";
+  a.true_link = "link2";
+  ContactEvent b = a;
+  b.isolable_link = "link1";
+  b.isolated_link = "link2";
+  r.events = {a, b};
+  evaluate_expectations(s, r);
+  CHECK_FALSE(r.passed);
+  LONGS_EQUAL(3, r.failed_expectations.size());
+  CHECK(contains(r.failed_expectations, "events[0].isolated_link: expected the isolable link link2, got link1"));
+  CHECK(contains(r.failed_expectations, "events[0].max_delay_over_min_ms: expected <= 5 ms, got 10 ms"));
+  CHECK(contains(r.failed_expectations,
+                 "events[1].isolated_link: expected link2, which is not physically isolable here: the isolable link is link1"));
+  // known_miss on event 0: its two code failures become known misses; event 1 still fails
+  s.expect.events[0].known_miss = "seed result not reproduced";
+  evaluate_expectations(s, r);
+  LONGS_EQUAL(1, r.failed_expectations.size());
+  LONGS_EQUAL(2, r.known_misses.size());
+  CHECK(contains(r.known_misses, "known miss (seed result not reproduced): events[0].isolated_link"));
+  // physics failures are not excused by known_miss
+  s.expect.events[1].known_miss = "cannot excuse physics";
+  evaluate_expectations(s, r);
+  CHECK(contains(r.failed_expectations, "events[1].isolated_link: expected link2, which is not physically isolable"));
+  // the miss is gone: the run fails and says so
+  s.expect.events.pop_back();
+  r.events.pop_back();
+  r.events[0].isolated_link = "link2";
+  r.events[0].delay_ms = 22.0;
+  evaluate_expectations(s, r);
+  CHECK_FALSE(r.passed);
+  CHECK(contains(r.failed_expectations, "events[0].known_miss: every expectation of the event held"));
+  s.expect.events[0].known_miss.clear();
+  evaluate_expectations(s, r);
+  CHECK(r.passed);
+  // one event expected, two episodes: a count mismatch
+  r.events.push_back(r.events[0]);
+  evaluate_expectations(s, r);
+  CHECK(contains(r.failed_expectations, "events: expected 1 contact events, got 2"));
+}
+
+TEST(SilLoader, PerEventExpectationKeysAreValidated) {
+  const std::string head = R"({"name": "x", "robot": "planar2r", "duration_s": 1.0,
+    "trajectory": {"type": "hold", "q": [0.3, 0.5]}, "controller": {"type": "pd_gravity", "kp": 100.0, "kd": 10.0},
+    "detector": {"contact_Nm": 1.0, "collision_Nm": 2.0}, "expect": {"events": )";
+  auto errors_of = [&](const std::string& events) {
+    Scenario s;
+    std::vector<std::string> errors;
+    parse_scenario(head + events + "}}", "x.json", s, errors);
+    return errors;
+  };
+  CHECK(errors_of(R"([{"detected": true, "isolated_link": "isolable", "max_delay_over_min_ms": 3}])").empty());
+  CHECK(contains(errors_of(R"([{"isolated": "link2"}])"), "x.json: expect.events[0].isolated: unknown key"));
+  CHECK(contains(errors_of(R"([{"isolated_link": "link7"}])"), "x.json: expect.events[0].isolated_link: 'link7' is not"));
+  CHECK(contains(errors_of(R"([{"detected": false, "max_delay_ms": 3}])"),
+                 "x.json: expect.events[0]: detected is false: isolation and delay keys cannot apply"));
+  CHECK(contains(errors_of(R"([{"isolated_link": "isolable", "false_isolation": true}])"),
+                 "x.json: expect.events[0].false_isolation: contradicts isolated_link"));
+  CHECK(contains(errors_of(R"([{"known_miss": "why"}])"), "x.json: expect.events[0].known_miss: names no expectation"));
+  CHECK(contains(errors_of(R"([{"detected": true, "known_miss": ""}])"), "x.json: expect.events[0].known_miss: give the reason"));
+  CHECK(contains(errors_of(R"([3])"), "x.json: expect.events[0]: expected an object"));
+  CHECK(contains(errors_of(R"([])"), "x.json: expect.events: expected at least one event object"));
+}
+
+TEST_GROUP(SilEvents){};
+
+// The analytic minimum delay is the exactly discretised ideal residual on the true tau_K:
+// for a step switched on at a sample, the first sample at or after the seed's
+// t_d = -ln(1 - gamma/tau_K)/K_I (predicted_delay_s, from the generated Jacobian here), plus
+// debounce_on - 1 samples. No estimator can beat it with ideal sensors and an exact model.
+TEST(SilEvents, MinimumDelayIsTheSampledIdealStepResponsePlusDebounce) {
+  for (int debounce : {1, 3}) {
+    Scenario s;
+    std::vector<std::string> errors;
+    CHECK(load_scenario(std::string(MOMENTA_SIL_GOOD_DIR) + "/planar2r_step_force.json", s, errors));
+    s.detector.debounce_on_samples = debounce;
+    RunResult r;
+    std::string error;
+    CHECK_TEXT(run_scenario(s, nullptr, r, error), error.c_str());
+    const double T = s.control_dt_s;
+    const double t_d = predicted_delay_s(s, 0.0);
+    const double expected_ms = 1e3 * T * (std::ceil(t_d / T) + (debounce - 1));
+    LONGS_EQUAL(1, r.events.size());
+    DOUBLES_EQUAL(expected_ms, r.events[0].min_delay_ms, 1e-6);
+    DOUBLES_EQUAL(r.events[0].min_delay_ms, r.min_delay_ms, 0.0);
+    CHECK(r.events[0].detected);
+    CHECK_TEXT(r.events[0].delay_ms >= r.events[0].min_delay_ms - 1e-9,
+               ("delay " + std::to_string(r.events[0].delay_ms) + " < minimum " + std::to_string(expected_ms)).c_str());
+    STRCMP_EQUAL("link2", r.events[0].isolable_link.c_str());
+  }
+}
+
+// A force along link 2 through the elbow axis: tau_K,2 = 0 (checked here from the generated
+// Jacobian), so physics can only name link 1. The runner must say isolable = link1 and judge
+// the isolation against it, while still reporting the comparison with the true link.
+TEST(SilEvents, IsolableLinkFollowsTheTrueTorqueNotTheTouchedLink) {
+  using Robot = momenta::robots::planar2r;
+  Scenario s;
+  std::vector<std::string> errors;
+  CHECK(load_scenario(std::string(MOMENTA_SIL_WRONG_DIR) + "/force_through_elbow_expects_link2.json", s, errors));
+  Robot::Vector<double> q;
+  q << s.trajectory.q0[0], s.trajectory.q0[1];
+  Robot::Jacobian<double> J;
+  Robot::point_jacobian(s.contacts[0].body, Eigen::Vector3d(s.contacts[0].point_in_link.data()), q, J);
+  const Robot::Vector<double> tau_K =
+      J.topRows<3>().transpose() * (s.contacts[0].profile.peak_N * Eigen::Vector3d(s.contacts[0].direction.data()));
+  CHECK(std::fabs(tau_K(1)) < 1e-12);
+  CHECK(std::fabs(tau_K(0)) > 2.0 * s.detector.contact_Nm[0]);
+  RunResult r;
+  std::string error;
+  CHECK_TEXT(run_scenario(s, nullptr, r, error), error.c_str());
+  LONGS_EQUAL(1, r.events.size());
+  const ContactEvent& e = r.events[0];
+  STRCMP_EQUAL("link2", e.true_link.c_str());
+  STRCMP_EQUAL("link1", e.isolable_link.c_str());
+  STRCMP_EQUAL("link1", e.isolated_link.c_str());
+  CHECK_FALSE(e.false_isolation);
+  CHECK(e.false_isolation_vs_true_link);
+  CHECK_FALSE(e.false_isolation_vs_isolable_link);
+  LONGS_EQUAL(0, r.false_isolations);
+  LONGS_EQUAL(1, r.false_isolations_vs_true_link);
+  CHECK_FALSE(r.passed);  // the file expects link2
+  CHECK(contains(r.failed_expectations, "events[0].isolated_link: expected link2, which is not physically isolable"));
+}
+
+// Top-level delay = the first event's own; an undetected first event is not borrowed from a
+// later one (the old figure subtracted the first contact time from the first detection).
+TEST(SilEvents, DelaysArePerEventAndTheFirstEventsOwnAtTopLevel) {
+  Scenario s;
+  std::vector<std::string> errors;
+  CHECK(load_scenario(std::string(MOMENTA_SIL_GOOD_DIR) + "/planar2r_step_force.json", s, errors));
+  // a 0.5 N, 0.1 s push first (|tau_K| <= 0.65 Nm < 1 Nm: undetectable), episode over by
+  // 0.3 + 5/K_I + 0.1 = 0.6 s; then the file's 10 N step moved to 0.8 s
+  ContactSpec light = s.contacts[0];
+  light.profile.shape = "pulse";
+  light.profile.t0_s = 0.2;
+  light.profile.peak_N = 0.5;
+  light.profile.duration_s = 0.1;
+  s.contacts[0].profile.t0_s = 0.8;
+  s.contacts.insert(s.contacts.begin(), light);
+  RunResult r;
+  std::string error;
+  CHECK_TEXT(run_scenario(s, nullptr, r, error), error.c_str());
+  LONGS_EQUAL(2, r.events.size());
+  CHECK_FALSE(r.events[0].detected);
+  DOUBLES_EQUAL(-1.0, r.events[0].min_delay_ms, 0.0);  // the ideal residual never gets there
+  STRCMP_EQUAL("none", r.events[0].isolable_link.c_str());
+  CHECK(r.events[1].detected);
+  DOUBLES_EQUAL(1e3 * (r.events[1].t_detect_s - r.events[1].t_contact_s), r.events[1].delay_ms, 1e-9);
+  CHECK(r.events[1].delay_ms < 100.0);
+  DOUBLES_EQUAL(-1.0, r.delay_ms, 0.0);  // the first event was not detected
+  DOUBLES_EQUAL(-1.0, r.t_detect_s, 0.0);
+  DOUBLES_EQUAL(r.events[1].delay_ms, r.worst_delay_ms, 0.0);
+  DOUBLES_EQUAL(r.events[1].delay_ms, r.median_delay_ms, 0.0);
+  CHECK(r.worst_delay_over_min_ms.has_value());
+  DOUBLES_EQUAL(r.events[1].delay_ms - r.events[1].min_delay_ms, *r.worst_delay_over_min_ms, 1e-12);
+}
+
 TEST_GROUP(SilOutputs){};
 
 TEST(SilOutputs, AbandonedStageLeavesNothingCommittedStageHasEveryFile) {
@@ -290,7 +467,10 @@ TEST(SilOutputs, AbandonedStageLeavesNothingCommittedStageHasEveryFile) {
   const std::string summary = read((dir / "summary.json").string());
   for (const char* key : {"\"detected\": true", "\"t_contact_s\"", "\"t_detect_s\"", "\"delay_ms\"",
                           "\"isolated_link\": \"link2\"", "\"true_link\": \"link2\"", "\"peak_contact_force_N\"",
-                          "\"reaction\": \"none\"", "\"false_positives\": 0", "\"passed\": true"}) {
+                          "\"reaction\": \"none\"", "\"false_positives\": 0", "\"passed\": true", "\"min_delay_ms\"",
+                          "\"isolable_link\": \"link2\"", "\"worst_delay_ms\"", "\"median_delay_ms\"",
+                          "\"isolated_link_at_detection\"", "\"false_isolation_vs_true_link\": false",
+                          "\"false_isolation_vs_isolable_link\": false", "\"t_min_detect_s\"", "\"known_misses\""}) {
     CHECK_TEXT(summary.find(key) != std::string::npos, key);
   }
   int staging = 0;

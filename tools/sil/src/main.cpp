@@ -117,8 +117,22 @@ int main(int argc, char** argv) {
                 result.isolated_link.c_str(), result.true_link.c_str(), result.peak_contact_force_N,
                 result.reaction.c_str(), result.false_positives, result.false_isolations, result.detected_events,
                 result.events.size(), result.cycles, result.wall_time_s);
+    auto ms = [](double v) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.1f", v);
+      return v >= 0.0 ? std::string(b) : std::string("-");
+    };
+    for (std::size_t i = 0; i < result.events.size(); ++i) {
+      const ContactEvent& e = result.events[i];
+      std::printf("  event %zu: contact %.3f s, %s, delay %s ms (minimum %s ms), isolated %s (isolable %s, true %s)%s, "
+                  "peak %.1f N\n",
+                  i + 1, e.t_contact_s, e.detected ? "detected" : "NOT detected", ms(e.delay_ms).c_str(),
+                  ms(e.min_delay_ms).c_str(), e.isolated_link.c_str(), e.isolable_link.c_str(), e.true_link.c_str(),
+                  e.false_isolation ? " FALSE ISOLATION" : "", e.peak_force_N);
+    }
     std::printf("outputs: %s/summary.json, %s/trace.csv, %s/plots/\n", out_dir.c_str(), out_dir.c_str(), out_dir.c_str());
   }
+  for (const std::string& k : result.known_misses) std::fprintf(stderr, "%s: %s\n", file.c_str(), k.c_str());
   for (const std::string& f : result.failed_expectations) std::fprintf(stderr, "%s: expectation failed: %s\n", file.c_str(), f.c_str());
   std::printf("%s\n", result.passed ? "PASSED" : "FAILED");
   return result.passed ? 0 : 1;

@@ -202,17 +202,25 @@ std::string summary_json(const Scenario& s, const RunResult& r, const std::strin
   j["detected"] = r.detected;
   j["t_contact_s"] = time_or_null(r.t_contact_s);
   j["t_detect_s"] = time_or_null(r.t_detect_s);
-  j["delay_ms"] = r.delay_ms >= 0.0 ? json(r.delay_ms) : json(nullptr);
+  auto ms_or_null = [](double ms) { return ms >= 0.0 ? json(ms) : json(nullptr); };
+  j["delay_ms"] = ms_or_null(r.delay_ms);  // the first event's own (SCENARIO_FORMAT.md "Outputs")
+  j["min_delay_ms"] = ms_or_null(r.min_delay_ms);
+  j["worst_delay_ms"] = ms_or_null(r.worst_delay_ms);
+  j["median_delay_ms"] = ms_or_null(r.median_delay_ms);
+  j["worst_delay_over_min_ms"] = r.worst_delay_over_min_ms ? json(*r.worst_delay_over_min_ms) : json(nullptr);
   j["isolated_link"] = r.isolated_link;
+  j["isolable_link"] = r.isolable_link;
   j["true_link"] = r.true_link;
   j["peak_contact_force_N"] = r.peak_contact_force_N;
   j["reaction"] = r.reaction;
   j["t_reaction_s"] = time_or_null(r.t_reaction_s);
   j["false_positives"] = r.false_positives;
   j["false_isolations"] = r.false_isolations;
+  j["false_isolations_vs_true_link"] = r.false_isolations_vs_true_link;
   j["detected_events"] = r.detected_events;
   j["passed"] = r.passed;
   j["failed_expectations"] = r.failed_expectations;
+  j["known_misses"] = r.known_misses;
   json events = json::array();
   for (const ContactEvent& e : r.events) {
     json x;
@@ -222,9 +230,15 @@ std::string summary_json(const Scenario& s, const RunResult& r, const std::strin
     x["t_release_s"] = e.t_release_s;
     x["detected"] = e.detected;
     x["t_detect_s"] = time_or_null(e.t_detect_s);
-    x["delay_ms"] = e.delay_ms >= 0.0 ? json(e.delay_ms) : json(nullptr);
+    x["delay_ms"] = ms_or_null(e.delay_ms);
+    x["t_min_detect_s"] = time_or_null(e.t_min_detect_s);
+    x["min_delay_ms"] = ms_or_null(e.min_delay_ms);
+    x["isolable_link"] = e.isolable_link;
     x["isolated_link"] = e.isolated_link;
+    x["isolated_link_at_detection"] = e.isolated_link_at_detection;
     x["false_isolation"] = e.false_isolation;
+    x["false_isolation_vs_true_link"] = e.false_isolation_vs_true_link;
+    x["false_isolation_vs_isolable_link"] = e.false_isolation_vs_isolable_link;
     x["peak_force_N"] = e.peak_force_N;
     x["classification"] = e.classification;
     x["reaction"] = e.reaction;

@@ -14,17 +14,43 @@
 // The trace row of cycle k holds the plant state at t_k, the command computed at t_k (held
 // over [t_k, t_k+1)), the residuals and flags of t_k, and the contact force at t_k.
 //
-// Definitions used in summary.json:
-//   t_contact_s: first plant sub-step time with a contact force > 0;
-//   t_detect_s:  first control cycle at or after t_contact whose detector output is
-//                `detected` (contact or collision level);  delay_ms = 1e3 (t_detect − t_contact);
+// Definitions used in summary.json (tests/sil/SCENARIO_FORMAT.md "Per-event evidence"):
+//   t_contact_s: first control sample t_k with a contact force > 0 (a force that starts
+//                inside an interval is dated at the next sample);
 //   contact episode: from t_contact of one contact until its force has been 0 for the
-//                isolation window W = 5/K_I + 0.1 s (the residual decays below 1 %);
+//                episode window 5/K_I + 0.1 s (the residual decays below 1 %);
+//   t_detect_s:  per episode, the first sample inside it whose detector output is
+//                `detected` (contact or collision level); delay_ms = 1e3 (t_detect − t_contact)
+//                of THAT episode;
+//   min_delay_ms: the analytic minimum of the episode. The ideal residual r* is the seed's
+//                r' = K_I (τ_ext − r) on the plant's true τ_ext (plant.tau_external(), the
+//                sum of J_Kᵀ F_K), discretised exactly at T like MomentumResidual:
+//                r*_k = a r*_{k−1} + (1 − a) ū_k, a = exp(−K_I T), ū_k the mean of τ_ext over
+//                (t_{k−1}, t_k] by the trapezoid of the samples, taken as 0 when no contact
+//                was active at t_{k−1} (the force is dated from its first sample, as in delay).
+//                k* = the first sample of the episode with |r*_j| ≥ γ_j (the detector's contact
+//                thresholds) for some j; t_min_detect = (k* + debounce_on − 1) T (the detector
+//                asserts at the debounce_on-th consecutive sample over a threshold);
+//                min_delay = t_min_detect − t_contact; none (-1 / null) if r* never gets there;
+//   isolation window: n_iso = max(1, round(1/(K_I T))) samples, one residual time constant
+//                (a step of τ_K is at 63 % of its value in r by then; later, the reaction's own
+//                motion enters r through model and estimation errors);
+//   isolated_link: the isolation rule (isolation.h) on the OR of the detector's
+//                contact_joints over [k_detect, k_detect + n_iso) — decided at detection, not
+//                over the episode; isolated_link_at_detection: the detection sample alone
+//                (what ReactionManager latches);
+//   isolable_link: the same rule on the truth, |τ_ext,j(t_k)| ≥ γ_j, OR over
+//                [k_min_detect, k_min_detect + n_iso) ("none" without an analytic detection):
+//                the link physics lets an isolation name (a force through joint i's axis
+//                gives τ_ext,i = 0: joint i cannot see it);
+//   closed architecture: no min_delay and no isolable_link (the current detector's high-pass
+//                and ampere thresholds are not the residual's first-order response);
+//   false_isolation: detected and isolated_link ≠ isolable_link (≠ true_link when nothing is
+//                isolable); false_isolation_vs_true_link / _vs_isolable_link: both comparisons;
 //   false positive: a rising edge of `detected` (after detector.ignore_before_s) outside
-//                every episode window;
-//   isolated link of an episode: the isolation rule (isolation.h) applied to the OR of the
-//                detector's contact_joints masks over the episode window (as the seed's
-//                comparison does), reported as the body's link name.
+//                every episode window.
+// Top level: delay_ms / t_detect_s / min_delay_ms / isolated_link are the FIRST event's own
+// (null when it was not detected); worst_delay_ms, median_delay_ms over the detected events.
 #include <momenta/sil_runner/run.h>
 #include <momenta/sil_runner/closed_arch_loop.h>
 #include <momenta/sil_runner/elastic.h>
@@ -56,6 +82,41 @@ namespace momenta::sil_runner {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+
+// Isolation window (header comment): one residual time constant 1/K_I, in samples, at
+// least the detection sample itself.
+long long isolation_window_samples(double residual_gain_per_s, double T) {
+  return std::max(1LL, static_cast<long long>(std::llround(1.0 / (residual_gain_per_s * T))));
+}
+
+// Figures over the events (run.h RunResult): the first event's own, and worst/median over
+// the detected ones.
+void summarise_events(RunResult& out) {
+  out.detected = out.detected_events > 0;
+  if (out.events.empty()) return;
+  const ContactEvent& first = out.events.front();
+  out.t_contact_s = first.t_contact_s;
+  out.true_link = first.true_link;
+  out.isolated_link = first.isolated_link;
+  out.isolable_link = first.isolable_link;
+  out.t_detect_s = first.t_detect_s;
+  out.delay_ms = first.delay_ms;
+  out.min_delay_ms = first.min_delay_ms;
+  std::vector<double> delays;
+  for (const ContactEvent& e : out.events) {
+    if (!e.detected) continue;
+    delays.push_back(e.delay_ms);
+    if (e.min_delay_ms < 0.0) continue;
+    const double over = e.delay_ms - e.min_delay_ms;
+    out.worst_delay_over_min_ms = out.worst_delay_over_min_ms ? std::max(*out.worst_delay_over_min_ms, over) : over;
+  }
+  if (delays.empty()) return;
+  std::sort(delays.begin(), delays.end());
+  out.worst_delay_ms = delays.back();
+  const std::size_t m = delays.size() / 2;
+  out.median_delay_ms = delays.size() % 2 == 1 ? delays[m] : 0.5 * (delays[m - 1] + delays[m]);
+}
+
 
 template <class Robot>
 using Vec = typename Robot::template Vector<double>;
@@ -417,11 +478,32 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
 
   // Episode bookkeeping (header comment).
   const double window_s = 5.0 / s.detector.residual_gain_per_s + 0.1;
+  // Isolation window: n_iso samples from the detection sample (header comment).
+  const long long n_iso = isolation_window_samples(s.detector.residual_gain_per_s, T);
   struct Episode {
     ContactEvent event;
-    std::uint32_t mask = 0;
+    long long k_detect = -1;      // detection sample of the detector
+    long long k_min_detect = -1;  // analytic detection sample (ideal residual + debounce)
+    std::uint32_t mask = 0;       // detector contact masks, OR over [k_detect, k_detect + n_iso)
+    std::uint32_t mask_at_detection = 0;
+    std::uint32_t truth_mask = 0;  // |tau_ext,j| >= threshold_j, OR over [k_min_detect, k_min_detect + n_iso)
     bool open = true;
     double last_force_s = 0.0;
+  };
+  // The ideal residual on the plant's true external torque (header comment "analytic
+  // minimum delay"): exact ZOH of r' = K_I (tau_ext - r) at T, a = exp(-K_I T), the input of
+  // each interval its trapezoidal mean, an interval that ends at a contact's first sample empty.
+  // Closed architecture: the verdict comes from high-passed motor currents with thresholds in
+  // A (closed_arch.h), not from the residual, so these figures would not bound it: none.
+  const bool analytic = !closed.enabled();
+  const double a_ideal = std::exp(-s.detector.residual_gain_per_s * T);
+  const V threshold = dp.cruising.contact;
+  V r_ideal = V::Zero(), tau_ext_prev = V::Zero();
+  bool contact_prev = false;
+  auto over_mask = [&](const V& x) {
+    std::uint32_t m = 0;
+    for (int j = 0; j < n; ++j) m |= std::fabs(x(j)) >= threshold(j) ? 1u << static_cast<std::uint32_t>(j) : 0u;
+    return m;
   };
   std::vector<Episode> episodes;
   std::vector<std::uint32_t> episode_latches;  // per episode: manager event count at its detection
@@ -497,18 +579,38 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
         }
       }
     }
+    // the ideal residual at t_k (its input: the true tau_ext over (t_{k-1}, t_k])
+    const V tau_ext = plant.tau_external();
+    if (k > 0) {
+      const V u = contact_prev ? V(0.5 * (tau_ext_prev + tau_ext)) : V(V::Zero());
+      r_ideal = a_ideal * r_ideal + (1.0 - a_ideal) * u;
+    }
+    tau_ext_prev = tau_ext;
+    contact_prev = any_active;
+    const bool ideal_over = over_mask(r_ideal) != 0u;
+    const std::uint32_t truth_over = over_mask(tau_ext);
     bool in_episode = false;
     for (Episode& e : episodes) {
-      if (!e.open) continue;
-      in_episode = true;
-      e.mask |= d.contact_joints;
-      if (d.detected && !e.event.detected) {
-        e.event.detected = true;
-        e.event.t_detect_s = t;
-        e.event.delay_ms = 1e3 * (t - e.event.t_contact_s);
-        e.event.classification = intent.intentional() ? "intentional" : "collision";
-        e.event.reaction = "pending";  // filled after this cycle's reaction (below)
+      if (e.open) {
+        in_episode = true;
+        if (d.detected && !e.event.detected) {
+          e.event.detected = true;
+          e.event.t_detect_s = t;
+          e.event.delay_ms = 1e3 * (t - e.event.t_contact_s);
+          e.k_detect = k;
+          e.mask_at_detection = d.contact_joints;
+          e.event.classification = intent.intentional() ? "intentional" : "collision";
+          e.event.reaction = "pending";  // filled after this cycle's reaction (below)
+        }
+        if (analytic && ideal_over && e.k_min_detect < 0) {
+          // first sample over a threshold, then debounce_on - 1 more samples over it
+          e.k_min_detect = k + (s.detector.debounce_on_samples - 1);
+          e.event.t_min_detect_s = static_cast<double>(e.k_min_detect) * T;
+          e.event.min_delay_ms = 1e3 * (e.event.t_min_detect_s - e.event.t_contact_s);
+        }
       }
+      if (e.k_detect >= 0 && k < e.k_detect + n_iso) e.mask |= d.contact_joints;
+      if (e.k_min_detect >= 0 && k >= e.k_min_detect && k < e.k_min_detect + n_iso) e.truth_mask |= truth_over;
     }
     const bool false_positive_onset = d.detected && !was_detected && !in_episode && t >= s.detector.ignore_before_s;
     if (false_positive_onset) ++out.false_positives;
@@ -631,29 +733,26 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   out.t_reaction_s = reaction.t_first_s();
   out.strategy_sequence = reaction.sequence();
   out.supervisor_sequence = reaction.supervisor_sequence();
+  auto link_of = [](std::uint32_t mask) {
+    const IsolationResult iso = CollisionIsolator<Robot>::isolate_from_mask(mask);
+    return iso.body >= 0 ? std::string(iso.link_name) : std::string("none");
+  };
   for (Episode& e : episodes) {
-    const IsolationResult iso = CollisionIsolator<Robot>::isolate_from_mask(e.mask);
-    e.event.isolated_link = iso.body >= 0 && e.event.detected ? iso.link_name : "none";
-    e.event.false_isolation = e.event.detected && e.event.isolated_link != e.event.true_link;
-    out.false_isolations += e.event.false_isolation ? 1 : 0;
-    out.detected_events += e.event.detected ? 1 : 0;
-    out.peak_contact_force_N = std::max(out.peak_contact_force_N, e.event.peak_force_N);
-    out.events.push_back(e.event);
+    ContactEvent& ev = e.event;
+    ev.isolated_link = ev.detected ? link_of(e.mask) : "none";
+    ev.isolated_link_at_detection = ev.detected ? link_of(e.mask_at_detection) : "none";
+    ev.isolable_link = e.k_min_detect >= 0 ? link_of(e.truth_mask) : "none";
+    ev.false_isolation_vs_true_link = ev.detected && ev.isolated_link != ev.true_link;
+    ev.false_isolation_vs_isolable_link =
+        ev.detected && ev.isolable_link != "none" && ev.isolated_link != ev.isolable_link;
+    ev.false_isolation = ev.isolable_link != "none" ? ev.false_isolation_vs_isolable_link : ev.false_isolation_vs_true_link;
+    out.false_isolations += ev.false_isolation ? 1 : 0;
+    out.false_isolations_vs_true_link += ev.false_isolation_vs_true_link ? 1 : 0;
+    out.detected_events += ev.detected ? 1 : 0;
+    out.peak_contact_force_N = std::max(out.peak_contact_force_N, ev.peak_force_N);
+    out.events.push_back(ev);
   }
-  out.detected = out.detected_events > 0;
-  if (!out.events.empty()) {
-    const ContactEvent& first = out.events.front();
-    out.t_contact_s = first.t_contact_s;
-    out.true_link = first.true_link;
-    out.isolated_link = first.isolated_link;
-    for (const ContactEvent& e : out.events) {
-      if (e.detected) {
-        out.t_detect_s = e.t_detect_s;
-        out.delay_ms = 1e3 * (e.t_detect_s - first.t_contact_s);
-        break;
-      }
-    }
-  }
+  summarise_events(out);
   out.phases = phases.results();
   out.closed_arch = closed.result();
   out.payload = payload.result();
@@ -669,27 +768,120 @@ std::string fmt(double v) {
   return buf;
 }
 
+// expect.events (SCENARIO_FORMAT.md "Per-event expectations"). Two kinds of failure per
+// event: `physics` (the expectation contradicts the analytic figures: it can never be right,
+// known_miss or not) and `code` (the run did not meet it; with known_miss these become
+// known misses, and a known miss that no longer misses is a failure).
+void evaluate_event_expectations(const std::vector<EventExpect>& expected, RunResult& out, std::vector<std::string>& f) {
+  if (expected.empty()) return;
+  if (expected.size() != out.events.size()) {
+    f.push_back("events: expected " + std::to_string(expected.size()) + " contact events, got " +
+                std::to_string(out.events.size()));
+  }
+  for (std::size_t i = 0; i < expected.size() && i < out.events.size(); ++i) {
+    const EventExpect& x = expected[i];
+    const ContactEvent& ev = out.events[i];
+    const std::string at = "events[" + std::to_string(i) + "].";
+    const std::string links =
+        " (isolated " + ev.isolated_link + ", isolable " + ev.isolable_link + ", true " + ev.true_link + ")";
+    std::vector<std::string> physics, code;
+    if (x.detected) {
+      if (*x.detected && ev.min_delay_ms < 0.0) {
+        physics.push_back(at + "detected: expected true, which is physically impossible: the ideal residual of the true "
+                               "tau_ext never reaches a contact threshold in this episode");
+      } else if (*x.detected != ev.detected) {
+        code.push_back(at + "detected: expected " + (*x.detected ? "true" : "false") + ", got " +
+                       (ev.detected ? "true (delay " + fmt(ev.delay_ms) + " ms)" : "false"));
+      }
+    }
+    if (x.isolated_link) {
+      const std::string& want = *x.isolated_link;
+      if (want == "isolable") {
+        if (ev.isolable_link == "none") {
+          physics.push_back(at + "isolated_link: expected the isolable link, but none is isolable (no analytic detection)");
+        } else if (ev.isolated_link != ev.isolable_link) {
+          code.push_back(at + "isolated_link: expected the isolable link " + ev.isolable_link + ", got " + ev.isolated_link + links);
+        }
+      } else if (want != "none") {
+        const std::string name = want == "true_link" ? ev.true_link : want;
+        if (ev.isolable_link != name) {
+          physics.push_back(at + "isolated_link: expected " + name + ", which is not physically isolable here: the isolable "
+                                 "link is " + ev.isolable_link + links);
+        } else if (ev.isolated_link != name) {
+          code.push_back(at + "isolated_link: expected " + name + ", got " + ev.isolated_link + links);
+        }
+      } else if (ev.isolated_link != "none") {
+        code.push_back(at + "isolated_link: expected none, got " + ev.isolated_link + links);
+      }
+    }
+    if (x.false_isolation && *x.false_isolation != ev.false_isolation) {
+      code.push_back(at + "false_isolation: expected " + (*x.false_isolation ? "true" : "false") + ", got " +
+                     (ev.false_isolation ? "true" : "false") + links);
+    }
+    if (x.max_delay_ms) {
+      if (ev.min_delay_ms > *x.max_delay_ms) {
+        physics.push_back(at + "max_delay_ms: expected <= " + fmt(*x.max_delay_ms) + " ms, below the analytic minimum delay " +
+                          fmt(ev.min_delay_ms) + " ms: physically impossible");
+      } else if (!ev.detected) {
+        code.push_back(at + "max_delay_ms: expected a detection within " + fmt(*x.max_delay_ms) + " ms, nothing detected");
+      } else if (ev.delay_ms > *x.max_delay_ms) {
+        code.push_back(at + "max_delay_ms: expected <= " + fmt(*x.max_delay_ms) + " ms, got " + fmt(ev.delay_ms) + " ms");
+      }
+    }
+    if (x.max_delay_over_min_ms) {
+      if (ev.min_delay_ms < 0.0) {
+        physics.push_back(at + "max_delay_over_min_ms: no analytic minimum delay (the ideal residual never reaches a threshold)");
+      } else if (!ev.detected) {
+        code.push_back(at + "max_delay_over_min_ms: expected a detection within " + fmt(*x.max_delay_over_min_ms) +
+                       " ms of the minimum " + fmt(ev.min_delay_ms) + " ms, nothing detected");
+      } else if (ev.delay_ms - ev.min_delay_ms > *x.max_delay_over_min_ms) {
+        code.push_back(at + "max_delay_over_min_ms: expected <= " + fmt(*x.max_delay_over_min_ms) + " ms, got " +
+                       fmt(ev.delay_ms - ev.min_delay_ms) + " ms (delay " + fmt(ev.delay_ms) + " ms, minimum " +
+                       fmt(ev.min_delay_ms) + " ms)");
+      }
+    }
+    f.insert(f.end(), physics.begin(), physics.end());
+    if (x.known_miss.empty()) {
+      f.insert(f.end(), code.begin(), code.end());
+    } else if (code.empty() && physics.empty()) {
+      f.push_back(at + "known_miss: every expectation of the event held, so it is no longer a miss: remove known_miss ('" +
+                  x.known_miss + "')");
+    } else {
+      for (const std::string& c : code) out.known_misses.push_back("known miss (" + x.known_miss + "): " + c);
+    }
+  }
+}
+
 }  // namespace
 
 void evaluate_expectations(const Scenario& s, RunResult& out) {
   const ExpectSpec& e = s.expect;
   std::vector<std::string>& f = out.failed_expectations;
   f.clear();
+  out.known_misses.clear();
   if (e.detected && *e.detected != out.detected) {
     f.push_back(std::string("detected: expected ") + (*e.detected ? "true" : "false") + ", got " +
                 (out.detected ? "true" : "false"));
   }
-  if (e.isolated_link && *e.isolated_link != out.isolated_link) {
-    f.push_back("isolated_link: expected " + *e.isolated_link + ", got " + out.isolated_link + " (true link " +
-                out.true_link + ")");
+  if (e.isolated_link) {
+    // the first event's isolation; a named link must also be the physically isolable one
+    if (*e.isolated_link != "none" && out.isolable_link != "none" && out.isolable_link != *e.isolated_link) {
+      f.push_back("isolated_link: expected " + *e.isolated_link + ", which is not physically isolable for the first event: " +
+                  "the isolable link is " + out.isolable_link + " (true link " + out.true_link + ")");
+    } else if (*e.isolated_link != out.isolated_link) {
+      f.push_back("isolated_link: expected " + *e.isolated_link + ", got " + out.isolated_link + " (true link " +
+                  out.true_link + ", isolable link " + out.isolable_link + ")");
+    }
   }
   if (e.max_delay_ms) {
     if (!out.detected) {
       f.push_back("max_delay_ms: expected a detection within " + fmt(*e.max_delay_ms) + " ms, nothing detected");
-    } else if (out.delay_ms > *e.max_delay_ms) {
-      f.push_back("max_delay_ms: expected <= " + fmt(*e.max_delay_ms) + " ms, got " + fmt(out.delay_ms) + " ms");
+    } else if (out.worst_delay_ms > *e.max_delay_ms) {
+      f.push_back("max_delay_ms: expected <= " + fmt(*e.max_delay_ms) + " ms, got " + fmt(out.worst_delay_ms) +
+                  " ms (worst of " + std::to_string(out.detected_events) + " detected events)");
     }
   }
+  evaluate_event_expectations(e.events, out, f);
   if (e.max_false_positives && out.false_positives > *e.max_false_positives) {
     f.push_back("max_false_positives: expected <= " + std::to_string(*e.max_false_positives) + ", got " +
                 std::to_string(out.false_positives));

@@ -837,6 +837,54 @@ void read_rigid_expectations(ObjectReader& o, const Scenario& s, ExpectSpec& e) 
   if (auto p = o.object("payload", false)) read_expect_payload(*p, e.payload);
 }
 
+// expect.events: an array of objects, one per contact episode (EventExpect, scenario.h).
+void read_expect_events(ObjectReader& o, const RobotInfo& robot, std::vector<EventExpect>& out) {
+  const json* a = o.array("events", false);
+  if (a == nullptr) return;
+  if (a->empty()) o.errors().add(o.key_path("events"), "expected at least one event object");
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const std::string where = o.key_path("events") + "[" + std::to_string(i) + "]";
+    if (!(*a)[i].is_object()) {
+      o.errors().add(where, std::string("expected an object, got ") + type_name((*a)[i]));
+      continue;
+    }
+    ObjectReader ev((*a)[i], where, o.errors());
+    EventExpect x;
+    bool b = false;
+    double d = 0.0;
+    if (ev.boolean("detected", b, false)) x.detected = b;
+    std::string link;
+    if (ev.string("isolated_link", link, false)) {
+      bool ok = link == "none" || link == "isolable" || link == "true_link";
+      for (const auto& l : robot.body_link_names) ok = ok || l == link;
+      if (!ok) {
+        ev.errors().add(ev.key_path("isolated_link"), "'" + link + "' is not isolable, true_link, none or a body link of " +
+                                                          robot.name + " (" + ObjectReader::join(robot.body_link_names) + ")");
+      }
+      x.isolated_link = link;
+    }
+    if (ev.boolean("false_isolation", b, false)) x.false_isolation = b;
+    if (ev.number("max_delay_ms", d, false, 0.0, 1e7)) x.max_delay_ms = d;
+    if (ev.number("max_delay_over_min_ms", d, false, -1e7, 1e7)) x.max_delay_over_min_ms = d;
+    if (ev.string("known_miss", x.known_miss, false) && x.known_miss.empty()) {
+      ev.errors().add(ev.key_path("known_miss"), "give the reason (a non-empty string)");
+    }
+    const bool iso_named = x.isolated_link && *x.isolated_link != "none";
+    if (x.detected && !*x.detected && (iso_named || x.false_isolation || x.max_delay_ms || x.max_delay_over_min_ms)) {
+      ev.errors().add(where, "detected is false: isolation and delay keys cannot apply");
+    }
+    if (x.isolated_link && x.false_isolation && *x.isolated_link == "isolable" && *x.false_isolation) {
+      ev.errors().add(ev.key_path("false_isolation"), "contradicts isolated_link: no run can pass");
+    }
+    if (!x.known_miss.empty() && !x.detected && !x.isolated_link && !x.false_isolation && !x.max_delay_ms &&
+        !x.max_delay_over_min_ms) {
+      ev.errors().add(ev.key_path("known_miss"), "names no expectation that is missed");
+    }
+    ev.finish();
+    out.push_back(x);
+  }
+}
+
 void read_expect(ObjectReader o, const RobotInfo& robot, const Scenario& s, ExpectSpec& e) {
   bool b = false;
   if (o.boolean("detected", b, false)) e.detected = b;
@@ -863,6 +911,7 @@ void read_expect(ObjectReader o, const RobotInfo& robot, const Scenario& s, Expe
   if (o.choice("reaction", r, false, suite::strategy_names())) e.reaction = r;
   if (auto el = o.object("elastic", false)) read_expect_elastic(*el, robot, e.elastic);
   read_suite_expectations(o, e);  // suite_loader.cpp
+  read_expect_events(o, robot, e.events);
   if (e.min_false_isolations && e.max_false_isolations && *e.min_false_isolations > *e.max_false_isolations) {
     o.errors().add(o.key_path("min_false_isolations"), "is above max_false_isolations: no run can pass");
   }

@@ -113,6 +113,23 @@ std::string expectation_text(const Scenario& s) {
   } else if (e.reaction && *e.reaction != "none") {
     parts.push_back(*e.reaction);
   }
+  if (!e.events.empty()) {
+    // per-event keys in words: "events: 6 det, 4 iso, 2 false iso (2 known miss)"
+    int det = 0, iso = 0, false_iso = 0, delay = 0, miss = 0;
+    for (const EventExpect& x : e.events) {
+      det += x.detected && *x.detected ? 1 : 0;
+      iso += x.isolated_link && *x.isolated_link != "none" ? 1 : 0;
+      false_iso += x.false_isolation && *x.false_isolation ? 1 : 0;
+      delay += x.max_delay_ms || x.max_delay_over_min_ms ? 1 : 0;
+      miss += x.known_miss.empty() ? 0 : 1;
+    }
+    std::string t = "events: " + std::to_string(det) + " det";
+    if (iso > 0) t += ", " + std::to_string(iso) + " iso";
+    if (false_iso > 0) t += ", " + std::to_string(false_iso) + " false iso";
+    if (delay > 0) t += ", " + std::to_string(delay) + " delay";
+    if (miss > 0) t += " (" + std::to_string(miss) + " known miss)";
+    parts.push_back(t);
+  }
   if (e.supervisor_sequence) parts.push_back(join(*e.supervisor_sequence, ">"));
   if (e.max_task_error_m) parts.push_back("tip err<=" + fmt(1e3 * *e.max_task_error_m, "%.0f") + "mm");
   if (e.min_task_error_m) parts.push_back("tip err>=" + fmt(1e3 * *e.min_task_error_m, "%.0f") + "mm");
@@ -135,35 +152,64 @@ std::string reaction_text(const RunResult& r) {
   return r.reaction;
 }
 
-std::string short_link(const std::string& l) {
-  // panda_link6 -> link6: the robot is named in its own column
-  const std::size_t u = l.find("_link");
-  return u == std::string::npos ? l : l.substr(u + 1);
+// panda_link6 -> link6 (the robot has its own column); other names (ur5 wrist_1_link,
+// planar2r link2) are kept whole.
+std::string short_link(const std::string& l, const std::string& robot) {
+  const std::string prefix = robot + "_";
+  return l.compare(0, prefix.size(), prefix) == 0 ? l.substr(prefix.size()) : l;
 }
 
-std::string isolated_text(const RunResult& r) {
+std::string ms_text(double ms) { return ms >= 0.0 ? fmt(ms, "%.1f") : "-"; }
+
+// Scenario row: over the events (median / worst delay, false isolations vs physics and vs
+// the true link); one event: its own figures.
+std::string delay_text(const RunResult& r) {
+  if (r.events.size() > 1 && r.worst_delay_ms >= 0.0)
+    return "med " + ms_text(r.median_delay_ms) + ", worst " + ms_text(r.worst_delay_ms);
+  return ms_text(r.delay_ms);
+}
+
+std::string isolated_text(const SuiteRow& row) {
+  const RunResult& r = row.result;
   if (r.events.empty()) return "-";
-  std::string t = short_link(r.isolated_link) + " / " + short_link(r.true_link);
-  if (r.events.size() > 1) t += " (" + std::to_string(r.false_isolations) + " false)";
+  if (r.events.size() > 1) {
+    return std::to_string(r.false_isolations) + " false (" + std::to_string(r.false_isolations_vs_true_link) +
+           " vs true link)";
+  }
+  return short_link(r.isolated_link, row.robot) + " / " + short_link(r.isolable_link, row.robot) + " / " +
+         short_link(r.true_link, row.robot) + (r.events.front().false_isolation ? " FALSE" : "");
+}
+
+std::string pass_text(const SuiteRow& row) {
+  if (!row.ran) return "ERROR";
+  std::string t = row.result.passed ? "pass" : "FAIL";
+  if (!row.result.known_misses.empty()) t += " (" + std::to_string(row.result.known_misses.size()) + " known miss)";
   return t;
 }
 
-// The row cells, in the table's column order.
-std::vector<std::string> cells(const SuiteRow& row) {
-  const RunResult& r = row.result;
-  if (!row.ran) return {row.stem, row.expected, "-", "-", "-", "-", "-", "ERROR"};
-  return {row.stem,
-          row.expected,
-          detected_text(r),
-          r.delay_ms >= 0.0 ? fmt(r.delay_ms, "%.1f") : "-",
-          isolated_text(r),
-          r.events.empty() ? "-" : fmt(r.peak_contact_force_N, "%.1f"),
-          reaction_text(r),
-          r.passed ? "pass" : "FAIL"};
-}
+const std::vector<std::string> kHeader = {"scenario", "robot", "expected", "detected", "delay ms", "min ms",
+                                          "isolated / isolable / true link", "peak N", "reaction", "pass"};
 
-const std::vector<std::string> kHeader = {"scenario", "expected", "detected", "delay ms", "isolated / true link",
-                                          "peak N", "reaction", "pass"};
+// The table rows of one scenario: its row, then one row per contact event when there are
+// several (a single event's figures are on the scenario row already).
+std::vector<std::vector<std::string>> cells(const SuiteRow& row) {
+  const RunResult& r = row.result;
+  if (!row.ran) return {{row.stem, row.robot, row.expected, "-", "-", "-", "-", "-", "-", "ERROR"}};
+  std::vector<std::vector<std::string>> out;
+  out.push_back({row.stem, row.robot, row.expected, detected_text(r), delay_text(r),
+                 r.events.size() == 1 ? ms_text(r.min_delay_ms) : "", isolated_text(row),
+                 r.events.empty() ? "-" : fmt(r.peak_contact_force_N, "%.1f"), reaction_text(r), pass_text(row)});
+  if (r.events.size() < 2) return out;
+  for (std::size_t i = 0; i < r.events.size(); ++i) {
+    const ContactEvent& e = r.events[i];
+    out.push_back({"  #" + std::to_string(i + 1) + " at " + fmt(e.t_contact_s, "%.3f") + " s", "", "",
+                   e.detected ? "yes" : "NO", ms_text(e.delay_ms), ms_text(e.min_delay_ms),
+                   short_link(e.isolated_link, row.robot) + " / " + short_link(e.isolable_link, row.robot) + " / " +
+                       short_link(e.true_link, row.robot) + (e.false_isolation ? " FALSE" : ""),
+                   fmt(e.peak_force_N, "%.1f"), e.detected ? e.reaction : "-", ""});
+  }
+  return out;
+}
 
 bool write_atomic(const fs::path& path, const std::string& text, std::string& error) {
   const fs::path tmp = path.string() + ".tmp";
@@ -211,9 +257,24 @@ std::string suite_json(const std::vector<SuiteRow>& rows) {
       x["contact_events"] = r.events.size();
       x["false_positives"] = r.false_positives;
       x["false_isolations"] = r.false_isolations;
-      x["delay_ms"] = r.delay_ms >= 0.0 ? json(r.delay_ms) : json(nullptr);
+      auto ms = [](double v) { return v >= 0.0 ? json(v) : json(nullptr); };
+      x["false_isolations_vs_true_link"] = r.false_isolations_vs_true_link;
+      x["delay_ms"] = ms(r.delay_ms);
+      x["min_delay_ms"] = ms(r.min_delay_ms);
+      x["median_delay_ms"] = ms(r.median_delay_ms);
+      x["worst_delay_ms"] = ms(r.worst_delay_ms);
       x["isolated_link"] = r.isolated_link;
+      x["isolable_link"] = r.isolable_link;
       x["true_link"] = r.true_link;
+      json events = json::array();
+      for (const ContactEvent& e : r.events) {
+        events.push_back({{"t_contact_s", e.t_contact_s}, {"detected", e.detected}, {"delay_ms", ms(e.delay_ms)},
+                          {"min_delay_ms", ms(e.min_delay_ms)}, {"isolated_link", e.isolated_link},
+                          {"isolable_link", e.isolable_link}, {"true_link", e.true_link},
+                          {"false_isolation", e.false_isolation}, {"peak_force_N", e.peak_force_N}});
+      }
+      x["events"] = events;
+      x["known_misses"] = r.known_misses;
       x["peak_contact_force_N"] = r.peak_contact_force_N;
       x["reaction"] = r.reaction;
       x["strategy_sequence"] = r.strategy_sequence;
@@ -237,11 +298,13 @@ std::string suite_markdown(const std::vector<SuiteRow>& rows) {
   m << "# Momenta SIL suite\n\n| " << join(kHeader, " | ") << " |\n|";
   for (std::size_t i = 0; i < kHeader.size(); ++i) m << "---|";
   m << "\n";
-  for (const SuiteRow& row : rows) m << "| " << join(cells(row), " | ") << " |\n";
+  for (const SuiteRow& row : rows)
+    for (const auto& c : cells(row)) m << "| " << join(c, " | ") << " |\n";
   m << "\n";
   for (const SuiteRow& row : rows) {
     if (!row.ran) m << "- **" << row.stem << "**: " << row.error << "\n";
     for (const std::string& f : row.result.failed_expectations) m << "- **" << row.stem << "**: " << f << "\n";
+    for (const std::string& k : row.result.known_misses) m << "- **" << row.stem << "**: " << k << "\n";
   }
   m << "\nPer scenario: `<out>/<scenario>/summary.json`, `trace.csv`, `plots/`.\n";
   return m.str();
@@ -251,7 +314,8 @@ std::string suite_markdown(const std::vector<SuiteRow>& rows) {
 
 std::string suite_table(const std::vector<SuiteRow>& rows) {
   std::vector<std::vector<std::string>> t = {kHeader};
-  for (const SuiteRow& row : rows) t.push_back(cells(row));
+  for (const SuiteRow& row : rows)
+    for (const auto& c : cells(row)) t.push_back(c);
   std::vector<std::size_t> width(kHeader.size(), 0);
   for (const auto& r : t)
     for (std::size_t c = 0; c < r.size(); ++c) width[c] = std::max(width[c], r[c].size());

@@ -6,6 +6,7 @@
 #include <momenta/sil_runner/scenario.h>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,17 +21,32 @@ class TraceSink {
 };
 
 // One contact episode: from the first sample with force > 0 until the force has been zero
-// for the isolation window (5 / K_I + 0.1 s: the residual has decayed to < 1 % by then).
+// for the episode window (5 / K_I + 0.1 s: the residual has decayed to < 1 % by then).
+// Definitions: run.cpp header comment and tests/sil/SCENARIO_FORMAT.md "Per-event evidence".
 struct ContactEvent {
   int contact_index = -1;          // into Scenario::contacts
   std::string true_link;           // body link the contact point moves with
-  double t_contact_s = 0.0;        // first force > 0
+  double t_contact_s = 0.0;        // first sample with force > 0
   double t_release_s = 0.0;        // force back to 0 (end of the run if never)
   bool detected = false;           // a detector flag inside the episode window
-  double t_detect_s = -1.0;
-  double delay_ms = -1.0;          // t_detect - t_contact
-  std::string isolated_link;       // isolation on the joints significant in the window ("none")
-  bool false_isolation = false;    // detected, isolated on another link than true_link
+  double t_detect_s = -1.0;        // first such flag (-1: not detected)
+  double delay_ms = -1.0;          // t_detect - t_contact of THIS event (-1: not detected)
+  // Analytic minimum: the ideal residual (exact ZOH of r' = K_I (tau_ext - r) on the plant's
+  // true tau_ext) first reaches a contact threshold, + (debounce_on - 1) samples.
+  double t_min_detect_s = -1.0;    // -1: the ideal residual never reaches a threshold in the episode
+  double min_delay_ms = -1.0;      // t_min_detect - t_contact (-1: as above)
+  // Most distal joint with |tau_ext,j| >= its contact (isolation) threshold at a sample of the
+  // isolation window that starts at t_min_detect ("none" when there is no analytic detection).
+  std::string isolable_link = "none";
+  // Isolation rule on the OR of the detector's contact masks over the isolation window that
+  // starts at t_detect (the window: kIsolationWindow in run.cpp, one residual time constant).
+  std::string isolated_link = "none";
+  std::string isolated_link_at_detection = "none";  // the detection cycle alone (what ReactionManager latches)
+  // Judged against the physically right answer: isolable_link, or true_link when nothing is
+  // isolable. Both comparisons are reported.
+  bool false_isolation = false;
+  bool false_isolation_vs_true_link = false;      // detected, isolated_link != true_link
+  bool false_isolation_vs_isolable_link = false;  // detected, isolable != none, isolated_link != isolable_link
   double peak_force_N = 0.0;
   // suite: intent classifier verdict and the strategy latched at the episode's detection
   std::string classification = "none";  // intentional, collision (none: not detected)
@@ -40,15 +56,24 @@ struct ContactEvent {
 struct RunResult {
   // summary.json (tests/sil/SCENARIO_FORMAT.md "Outputs")
   bool detected = false;           // any true detection (a flag inside a contact episode)
+  // The FIRST contact episode's own figures (-1 / "none" when there is no contact or the
+  // first event was not detected); the other events are in `events`.
   double t_contact_s = -1.0;       // first contact force > 0 (-1: no contact)
-  double t_detect_s = -1.0;        // first detector flag at or after t_contact (-1: none)
-  double delay_ms = -1.0;          // t_detect_s - t_contact_s
-  std::string isolated_link = "none", true_link = "none";  // of the first contact episode
+  double t_detect_s = -1.0;        // the first event's detection (-1: it was not detected)
+  double delay_ms = -1.0;          // the first event's delay
+  double min_delay_ms = -1.0;      // the first event's analytic minimum delay
+  std::string isolated_link = "none", true_link = "none", isolable_link = "none";
+  // Over the detected events (-1 when none was detected)
+  double worst_delay_ms = -1.0, median_delay_ms = -1.0;
+  // max over the detected events that have a minimum of delay - min_delay (may be < 0:
+  // noise or model error can bring a detection forward); empty when there is none
+  std::optional<double> worst_delay_over_min_ms;
   double peak_contact_force_N = 0.0;
   std::string reaction = "none";   // strategy engaged (none when nothing was detected)
   double t_reaction_s = -1.0;
   int false_positives = 0;         // detection onsets outside every contact episode
-  int false_isolations = 0;
+  int false_isolations = 0;               // events with false_isolation (vs the physical answer)
+  int false_isolations_vs_true_link = 0;  // events with false_isolation_vs_true_link
   int detected_events = 0;
   std::vector<ContactEvent> events;
   double max_abs_residual_ratio = 0.0;  // max_j |r_j| / contact threshold_j over the run
@@ -69,6 +94,9 @@ struct RunResult {
   // expectation check
   bool passed = false;
   std::vector<std::string> failed_expectations;  // "key: expected ..., got ..."
+  // expect.events[i] with known_miss: the seed's expectation the code does not meet, each
+  // "events[i]: known miss (reason): key: expected ..., got ..." (not failures)
+  std::vector<std::string> known_misses;
 };
 
 // Runs `s` (already validated by load_scenario) on its robot. Returns false with `error`

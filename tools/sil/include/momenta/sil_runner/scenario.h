@@ -171,6 +171,22 @@ struct OutputSpec {
   std::string plot_format = "svg";  // svg, png
 };
 
+// expect.events[i]: one contact episode, in order (tests/sil/SCENARIO_FORMAT.md
+// "Per-event expectations"). Every key optional.
+struct EventExpect {
+  std::optional<bool> detected;
+  // "isolable" (= the event's isolable_link, which must exist), "true_link", a body link name
+  // (which must also BE the isolable link: a name physics does not allow fails), or "none"
+  std::optional<std::string> isolated_link;
+  std::optional<bool> false_isolation;  // judged against the physical answer (isolable_link)
+  std::optional<double> max_delay_ms;           // this event's delay
+  std::optional<double> max_delay_over_min_ms;  // delay - analytic minimum delay
+  // Non-empty: the keys above are the seed's result and the code is known not to reproduce
+  // it (the reason). Their failures are reported as a known miss, not a failure; if they
+  // all hold the run fails ("remove known_miss"), so a fixed miss cannot go unnoticed.
+  std::string known_miss;
+};
+
 struct ExpectSpec {
   std::optional<bool> detected;
   std::optional<std::string> isolated_link;
@@ -186,6 +202,7 @@ struct ExpectSpec {
   std::optional<std::vector<std::string>> strategy_sequence, supervisor_sequence;
   std::optional<double> max_task_error_m, min_task_error_m;  // over the time a reaction is active
   std::optional<double> min_guided_displacement_m;           // tip travel along the push in collaboration
+  std::vector<EventExpect> events;  // expect.events (empty: no per-event check)
   ElasticExpect elastic;  // elastic-joint experiments (elastic_spec.h)
   std::vector<PhaseExpect> phases;  // expect.phases (energy_phases.h)
   ClosedArchExpect closed_arch;     // expect.closed_architecture (closed_arch.h)
