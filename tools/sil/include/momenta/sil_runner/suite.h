@@ -48,8 +48,9 @@ std::string expectation_text(const Scenario& s);
 // no scenario or OUT cannot be written; otherwise true (rows say what passed).
 bool run_suite(const SuiteOptions& options, std::FILE* progress, std::vector<SuiteRow>& rows, std::string& error);
 
-// The table: scenario, expected, detected, delay ms, isolated vs true link, peak force,
-// reaction, pass.
+// The table: scenario, robot, expected, detected, delay ms, min ms (analytic minimum),
+// isolated / isolable / true link, peak force, reaction, pass (with known misses); below a
+// scenario with several contact episodes one row per episode (SCENARIO_FORMAT.md "Outputs").
 std::string suite_table(const std::vector<SuiteRow>& rows);
 
 }  // namespace momenta::sil_runner
