@@ -865,7 +865,7 @@ void read_expect_events(ObjectReader& o, const RobotInfo& robot, std::vector<Eve
     }
     if (ev.boolean("false_isolation", b, false)) x.false_isolation = b;
     if (ev.number("max_delay_ms", d, false, 0.0, 1e7)) x.max_delay_ms = d;
-    if (ev.number("max_delay_over_min_ms", d, false, -1e7, 1e7)) x.max_delay_over_min_ms = d;
+    if (ev.number("max_delay_over_min_ms", d, false, 0.0, 1e7)) x.max_delay_over_min_ms = d;
     if (ev.string("known_miss", x.known_miss, false) && x.known_miss.empty()) {
       ev.errors().add(ev.key_path("known_miss"), "give the reason (a non-empty string)");
     }

@@ -395,11 +395,12 @@ bool run_suite(const SuiteOptions& options, std::FILE* progress, std::vector<Sui
       }
       if (progress != nullptr) {
         if (row.ran) {
-          std::fprintf(progress, "%s  (%.1f s)\n", row.result.passed ? "pass" : "FAIL", row.result.wall_time_s);
+          std::fprintf(progress, "%s  (%.1f s)\n", pass_text(row).c_str(), row.result.wall_time_s);
         } else {
           std::fprintf(progress, "ERROR\n");
         }
         for (const std::string& x : row.result.failed_expectations) std::fprintf(progress, "       %s\n", x.c_str());
+        for (const std::string& x : row.result.known_misses) std::fprintf(progress, "       %s\n", x.c_str());
         if (!row.ran) std::fprintf(progress, "       %s\n", row.error.c_str());
       }
       rows.push_back(row);
