@@ -109,6 +109,10 @@ class ReducedOrderVelocityObserver {
     FrictionCompensation friction = FrictionCompensation::kNone;
     S max_joint_speed_rad_s = S(20);  // above this a step is a jump, an estimate diverged
     S max_gap_s = scalar::from_double<S>(0.1);  // longest run of rejected samples that is bridged
+    // Fixed sample period T [s] (>= 0, finite): alpha = exp(-k h), (1 - alpha)/h and
+    // (1 - alpha)/k of every gain level are computed once in set_params for h = T and used
+    // by every step that spans exactly T; 0 = none (computed per step). Same bits either way.
+    S period_s = S(0);
 
     // kOk, or kInvalidParameter with kBadGain (gains, ratio, levels, friction data) and/or
     // kBadThreshold (speeds, windows, thresholds) set in `faults`.
@@ -120,6 +124,7 @@ class ReducedOrderVelocityObserver {
       if (!positive_finite(max_joint_speed_rad_s) || !positive_finite(max_gap_s)) {
         bits |= fault::kBadThreshold;
       }
+      if (!non_negative_finite(period_s)) bits |= fault::kBadSampleTime;
       if (gain_mode == ObserverGainMode::kSwitching) {
         if (!(scalar::isfinite(gain_ratio) && S(1) < gain_ratio)) bits |= fault::kBadGain;
         if (gain_levels < 1 || gain_levels > kMaxGainLevels) bits |= fault::kBadGain;
@@ -176,6 +181,10 @@ class ReducedOrderVelocityObserver {
       }
     }
     speed_proxy_on_ = S(0) < params.velocity_bound_rad_s;
+    fixed_period_ = S(0) < params.period_s;
+    for (int j = 0; j < kMaxGainLevels && fixed_period_; ++j) {
+      fixed_[static_cast<std::size_t>(j)] = Coefficients<S>::of(gains_[static_cast<std::size_t>(j)], params.period_s);
+    }
     // windows at the top gain k spanning >= 5 time constants 1/k (at most 1000 windows)
     top_windows_ = 1;
     if (levels_ > 1) {
@@ -256,8 +265,10 @@ class ReducedOrderVelocityObserver {
     Robot::forward_dynamics(q_prev_, qd_hat_, tau_rigid, acc);
 
     Vector next;
-    integrate_step(gains_[static_cast<std::size_t>(level_)], h, qd_hat_, q_rad, q_prev_, acc,
-                   next);
+    // h == T exactly (no rejected sample carried over): the coefficients of set_params.
+    const auto level = static_cast<std::size_t>(level_);
+    const Coefficients<S> c = fixed_period_ && h == params_.period_s ? fixed_[level] : Coefficients<S>::of(gains_[level], h);
+    integrate_step(c, qd_hat_, q_rad, q_prev_, acc, next);
     pending_s_ = S(0);
     if (!all_finite(next) || estimation::detail::any_above(next, params_.max_joint_speed_rad_s)) {
       faults.set(fault::kObserverDiverged);
@@ -281,12 +292,29 @@ class ReducedOrderVelocityObserver {
                              const typename Robot::template Vector<T>& q_before,
                              const typename Robot::template Vector<T>& acc,
                              typename Robot::template Vector<T>& v_next) {
-    const T alpha = scalar::exp(-(k0 * h));
-    const T one_minus_alpha = scalar::from_double<T>(1.0) - alpha;
-    const T c_dq = one_minus_alpha / h;
-    const T c_acc = one_minus_alpha / k0;
+    integrate_step(Coefficients<T>::of(k0, h), v, q_now, q_before, acc, v_next);
+  }
+  // The step's coefficients for gain k0 and step h: alpha, (1 - alpha)/h, (1 - alpha)/k0.
+  template <class T>
+  struct Coefficients {
+    T alpha{}, c_dq{}, c_acc{};
+    static Coefficients of(T k0, T h) {
+      Coefficients c;
+      c.alpha = scalar::exp(-(k0 * h));
+      const T one_minus_alpha = scalar::from_double<T>(1.0) - c.alpha;
+      c.c_dq = one_minus_alpha / h;
+      c.c_acc = one_minus_alpha / k0;
+      return c;
+    }
+  };
+  template <class T>
+  static void integrate_step(const Coefficients<T>& c, const typename Robot::template Vector<T>& v,
+                             const typename Robot::template Vector<T>& q_now,
+                             const typename Robot::template Vector<T>& q_before,
+                             const typename Robot::template Vector<T>& acc,
+                             typename Robot::template Vector<T>& v_next) {
     for (int i = 0; i < kDof; ++i) {
-      v_next(i) = alpha * v(i) + c_dq * (q_now(i) - q_before(i)) + c_acc * acc(i);
+      v_next(i) = c.alpha * v(i) + c.c_dq * (q_now(i) - q_before(i)) + c.c_acc * acc(i);
     }
   }
 
@@ -350,6 +378,8 @@ class ReducedOrderVelocityObserver {
   int top_windows_ = 1;
   bool settled_ = false;
   bool speed_proxy_on_ = false;
+  bool fixed_period_ = false;
+  std::array<Coefficients<S>, kMaxGainLevels> fixed_{};
   std::array<S, kMaxGainLevels> gains_{};
   std::array<S, kMaxGainLevels> speed_bound_sq_{};
   S pending_s_ = S(0);

@@ -23,7 +23,8 @@
 // as a collision (J_EEᵀ F_m of a wrist F/T sensor, a payload's gravity, a friction model's
 // torque taken with the sign it acts on the link). It enters β like τ, trapezoidally.
 //
-// Per cycle: one momentum, one Sᵀq̇, one gravity evaluation and N exp(); no allocation.
+// Per cycle: one momentum, one Sᵀq̇, one gravity evaluation and N exp() (none with
+// Params::period_s set and dt_s = period_s: computed once in set_params); no allocation.
 #pragma once
 
 #include <momenta/faults.h>
@@ -59,8 +60,12 @@ class MomentumFilter {
   const Vector& last_position() const { return q_prev_; }
 
   // Computes the candidate r_k into r_next; commit() makes it (and the sample) current.
+  // fixed: the filter coefficients a_j = exp(-K_I,j T) and (1 - a_j)/T precomputed for
+  // this dt_s (FixedPeriodCoefficients), or nullptr: computed here from gain_per_s and dt_s.
+  // Both give the same bits (the same expressions, evaluated once or per cycle).
   void step(const Vector& q, const Vector& qd, const Vector& tau, const Vector& known_tau,
-            TorqueSampling sampling, const Vector& gain_per_s, S dt_s, Vector& r_next) {
+            TorqueSampling sampling, const Vector& gain_per_s, S dt_s, Vector& r_next,
+            const FixedPeriodCoefficients<Vector>* fixed = nullptr) {
     Robot::momentum(q, qd, p_next_);
     Vector g;
     Robot::gravity_torque(q, g);
@@ -83,7 +88,9 @@ class MomentumFilter {
     for (int j = 0; j < Robot::kDof; ++j) {
       const S held_part = held ? dt_s * tau(j) : zero<S>();
       const S integral_beta = held_part + h * dt_s * (s_next_(j) + s_prev_(j));
-      r_next(j) = first_order_step(r_(j), gain_per_s(j), dt_s, inv_dt, p_next_(j) - p_prev_(j) - integral_beta);
+      const S increment = p_next_(j) - p_prev_(j) - integral_beta;
+      r_next(j) = fixed != nullptr ? first_order_step_fixed(r_(j), fixed->a(j), fixed->c(j), increment)
+                                   : first_order_step(r_(j), gain_per_s(j), dt_s, inv_dt, increment);
     }
   }
 
@@ -117,6 +124,10 @@ class MomentumResidual {
     Vector max_position_step = Vector::Zero();  // per update [rad|m], > 0: larger |Δq| is a jump
     Vector max_velocity = Vector::Zero();       // |velocity| plausibility limit [rad/s|m/s], > 0
     TorqueSampling torque_sampling = TorqueSampling::kHeldOverInterval;  // of tau_Nm
+    // Fixed sample period T [s] (>= 0, finite): exp(-K_I T) and (1 - a)/T are computed once
+    // in set_params and used by every update whose dt_s equals T exactly; 0 = none (every
+    // update computes them from its dt_s). The result is the same bit for bit.
+    S period_s = S(0);
 
     // The same gain on every joint; jump limit default 0.1 rad per update, velocity limit
     // 100 rad/s (residual_detail::kDefault*), both far beyond any arm.
@@ -134,6 +145,7 @@ class MomentumResidual {
       if (!residual_detail::all_positive_finite(gain_per_s)) bits |= fault::kBadGain;
       if (!residual_detail::all_positive_finite(max_position_step)) bits |= fault::kBadThreshold;
       if (!residual_detail::all_positive_finite(max_velocity)) bits |= fault::kBadThreshold;
+      if (!checks::non_negative_finite(period_s)) bits |= fault::kBadSampleTime;
       if (faults != nullptr) faults->set(bits);
       return bits == 0u ? Status::kOk : Status::kInvalidParameter;
     }
@@ -151,6 +163,8 @@ class MomentumResidual {
     FaultWord bits;
     const Status status = params.validate(&bits);
     params_faults_ = bits.raw;
+    fixed_valid_ = status == Status::kOk && S(0) < params.period_s;
+    if (fixed_valid_) fixed_.compute(params.gain_per_s, params.period_s);
     filter_.unanchor();
     return status;
   }
@@ -158,6 +172,10 @@ class MomentumResidual {
 
   // r := 0; the next accepted update anchors at its state (no kick). Cannot fail.
   void reset() { filter_.reset(); }
+  // Keep r, forget the previous sample: the next accepted update anchors there (as after a
+  // rejected sample). For a caller that skips samples (e.g. its velocity source rejected
+  // one), so the integral never spans an interval it was not given. Cannot fail.
+  void reanchor() { filter_.unanchor(); }
 
   // One sample. q [rad|m], qd [rad/s|m/s] from any velocity source, tau_Nm: motor torque
   // (held over the interval just ended, or sampled now: Params::torque_sampling), dt_s: time
@@ -180,7 +198,10 @@ class MomentumResidual {
       return status;
     }
     Vector r_next;
-    filter_.step(q, qd, tau_Nm, known_tau_Nm, params_.torque_sampling, params_.gain_per_s, dt_s, r_next);
+    // Exact compare: only the period the coefficients were computed for may use them.
+    const bool fixed = fixed_valid_ && dt_s == params_.period_s;
+    filter_.step(q, qd, tau_Nm, known_tau_Nm, params_.torque_sampling, params_.gain_per_s, dt_s, r_next,
+                 fixed ? &fixed_ : nullptr);
     if (!residual_detail::all_finite(r_next)) {
       faults.set(fault::kSensorRange);
       filter_.unanchor();
@@ -196,6 +217,8 @@ class MomentumResidual {
  private:
   Params params_;
   std::uint32_t params_faults_ = 0;
+  residual_detail::FixedPeriodCoefficients<Vector> fixed_;
+  bool fixed_valid_ = false;
   residual_detail::MomentumFilter<Robot, S> filter_;
 };
 

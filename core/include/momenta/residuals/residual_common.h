@@ -149,5 +149,29 @@ S first_order_step(S y, S gain_per_s, S dt_s, S inv_dt_s, S increment) {
   return a * y + ((one<S>() - a) * inv_dt_s) * increment;
 }
 
+// The same step with a = exp(−gain T) and c = (1 − a)/T precomputed (fixed period T):
+// the same expressions as first_order_step, so the same bits when c was formed as
+// (1 − a) · (1/T).
+template <class S>
+S first_order_step_fixed(S y, S a, S c, S increment) {
+  return a * y + c * increment;
+}
+
+// Per-joint coefficients of first_order_step for one fixed period T, computed once
+// (set_params), not per cycle: a_j = exp(−K_j T), c_j = (1 − a_j) · (1/T).
+template <class V>
+struct FixedPeriodCoefficients {
+  using S = typename V::Scalar;
+  V a = V::Zero();
+  V c = V::Zero();
+  void compute(const V& gain_per_s, S period_s) {
+    const S inv_dt = one<S>() / period_s;
+    for (int j = 0; j < static_cast<int>(V::RowsAtCompileTime); ++j) {
+      a(j) = scalar::exp(-(gain_per_s(j) * period_s));
+      c(j) = (one<S>() - a(j)) * inv_dt;
+    }
+  }
+};
+
 }  // namespace residual_detail
 }  // namespace momenta

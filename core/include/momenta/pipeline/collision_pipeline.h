@@ -1,0 +1,310 @@
+// Momenta — the collision pipeline as one object: velocity observer -> momentum residual ->
+// collision detector -> isolator, one step() per sample (seed: "Monitoring collisions",
+// "Momentum-based isolation of collisions", reduced-order observer on the last slide).
+//
+//   q_k, tau over (t_{k-1}, t_k]
+//   -> ReducedOrderVelocityObserver   qd_hat_k        (skipped when the velocity is given)
+//   -> MomentumResidual               r_k ~ tau_K filtered by K_I / (s + K_I)
+//   -> CollisionDetector              contact / collision level, severity, joint masks
+//   -> CollisionIsolator              last significant joint = the body hit
+//   -> Output                         one struct with all of the above
+//
+// The stages are the core classes themselves (their headers state the equations and
+// their failure contracts); this class only fixes the wiring every user needs, so that
+// the controller node, the firmware image and the target check run the same code:
+//   - the first step() after reset() is the initial sample: the observer starts at its q
+//     (velocity: the one given to reset(), zero = at rest), the residual anchors there
+//     (r = 0, no kick), detector and isolator decide on r = 0;
+//   - every later step() runs the observer (or takes the given velocity), then the
+//     residual on that velocity, then detector and isolator on the residual;
+//   - a sample the observer or the residual rejects is not decided on: detector and
+//     isolator keep their outputs (Output::decided = false), and the residual re-anchors
+//     at the next accepted sample (reanchor(): its integral never spans a gap it was not
+//     given), while the observer bridges the gap itself (its header);
+//   - the fixed period T (Params::period_s) is handed to observer and residual, which
+//     compute exp(-k T), (1 - a)/T and (1 - alpha)/k once in set_params, not per cycle.
+//
+// Timing: step() once per period T with the newest encoder positions and the torque the
+// drive applied over the interval that just ended (zero-order hold). `periods` > 1 tells
+// that samples were lost in between (the step spans periods · T).
+//
+// Failures (status; fault bits; what happens) — all outputs are held on any failure:
+//   parameters invalid (set_params)   kInvalidParameter; every stage's bits, kBadSampleTime
+//                                     for T; every step() fails the same way until valid
+//                                     parameters are set
+//   periods < 1                       kInvalidParameter; kBadSampleTime
+//   a stage's own failure             that stage's status and bits (its header); the
+//                                     Output holds each stage's status, status = the first
+//                                     failing one in pipeline order
+// Bits are only ever set in the caller's FaultWord (the caller owns it), never cleared.
+// Header-only, no heap, no exceptions; templated on the generated robot and the scalar.
+#pragma once
+
+#include <momenta/detection/collision_detector.h>
+#include <momenta/detection/isolation.h>
+#include <momenta/estimation/reduced_order_velocity_observer.h>
+#include <momenta/faults.h>
+#include <momenta/input_checks.h>
+#include <momenta/residuals/momentum_residual.h>
+#include <momenta/scalar.h>
+
+#include <cstddef>
+#include <cstdint>
+
+namespace momenta {
+
+// Stages in step() order; a StageHook is told when each has finished (firmware: the
+// instruction-count markers; default: nothing, compiled away).
+enum class PipelineStage : std::uint8_t { kObserver = 0, kResidual = 1, kDetector = 2, kIsolator = 3, kReports = 4 };
+struct NoStageHook {
+  static void done(PipelineStage) {}
+};
+
+// The parameters and the output of CollisionPipeline (the same for every StageHook).
+template <class Robot, class S>
+struct CollisionPipelineParams {
+  using Vector = typename Robot::template Vector<S>;
+  using Observer = ReducedOrderVelocityObserver<Robot, S>;
+  using Residual = MomentumResidual<Robot, S>;
+  using Detector = CollisionDetector<Robot, S>;
+  using Isolator = CollisionIsolator<Robot, S>;
+
+  S period_s = S(0);  // T > 0 [s]: the sample period
+  typename Observer::Params observer;  // period_s is set to T by set_params
+  typename Residual::Params residual;  // period_s is set to T by set_params
+  typename Detector::Params detector;
+  typename Isolator::Params isolator;
+  MotionPhase phase = MotionPhase::kCruising;  // the detector's threshold set
+
+  // kOk, or kInvalidParameter with every stage's reasons set in `faults`
+  // (kBadSampleTime for T, the stages' own bits for theirs).
+  Status validate(FaultWord& faults) const {
+    std::uint32_t bits = 0u;
+    if (!checks::positive_finite(period_s)) bits |= fault::kBadSampleTime;
+    FaultWord stage;
+    const typename Observer::Params o = with_period(observer);
+    const typename Residual::Params r = with_period(residual);
+    bool ok = o.validate(stage) == Status::kOk;
+    ok = r.validate(&stage) == Status::kOk && ok;
+    ok = detector.validate(&stage) == Status::kOk && ok;
+    ok = isolator.validate(&stage) == Status::kOk && ok;
+    if (phase != MotionPhase::kCruising && phase != MotionPhase::kAccelerating) bits |= fault::kBadThreshold;
+    bits |= stage.raw;
+    faults.set(bits);
+    return ok && bits == 0u ? Status::kOk : Status::kInvalidParameter;
+  }
+  // The stage parameters as the pipeline installs them (period_s = T; an invalid T is
+  // passed as 0 = "no fixed period", so it is reported once, as kBadSampleTime above).
+  typename Observer::Params with_period(typename Observer::Params p) const {
+    p.period_s = checks::positive_finite(period_s) ? period_s : S(0);
+    return p;
+  }
+  typename Residual::Params with_period(typename Residual::Params p) const {
+    p.period_s = checks::positive_finite(period_s) ? period_s : S(0);
+    return p;
+  }
+};
+
+template <class Robot, class S>
+struct CollisionPipelineOutput {
+  using Vector = typename Robot::template Vector<S>;
+
+  Status status = Status::kNotInitialised;  // first failing stage in order, else kOk
+  Status observer = Status::kOk;   // kOk also when not run (velocity given)
+  Status residual = Status::kOk;
+  Status detector = Status::kOk;   // of this step; kOk when not run (decided = false)
+  Status isolator = Status::kOk;
+  bool decided = false;            // detector and isolator ran on this sample's residual
+  std::uint32_t faults = 0u;       // the bits this step set
+  Vector velocity = Vector::Zero();  // the velocity the residual used [rad/s]
+  Vector residual_Nm = Vector::Zero();  // r [Nm|N] (held on a rejected sample)
+  typename CollisionDetector<Robot, S>::Output detection;
+  IsolationResult isolation;
+  bool ok() const { return status == Status::kOk; }
+};
+
+
+template <class Robot, class S = double, class StageHook = NoStageHook>
+class CollisionPipeline {
+ public:
+  static constexpr int kDof = Robot::kDof;
+  using Vector = typename Robot::template Vector<S>;
+  using Observer = ReducedOrderVelocityObserver<Robot, S>;
+  using Residual = MomentumResidual<Robot, S>;
+  using Detector = CollisionDetector<Robot, S>;
+  using Isolator = CollisionIsolator<Robot, S>;
+
+  using Params = CollisionPipelineParams<Robot, S>;
+  using Output = CollisionPipelineOutput<Robot, S>;
+
+  // Default: no valid parameters (every step reports kInvalidParameter).
+  CollisionPipeline() = default;
+
+  // Validates and installs the parameters of every stage, resets every stage (decision
+  // state included); the next step() is the initial sample. Invalid parameters are
+  // stored too: every step() then fails with kInvalidParameter and their bits.
+  Status set_params(const Params& params, FaultWord& faults) {
+    params_ = params;
+    FaultWord bits;
+    const Status st = params.validate(bits);
+    params_faults_ = st == Status::kOk ? 0u : (bits.raw != 0u ? bits.raw : fault::kBadThreshold);
+    faults.set(bits.raw);
+    observer_.set_params(params.with_period(params.observer));
+    residual_.set_params(params.with_period(params.residual));
+    detector_.set_params(params.detector);
+    isolator_.set_params(params.isolator);
+    reset(Vector::Zero());
+    return st;
+  }
+  const Params& params() const { return params_; }
+
+  // Runtime retuning (e.g. a configuration write) of one stage, keeping the others' state:
+  // the residual keeps r and re-anchors; the detector restarts its decision state. The
+  // stage refuses invalid parameters (kInvalidParameter, its bits) and keeps the old ones.
+  Status set_residual_params(const typename Residual::Params& p, FaultWord& faults) {
+    const typename Residual::Params installed = params_.with_period(p);
+    const Status st = installed.validate(&faults);
+    if (st != Status::kOk) return st;
+    residual_.set_params(installed);
+    params_.residual = p;
+    return Status::kOk;
+  }
+  Status set_detector_params(const typename Detector::Params& p, FaultWord& faults) {
+    const Status st = p.validate(&faults);
+    if (st != Status::kOk) return st;
+    detector_.set_params(p);
+    params_.detector = p;
+    return Status::kOk;
+  }
+  Status set_isolator_params(const typename Isolator::Params& p, FaultWord& faults) {
+    const Status st = p.validate(&faults);
+    if (st != Status::kOk) return st;
+    isolator_.set_params(p);
+    params_.isolator = p;
+    return Status::kOk;
+  }
+
+  // Restart the estimators: the next step() is the initial sample, the observer starts
+  // there with velocity qd0 (zero: at rest). The detector's event state is kept (an event
+  // in progress is not forgotten because the estimators restart). Cannot fail.
+  void reset(const Vector& qd0 = Vector::Zero()) {
+    started_ = false;
+    qd0_ = qd0;
+    residual_.reset();
+  }
+
+  // One sample with the observer's velocity estimate.
+  Status step(const Vector& q, const Vector& tau_Nm, Output& out, FaultWord& faults, int periods = 1) {
+    return run(q, nullptr, tau_Nm, out, faults, periods);
+  }
+  // One sample with a measured/estimated velocity given (the observer does not run). Use
+  // one form between resets: the observer is not advanced by this one.
+  Status step_with_velocity(const Vector& q, const Vector& qd, const Vector& tau_Nm, Output& out, FaultWord& faults,
+                            int periods = 1) {
+    return run(q, &qd, tau_Nm, out, faults, periods);
+  }
+
+  // The velocity the residual used last (the given one, or the observer's estimate).
+  const Vector& velocity() const { return use_given_ ? given_ : observer_.velocity(); }
+  const Vector& residual() const { return residual_.residual(); }
+  const typename Detector::Output& detection() const { return detector_.output(); }
+  const IsolationResult& isolation() const { return isolator_.result(); }
+  const Observer& observer() const { return observer_; }
+  bool started() const { return started_; }
+
+ private:
+  Status run(const Vector& q, const Vector* qd_given, const Vector& tau, Output& out, FaultWord& faults, int periods) {
+    FaultWord f;
+    out.observer = out.residual = out.detector = out.isolator = Status::kOk;
+    out.decided = false;
+    if (params_faults_ != 0u || periods < 1) {
+      f.set(params_faults_ != 0u ? params_faults_ : fault::kBadSampleTime);
+      out.status = Status::kInvalidParameter;
+      return finish(out, f, faults);
+    }
+    // dt = T exactly for one period (the coefficients precomputed for T apply).
+    const S dt = periods == 1 ? params_.period_s : params_.period_s * static_cast<S>(periods);
+    use_given_ = qd_given != nullptr;
+    if (use_given_) given_ = *qd_given;
+    if (!use_given_) {
+      out.observer = started_ ? observer_.update(q, tau, dt, f) : observer_.reset(q, qd0_, f);
+    }
+    StageHook::done(PipelineStage::kObserver);
+    if (out.observer == Status::kOk) {
+      out.residual = residual_.update(q, velocity(), tau, dt, f);
+    } else {
+      residual_.reanchor();  // the next accepted sample anchors (no integral over the gap)
+    }
+    StageHook::done(PipelineStage::kResidual);
+    const bool accepted = out.observer == Status::kOk && out.residual == Status::kOk;
+    // A gap the observer cannot bridge (kNotInitialised): the next sample starts again.
+    started_ = out.observer == Status::kNotInitialised ? false : (started_ || out.observer == Status::kOk);
+    if (accepted) out.detector = detector_.update(residual_.residual(), params_.phase, f);
+    StageHook::done(PipelineStage::kDetector);
+    if (accepted) out.isolator = isolator_.update(residual_.residual(), f);
+    StageHook::done(PipelineStage::kIsolator);
+    out.decided = accepted;
+    out.status = out.observer != Status::kOk   ? out.observer
+                 : out.residual != Status::kOk ? out.residual
+                 : out.detector != Status::kOk ? out.detector
+                                               : out.isolator;
+    return finish(out, f, faults);
+  }
+
+  Status finish(Output& out, const FaultWord& f, FaultWord& faults) {
+    out.faults = f.raw;
+    out.velocity = velocity();
+    out.residual_Nm = residual_.residual();
+    out.detection = detector_.output();
+    out.isolation = isolator_.result();
+    faults.set(f.raw);
+    StageHook::done(PipelineStage::kReports);
+    return out.status;
+  }
+
+  Params params_{};
+  std::uint32_t params_faults_ = fault::kBadGain;  // until set_params
+  Observer observer_;
+  Residual residual_;
+  Detector detector_;
+  Isolator isolator_;
+  Vector qd0_ = Vector::Zero();
+  Vector given_ = Vector::Zero();  // the velocity of the last step_with_velocity
+  bool use_given_ = false;
+  bool started_ = false;
+};
+
+// The seed's rules for Robot at sample period T (default 1 ms, 1 kHz):
+//   - K_I = 25/s on every joint ("5-10 % of the rated torque with K_I = 25", seed slide
+//     "Collision detection in industrial robots");
+//   - contact threshold 5 %, collision threshold 10 % of the rated torque, where rated =
+//     the URDF effort limit (Robot::kEffortLimit; 100 Nm|N for a joint without one, as the
+//     controller node did), on both motion phases; isolation significance = the contact
+//     thresholds (a residual below the contact threshold is noise by the same rule);
+//   - observer gain k0 = 200/s, fixed. Why: under a contact the observer's error settles
+//     at M e ~ tau_K / k0 (estimation/reduced_order_velocity_observer.h) and leaks through
+//     S^T qd into the residuals of joints beyond the contact: measured on the firmware
+//     scenario (tools/firmware/README.md) 0.51 Nm on panda_joint5 at k0 = 50/s against its
+//     0.6 Nm significance threshold (15 % margin), 0.12 Nm at 200/s. 1/k0 = 5 ms stays
+//     8x shorter than the residual's 1/K_I = 40 ms, so detection delay is the residual's;
+//     the cost is encoder noise: the increment term weighs (1 - exp(-k0 T)) = 0.18 at 1 kHz.
+// σ thresholds (unused: momentum only) are any valid pair (1 W, 2 W).
+template <class Robot, class S = double>
+CollisionPipelineParams<Robot, S> default_params(S period_s = scalar::from_double<S>(1e-3)) {
+  using P = CollisionPipeline<Robot, S>;
+  typename P::Params p;
+  p.period_s = period_s;
+  p.observer.gain_per_s = scalar::from_double<S>(200.0);
+  p.residual = P::Residual::Params::uniform(scalar::from_double<S>(25.0));
+  typename P::Vector rated;
+  for (int j = 0; j < Robot::kDof; ++j) {
+    const double e = Robot::kEffortLimit[static_cast<std::size_t>(j)];
+    rated(j) = scalar::from_double<S>(e > 0.0 ? e : 100.0);
+  }
+  p.detector = P::Detector::Params::from_rated_torque(rated, scalar::from_double<S>(0.05), scalar::from_double<S>(0.10),
+                                                       scalar::from_double<S>(1.0), scalar::from_double<S>(2.0));
+  p.isolator.significance_threshold = p.detector.cruising.contact;
+  return p;
+}
+
+}  // namespace momenta

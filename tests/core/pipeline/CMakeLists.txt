@@ -1,0 +1,7 @@
+# tests/core/pipeline: CollisionPipeline against the same stages wired by hand (bit for bit),
+# default_params against the seed's rule, bad parameters and inputs.
+momenta_add_cpputest(test_core_pipeline
+  SOURCES test_collision_pipeline.cpp
+  LIBS momenta_core momenta_robot_panda momenta_robot_ur5 momenta_robot_planar2r
+  LABELS core)
+target_compile_options(test_core_pipeline PRIVATE -Wconversion -Wshadow)

@@ -1,0 +1,382 @@
+// CollisionPipeline (core/include/momenta/pipeline/collision_pipeline.h):
+//  - bit for bit the same outputs as the four stages wired by hand (the way the firmware
+//    image and the controller node wired them before), on a scripted Panda run with a
+//    contact, a position glitch and a NaN sample, in double and float; the reference
+//    stages get no fixed period (exp(-K T) etc. computed every cycle), so this also proves
+//    the coefficients precomputed at set_params give the same bits;
+//  - default_params against the seed's rule computed here from the URDFs' effort limits;
+//  - bad parameters and inputs: status, fault bits, held outputs, recovery.
+#include <momenta/pipeline/collision_pipeline.h>
+#include <momenta/robots/panda.h>
+#include <momenta/robots/planar2r.h>
+#include <momenta/robots/ur5.h>
+
+#include <rigid_arm_sim.h>
+
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+#include <CppUTest/TestHarness.h>
+
+using momenta::CollisionPipeline;
+using momenta::FaultWord;
+using momenta::PipelineStage;
+using momenta::Status;
+using Panda = momenta::robots::panda;
+namespace fault = momenta::fault;
+
+namespace {
+
+constexpr double kT = 1e-3;  // 1 kHz
+constexpr int kSamples = 400;
+constexpr int kContactFrom = 200;
+constexpr int kGlitchAt = 120;  // q of joint 2 off by 0.5 rad for one sample (a jump)
+constexpr int kNanAt = 150;     // tau of joint 0 NaN for one sample
+
+struct Sample {
+  Panda::Vector<double> q, tau;
+};
+
+// A smooth Panda motion from rest, q_j = c_j + A_j (1 - cos w_j t); torque = inverse
+// dynamics at the interval midpoint (held over the interval) minus J_K^T F of 60 N on body 3
+// from kContactFrom on, plus the two bad samples.
+std::vector<Sample> script() {
+  using V = Panda::Vector<double>;
+  V c, a, w;
+  c << 0.0, -0.6, 0.0, -2.0, 0.0, 1.6, 0.8;
+  a << 0.3, 0.2, -0.25, 0.3, 0.4, -0.3, 0.5;
+  w << 3.0, 2.5, 3.5, 2.0, 4.0, 3.0, 5.0;
+  auto state = [&](double t, V& q, V& qd, V& qdd) {
+    for (int j = 0; j < 7; ++j) {
+      q(j) = c(j) + a(j) * (1.0 - std::cos(w(j) * t));
+      qd(j) = a(j) * w(j) * std::sin(w(j) * t);
+      qdd(j) = a(j) * w(j) * w(j) * std::cos(w(j) * t);
+    }
+  };
+  std::vector<Sample> out(kSamples);
+  for (int k = 0; k < kSamples; ++k) {
+    V q, qd, qdd, qm, qdm, qddm, tau;
+    state(k * kT, q, qd, qdd);
+    state((k - 0.5) * kT, qm, qdm, qddm);
+    Panda::inverse_dynamics(qm, qdm, qddm, tau);
+    if (k >= kContactFrom) {
+      tau -= momenta_test::RigidArmSim<Panda>::joint_torque_of_force(3, Eigen::Vector3d(-0.04, 0.2, 0.0),
+                                                                      Eigen::Vector3d(0.0, 0.0, -60.0), qm);
+    }
+    out[static_cast<std::size_t>(k)] = {q, tau};
+  }
+  out[kGlitchAt].q(2) += 0.5;
+  out[kNanAt].tau(0) = std::numeric_limits<double>::quiet_NaN();
+  return out;
+}
+
+template <class S>
+bool same_scalar_bits(S a, S b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+template <class V>
+bool same_bits(const V& a, const V& b) {
+  bool same = true;
+  for (int j = 0; j < a.size(); ++j) same = same && same_scalar_bits(a(j), b(j));
+  return same;
+}
+
+// The four stages wired by hand, with the pipeline's documented wiring.
+template <class S>
+struct HandWired {
+  using Pipe = CollisionPipeline<Panda, S>;
+  using V = typename Pipe::Vector;
+  typename Pipe::Observer observer;
+  typename Pipe::Residual residual;
+  typename Pipe::Detector detector;
+  typename Pipe::Isolator isolator;
+  typename Pipe::Residual::Params residual_params;
+  bool started = false;
+  Status st_obs = Status::kOk, st_res = Status::kOk, st_det = Status::kOk, st_iso = Status::kOk;
+  bool decided = false;
+
+  explicit HandWired(const typename Pipe::Params& p) : residual_params(p.residual) {
+    typename Pipe::Observer::Params op = p.observer;
+    op.period_s = S(0);  // per-cycle coefficients in the reference
+    residual_params.period_s = S(0);
+    CHECK(observer.set_params(op) == Status::kOk);
+    CHECK(residual.set_params(residual_params) == Status::kOk);
+    CHECK(detector.set_params(p.detector) == Status::kOk);
+    CHECK(isolator.set_params(p.isolator) == Status::kOk);
+  }
+  void step(const V& q, const V& tau, S dt, FaultWord& f) {
+    st_obs = started ? observer.update(q, tau, dt, f) : observer.reset(q, V::Zero(), f);
+    st_res = Status::kOk;
+    if (st_obs == Status::kOk) {
+      st_res = residual.update(q, observer.velocity(), tau, dt, f);
+    } else {
+      residual.set_params(residual_params);  // set_params forgets the memory (re-anchors)
+    }
+    started = started || st_obs == Status::kOk;
+    decided = st_obs == Status::kOk && st_res == Status::kOk;
+    st_det = st_iso = Status::kOk;
+    if (decided) {
+      st_det = detector.update(residual.residual(), momenta::MotionPhase::kCruising, f);
+      st_iso = isolator.update(residual.residual(), f);
+    }
+  }
+};
+
+template <class S>
+void check_against_hand_wired() {
+  using Pipe = CollisionPipeline<Panda, S>;
+  using V = typename Pipe::Vector;
+  const auto params = momenta::default_params<Panda, S>();
+  Pipe pipe;
+  FaultWord setup;
+  CHECK(pipe.set_params(params, setup) == Status::kOk);
+  CHECK_EQUAL(0u, setup.raw);
+  HandWired<S> ref(params);
+  const S dt = static_cast<S>(kT);
+  int detected_at = -1, rejected = 0, bridged_ok = 0;
+  for (const Sample& s : script()) {
+    const V q = s.q.cast<S>(), tau = s.tau.cast<S>();
+    FaultWord fp, fr;
+    typename Pipe::Output out;
+    const Status st = pipe.step(q, tau, out, fp);
+    ref.step(q, tau, dt, fr);
+    CHECK(st == out.status);
+    CHECK(out.observer == ref.st_obs);
+    CHECK(out.residual == ref.st_res);
+    CHECK(out.detector == ref.st_det);
+    CHECK(out.isolator == ref.st_iso);
+    CHECK_EQUAL(ref.decided, out.decided);
+    CHECK_EQUAL(fr.raw, fp.raw);
+    CHECK_EQUAL(fr.raw, out.faults);
+    CHECK(same_bits(ref.observer.velocity(), out.velocity));
+    CHECK(same_bits(ref.residual.residual(), out.residual_Nm));
+    const auto& d = ref.detector.output();
+    CHECK(d.level == out.detection.level);
+    CHECK_EQUAL(d.severity, out.detection.severity);
+    CHECK_EQUAL(d.contact_joints, out.detection.contact_joints);
+    CHECK_EQUAL(d.collision_joints, out.detection.collision_joints);
+    CHECK(same_scalar_bits(d.ratio, out.detection.ratio));
+    CHECK_EQUAL(ref.isolator.result().body, out.isolation.body);
+    CHECK_EQUAL(ref.isolator.result().joint_mask, out.isolation.joint_mask);
+    if (st != Status::kOk) ++rejected;
+    if (detected_at < 0 && out.detection.detected) detected_at = static_cast<int>(pipe.detection().first_detection_sample);
+    bridged_ok += st == Status::kOk ? 1 : 0;
+  }
+  // The script must exercise what it claims: the two bad samples rejected (no more), and
+  // the contact (60 N on body 3) detected after it began and isolated on body 3 (seed:
+  // the isolation property, r_j = 0 beyond the contact body).
+  CHECK_EQUAL(2, rejected);
+  CHECK_EQUAL(kSamples - 2, bridged_ok);
+  CHECK(detected_at >= kContactFrom - 2);  // detector samples = accepted samples (2 rejected before)
+  CHECK_EQUAL(3, pipe.isolation().body);
+}
+
+struct Recorder {
+  static std::array<int, 5> count;
+  static int last;
+  static bool in_order;
+  static void done(PipelineStage s) {
+    const int i = static_cast<int>(s);
+    in_order = in_order && i == (last + 1) % 5;
+    last = i;
+    ++count[static_cast<std::size_t>(i)];
+  }
+};
+std::array<int, 5> Recorder::count{};
+int Recorder::last = 4;
+bool Recorder::in_order = true;
+
+}  // namespace
+
+TEST_GROUP(CollisionPipeline){};
+
+TEST(CollisionPipeline, BitForBitTheStagesWiredByHandDouble) { check_against_hand_wired<double>(); }
+TEST(CollisionPipeline, BitForBitTheStagesWiredByHandFloat) { check_against_hand_wired<float>(); }
+
+// The seed: K_I = 25/s, thresholds 5 % (contact) / 10 % (collision) of the rated torque;
+// rated = the URDF effort limits, typed in here from robots/*/*.urdf.
+template <class Robot>
+void check_default_rule(const std::vector<double>& urdf_effort) {
+  const auto p = momenta::default_params<Robot, double>();
+  FaultWord f;
+  CHECK(p.validate(f) == Status::kOk);
+  CHECK_EQUAL(0u, f.raw);
+  DOUBLES_EQUAL(1e-3, p.period_s, 0.0);
+  DOUBLES_EQUAL(200.0, p.observer.gain_per_s, 0.0);
+  CHECK(p.observer.gain_mode == momenta::ObserverGainMode::kFixed);
+  CHECK_EQUAL(static_cast<std::size_t>(Robot::kDof), urdf_effort.size());
+  for (int j = 0; j < Robot::kDof; ++j) {
+    const double rated = urdf_effort[static_cast<std::size_t>(j)];
+    DOUBLES_EQUAL(25.0, p.residual.gain_per_s(j), 0.0);
+    DOUBLES_EQUAL(0.05 * rated, p.detector.cruising.contact(j), 1e-12 * rated);
+    DOUBLES_EQUAL(0.10 * rated, p.detector.cruising.collision(j), 1e-12 * rated);
+    DOUBLES_EQUAL(p.detector.cruising.contact(j), p.detector.accelerating.contact(j), 0.0);
+    DOUBLES_EQUAL(p.detector.cruising.collision(j), p.detector.accelerating.collision(j), 0.0);
+    DOUBLES_EQUAL(0.05 * rated, p.isolator.significance_threshold(j), 1e-12 * rated);
+  }
+}
+
+TEST(CollisionPipeline, DefaultParamsAreTheSeedsRuleOnTheRatedTorque) {
+  check_default_rule<Panda>({87, 87, 87, 87, 12, 12, 12});
+  check_default_rule<momenta::robots::ur5>({150, 150, 150, 28, 28, 28});
+  check_default_rule<momenta::robots::planar2r>({50, 30});
+  // Franka's datasheet figures for the Panda: 4.35 Nm contact on joints 1-4, 0.6 Nm on 5-7.
+  const auto p = momenta::default_params<Panda, float>();
+  DOUBLES_EQUAL(4.35, p.detector.cruising.contact(0), 1e-6);
+  DOUBLES_EQUAL(0.6, p.detector.cruising.contact(6), 1e-6);
+  DOUBLES_EQUAL(8.7, p.detector.cruising.collision(3), 1e-6);
+}
+
+TEST(CollisionPipeline, DefaultConstructedRefusesEveryStep) {
+  CollisionPipeline<Panda, double> pipe;
+  CollisionPipeline<Panda, double>::Output out;
+  FaultWord f;
+  CHECK(pipe.step(Panda::Vector<double>::Zero(), Panda::Vector<double>::Zero(), out, f) == Status::kInvalidParameter);
+  CHECK(f.any());
+  CHECK_FALSE(out.decided);
+}
+
+TEST(CollisionPipeline, BadParametersNameTheirStageAndBlockEveryStep) {
+  using Pipe = CollisionPipeline<Panda, double>;
+  using V = Pipe::Vector;
+  struct Case {
+    const char* what;
+    void (*spoil)(Pipe::Params&);
+    std::uint32_t bit;
+  };
+  const Case cases[] = {
+      {"period 0", [](Pipe::Params& p) { p.period_s = 0.0; }, fault::kBadSampleTime},
+      {"period < 0", [](Pipe::Params& p) { p.period_s = -1e-3; }, fault::kBadSampleTime},
+      {"period NaN", [](Pipe::Params& p) { p.period_s = std::nan(""); }, fault::kBadSampleTime},
+      {"observer gain 0", [](Pipe::Params& p) { p.observer.gain_per_s = 0.0; }, fault::kBadGain},
+      {"K_I < 0", [](Pipe::Params& p) { p.residual.gain_per_s(3) = -25.0; }, fault::kBadGain},
+      {"collision <= contact",
+       [](Pipe::Params& p) { p.detector.cruising.collision(1) = p.detector.cruising.contact(1); },
+       fault::kBadThreshold},
+      {"isolation threshold 0", [](Pipe::Params& p) { p.isolator.significance_threshold(6) = 0.0; },
+       fault::kBadThreshold},
+  };
+  for (const Case& c : cases) {
+    Pipe::Params p = momenta::default_params<Panda, double>();
+    c.spoil(p);
+    Pipe pipe;
+    FaultWord f;
+    CHECK_TEXT(pipe.set_params(p, f) == Status::kInvalidParameter, c.what);
+    CHECK_TEXT(f.has(c.bit), c.what);
+    for (int k = 0; k < 3; ++k) {
+      FaultWord fs;
+      Pipe::Output out;
+      CHECK_TEXT(pipe.step(V::Zero(), V::Zero(), out, fs) == Status::kInvalidParameter, c.what);
+      CHECK_TEXT(fs.has(c.bit), c.what);
+      CHECK_TEXT(!out.decided, c.what);
+    }
+    // valid parameters again: works
+    FaultWord ok;
+    CHECK_TEXT(pipe.set_params(momenta::default_params<Panda, double>(), ok) == Status::kOk, c.what);
+    Pipe::Output out;
+    CHECK_TEXT(pipe.step(V::Zero(), V::Zero(), out, ok) == Status::kOk, c.what);
+  }
+}
+
+TEST(CollisionPipeline, PeriodsBelowOneIsABadSampleTime) {
+  using Pipe = CollisionPipeline<Panda, double>;
+  Pipe pipe;
+  FaultWord f;
+  CHECK(pipe.set_params(momenta::default_params<Panda, double>(), f) == Status::kOk);
+  Pipe::Output out;
+  CHECK(pipe.step(Pipe::Vector::Zero(), Pipe::Vector::Zero(), out, f, 0) == Status::kInvalidParameter);
+  CHECK(f.has(fault::kBadSampleTime));
+}
+
+TEST(CollisionPipeline, RejectedSamplesHoldEverythingAndTheNextOneReanchors) {
+  using Pipe = CollisionPipeline<Panda, double>;
+  using V = Pipe::Vector;
+  Pipe pipe;
+  FaultWord f;
+  CHECK(pipe.set_params(momenta::default_params<Panda, double>(), f) == Status::kOk);
+  const auto s = script();
+  Pipe::Output out;
+  for (int k = kContactFrom; k < kContactFrom + 60; ++k) pipe.step(s[static_cast<std::size_t>(k)].q, s[static_cast<std::size_t>(k)].tau, out, f);
+  CHECK(out.ok());
+  const V r_before = out.residual_Nm;
+  const V v_before = out.velocity;
+  CHECK(out.detection.detected);  // 60 steps into a 60 N contact (tau_K ~ 15 Nm >> 4.35)
+  V q_nan = s[kContactFrom + 60].q;
+  q_nan(4) = std::nan("");
+  FaultWord fb;
+  CHECK(pipe.step(q_nan, s[kContactFrom + 60].tau, out, fb) == Status::kInvalidInput);
+  CHECK(fb.has(fault::kNonFiniteInput));
+  CHECK_FALSE(out.decided);
+  CHECK(same_bits(r_before, out.residual_Nm));
+  CHECK(same_bits(v_before, out.velocity));
+  CHECK(out.detection.detected);  // held, not forgotten
+  // the next good sample is accepted; the residual re-anchors there: r unchanged (no kick)
+  FaultWord fg;
+  CHECK(pipe.step(s[kContactFrom + 61].q, s[kContactFrom + 61].tau, out, fg) == Status::kOk);
+  CHECK(out.decided);
+  CHECK(same_bits(r_before, out.residual_Nm));
+  CHECK_FALSE(same_bits(v_before, out.velocity));  // the observer bridged the gap
+  // and the one after integrates again
+  pipe.step(s[kContactFrom + 62].q, s[kContactFrom + 62].tau, out, fg);
+  CHECK_FALSE(same_bits(r_before, out.residual_Nm));
+}
+
+TEST(CollisionPipeline, GivenVelocityRunsWithoutTheObserverAndChecksIt) {
+  using Pipe = CollisionPipeline<Panda, double>;
+  using V = Pipe::Vector;
+  Pipe pipe;
+  FaultWord f;
+  CHECK(pipe.set_params(momenta::default_params<Panda, double>(), f) == Status::kOk);
+  V qd = V::Constant(0.1);
+  Pipe::Output out;
+  CHECK(pipe.step_with_velocity(V::Zero(), qd, V::Zero(), out, f) == Status::kOk);
+  CHECK(same_bits(qd, out.velocity));
+  CHECK(same_bits(qd, pipe.velocity()));
+  CHECK_FALSE(pipe.observer().initialised());  // not run
+  qd(2) = std::numeric_limits<double>::infinity();
+  FaultWord fb;
+  CHECK(pipe.step_with_velocity(V::Zero(), qd, V::Zero(), out, fb) == Status::kInvalidInput);
+  CHECK(out.observer == Status::kOk);
+  CHECK(out.residual == Status::kInvalidInput);
+  CHECK(fb.has(fault::kNonFiniteInput));
+  CHECK_FALSE(out.decided);
+}
+
+TEST(CollisionPipeline, RetuningRefusesBadValuesAndKeepsTheOldOnes) {
+  using Pipe = CollisionPipeline<Panda, double>;
+  Pipe pipe;
+  FaultWord f;
+  CHECK(pipe.set_params(momenta::default_params<Panda, double>(), f) == Status::kOk);
+  auto rp = pipe.params().residual;
+  rp.gain_per_s(0) = std::nan("");
+  FaultWord fr;
+  CHECK(pipe.set_residual_params(rp, fr) == Status::kInvalidParameter);
+  CHECK(fr.has(fault::kBadGain));
+  DOUBLES_EQUAL(25.0, pipe.params().residual.gain_per_s(0), 0.0);
+  auto dp = pipe.params().detector;
+  dp.hysteresis_ratio = 1.5;
+  FaultWord fd;
+  CHECK(pipe.set_detector_params(dp, fd) == Status::kInvalidParameter);
+  CHECK(fd.has(fault::kBadThreshold));
+  DOUBLES_EQUAL(0.8, pipe.params().detector.hysteresis_ratio, 0.0);
+  auto ip = pipe.params().isolator;
+  ip.significance_threshold(0) = -1.0;
+  FaultWord fi;
+  CHECK(pipe.set_isolator_params(ip, fi) == Status::kInvalidParameter);
+  CHECK(fi.has(fault::kBadThreshold));
+}
+
+TEST(CollisionPipeline, StageHookSeesEveryStageInOrderOnEveryStep) {
+  using Pipe = CollisionPipeline<Panda, double, Recorder>;
+  Pipe pipe;
+  FaultWord f;
+  CHECK(pipe.set_params(momenta::default_params<Panda, double>(), f) == Status::kOk);
+  const auto s = script();
+  Pipe::Output out;
+  for (int k = kGlitchAt - 2; k < kGlitchAt + 3; ++k) pipe.step(s[static_cast<std::size_t>(k)].q, s[static_cast<std::size_t>(k)].tau, out, f);
+  CHECK(Recorder::in_order);
+  for (int c : Recorder::count) CHECK_EQUAL(5, c);  // the rejected step (glitch) included
+}
