@@ -17,6 +17,9 @@
 // CppUTest after Eigen and the standard headers (its new macro breaks placement new).
 #include <CppUTest/TestHarness.h>
 
+// The stage marker of the instruction count (board.h): nothing to mark on the host.
+extern "C" void momenta_fw_stage_mark() {}
+
 using momenta::firmware::LineWriter;
 using Robot = momenta::robots::panda;
 
@@ -142,19 +145,19 @@ TEST(FirmwareCycle, AtRestThenExternalTorqueOnJoint2IsDetectedAndIsolated) {
   Robot::gravity_torque(q, g);
   momenta::firmware::Cycle<Robot, double> cycle;
   momenta::FaultWord faults;
-  CHECK_TRUE(cycle.reset(q, faults));
-  momenta::firmware::CycleRecord<Robot, double> rec;
   const double dt = 0.001, tau_k = 6.0;
+  CHECK_TRUE(cycle.start(q, g, dt, faults));
+  momenta::firmware::CycleRecord<Robot, double> rec;
   momenta_test::NoHeapScope no_heap;
   for (int k = 1; k <= 100; ++k) {
-    cycle.step(k, q, g, dt, rec);
+    cycle.step(k, q, g, rec);
     CHECK_TRUE(rec.ok());
     LONGS_EQUAL(0, static_cast<int>(rec.level));
     CHECK_TRUE(rec.r.cwiseAbs().maxCoeff() < 1e-9);
   }
   V tau = g;
   tau(2) -= tau_k;
-  for (int k = 101; k <= 400; ++k) cycle.step(k, q, tau, dt, rec);
+  for (int k = 101; k <= 400; ++k) cycle.step(k, q, tau, rec);
   CHECK_TRUE(rec.ok());
   LONGS_EQUAL(static_cast<int>(momenta::ContactLevel::kContact), static_cast<int>(rec.level));
   LONGS_EQUAL(2, rec.isolated_body);

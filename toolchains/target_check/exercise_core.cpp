@@ -1,7 +1,9 @@
 // Target check for core/: the per-cycle classes of core/include/momenta, instantiated for
 // the default robot in the target's scalar (MOMENTA_SCALAR: double on cortex-m7, float on
 // cortex-m4f) and run as one cycle of the pipeline the controller will run:
-//   velocity observer -> residuals -> detection -> isolation -> reaction -> control.
+//   CollisionPipeline (velocity observer -> momentum residual -> detection -> isolation,
+//   with its default_params), the other residuals, detectors and identification on its
+//   velocity and residual -> reaction -> control.
 // Inputs come from volatile objects and results go to one, so nothing folds away; the
 // build proves core/ compiles with product flags, links, and pulls in no heap
 // (check_elf.cmake) and, on cortex-m4f, no software double arithmetic.
@@ -16,6 +18,7 @@
 #include <momenta/estimation/numerical_differentiation.h>
 #include <momenta/estimation/reduced_order_velocity_observer.h>
 #include <momenta/identification/payload.h>
+#include <momenta/pipeline/collision_pipeline.h>
 #include <momenta/residuals/residuals.h>
 #include <momenta/control/cartesian_impedance.h>
 #include <momenta/control/joint_controllers.h>
@@ -48,18 +51,19 @@ __attribute__((noinline)) int one_cycle() {
   momenta::FaultWord faults;
   int bad = 0;
 
-  momenta::ReducedOrderVelocityObserver<Robot, S> observer{
-      typename momenta::ReducedOrderVelocityObserver<Robot, S>::Params{}};
-  bad += observer.reset(q, q, faults) != momenta::Status::kOk;
-  bad += observer.update(q, tau, dt, faults) != momenta::Status::kOk;
-  const V qd = observer.z();
+  // The collision pipeline: the initial sample, then one cycle.
+  momenta::CollisionPipeline<Robot, S> pipeline;
+  typename momenta::CollisionPipeline<Robot, S>::Output out;
+  bad += pipeline.set_params(momenta::default_params<Robot, S>(dt), faults) != momenta::Status::kOk;
+  bad += pipeline.step(q, tau, out, faults) != momenta::Status::kOk;
+  bad += pipeline.step(q, tau, out, faults) != momenta::Status::kOk;
+  const V qd = pipeline.velocity();
+  const V& r_momentum = pipeline.residual();
   momenta::NumericalDifferentiation<Robot, S> nd;
   bad += nd.reset(q, q, faults) != momenta::Status::kOk;
   bad += nd.update(q, q, dt, faults) != momenta::Status::kOk;
 
   const S k_i = momenta::scalar::from_double<S>(25.0);
-  momenta::MomentumResidual<Robot, S> momentum(momenta::MomentumResidual<Robot, S>::Params::uniform(k_i));
-  bad += momentum.update(q, qd, tau, dt, faults) != momenta::Status::kOk;
   momenta::EnergyResidual<Robot, S> energy(momenta::EnergyResidual<Robot, S>::Params::uniform(
       k_i, momenta::scalar::from_double<S>(0.1), momenta::EnergyForm::kTotalEnergy));
   bad += energy.update(q, qd, tau, dt, faults) != momenta::Status::kOk;
@@ -71,15 +75,6 @@ __attribute__((noinline)) int one_cycle() {
   momenta::compensate_friction(friction, tau, compensated);
   sink(compensated);
 
-  typename momenta::CollisionDetector<Robot, S>::Params dp;
-  dp.cruising.contact.setConstant(momenta::scalar::from_double<S>(2.0));
-  dp.cruising.collision.setConstant(momenta::scalar::from_double<S>(5.0));
-  dp.accelerating = dp.cruising;
-  momenta::CollisionDetector<Robot, S> detector(dp);
-  bad += detector.update(momentum.residual(), momenta::MotionPhase::kCruising, faults) != momenta::Status::kOk;
-  momenta::CollisionIsolator<Robot, S> isolator;
-  bad += isolator.update(momentum.residual(), faults) != momenta::Status::kOk;
-
   typename momenta::TorqueVariationDetector<Robot, S>::Params tp;
   tp.threshold = tau_j;
   momenta::TorqueVariationDetector<Robot, S> variation(tp);
@@ -89,10 +84,10 @@ __attribute__((noinline)) int one_cycle() {
   const Eigen::Matrix<S, 3, 1> point(momenta::scalar::from_double<S>(0.05), momenta::scalar::from_double<S>(0.03),
                                      momenta::scalar::from_double<S>(0.04));
   momenta::ContactWrenchEstimator<Robot, S, momenta::ContactModel::kForce> wrench;
-  const momenta::Status ws = wrench.estimate(momentum.residual(), Robot::kTipBody, point, q, faults);
+  const momenta::Status ws = wrench.estimate(r_momentum, Robot::kTipBody, point, q, faults);
   bad += ws != momenta::Status::kOk && ws != momenta::Status::kIllConditioned;
   momenta::PayloadEstimator<Robot, S> payload;
-  bad += payload.add_static_sample(q, V::Zero(), momentum.residual(), faults) != momenta::Status::kOk;
+  bad += payload.add_static_sample(q, V::Zero(), r_momentum, faults) != momenta::Status::kOk;
   g_sink_int = static_cast<int>(payload.estimate(faults));
   momenta::PayloadCompensation<Robot, S> compensation;
   compensation.set(momenta::scalar::from_double<S>(1.2), point, Robot::kTipBody, faults);
@@ -117,7 +112,7 @@ __attribute__((noinline)) int one_cycle() {
   wp.max_moment_Nm = momenta::scalar::from_double<S>(10.0);
   momenta::WristFtFusion<Robot, S> fusion(wp);
   bad += fusion.update(q, Robot::Vector6<S>::Zero(), dt, faults) != momenta::Status::kOk;
-  bad += fusion.classify(momentum.residual(), faults) != momenta::Status::kOk;
+  bad += fusion.classify(r_momentum, faults) != momenta::Status::kOk;
 
   // Control and reaction: the nominal controller, then the reaction manager's command.
   using Gains = momenta::JointGains<Robot, S>;
@@ -149,12 +144,12 @@ __attribute__((noinline)) int one_cycle() {
   typename Manager::Inputs in;
   in.q = q;
   in.qd = qd;
-  in.residual_Nm = momentum.residual();
+  in.residual_Nm = r_momentum;
   in.nominal.kind = Manager::CommandType::kTorque;
   in.nominal.value = tau_nominal;
-  in.detected = detector.output().detected;
-  in.severity = detector.output().severity;
-  in.isolated_link = isolator.result().body;
+  in.detected = pipeline.detection().detected;
+  in.severity = pipeline.detection().severity;
+  in.isolated_link = pipeline.isolation().body;
   typename Manager::CommandType command;
   bad += manager.compute(in, dt, command, faults) != momenta::Status::kOk;
   sink(command.value);
@@ -162,11 +157,11 @@ __attribute__((noinline)) int one_cycle() {
 
   momenta::TaskPreservingReflex<Robot, S> task(typename momenta::TaskPreservingReflex<Robot, S>::Params{});
   typename Manager::CommandType task_command;
-  const momenta::Status ts = task.compute(q, momentum.residual(), tau_nominal, S(0), task_command, faults);
+  const momenta::Status ts = task.compute(q, r_momentum, tau_nominal, S(0), task_command, faults);
   bad += ts != momenta::Status::kOk && ts != momenta::Status::kIllConditioned;
   sink(task_command.value);
 
-  sink(momentum.residual());
+  sink(r_momentum);
   g_sink = energy.residual();
   g_sink_int = static_cast<int>(faults.raw);
   return bad;

@@ -6,6 +6,7 @@
 
 extern "C" void momenta_fw_cycle_begin() {}
 extern "C" void momenta_fw_cycle_end() {}
+extern "C" void momenta_fw_stage_mark() {}
 
 namespace momenta {
 namespace firmware {

@@ -97,6 +97,10 @@ rm -f "$run"/*
 symbol() { arm-none-eabi-nm "$elf" | awk -v s="$1" '$3 == s {print "0x" $1}'; }
 begin="$(symbol momenta_fw_cycle_begin)" end="$(symbol momenta_fw_cycle_end)"
 [[ -n "$begin" && -n "$end" ]] || die "$elf: marker functions momenta_fw_cycle_begin/end not found"
+# Stage marker (board.h): one call after each pipeline stage splits the cycle's count.
+mark="$(symbol momenta_fw_stage_mark)"
+[[ -n "$mark" ]] || die "$elf: marker function momenta_fw_stage_mark not found"
+STAGES=(observer residual detector isolator reports)
 
 status=0
 # Canaries first (platform/cortex_m/canary): a fault must print its report and exit
@@ -125,7 +129,7 @@ run_qemu() {  # run_qemu N: one run, output run/target.N.txt, counts run/insn.N.
     -icount shift=$ICOUNT_SHIFT \
     -chardev file,id=semihosting,path="$run/target.$n.txt" \
     -semihosting-config enable=on,target=native,chardev=semihosting \
-    -plugin "$fw/libmomenta-qemu-insn.so,begin=$begin,end=$end,out=$run/insn.$n.txt" \
+    -plugin "$fw/libmomenta-qemu-insn.so,begin=$begin,end=$end,mark=$mark,out=$run/insn.$n.txt" \
     -kernel "$elf" 2>"$run/qemu.$n.err"
   rc=$?
   log "$target: qemu-system-arm -M $machine run $n: exit $rc, $(( ($(date +%s%N) - start_ns) / 1000000 )) ms wall"
@@ -183,6 +187,15 @@ else
     <(awk '$1 != "total" {print $2}' "$run/insn.1.txt") | sort -n -k1,1 -k2,2 | awk '
       { if (!($1 in lo)) { lo[$1] = $2; order[++n] = $1 } hi[$1] = $2; c[$1]++ }
       END { for (i = 1; i <= n; i++) { l = order[i]; printf "%slevel %d: %d cycles, %d..%d", (i > 1 ? "; " : ""), l, c[l], lo[l], hi[l] } }')"
+  # Per stage (segments between the stage markers; they must sum to the cycle's count).
+  bad_rows=$(awk -v n=${#STAGES[@]} '$1 != "total" { s = 0; for (i = 3; i <= NF; i++) s += $i; if (NF - 2 != n || s != $2) b++ } END {print b + 0}' "$run/insn.1.txt")
+  if ((bad_rows != 0)); then
+    log "$target: FAIL: $bad_rows cycles without ${#STAGES[@]} stage segments summing to the cycle's count"; status=1
+  else
+    for i in "${!STAGES[@]}"; do
+      log "$target:   stage $(printf '%-9s' "${STAGES[$i]}") $(awk -v c=$((i + 3)) '$1 != "total" {print $c}' "$run/insn.1.txt" | stats), distinct: $(awk -v c=$((i + 3)) '$1 != "total" {print $c}' "$run/insn.1.txt" | sort -n | uniq -c | awk '{printf "%s%dx%d", (NR > 1 ? ", " : ""), $1, $2}')"
+    done
+  fi
   log "$target:   whole run $(awk '$1 == "total" {print $2}' "$run/insn.1.txt") instructions"
   # Independent check of the plugin: SysTick under -icount ticks once per 40/2^shift instructions.
   bad_ticks=$(paste -d' ' <(awk '$1 == "T" {print $3}' "$run/target.1.txt") <(awk '$1 != "total" {print $2}' "$run/insn.1.txt") |

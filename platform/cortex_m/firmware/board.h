@@ -10,6 +10,11 @@
 // the instruction-counting QEMU plugin (tools/firmware/insn_count_plugin.c).
 extern "C" void momenta_fw_cycle_begin();
 extern "C" void momenta_fw_cycle_end();
+// Executed inside the cycle after each pipeline stage (observer, residual, detector,
+// isolator; what follows up to momenta_fw_cycle_end is the reports stage): the plugin splits
+// the cycle's count at each execution. A call costs a few instructions per stage (the call,
+// the store, the return, caller-saved registers around it): tools/firmware/README.md.
+extern "C" void momenta_fw_stage_mark();
 
 namespace momenta {
 namespace firmware {

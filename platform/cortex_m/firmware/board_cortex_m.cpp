@@ -10,13 +10,15 @@
 namespace {
 std::uint32_t g_cycle_start = 0;
 std::uint32_t g_cycle_ticks = 0;
-volatile std::uint32_t g_marker = 0;  // keeps the two markers distinct (no identical-code folding)
+volatile std::uint32_t g_marker = 0;  // keeps the markers distinct (no identical-code folding)
 }  // namespace
 
 extern "C" __attribute__((noinline, used)) void momenta_fw_cycle_begin() {
   g_marker = 1u;
   g_cycle_start = momenta_systick_now();
 }
+
+extern "C" __attribute__((noinline, used)) void momenta_fw_stage_mark() { g_marker = 3u; }
 
 extern "C" __attribute__((noinline, used)) void momenta_fw_cycle_end() {
   g_cycle_ticks = momenta_systick_elapsed(g_cycle_start, momenta_systick_now());

@@ -98,17 +98,16 @@ int main() {
   Vector q, tau;
   load(0, q, tau);
   momenta::FaultWord all_faults;
-  if (!g_cycle.reset(q, all_faults)) {
+  if (!g_cycle.start(q, tau, sample_time(), all_faults)) {
     board::write("ERROR firmware_main: the pipeline did not start (configuration or first sample invalid)\n");
     return 1;
   }
-  const S dt = sample_time();
   int failed = 0;
   bool overflow = false;
   for (int k = 1; k < inputs::kSamples; ++k) {
     load(k, q, tau);
     momenta_fw_cycle_begin();
-    g_cycle.step(k, q, tau, dt, g_record);
+    g_cycle.step(k, q, tau, g_record);
     momenta_fw_cycle_end();
     failed += g_record.ok() ? 0 : 1;
     all_faults.set(g_record.faults);

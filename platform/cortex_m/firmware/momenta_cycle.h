@@ -2,30 +2,25 @@
 // target (platform/cortex_m/firmware, qemu-system-arm) and on the host (tools/firmware,
 // the reference output the target is compared against).
 //
-// Per input sample (seed: "Monitoring collisions", "Momentum-based isolation of
-// collisions"; core/README.md for the data flow):
+// Per input sample: CollisionPipeline (core/include/momenta/pipeline/collision_pipeline.h)
+// with the seed's default_params (K_I = 25/s, thresholds 5 % / 10 % of the URDF effort
+// limits, isolation significance = the contact thresholds, observer gain 200/s: the header
+// says why), at the inputs' sample period:
 //   encoder q_k, motor torque tau_k held over (t_{k-1}, t_k]
-//   -> ReducedOrderVelocityObserver   qd_hat_k            (seed, last slide)
-//   -> MomentumResidual               r_k ~ tau_K filtered by K_I / (s + K_I)
-//   -> CollisionDetector              contact / collision level, severity, joint masks
-//   -> CollisionIsolator              last significant joint = the body hit
-// Parameters: observer gain 50/s (core default), K_I = 25/s for every joint (the seed's
-// rule of thumb), detector thresholds 5 % (contact) and 10 % (collision) of the URDF
-// effort limits (the seed's "5-10 % of the rated torque with K_I = 25"), isolation
-// significance = the contact thresholds.
+//   -> observer qd_hat_k -> momentum residual r_k -> detector -> isolator -> record
+// Sample 0 is the pipeline's initial sample (start(): observer at rest there, the residual
+// anchors there), so every counted cycle (samples 1..N-1) runs the full pipeline.
 //
 // Determinism: the dynamics (forward dynamics, M, g, S^T qd) are branch-free, so the
 // instruction count per cycle depends only on the detector's state (which level is
-// asserted: a few tens of instructions) and on the first cycle, where the residual anchors
-// its memory instead of filtering (about 520 fewer): tools/firmware/README.md.
+// asserted) and on rejected samples (none in the scripted run): tools/firmware/README.md.
 // No heap, no I/O: formatting into a caller's buffer (format_record) is the only output.
 #pragma once
 
-#include <momenta/detection/collision_detector.h>
-#include <momenta/detection/isolation.h>
-#include <momenta/estimation/reduced_order_velocity_observer.h>
+#include "board.h"
+
 #include <momenta/faults.h>
-#include <momenta/residuals/momentum_residual.h>
+#include <momenta/pipeline/collision_pipeline.h>
 #include <momenta/scalar.h>
 
 #include <array>
@@ -36,14 +31,13 @@
 namespace momenta {
 namespace firmware {
 
-// A double table converted to S at compile time (a constexpr variable is never converted
-// at run time: no software double arithmetic on a single-precision FPU).
-template <class S, std::size_t N>
-constexpr std::array<S, N> to_scalar(const std::array<double, N>& values) {
-  std::array<S, N> out{};
-  for (std::size_t i = 0; i < N; ++i) out[i] = static_cast<S>(values[i]);
-  return out;
-}
+// The stage markers of the instruction count (board.h): one after each stage; the reports
+// stage runs up to momenta_fw_cycle_end.
+struct StageMarks {
+  static void done(PipelineStage stage) {
+    if (stage != PipelineStage::kReports) momenta_fw_stage_mark();
+  }
+};
 
 // What one cycle produced (the fields of a "C" record, format_record below).
 template <class Robot, class S>
@@ -71,65 +65,36 @@ template <class Robot, class S>
 class Cycle {
  public:
   using Vector = typename Robot::template Vector<S>;
-  static constexpr int kDof = Robot::kDof;
+  using Pipeline = CollisionPipeline<Robot, S, StageMarks>;
 
-  Cycle() {
-    constexpr auto rated = to_scalar<S>(Robot::kEffortLimit);
-    const S contact_fraction = scalar::from_double<S>(0.05);
-    const S collision_fraction = scalar::from_double<S>(0.10);
-    typename CollisionDetector<Robot, S>::Params dp;
-    for (int j = 0; j < kDof; ++j) {
-      dp.cruising.contact(j) = contact_fraction * rated[static_cast<std::size_t>(j)];
-      dp.cruising.collision(j) = collision_fraction * rated[static_cast<std::size_t>(j)];
-    }
-    // σ is not used (kMomentumOnly) but validated: any ordered positive pair.
-    dp.cruising.sigma_contact = scalar::from_double<S>(1.0);
-    dp.cruising.sigma_collision = scalar::from_double<S>(2.0);
-    dp.accelerating = dp.cruising;
-    detector_params_ok_ = detector_.set_params(dp) == Status::kOk;
-    typename CollisionIsolator<Robot, S>::Params ip;
-    ip.significance_threshold = dp.cruising.contact;
-    isolator_params_ok_ = isolator_.set_params(ip) == Status::kOk;
-    residual_params_ok_ =
-        residual_.set_params(MomentumResidual<Robot, S>::Params::uniform(scalar::from_double<S>(25.0))) ==
-        Status::kOk;
-  }
-
-  // Starts at the first encoder reading, at rest. False (and the fault bits) if the
-  // configuration or q0 is invalid.
-  bool reset(const Vector& q0, FaultWord& faults) {
-    residual_.reset();
-    detector_.reset();
-    const bool observer_ok = observer_.reset(q0, Vector::Zero(), faults) == Status::kOk;
-    return observer_ok && detector_params_ok_ && isolator_params_ok_ && residual_params_ok_;
+  // Installs the default parameters for the sample period and takes sample 0 (q0, tau0) as
+  // the initial sample. False (and the fault bits) if the parameters or the sample are invalid.
+  bool start(const Vector& q0, const Vector& tau0, S period_s, FaultWord& faults) {
+    if (pipeline_.set_params(default_params<Robot, S>(period_s), faults) != Status::kOk) return false;
+    return pipeline_.step(q0, tau0, out_, faults) == Status::kOk;
   }
 
   // One sample: q_k and the torque held over the interval that just ended.
-  void step(std::int32_t k, const Vector& q, const Vector& tau, S dt_s, CycleRecord<Robot, S>& out) {
+  void step(std::int32_t k, const Vector& q, const Vector& tau, CycleRecord<Robot, S>& rec) {
     FaultWord faults;
-    out.sample = k;
-    out.observer = observer_.update(q, tau, dt_s, faults);
-    out.residual = residual_.update(q, observer_.velocity(), tau, dt_s, faults);
-    out.detector = detector_.update(residual_.residual(), MotionPhase::kCruising, faults);
-    out.isolator = isolator_.update(residual_.residual(), faults);
-    out.faults = faults.raw;
-    const auto& d = detector_.output();
-    out.level = d.level;
-    out.severity = d.severity;
-    out.contact_joints = d.contact_joints;
-    out.isolated_body = isolator_.result().body;
-    out.r = residual_.residual();
-    out.qd_hat = observer_.velocity();
+    pipeline_.step(q, tau, out_, faults);
+    rec.sample = k;
+    rec.observer = out_.observer;
+    rec.residual = out_.residual;
+    rec.detector = out_.detector;
+    rec.isolator = out_.isolator;
+    rec.faults = out_.faults;
+    rec.level = out_.detection.level;
+    rec.severity = out_.detection.severity;
+    rec.contact_joints = out_.detection.contact_joints;
+    rec.isolated_body = out_.isolation.body;
+    rec.r = out_.residual_Nm;
+    rec.qd_hat = out_.velocity;
   }
 
  private:
-  ReducedOrderVelocityObserver<Robot, S> observer_;
-  MomentumResidual<Robot, S> residual_;
-  CollisionDetector<Robot, S> detector_;
-  CollisionIsolator<Robot, S> isolator_;
-  bool detector_params_ok_ = false;
-  bool isolator_params_ok_ = false;
-  bool residual_params_ok_ = false;
+  Pipeline pipeline_;
+  typename Pipeline::Output out_;
 };
 
 // ---- Output records (one text line each; tools/firmware/README.md "Record format") ----

@@ -7,10 +7,12 @@
 //
 //   drain CanPort rx (joint states classic or FD, config writes, error frames)
 //   -> validate the joint-state sample (complete, sequence, stale, ranges)
-//   -> ReducedOrderVelocityObserver (q, τ -> q̇̂)               seed: reduced-order observer
-//   -> MomentumResidual (ṙ = −K_I r + K_I τ_K)                   seed: momentum residual
-//   -> CollisionDetector (contact/collision, hysteresis, debounce)
-//   -> isolation (last significant joint, OR-ed over the event)  seed: momentum-based isolation
+//   -> CollisionPipeline (core/include/momenta/pipeline/collision_pipeline.h):
+//        ReducedOrderVelocityObserver (q, τ -> q̇̂)              seed: reduced-order observer
+//        -> MomentumResidual (ṙ = −K_I r + K_I τ_K)              seed: momentum residual
+//        -> CollisionDetector (contact/collision, hysteresis, debounce)
+//        -> CollisionIsolator (last significant joint)          seed: momentum-based isolation
+//   -> isolation OR-ed over the event (this node's rule, below)
 //   -> nominal command (joint PD + g(q) holding the first measured pose)
 //   -> ReactionManager (portfolio, latch)                        seed: reaction strategies
 //   -> fault reaction override (hold / stop, platform/controller/README.md table)
@@ -36,6 +38,7 @@
 #include <momenta/faults.h>
 #include <momenta/platform/can_port.h>
 #include <momenta/reaction/reaction_manager.h>
+#include <momenta/pipeline/collision_pipeline.h>
 #include <momenta/residuals/momentum_residual.h>
 
 #include <atomic>
@@ -82,6 +85,7 @@ class ControllerNode {
   using Residual = MomentumResidual<Robot, S>;
   using Detector = CollisionDetector<Robot, S>;
   using Isolator = CollisionIsolator<Robot, S>;
+  using Pipeline = CollisionPipeline<Robot, S>;
   using Manager = ReactionManager<Robot, S>;
   using CommandType = Command<Robot, S>;
 
@@ -111,20 +115,23 @@ class ControllerNode {
     JointGains<Robot, S> hold_gains;     // nominal controller: PD + g(q) about the first pose
   };
 
-  // A sensible configuration for Robot: K_I = 25/s (seed), γ = 5 % / 10 % of the rated
-  // (URDF effort) torque, observer k0 = 200/s; contact level (severity 1): no reaction;
-  // collision (severity >= 2): stop + high-gain hold at the detection pose (strategy code 2;
-  // reflex K_R = 1 selectable by ConfigWrite reaction_strategy = 3).
+  // A sensible configuration for Robot: the pipeline's default_params (K_I = 25/s, γ = 5 % /
+  // 10 % of the rated (URDF effort) torque, observer k0 = 200/s: collision_pipeline.h says
+  // why); isolation significance isolation_fraction · γ_contact (this node's choice, see
+  // Config); contact level (severity 1): no reaction; collision (severity >= 2): stop +
+  // high-gain hold at the detection pose (strategy code 2; reflex K_R = 1 selectable by
+  // ConfigWrite reaction_strategy = 3).
   static Config default_config() {
     Config c;
-    c.observer.gain_per_s = S(200);
-    c.residual = Residual::Params::uniform(S(25));
+    const typename Pipeline::Params pipeline = default_params<Robot, S>(c.period_s);
+    c.observer = pipeline.observer;
+    c.residual = pipeline.residual;
+    c.detector = pipeline.detector;
     Vector rated;
     for (int j = 0; j < kDof; ++j) {
       const double e = Robot::kEffortLimit[static_cast<std::size_t>(j)];
       rated(j) = static_cast<S>(e > 0.0 ? e : 100.0);
     }
-    c.detector = Detector::Params::from_rated_torque(rated, S(0.05), S(0.10), S(1), S(2));
     c.reaction.portfolio.by_severity = {
         {Strategy::kNone, Strategy::kNone, Strategy::kStopHold, Strategy::kStopHold, Strategy::kStopHold}};
     c.reaction.portfolio.intentional_contact = Strategy::kNone;  // no intentional-contact source here
@@ -183,9 +190,8 @@ class ControllerNode {
     config_ = config;
     FaultWord bits;
     Status st = Status::kOk;
-    if (observer_.set_params(config.observer) != Status::kOk) st = Status::kInvalidParameter;
-    if (residual_.set_params(config.residual) != Status::kOk) st = Status::kInvalidParameter;
-    if (detector_.set_params(config.detector) != Status::kOk) st = Status::kInvalidParameter;
+    FaultWord pipeline_bits;  // not reported: the word carries kBadThreshold for any bad config
+    if (pipeline_.set_params(pipeline_params(config), pipeline_bits) != Status::kOk) st = Status::kInvalidParameter;
     if (manager_.set_params(config.reaction, &bits) != Status::kOk) st = Status::kInvalidParameter;
     if (hold_.set_params(config.hold_gains, &bits) != Status::kOk) st = Status::kInvalidParameter;
     if (!(config.period_s > S(0)) || !scalar::isfinite(config.period_s)) {
@@ -198,7 +204,6 @@ class ControllerNode {
       bits.set(fault::kBadThreshold);
       st = Status::kInvalidParameter;
     }
-    set_isolation_thresholds();
     config_bits_ = st == Status::kOk ? 0u : (bits.raw | fault::kBadThreshold);
     pipeline_ready_ = false;
     return st;
@@ -265,9 +270,9 @@ class ControllerNode {
   std::uint32_t stop_reasons() const { return stop_reasons_; }
   can::ControllerMode mode() const { return mode_now(); }
   const CommandType& command() const { return command_; }
-  const Vector& residual() const { return residual_.residual(); }
-  const Vector& velocity_estimate() const { return observer_.velocity(); }
-  const typename Detector::Output& detection() const { return detector_.output(); }
+  const Vector& residual() const { return pipeline_.residual(); }
+  const Vector& velocity_estimate() const { return pipeline_.velocity(); }
+  const typename Detector::Output& detection() const { return pipeline_.detection(); }
   int isolated_body() const { return event_body_; }
   const typename Manager::State& reaction_state() const { return manager_.state(); }
   std::uint64_t cycle() const { return cycle_; }
@@ -426,60 +431,46 @@ class ControllerNode {
     sample_ = incoming_;
     const S dt = config_.period_s * static_cast<S>(steps);
 
-    if (!pipeline_ready_) {
-      // (Re-)initialise: the observer starts at the measured state, the residual anchors at
-      // its first update (r = 0, no kick), the nominal pose is the first measured one.
-      FaultWord f;
-      if (observer_.reset(sample_.q_rad, sample_.qd_rad_s, f) != Status::kOk) {
-        core_.set(f.raw);
-        raise_stop(stop_reason::kPipeline);
-        return false;
-      }
-      residual_.reset();
-      if (!home_set_) {
-        q_home_ = sample_.q_rad;
-        home_set_ = true;
-      }
-      pipeline_ready_ = true;
-      FaultWord rf;
-      residual_.update(sample_.q_rad, observer_.velocity(), sample_.tau_Nm, dt, rf);  // anchors
-      core_.set(rf.raw);
-    } else {
-      FaultWord f;
-      Status st = observer_.update(sample_.q_rad, sample_.tau_Nm, dt, f);
-      if (st == Status::kOk) st = residual_.update(sample_.q_rad, observer_.velocity(), sample_.tau_Nm, dt, f);
-      core_.set(f.raw);
-      if (st != Status::kOk) {
-        raise_stop(stop_reason::kPipeline);
-        pipeline_ready_ = false;
-        return false;
-      }
-    }
-
+    // (Re-)initialise: the pipeline's next step is its initial sample: the observer starts
+    // at the measured state (q, q̇ as sent; q̇ = 0 when the drives send none), the residual
+    // anchors there (r = 0, no kick); the nominal pose is the first measured one.
+    const bool first = !pipeline_ready_;
+    if (first) pipeline_.reset(sample_.qd_rad_s);
     FaultWord f;
-    const Vector& r = residual_.residual();
-    if (detector_.update(r, MotionPhase::kCruising, f) != Status::kOk) {
-      core_.set(f.raw);
+    pipeline_.step(sample_.q_rad, sample_.tau_Nm, out_, f, steps);
+    core_.set(f.raw);
+    if (out_.observer != Status::kOk || out_.residual != Status::kOk) {
+      raise_stop(stop_reason::kPipeline);
+      pipeline_ready_ = false;
+      return false;
+    }
+    if (first && !home_set_) {
+      q_home_ = sample_.q_rad;
+      home_set_ = true;
+    }
+    pipeline_ready_ = true;
+    if (out_.detector != Status::kOk) {
       raise_stop(stop_reason::kPipeline);
       return false;
     }
-    const typename Detector::Output& d = detector_.output();
+    const Vector& r = pipeline_.residual();
+    const typename Detector::Output& d = pipeline_.detection();
     // Isolation on the OR of the significant joints since the event began: joints cross
     // their thresholds at different times while r rises, and the seed's rule needs the
     // last significant joint, which may be the slowest to rise.
-    if (isolator_.update(r, f) == Status::kOk && d.detected) event_mask_ |= isolator_.result().joint_mask;
+    if (out_.isolator == Status::kOk && d.detected) event_mask_ |= out_.isolation.joint_mask;
     if (!d.detected) event_mask_ = 0;
     event_body_ = Isolator::isolate_from_mask(event_mask_).body;
 
     Vector tau_nominal;
-    if (hold_.compute(sample_.q_rad, observer_.velocity(), q_home_, Vector::Zero(), tau_nominal, f) != Status::kOk) {
+    if (hold_.compute(sample_.q_rad, pipeline_.velocity(), q_home_, Vector::Zero(), tau_nominal, f) != Status::kOk) {
       core_.set(f.raw);
       raise_stop(stop_reason::kPipeline);
       return false;
     }
     typename Manager::Inputs in;
     in.q = sample_.q_rad;
-    in.qd = observer_.velocity();
+    in.qd = pipeline_.velocity();
     in.residual_Nm = r;
     in.nominal.kind = CommandType::kTorque;
     in.nominal.value = tau_nominal;
@@ -600,7 +591,7 @@ class ControllerNode {
     if (config_.residual_period_cycles == 0) return;
     if (++residual_cycles_ < config_.residual_period_cycles) return;
     residual_cycles_ = 0;
-    const Vector& r = residual_.residual();
+    const Vector& r = pipeline_.residual();
     platform::CanFrame f;
     if (config_.fd_reports && port_.fd_enabled()) {
       can::ResidualStreamFd m;
@@ -627,7 +618,7 @@ class ControllerNode {
   }
 
   void send_event() {
-    const typename Detector::Output& d = detector_.output();
+    const typename Detector::Output& d = pipeline_.detection();
     can::CollisionEvent m;
     m.level = static_cast<can::EventLevel>(d.level);
     m.detected = m.level != can::EventLevel::kNone;
@@ -668,7 +659,7 @@ class ControllerNode {
       return (s.strategy == Strategy::kStopBrake || s.strategy == Strategy::kStopHold) ? can::ControllerMode::kStopped
                                                                                          : can::ControllerMode::kReacting;
     }
-    return detector_.output().detected ? can::ControllerMode::kContact : can::ControllerMode::kRunning;
+    return pipeline_.detection().detected ? can::ControllerMode::kContact : can::ControllerMode::kRunning;
   }
 
   void send_status() {
@@ -700,10 +691,22 @@ class ControllerNode {
   }
 
   // ---------------------------------------------------------------------------- config
-  void set_isolation_thresholds() {
+  // The pipeline's parameters for a node configuration. Isolation significance =
+  // isolation_fraction · γ_contact (default 0.5, not the pipeline default's 1.0: this node
+  // ORs the significant joints over the event and tested its isolation with the half).
+  static typename Pipeline::Params pipeline_params(const Config& c) {
+    typename Pipeline::Params p;
+    p.period_s = c.period_s;
+    p.observer = c.observer;
+    p.residual = c.residual;
+    p.detector = c.detector;
+    p.isolator = isolation_params(c);
+    return p;
+  }
+  static typename Isolator::Params isolation_params(const Config& c) {
     typename Isolator::Params p;
-    p.significance_threshold = config_.detector.cruising.contact * config_.isolation_fraction;
-    isolator_.set_params(p);
+    p.significance_threshold = c.detector.cruising.contact * c.isolation_fraction;
+    return p;
   }
 
   double current_value(const can::ConfigWrite& w) const {
@@ -754,10 +757,8 @@ class ControllerNode {
       case can::ConfigParameter::kMomentumGain: {
         typename Residual::Params p = config_.residual;
         set_joint(p.gain_per_s);
-        if (residual_.set_params(p) != Status::kOk) {
-          residual_.set_params(config_.residual);
-          return can::ConfigResult::kRejected;
-        }
+        FaultWord refused;  // the write is answered "rejected"; the old gains stay
+        if (pipeline_.set_residual_params(p, refused) != Status::kOk) return can::ConfigResult::kRejected;
         config_.residual = p;
         return can::ConfigResult::kApplied;
       }
@@ -787,8 +788,9 @@ class ControllerNode {
         }
         if (p.validate() != Status::kOk) return can::ConfigResult::kRejected;  // e.g. γ_contact >= γ_collision
         config_.detector = p;
-        detector_.set_params(p);  // restarts the debounce state: no event is active here
-        set_isolation_thresholds();
+        FaultWord ignored;  // validated above
+        pipeline_.set_detector_params(p, ignored);  // restarts the debounce state: no event is active here
+        pipeline_.set_isolator_params(isolation_params(config_), ignored);
         return can::ConfigResult::kApplied;
       }
       case can::ConfigParameter::kReactionStrategy:
@@ -825,10 +827,8 @@ class ControllerNode {
   platform::CanPort& port_;
   Config config_;
   std::uint32_t config_bits_ = 0;
-  Observer observer_;
-  Residual residual_;
-  Detector detector_;
-  Isolator isolator_;
+  Pipeline pipeline_;
+  typename Pipeline::Output out_;
   Manager manager_;
   JointPdGravity<Robot, S> hold_;
 
