@@ -311,23 +311,25 @@ class CollisionDetector {
     bool r_raw[2] = {false, false};
     std::array<bool, kMaxSeverity - 1> r_edge_over{};
     S ratio = S(0);
+    // Every comparison is made on every joint (`|`, not `||`; masks from the comparison's
+    // 0/1): the same instructions whatever the residual and the level (constant time).
+    const S scale[2] = {threshold_scale(0), threshold_scale(1)};
     for (int j = 0; j < kDof; ++j) {
       const S a = scalar::abs(r(j));
-      const std::uint32_t bit = 1u << static_cast<std::uint32_t>(j);
-      if (t.contact(j) <= a) contact_mask |= bit;
-      if (t.collision(j) <= a) collision_mask |= bit;
-      r_raw[0] = r_raw[0] || threshold_for(0, t.contact(j)) <= a;
-      r_raw[1] = r_raw[1] || threshold_for(1, t.collision(j)) <= a;
+      const auto shift = static_cast<std::uint32_t>(j);
+      contact_mask |= static_cast<std::uint32_t>(t.contact(j) <= a) << shift;
+      collision_mask |= static_cast<std::uint32_t>(t.collision(j) <= a) << shift;
+      r_raw[0] = r_raw[0] | (scale[0] * t.contact(j) <= a);
+      r_raw[1] = r_raw[1] | (scale[1] * t.collision(j) <= a);
       for (int e = 0; e < kMaxSeverity - 1; ++e) {
-        r_edge_over[static_cast<std::size_t>(e)] = r_edge_over[static_cast<std::size_t>(e)] || edge_r_[p][e](j) <= a;
+        r_edge_over[static_cast<std::size_t>(e)] = r_edge_over[static_cast<std::size_t>(e)] | (edge_r_[p][e](j) <= a);
       }
       const S rj = a * inv_collision_[p](j);
-      if (ratio < rj) ratio = rj;
+      ratio = ratio < rj ? rj : ratio;
     }
     const bool sigma_contact_plain = t.sigma_contact <= abs_sigma;
     const bool sigma_collision_plain = t.sigma_collision <= abs_sigma;
-    const bool s_raw[2] = {threshold_for(0, t.sigma_contact) <= abs_sigma,
-                           threshold_for(1, t.sigma_collision) <= abs_sigma};
+    const bool s_raw[2] = {scale[0] * t.sigma_contact <= abs_sigma, scale[1] * t.sigma_collision <= abs_sigma};
 
     const ResidualCombination c = params_.combination;
     const bool use_r = c != ResidualCombination::kEnergyOnly;
@@ -380,41 +382,39 @@ class CollisionDetector {
     o.collision_joints = use_r ? collision_mask : 0u;
     o.sigma_over_contact = use_s && sigma_contact_plain;
     o.sigma_over_collision = use_s && sigma_collision_plain;
-    int severity = 0;
-    if (o.detected) {
-      severity = 1;
-      for (int e = 0; e < kMaxSeverity - 1; ++e) severity += edge_over[static_cast<std::size_t>(e)] ? 1 : 0;
-    }
+    // Severity counted always, then zeroed when nothing is detected (no branch on the level).
+    int severity = 1;
+    for (int e = 0; e < kMaxSeverity - 1; ++e) severity += static_cast<int>(edge_over[static_cast<std::size_t>(e)]);
+    severity *= static_cast<int>(o.detected);
     o.severity = severity;
-    if (o.detected && !was_detected) {
-      o.first_detection_sample = k;
-      o.onset_sample = last_raw_start_[0];  // contact is asserted no later than collision
-      o.peak_severity = severity;
-    } else if (o.detected) {
-      o.peak_severity = o.peak_severity < severity ? severity : o.peak_severity;
-    }
+    const bool rose = o.detected && !was_detected;
+    o.first_detection_sample = rose ? k : o.first_detection_sample;
+    o.onset_sample = rose ? last_raw_start_[0] : o.onset_sample;  // contact is asserted no later than collision
+    const int peak = o.peak_severity < severity ? severity : o.peak_severity;
+    o.peak_severity = rose ? severity : (o.detected ? peak : o.peak_severity);
     out_ = o;
     faults.set(fixed_point::take_saturation_fault_for<S>());
     return Status::kOk;
   }
 
-  // γ while level L is released, hysteresis_ratio·γ while it is asserted.
-  S threshold_for(int level, S gamma) const {
-    return level_state_[static_cast<std::size_t>(level)].asserted ? params_.hysteresis_ratio * gamma : gamma;
+  // The factor on γ: 1 while level L is released, hysteresis_ratio while it is asserted.
+  // hysteresis_ratio·γ, as before, since 1·γ = γ exactly.
+  S threshold_scale(int level) const {
+    return level_state_[static_cast<std::size_t>(level)].asserted ? params_.hysteresis_ratio : S(1);
   }
 
+  // Debounce of one level (header comment), as selects rather than branches.
   void advance(int level, bool raw, std::int64_t k) {
     LevelState& s = level_state_[static_cast<std::size_t>(level)];
-    if (raw) {
-      if (s.over_run == 0) last_raw_start_[static_cast<std::size_t>(level)] = k;
-      s.over_run = s.over_run < params_.debounce_on_samples ? s.over_run + 1 : s.over_run;
-      s.under_run = 0;
-      if (!s.asserted && s.over_run >= params_.debounce_on_samples) s.asserted = true;
-    } else {
-      s.under_run = s.under_run < params_.debounce_off_samples ? s.under_run + 1 : s.under_run;
-      s.over_run = 0;
-      if (s.asserted && s.under_run >= params_.debounce_off_samples) s.asserted = false;
-    }
+    const int over = s.over_run < params_.debounce_on_samples ? s.over_run + 1 : s.over_run;
+    const int under = s.under_run < params_.debounce_off_samples ? s.under_run + 1 : s.under_run;
+    std::int64_t& start = last_raw_start_[static_cast<std::size_t>(level)];
+    start = raw && s.over_run == 0 ? k : start;
+    s.over_run = raw ? over : 0;
+    s.under_run = raw ? 0 : under;
+    const bool assert_now = !s.asserted && raw && over >= params_.debounce_on_samples;
+    const bool release_now = s.asserted && !raw && under >= params_.debounce_off_samples;
+    s.asserted = (s.asserted || assert_now) && !release_now;
   }
 
   Params params_;

@@ -79,9 +79,10 @@ class CollisionIsolator {
       if (status == Status::kOk) status = Status::kInvalidInput;
     }
     if (status != Status::kOk) return status;
-    std::uint32_t mask = 0;
+    std::uint32_t mask = 0;  // every joint compared, no branch on the residual
     for (int j = 0; j < kDof; ++j) {
-      if (params_.significance_threshold(j) <= scalar::abs(r(j))) mask |= 1u << static_cast<std::uint32_t>(j);
+      mask |= static_cast<std::uint32_t>(params_.significance_threshold(j) <= scalar::abs(r(j)))
+              << static_cast<std::uint32_t>(j);
     }
     result_ = isolate_from_mask(mask);
     return Status::kOk;
@@ -95,7 +96,7 @@ class CollisionIsolator {
     IsolationResult out;
     out.joint_mask = mask & kAllJoints;
     for (int j = 0; j < kDof; ++j) {
-      if ((out.joint_mask >> static_cast<std::uint32_t>(j)) & 1u) out.body = j;
+      out.body = ((out.joint_mask >> static_cast<std::uint32_t>(j)) & 1u) != 0u ? j : out.body;
     }
     out.link_name = out.body >= 0 ? Robot::kBodyLinkNames[static_cast<std::size_t>(out.body)] : nullptr;
     return out;

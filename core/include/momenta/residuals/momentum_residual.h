@@ -84,13 +84,15 @@ class MomentumFilter {
       return;
     }
     const S h = half<S>();
-    const S inv_dt = one<S>() / dt_s;
+    // One loop for both cases: without precomputed coefficients they are computed here,
+    // with the same expressions (FixedPeriodCoefficients = first_order_step's a, (1 - a)/T).
+    FixedPeriodCoefficients<Vector> now;
+    if (fixed == nullptr) now.compute(gain_per_s, dt_s);
+    const FixedPeriodCoefficients<Vector>& c = fixed != nullptr ? *fixed : now;
     for (int j = 0; j < Robot::kDof; ++j) {
       const S held_part = held ? dt_s * tau(j) : zero<S>();
       const S integral_beta = held_part + h * dt_s * (s_next_(j) + s_prev_(j));
-      const S increment = p_next_(j) - p_prev_(j) - integral_beta;
-      r_next(j) = fixed != nullptr ? first_order_step_fixed(r_(j), fixed->a(j), fixed->c(j), increment)
-                                   : first_order_step(r_(j), gain_per_s(j), dt_s, inv_dt, increment);
+      r_next(j) = first_order_step_fixed(r_(j), c.a(j), c.c(j), p_next_(j) - p_prev_(j) - integral_beta);
     }
   }
 
