@@ -195,13 +195,26 @@ class CollisionPipeline {
 
   // One sample with the observer's velocity estimate.
   Status step(const Vector& q, const Vector& tau_Nm, Output& out, FaultWord& faults, int periods = 1) {
-    return run(q, nullptr, tau_Nm, out, faults, periods);
+    return run(q, nullptr, tau_Nm, nullptr, out, faults, periods);
+  }
+  // The same with known external joint torques excluded from the residual (a wrist F/T
+  // sensor's J^T F, a payload's gravity: MomentumResidual's known_tau_Nm). The observer is
+  // given tau + known too: a known external torque is dynamics it can model, and left out
+  // it would bias the estimate by M e ~ known / k0 (the observer's header), which the
+  // residual would see through p and S^T qd.
+  Status step(const Vector& q, const Vector& tau_Nm, const Vector& known_tau_Nm, Output& out, FaultWord& faults,
+              int periods = 1) {
+    return run(q, nullptr, tau_Nm, &known_tau_Nm, out, faults, periods);
   }
   // One sample with a measured/estimated velocity given (the observer does not run). Use
   // one form between resets: the observer is not advanced by this one.
   Status step_with_velocity(const Vector& q, const Vector& qd, const Vector& tau_Nm, Output& out, FaultWord& faults,
                             int periods = 1) {
-    return run(q, &qd, tau_Nm, out, faults, periods);
+    return run(q, &qd, tau_Nm, nullptr, out, faults, periods);
+  }
+  Status step_with_velocity(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm,
+                            Output& out, FaultWord& faults, int periods = 1) {
+    return run(q, &qd, tau_Nm, &known_tau_Nm, out, faults, periods);
   }
 
   // The velocity the residual used last (the given one, or the observer's estimate).
@@ -213,7 +226,8 @@ class CollisionPipeline {
   bool started() const { return started_; }
 
  private:
-  Status run(const Vector& q, const Vector* qd_given, const Vector& tau, Output& out, FaultWord& faults, int periods) {
+  Status run(const Vector& q, const Vector* qd_given, const Vector& tau, const Vector* known_tau, Output& out,
+             FaultWord& faults, int periods) {
     FaultWord f;
     out.observer = out.residual = out.detector = out.isolator = Status::kOk;
     out.decided = false;
@@ -227,11 +241,19 @@ class CollisionPipeline {
     use_given_ = qd_given != nullptr;
     if (use_given_) given_ = *qd_given;
     if (!use_given_) {
-      out.observer = started_ ? observer_.update(q, tau, dt, f) : observer_.reset(q, qd0_, f);
+      if (!started_) {
+        out.observer = observer_.reset(q, qd0_, f);
+      } else if (known_tau != nullptr) {
+        const Vector applied = tau + *known_tau;
+        out.observer = observer_.update(q, applied, dt, f);
+      } else {
+        out.observer = observer_.update(q, tau, dt, f);
+      }
     }
     StageHook::done(PipelineStage::kObserver);
     if (out.observer == Status::kOk) {
-      out.residual = residual_.update(q, velocity(), tau, dt, f);
+      out.residual = known_tau != nullptr ? residual_.update(q, velocity(), tau, *known_tau, dt, f)
+                                          : residual_.update(q, velocity(), tau, dt, f);
     } else {
       residual_.reanchor();  // the next accepted sample anchors (no integral over the gap)
     }

@@ -159,11 +159,13 @@ S first_order_step_fixed(S y, S a, S c, S increment) {
 
 // Per-joint coefficients of first_order_step for one fixed period T, computed once
 // (set_params), not per cycle: a_j = exp(−K_j T), c_j = (1 − a_j) · (1/T).
+// Not initialised on construction (a per-update temporary would pay for zeroing it):
+// read only after compute().
 template <class V>
 struct FixedPeriodCoefficients {
   using S = typename V::Scalar;
-  V a = V::Zero();
-  V c = V::Zero();
+  V a;
+  V c;
   void compute(const V& gain_per_s, S period_s) {
     const S inv_dt = one<S>() / period_s;
     for (int j = 0; j < static_cast<int>(V::RowsAtCompileTime); ++j) {
