@@ -345,6 +345,45 @@ TEST(CollisionPipeline, GivenVelocityRunsWithoutTheObserverAndChecksIt) {
   CHECK_FALSE(out.decided);
 }
 
+// A known external torque (e.g. a wrist sensor's J^T F) equal to the contact torque is
+// excluded from r (MomentumResidual: beta includes tau_known), so the same contact that is
+// detected without it is not detected with it: r stays at the no-contact level.
+TEST(CollisionPipeline, KnownExternalTorqueIsNotACollision) {
+  using Pipe = CollisionPipeline<Panda, double>;
+  using V = Pipe::Vector;
+  const auto s = script();
+  Pipe plain, informed;
+  FaultWord f;
+  CHECK(plain.set_params(momenta::default_params<Panda, double>(), f) == Status::kOk);
+  CHECK(informed.set_params(momenta::default_params<Panda, double>(), f) == Status::kOk);
+  Pipe::Output a, b;
+  const V zero = V::Zero();
+  int rejected = 0;
+  for (int k = 0; k < kContactFrom + 100; ++k) {
+    const auto& x = s[static_cast<std::size_t>(k)];
+    // the script's contact torque tau_K = J_K^T F (its motor torque is ID - tau_K), as known
+    V known = V::Zero();
+    if (k >= kContactFrom) {
+      const V q_mid = 0.5 * (x.q + s[static_cast<std::size_t>(k - 1)].q);
+      known = momenta_test::RigidArmSim<Panda>::joint_torque_of_force(3, Eigen::Vector3d(-0.04, 0.2, 0.0),
+                                                                     Eigen::Vector3d(0.0, 0.0, -60.0), q_mid);
+    }
+    const Status sa = plain.step(x.q, x.tau, zero, a, f);
+    const Status sb = informed.step(x.q, x.tau, known, b, f);
+    CHECK(sa == sb);
+    rejected += sa != Status::kOk;
+  }
+  CHECK_EQUAL(2, rejected);  // the glitch and the NaN sample, in both
+  CHECK(a.detection.detected);
+  CHECK_FALSE(b.detection.detected);
+  // Bound 0.05 Nm: a known torque is integrated by the trapezoid (residual_common.h), so
+  // the first contact interval counts only half of it: a kick of (1 - a) tau_K / 2 =
+  // 0.0247 * 15 Nm / 2 = 0.19 Nm that decays as exp(-K_I t): 0.015 Nm after the 100 ms
+  // checked here; the rest is O(T^2) (known torque at the mean position, the script's at
+  // the time midpoint). Measured 0.012 Nm (and 10.3 Nm without the known torque).
+  CHECK(b.residual_Nm.cwiseAbs().maxCoeff() < 0.05);
+}
+
 TEST(CollisionPipeline, RetuningRefusesBadValuesAndKeepsTheOldOnes) {
   using Pipe = CollisionPipeline<Panda, double>;
   Pipe pipe;
