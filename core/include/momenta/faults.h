@@ -3,6 +3,29 @@
 // Every core function that can fail returns a Status and/or sets fault bits; functions
 // that cannot fail return void. Fault words go onto CAN as-is (the status frame carries
 // the raw 32-bit word), so bit positions are part of the interface: never renumber.
+//
+// The failure contract of core/ (every class; its header lists its own cases in the same
+// form):
+//   call / condition                       Status              fault bits        outputs
+//   Params::validate()                     kOk | kInvalidParameter  kBadGain, kBadThreshold,
+//                                                              kBadSampleTime (a period)   -
+//   set_params(p) with p invalid           kInvalidParameter   as validate       stored; every
+//                                                              (set again on     later update
+//                                                              every update)     fails the same
+//   update before reset()/initialise()     kNotInitialised     kNotInitialised   held
+//   NaN/Inf input                          kInvalidInput       kNonFiniteInput   held
+//   implausible input (jump, range)        kInvalidInput       kPositionJump /   held
+//                                                              kSensorRange
+//   result exists but is meaningless       kIllConditioned     kIllConditioned / held or flagged
+//                                                              kObserverDiverged
+//   Q-format value clipped                 kOk                 kFixedPointSaturation  valid
+// Fault bits are only ever set in the caller's FaultWord, never cleared (the caller owns it).
+// Not yet uniform (issue 10, item 2; left for a later change): set_params takes a
+// `FaultWord*` in control/ and reaction/ but no word in estimation/, residuals/,
+// detection/; validate takes `FaultWord&` in estimation/ and some detectors,
+// `FaultWord* = nullptr` elsewhere (CollisionPipeline: `FaultWord&` for both); a bad dt_s
+// is kInvalidParameter in estimation/, residuals/, detection/ but kInvalidInput in
+// control/ and reaction/ (both set kBadSampleTime).
 #pragma once
 
 #include <cstdint>
