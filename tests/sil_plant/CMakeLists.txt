@@ -15,7 +15,7 @@ if(NOT TARGET momenta_kdl_reference)
 endif()
 
 momenta_add_cpputest(test_sil_plant
-  SOURCES test_energy.cpp test_reference.cpp test_contacts.cpp test_sensors.cpp test_bad_input.cpp
+  SOURCES test_energy.cpp test_reference.cpp test_contacts.cpp test_human.cpp test_sensors.cpp test_bad_input.cpp
   LIBS momenta_sil_plant momenta_kdl_reference ${sil_robots}
   LABELS sil sil_plant)
 # The KDL reference reads the same URDFs the models were generated from.

@@ -315,6 +315,21 @@ bool setup_plant(const Scenario& s, const Reference<Robot>& reference, sil::Plan
       id = plant.contacts().add_scripted_force(f, &why);
     } else if (c.type == "dummy_head" || c.type == "balloon") {
       id = ElasticArm<Robot>::add_contact(c, plant.contacts(), &why);
+    } else if (c.type == "human") {
+      sil::HumanBody h;
+      sil::body_region_from_name(c.region.c_str(), h.region);  // validated by the loader
+      h.rest_position_m = center;
+      h.radius_m = c.radius_m;
+      h.clamped = c.clamped;
+      h.mount_stiffness_N_per_m = c.mount_stiffness_N_m;
+      h.mount_damping_Ns_per_m = c.mount_damping_Ns_m;
+      h.tissue_damping_Ns_per_m = c.tissue_damping_Ns_m;
+      h.contact_area_cm2 = c.contact_area_cm2;
+      h.push = c.push;
+      h.push_target_m = Eigen::Vector3d(c.push_target[0], c.push_target[1], c.push_target[2]);
+      h.push_start_s = c.push_start_s;
+      h.push_duration_s = c.push_duration_s;
+      id = plant.contacts().add_human_body(h, &why);
     } else if (c.shape == "sphere") {
       id = plant.contacts().add_sphere_obstacle(center, c.radius_m, penalty, &why);
     } else if (c.shape == "box") {

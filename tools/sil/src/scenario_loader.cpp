@@ -4,6 +4,7 @@
 #include <momenta/sil_runner/calibrate.h>
 #include <momenta/sil_runner/scenario.h>
 #include <momenta/sil_runner/suite.h>
+#include <momenta/sil/body_regions.h>
 
 #include <nlohmann/json.hpp>
 
@@ -550,10 +551,35 @@ bool unit_vector(ObjectReader& o, const std::string& key, Vec3& v) {
 
 void read_soft_contact(ObjectReader& o, ContactSpec& c);
 
+// A human body region (ISO/TS 15066 Annex A; platform/sil body_regions.h, contacts.h HumanBody).
+void read_human(ObjectReader& o, const Scenario& s, ContactSpec& c) {
+  std::vector<std::string> regions;
+  for (const auto& r : sil::kBodyRegions) regions.emplace_back(r.name);
+  o.choice("region", c.region, true, regions);
+  o.vec3("center", c.center, true);
+  c.radius_m = 0.05;
+  o.number("radius_m", c.radius_m, false, 0.0, 1.0, true);
+  o.boolean("clamped", c.clamped, false);
+  o.number("mount_stiffness_N_m", c.mount_stiffness_N_m, false, 0.0, 1e7);
+  o.number("mount_damping_Ns_m", c.mount_damping_Ns_m, false, 0.0, 1e6);
+  o.number("tissue_damping_Ns_m", c.tissue_damping_Ns_m, false, 0.0, 1e6);
+  o.number("contact_area_cm2", c.contact_area_cm2, false, 0.0, 1e4, true);
+  if (auto p = o.object("push", false)) {
+    c.push = true;
+    p->vec3("target", c.push_target, true);
+    p->number("start_s", c.push_start_s, true, 0.0, s.duration_s);
+    p->number("duration_s", c.push_duration_s, true, 0.0, 1e4, true);
+    p->finish();
+    if (c.clamped) o.errors().add(o.key_path("push"), "a clamped region cannot push (its backstop holds it)");
+  }
+}
+
 void read_contact(ObjectReader o, const RobotInfo& robot, const Scenario& s, ContactSpec& c) {
-  if (!o.choice("type", c.type, true, {"force", "obstacle", "dummy_head", "balloon"})) return;
+  if (!o.choice("type", c.type, true, {"force", "obstacle", "dummy_head", "balloon", "human"})) return;
   if (c.type == "dummy_head" || c.type == "balloon") {
     read_soft_contact(o, c);  // elastic-joint experiments (below)
+  } else if (c.type == "human") {
+    read_human(o, s, c);
   } else if (c.type == "force") {
     if (o.string("link", c.link, true)) {
       std::string names;

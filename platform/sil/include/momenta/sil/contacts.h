@@ -10,6 +10,11 @@
 //   - a dummy head: a mass-spring-damper (its own 3-D state, integrated with the arm) with
 //     a spherical contact surface; it reports its acceleration (seed: collision tests with a
 //     dummy head, head acceleration as the injury measure);
+//   - a human body region (ISO/TS 15066 Annex A, body_regions.h): the region's effective mass
+//     on a mount spring (the rest of the body; a hand's mount can move its rest point towards
+//     a target: a push as an impedance), touched through the region's tissue spring K_H, or
+//     clamped against a rigid backstop (quasi-static contact). The force follows the relative
+//     motion, so a robot that yields really relieves it;
 //   - a payload: a point mass attached to the tip body at a given time (and optionally
 //     detached) — part of the arm's dynamics, not an external force.
 // Seed: tau_K = J_K(q)^T F_K for a contact force F_K at the contact point (linear rows of the
@@ -44,6 +49,7 @@
 #include <vector>
 
 #include <momenta/model_types.h>
+#include <momenta/sil/body_regions.h>
 
 namespace momenta::sil {
 
@@ -71,6 +77,7 @@ enum class ContactKind : std::uint8_t {
   kDummyHead = 4,
   kBalloon = 5,
   kPayload = 6,
+  kHumanBody = 7,
 };
 
 inline const char* contact_kind_name(ContactKind kind) {
@@ -82,6 +89,7 @@ inline const char* contact_kind_name(ContactKind kind) {
     case ContactKind::kDummyHead: return "dummy head";
     case ContactKind::kBalloon: return "balloon";
     case ContactKind::kPayload: return "payload";
+    case ContactKind::kHumanBody: return "human body region";
   }
   return "?";
 }
@@ -162,6 +170,35 @@ struct DummyHead {
   Penalty contact{1.0e5, 100.0};      // skin/skull penalty against the robot
 };
 
+// A human body region (body_regions.h) as a sphere of radius_m: the region's effective mass
+// m_H on a mount spring-damper towards its rest point (the rest of the body),
+//   m_H x_dd = -k_m (x - x_rest(t)) - d_m x_d + F_contact,
+// touched through the tissue spring K_H of the region (Table A.2) with damping d_c:
+//   F_n = max(0, K_H delta + d_c delta_dot).
+// clamped: the region lies against a rigid backstop (quasi-static, clamping contact): it
+// does not move, the force is K_H delta.
+// A push is a hand whose rest point moves from rest_position_m to push_target_m over
+// [push_start_s, push_start_s + push_duration_s] (a smooth quintic blend): the hand pushes
+// with its mount stiffness (an arm impedance) and the force drops when the robot yields.
+// Defaults (stated assumptions, not from the standard): the mount returns the region to rest
+// with a 1 Hz critically damped posture response (k_m = m_H (2 pi)^2, d_m = 2 sqrt(k_m m_H))
+// unless given; tissue damping d_c = 0.1 sqrt(K_H m_H) (10 % of critical for the region on
+// its tissue spring).
+struct HumanBody {
+  BodyRegion region = BodyRegion::kHandFinger;
+  Eigen::Vector3d rest_position_m = Eigen::Vector3d::Zero();  // centre of the region's sphere
+  double radius_m = 0.04;
+  bool clamped = false;
+  double mount_stiffness_N_per_m = -1.0;  // < 0: the 1 Hz default above
+  double mount_damping_Ns_per_m = -1.0;   // < 0: critical for the mount
+  double tissue_damping_Ns_per_m = -1.0;  // < 0: the 10 % default above
+  double contact_area_cm2 = 1.0;          // pressure = force / area (body_regions.h)
+  bool push = false;
+  Eigen::Vector3d push_target_m = Eigen::Vector3d::Zero();
+  double push_start_s = 0.0;
+  double push_duration_s = 1.0;
+};
+
 // A soft sphere fixed in space (a low-stiffness obstacle).
 struct Balloon {
   Eigen::Vector3d center_m = Eigen::Vector3d::Zero();
@@ -190,6 +227,8 @@ struct ContactReport {
   Eigen::Vector3d force_root_N = Eigen::Vector3d::Zero();  // force ON the robot
   double force_N = 0.0;        // |force_root_N|
   double penetration_m = 0.0;  // geometric contacts: deepest penetration
+  int body_region = -1;        // human body region (BodyRegion value), -1 otherwise
+  double pressure_N_per_cm2 = 0.0;  // human body region: force_N / contact_area_cm2
 };
 
 template <class Robot>
@@ -327,6 +366,59 @@ class ContactSet {
     return push(e);
   }
 
+  int add_human_body(const HumanBody& human, std::string* error) {
+    if (static_cast<unsigned>(human.region) >= static_cast<unsigned>(kBodyRegionCount)) {
+      set_error(error, "human body: region is not a BodyRegion");
+      return -1;
+    }
+    const BodyRegionData& d = body_region_data(human.region);
+    const double m = d.effective_mass_kg;
+    const double K = 1000.0 * d.spring_N_per_mm;
+    constexpr double kTwoPi = 6.283185307179586;
+    const double km = human.mount_stiffness_N_per_m < 0.0 ? m * kTwoPi * kTwoPi : human.mount_stiffness_N_per_m;
+    const double dm = human.mount_damping_Ns_per_m < 0.0 ? 2.0 * std::sqrt(km * m) : human.mount_damping_Ns_per_m;
+    const double dc = human.tissue_damping_Ns_per_m < 0.0 ? 0.1 * std::sqrt(K * m) : human.tissue_damping_Ns_per_m;
+    if (!check_vec(human.rest_position_m, "human body rest_position_m", error) ||
+        !check_positive(human.radius_m, "human body radius_m", error) ||
+        !check_non_negative(km, "human body mount_stiffness_N_per_m", error) ||
+        !check_non_negative(dm, "human body mount_damping_Ns_per_m", error) ||
+        !check_non_negative(dc, "human body tissue_damping_Ns_per_m", error) ||
+        !check_positive(human.contact_area_cm2, "human body contact_area_cm2", error)) {
+      return -1;
+    }
+    if (human.push && (!check_vec(human.push_target_m, "human body push_target_m", error) ||
+                       !std::isfinite(human.push_start_s) ||
+                       !check_positive(human.push_duration_s, "human body push_duration_s", error))) {
+      if (error != nullptr && error->empty()) *error = "human body: push_start_s must be finite";
+      return -1;
+    }
+    if (human.push && human.clamped) {
+      set_error(error, "human body: a clamped region cannot push (its backstop holds it)");
+      return -1;
+    }
+    if (human.push && !(km > 0.0)) {
+      set_error(error, "human body: a push needs mount_stiffness_N_per_m > 0 (the arm impedance)");
+      return -1;
+    }
+    Entry e;
+    e.kind = ContactKind::kHumanBody;
+    e.center = human.rest_position_m;
+    e.radius = human.radius_m;
+    e.penalty = Penalty{K, dc};
+    e.head.mass_kg = m;
+    e.head.stiffness_N_per_m = km;
+    e.head.damping_Ns_per_m = dm;
+    e.head.rest_position_m = human.rest_position_m;
+    e.head.radius_m = human.radius_m;
+    e.head.contact = e.penalty;
+    e.human = human;
+    e.head_x = human.rest_position_m;
+    e.head_v.setZero();
+    e.head_a.setZero();
+    e.report.body_region = static_cast<int>(human.region);
+    return push(e);
+  }
+
   int add_balloon(const Balloon& balloon, std::string* error) {
     if (!check_vec(balloon.center_m, "balloon center_m", error) ||
         !check_positive(balloon.radius_m, "balloon radius_m", error) ||
@@ -414,7 +506,7 @@ class ContactSet {
   bool set_head_state(int id, const Vec3& position_m, const Vec3& velocity_m_per_s) {
     if (id < 0 || id >= count()) return false;
     Entry& e = entries_[static_cast<std::size_t>(id)];
-    if (e.kind != ContactKind::kDummyHead || !detail::all_finite(position_m) ||
+    if (!moves(e.kind) || !detail::all_finite(position_m) ||
         !detail::all_finite(velocity_m_per_s)) {
       return false;
     }
@@ -473,7 +565,8 @@ class ContactSet {
     ForceProfile profile;
     Payload payload;
     // dummy head state: committed (x, v), RK4 stage input and accumulators
-    DummyHead head;
+    DummyHead head;    // also the mass and mount of a human body region
+    HumanBody human;
     Vec3 head_x = Vec3::Zero(), head_v = Vec3::Zero(), head_a = Vec3::Zero();
     Vec3 stage_x = Vec3::Zero(), stage_v = Vec3::Zero(), stage_a = Vec3::Zero();
     Vec3 start_x = Vec3::Zero(), start_v = Vec3::Zero();
@@ -516,6 +609,7 @@ class ContactSet {
         e.report.force_root_N.setZero();
         e.report.force_N = 0.0;
         e.report.penetration_m = 0.0;
+        e.report.pressure_N_per_cm2 = 0.0;
         e.report.body = -1;
         if (e.kind == ContactKind::kScriptedForce || e.kind == ContactKind::kPayload) {
           e.report.body = e.body;
@@ -524,7 +618,7 @@ class ContactSet {
           e.report.link = "";
         }
       }
-      if (e.kind == ContactKind::kDummyHead) e.stage_a = head_free_acceleration(e);
+      if (moves(e.kind)) e.stage_a = head_free_acceleration(e, t_s);
       if (!e.report.enabled || e.kind == ContactKind::kPayload) continue;
       if (e.kind == ContactKind::kScriptedForce) {
         const double f = e.profile.value_N(t_s);
@@ -568,14 +662,14 @@ class ContactSet {
         const Vec3 p_body = pose.R.transpose() * (p - pose.p);
         Robot::point_jacobian(s.body, p_body, q, J);
         const Vec3 v_robot = J.template topRows<3>() * qd;
-        const Vec3 v_obstacle = e.kind == ContactKind::kDummyHead ? e.stage_v : Vec3::Zero();
+        const Vec3 v_obstacle = moves(e.kind) ? e.stage_v : Vec3::Zero();
         const double delta_dot = -n.dot(v_robot - v_obstacle);
         const double fn = std::max(0.0, e.penalty.stiffness_N_per_m * delta +
                                             e.penalty.damping_Ns_per_m * delta_dot);
         if (fn == 0.0) continue;
         const Vec3 F = fn * n;
         tau_ext.noalias() += J.template topRows<3>().transpose() * F;
-        if (e.kind == ContactKind::kDummyHead) e.stage_a -= F / e.head.mass_kg;
+        if (moves(e.kind) && !clamped(e)) e.stage_a -= F / e.head.mass_kg;
         if (report) {
           e.report.active = true;
           e.report.force_root_N += F;
@@ -589,7 +683,10 @@ class ContactSet {
           if (wrist != nullptr) add_wrist(s.body, p, F, sensor_R, sensor_p, *wrist);
         }
       }
-      if (report) e.report.force_N = e.report.force_root_N.norm();
+      if (report) {
+        e.report.force_N = e.report.force_root_N.norm();
+        if (e.kind == ContactKind::kHumanBody) e.report.pressure_N_per_cm2 = e.report.force_N / e.human.contact_area_cm2;
+      }
     }
   }
 
@@ -616,7 +713,7 @@ class ContactSet {
   // RK4 bookkeeping of the dummy heads (the Plant drives the stages).
   void heads_begin() {
     for (auto& e : entries_) {
-      if (e.kind != ContactKind::kDummyHead) continue;
+      if (!moves(e.kind)) continue;
       e.start_x = e.head_x;
       e.start_v = e.head_v;
       e.stage_x = e.head_x;
@@ -629,7 +726,7 @@ class ContactSet {
   // start + next_fraction * h * derivative.
   void heads_stage_done(double weight, double next_fraction_h) {
     for (auto& e : entries_) {
-      if (e.kind != ContactKind::kDummyHead) continue;
+      if (!moves(e.kind)) continue;
       const Vec3 dx = e.stage_v;
       const Vec3 dv = e.stage_a;
       e.sum_dx += weight * dx;
@@ -640,7 +737,7 @@ class ContactSet {
   }
   void heads_commit(double h) {
     for (auto& e : entries_) {
-      if (e.kind != ContactKind::kDummyHead) continue;
+      if (!moves(e.kind)) continue;
       e.head_x = e.start_x + h / 6.0 * e.sum_dx;
       e.head_v = e.start_v + h / 6.0 * e.sum_dv;
       e.stage_x = e.head_x;
@@ -649,7 +746,7 @@ class ContactSet {
   }
   void heads_restore() {
     for (auto& e : entries_) {
-      if (e.kind != ContactKind::kDummyHead) continue;
+      if (!moves(e.kind)) continue;
       e.head_x = e.start_x;
       e.head_v = e.start_v;
       e.stage_x = e.head_x;
@@ -658,12 +755,12 @@ class ContactSet {
   }
   void heads_latch_acceleration() {
     for (auto& e : entries_) {
-      if (e.kind == ContactKind::kDummyHead) e.head_a = e.stage_a;
+      if (moves(e.kind)) e.head_a = e.stage_a;
     }
   }
   bool heads_finite() const {
     for (const auto& e : entries_) {
-      if (e.kind == ContactKind::kDummyHead && !(detail::all_finite(e.head_x) && detail::all_finite(e.head_v))) {
+      if (moves(e.kind) && !(detail::all_finite(e.head_x) && detail::all_finite(e.head_v))) {
         return false;
       }
     }
@@ -671,7 +768,7 @@ class ContactSet {
   }
   void reset_heads() {
     for (auto& e : entries_) {
-      if (e.kind != ContactKind::kDummyHead) continue;
+      if (!moves(e.kind)) continue;
       e.head_x = e.head.rest_position_m;
       e.head_v.setZero();
       e.head_a.setZero();
@@ -680,8 +777,22 @@ class ContactSet {
     }
   }
 
-  static Vec3 head_free_acceleration(const Entry& e) {
-    return (-e.head.stiffness_N_per_m * (e.stage_x - e.head.rest_position_m) -
+  // Bodies with their own state: the dummy head and the human body regions.
+  static bool moves(ContactKind k) { return k == ContactKind::kDummyHead || k == ContactKind::kHumanBody; }
+  static bool clamped(const Entry& e) { return e.kind == ContactKind::kHumanBody && e.human.clamped; }
+
+  // Rest point of the mount at t: fixed, or a push's quintic blend 10s^3 - 15s^4 + 6s^5
+  // (zero velocity and acceleration at both ends) from rest_position_m to push_target_m.
+  static Vec3 rest_at(const Entry& e, double t_s) {
+    if (e.kind != ContactKind::kHumanBody || !e.human.push) return e.head.rest_position_m;
+    const double u = std::clamp((t_s - e.human.push_start_s) / e.human.push_duration_s, 0.0, 1.0);
+    const double b = u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+    return e.head.rest_position_m + b * (e.human.push_target_m - e.head.rest_position_m);
+  }
+
+  static Vec3 head_free_acceleration(const Entry& e, double t_s) {
+    if (clamped(e)) return Vec3::Zero();  // held by the backstop: x stays at rest, v = 0
+    return (-e.head.stiffness_N_per_m * (e.stage_x - rest_at(e, t_s)) -
             e.head.damping_Ns_per_m * e.stage_v) /
            e.head.mass_kg;
   }
@@ -711,7 +822,7 @@ class ContactSet {
         return excess(axis);
       }
       default: {  // spheres: obstacle, balloon, dummy head (at its stage position)
-        const Vec3 c = e.kind == ContactKind::kDummyHead ? e.stage_x : e.center;
+        const Vec3 c = moves(e.kind) ? e.stage_x : e.center;
         const Vec3 d = x - c;
         const double dn = d.norm();
         normal = dn > 1e-12 ? Vec3(d / dn) : Vec3::UnitZ();
@@ -760,7 +871,7 @@ class ContactSet {
       }
       t = 0.5 * (lo + hi);
     } else {  // sphere-like: closest point of the segment to the centre
-      const Vec3 c = e.kind == ContactKind::kDummyHead ? e.stage_x : e.center;
+      const Vec3 c = moves(e.kind) ? e.stage_x : e.center;
       t = std::clamp((c - a).dot(ab) / len2, 0.0, 1.0);
     }
     point = a + t * ab;
@@ -927,7 +1038,7 @@ class ContactSet {
   Vec3 head_field(int id, Vec3 Entry::*field) const {
     if (id < 0 || id >= count()) return Vec3::Zero();
     const Entry& e = entries_[static_cast<std::size_t>(id)];
-    return e.kind == ContactKind::kDummyHead ? e.*field : Vec3::Zero();
+    return moves(e.kind) ? e.*field : Vec3::Zero();
   }
 
   std::vector<RobotShape> shapes_;

@@ -98,7 +98,7 @@ struct ProfileSpec {
 };
 
 struct ContactSpec {
-  std::string type;     // force, obstacle, dummy_head, balloon
+  std::string type;     // force, obstacle, dummy_head, balloon, human
   // force: applied at a point fixed on a link
   std::string link;     // URDF link the point is fixed to
   int body = -1;        // its chain body
@@ -118,6 +118,15 @@ struct ContactSpec {
   // dummy_head (center = rest position of the head sphere, radius_m its radius; the
   // penalty above is the skin against the robot): m x'' = -k_n (x - x_rest) - d_n x' + F
   double head_mass_kg = 4.5, neck_stiffness_N_m = 2.0e4, neck_damping_Ns_m = 60.0;
+  // human (platform/sil HumanBody, body_regions.h): an ISO/TS 15066 body region at `center`
+  // (sphere of radius_m), free on its mount or clamped; optionally a push towards push_target
+  std::string region;                 // body_regions.h names, e.g. hand_finger, chest
+  bool clamped = false;
+  double mount_stiffness_N_m = -1.0, mount_damping_Ns_m = -1.0, tissue_damping_Ns_m = -1.0;  // < 0: defaults
+  double contact_area_cm2 = 1.0;
+  bool push = false;
+  Vec3 push_target{{0.0, 0.0, 0.0}};
+  double push_start_s = 0.0, push_duration_s = 1.0;
 };
 
 struct EstimatorSpec {
