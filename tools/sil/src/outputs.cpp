@@ -242,6 +242,20 @@ std::string summary_json(const Scenario& s, const RunResult& r, const std::strin
     x["false_isolation_vs_true_link"] = e.false_isolation_vs_true_link;
     x["false_isolation_vs_isolable_link"] = e.false_isolation_vs_isolable_link;
     x["peak_force_N"] = e.peak_force_N;
+    if (!e.body_region.empty()) {
+      const sil::BodyRegionVerdict& v = e.iso;
+      x["body_region"] = {{"region", e.body_region},
+                          {"peak_pressure_N_per_cm2", e.peak_pressure_N_per_cm2},
+                          {"transient", {{"peak_force_N", v.peak_force_transient_N},
+                                         {"limit_force_N", v.limit_force_transient_N},
+                                         {"peak_pressure_N_per_cm2", v.peak_pressure_transient_N_per_cm2},
+                                         {"limit_pressure_N_per_cm2", v.limit_pressure_transient_N_per_cm2}}},
+                          {"quasi_static", {{"peak_force_N", v.peak_force_quasi_static_N},
+                                            {"limit_force_N", v.limit_force_quasi_static_N},
+                                            {"peak_pressure_N_per_cm2", v.peak_pressure_quasi_static_N_per_cm2},
+                                            {"limit_pressure_N_per_cm2", v.limit_pressure_quasi_static_N_per_cm2}}},
+                          {"within_iso_limits", v.within_limits}};
+    }
     x["classification"] = e.classification;
     x["reaction"] = e.reaction;
     events.push_back(x);

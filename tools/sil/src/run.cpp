@@ -519,6 +519,7 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
     std::uint32_t mask = 0;       // detector contact masks, OR over [k_detect, k_detect + n_iso)
     std::uint32_t mask_at_detection = 0;
     std::uint32_t truth_mask = 0;  // |tau_ext,j| >= threshold_j, OR over [k_min_detect, k_min_detect + n_iso)
+    sil::BodyRegionMonitor iso;    // human body region contacts only
     bool open = true;
     double last_force_s = 0.0;
   };
@@ -592,6 +593,11 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
         e.event.true_link = Robot::kBodyLinkNames[static_cast<std::size_t>(rep.body)];
         e.event.t_contact_s = t;
         e.event.t_release_s = s.duration_s;
+        if (rep.body_region >= 0) {
+          const auto region = static_cast<sil::BodyRegion>(rep.body_region);
+          e.event.body_region = sil::body_region_data(region).name;
+          e.iso.reset(region, s.contacts[c].contact_area_cm2);
+        }
         open_episode[c] = static_cast<int>(episodes.size());
         episodes.push_back(e);
         episode_latches.push_back(~0u);
@@ -599,6 +605,11 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
       if (open_episode[c] >= 0) {
         Episode& e = episodes[static_cast<std::size_t>(open_episode[c])];
         e.event.peak_force_N = std::max(e.event.peak_force_N, rep.force_N);
+        if (!e.event.body_region.empty()) {
+          e.iso.sample(t, rep.force_N);
+          e.event.iso = e.iso.verdict();
+          e.event.peak_pressure_N_per_cm2 = std::max(e.event.peak_pressure_N_per_cm2, rep.pressure_N_per_cm2);
+        }
         if (rep.active) {
           e.last_force_s = t;
           e.event.t_release_s = s.duration_s;
@@ -874,6 +885,20 @@ void evaluate_event_expectations(const std::vector<EventExpect>& expected, RunRe
         code.push_back(at + "max_delay_over_min_ms: expected <= " + fmt(*x.max_delay_over_min_ms) + " ms, got " +
                        fmt(ev.delay_ms - ev.min_delay_ms) + " ms (delay " + fmt(ev.delay_ms) + " ms, minimum " +
                        fmt(ev.min_delay_ms) + " ms)");
+      }
+    }
+    if (x.within_iso_limits) {
+      if (ev.body_region.empty()) {
+        physics.push_back(at + "within_iso_limits: the contact is not a human body region (type human)");
+      } else if (*x.within_iso_limits != ev.iso.within_limits) {
+        const sil::BodyRegionVerdict& v = ev.iso;
+        code.push_back(at + "within_iso_limits: expected " + (*x.within_iso_limits ? "true" : "false") + ", got " +
+                       (v.within_limits ? "true" : "false") + " (" + ev.body_region + ": transient " +
+                       fmt(v.peak_force_transient_N) + " N / limit " + fmt(v.limit_force_transient_N) + " N, " +
+                       fmt(v.peak_pressure_transient_N_per_cm2) + " / " + fmt(v.limit_pressure_transient_N_per_cm2) +
+                       " N/cm^2; quasi-static " + fmt(v.peak_force_quasi_static_N) + " N / " +
+                       fmt(v.limit_force_quasi_static_N) + " N, " + fmt(v.peak_pressure_quasi_static_N_per_cm2) + " / " +
+                       fmt(v.limit_pressure_quasi_static_N_per_cm2) + " N/cm^2)");
       }
     }
     f.insert(f.end(), physics.begin(), physics.end());

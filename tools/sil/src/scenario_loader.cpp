@@ -907,6 +907,7 @@ void read_expect_events(ObjectReader& o, const RobotInfo& robot, std::vector<Eve
     if (ev.boolean("false_isolation", b, false)) x.false_isolation = b;
     if (ev.number("max_delay_ms", d, false, 0.0, 1e7)) x.max_delay_ms = d;
     if (ev.number("max_delay_over_min_ms", d, false, 0.0, 1e7)) x.max_delay_over_min_ms = d;
+    if (ev.boolean("within_iso_limits", b, false)) x.within_iso_limits = b;
     if (ev.string("known_miss", x.known_miss, false) && x.known_miss.empty()) {
       ev.errors().add(ev.key_path("known_miss"), "give the reason (a non-empty string)");
     }
@@ -918,7 +919,7 @@ void read_expect_events(ObjectReader& o, const RobotInfo& robot, std::vector<Eve
       ev.errors().add(ev.key_path("false_isolation"), "contradicts isolated_link: no run can pass");
     }
     if (!x.known_miss.empty() && !x.detected && !x.isolated_link && !x.false_isolation && !x.max_delay_ms &&
-        !x.max_delay_over_min_ms) {
+        !x.max_delay_over_min_ms && !x.within_iso_limits) {
       ev.errors().add(ev.key_path("known_miss"), "names no expectation that is missed");
     }
     ev.finish();

@@ -192,13 +192,20 @@ const std::vector<std::string> kHeader = {"scenario", "robot", "expected", "dete
 
 // The table rows of one scenario: its row, then one row per contact event when there are
 // several (a single event's figures are on the scenario row already).
+// Peak force, and for a human body region the ISO/TS 15066 verdict of the event.
+std::string iso_suffix(const ContactEvent& e) {
+  if (e.body_region.empty()) return "";
+  return " " + e.body_region + (e.iso.within_limits ? " ISO ok" : " ISO EXCEEDED");
+}
+
 std::vector<std::vector<std::string>> cells(const SuiteRow& row) {
   const RunResult& r = row.result;
   if (!row.ran) return {{row.stem, row.robot, row.expected, "-", "-", "-", "-", "-", "-", "ERROR"}};
   std::vector<std::vector<std::string>> out;
   out.push_back({row.stem, row.robot, row.expected, detected_text(r), delay_text(r),
                  r.events.size() == 1 ? ms_text(r.min_delay_ms) : "", isolated_text(row),
-                 r.events.empty() ? "-" : fmt(r.peak_contact_force_N, "%.1f"), reaction_text(r), pass_text(row)});
+                 r.events.empty() ? "-" : fmt(r.peak_contact_force_N, "%.1f") + (r.events.size() == 1 ? iso_suffix(r.events[0]) : ""),
+                 reaction_text(r), pass_text(row)});
   if (r.events.size() < 2) return out;
   for (std::size_t i = 0; i < r.events.size(); ++i) {
     const ContactEvent& e = r.events[i];
@@ -206,7 +213,7 @@ std::vector<std::vector<std::string>> cells(const SuiteRow& row) {
                    e.detected ? "yes" : "NO", ms_text(e.delay_ms), ms_text(e.min_delay_ms),
                    short_link(e.isolated_link, row.robot) + " / " + short_link(e.isolable_link, row.robot) + " / " +
                        short_link(e.true_link, row.robot) + (e.false_isolation ? " FALSE" : ""),
-                   fmt(e.peak_force_N, "%.1f"), e.detected ? e.reaction : "-", ""});
+                   fmt(e.peak_force_N, "%.1f") + iso_suffix(e), e.detected ? e.reaction : "-", ""});
   }
   return out;
 }

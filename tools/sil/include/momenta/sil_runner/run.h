@@ -2,6 +2,7 @@
 // check of the results against the scenario's "expect" block.
 #pragma once
 
+#include <momenta/sil/body_regions.h>
 #include <momenta/sil_runner/elastic_spec.h>
 #include <momenta/sil_runner/scenario.h>
 
@@ -48,6 +49,12 @@ struct ContactEvent {
   bool false_isolation_vs_true_link = false;      // detected, isolated_link != true_link
   bool false_isolation_vs_isolable_link = false;  // detected, isolable != none, isolated_link != isolable_link
   double peak_force_N = 0.0;
+  // Human body region contacts (platform/sil body_regions.h): the region, its peak force and
+  // pressure in the transient (first 0.5 s of the event) and quasi-static phases against the
+  // ISO/TS 15066 Table A.2 limits. body_region empty: not a human contact, nothing judged.
+  std::string body_region;
+  double peak_pressure_N_per_cm2 = 0.0;
+  sil::BodyRegionVerdict iso;
   // suite: intent classifier verdict and the strategy latched at the episode's detection
   std::string classification = "none";  // intentional, collision (none: not detected)
   std::string reaction = "none";

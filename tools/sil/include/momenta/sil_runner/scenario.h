@@ -194,6 +194,9 @@ struct EventExpect {
   std::optional<bool> false_isolation;  // judged against the physical answer (isolable_link)
   std::optional<double> max_delay_ms;           // this event's delay
   std::optional<double> max_delay_over_min_ms;  // delay - analytic minimum delay
+  // human body region events: peak force and pressure within the region's ISO/TS 15066
+  // limits (true) or beyond them (false: e.g. the case without a reaction)
+  std::optional<bool> within_iso_limits;
   // Non-empty: the keys above are the seed's result and the code is known not to reproduce
   // it (the reason). Their failures are reported as a known miss, not a failure; if they
   // all hold the run fails ("remove known_miss"), so a fixed miss cannot go unnoticed.
