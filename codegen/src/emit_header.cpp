@@ -562,6 +562,15 @@ std::string generate_robot_header(const Chain& chain, const RobotConfig& config,
     << joint_array(chain, [](const ChainJoint& j, std::size_t) {
          return std::string(j.type == ChainJointType::kRevolute ? "JointType::kRevolute" : "JointType::kPrismatic");
        }) << "}};\n";
+  // Joint placements for run-time dynamics (e.g. the SIL truth model): body i-1 (or root)
+  // frame -> joint i frame at q = 0, and the unit joint axis in the joint frame.
+  h << "  static constexpr std::array<ConstPose, kDof> kJointOrigin = {{\n";
+  for (const ChainJoint& j : chain.joints) h << "      " << pose_literal(j.origin) << ",  // " << j.name << "\n";
+  h << "  }};\n";
+  h << "  static constexpr std::array<std::array<double, 3>, kDof> kJointAxis = {{"
+    << joint_array(chain, [](const ChainJoint& j, std::size_t) {
+         return "{" + number(j.axis[0]) + ", " + number(j.axis[1]) + ", " + number(j.axis[2]) + "}";
+       }) << "}};  // unit, joint frame\n";
   h << "  static constexpr std::array<bool, kDof> kHasPositionLimits = {{"
     << joint_array(chain, [](const ChainJoint& j, std::size_t) { return std::string(j.has_position_limits ? "true" : "false"); }) << "}};\n";
   auto num_array = [&](const char* name, const char* unit, auto field) {

@@ -36,6 +36,16 @@ struct panda {
   static constexpr std::array<const char*, kDof> kJointNames = {{"panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4", "panda_joint5", "panda_joint6", "panda_joint7"}};
   static constexpr std::array<const char*, kDof> kBodyLinkNames = {{"panda_link1", "panda_link2", "panda_link3", "panda_link4", "panda_link5", "panda_link6", "panda_link7"}};
   static constexpr std::array<JointType, kDof> kJointTypes = {{JointType::kRevolute, JointType::kRevolute, JointType::kRevolute, JointType::kRevolute, JointType::kRevolute, JointType::kRevolute, JointType::kRevolute}};
+  static constexpr std::array<ConstPose, kDof> kJointOrigin = {{
+      {{{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}}, {0.0, 0.0, 0.333}},  // panda_joint1
+      {{{1.0, 0.0, 0.0}, {0.0, 0.0, 1.0}, {0.0, -1.0, 0.0}}, {0.0, 0.0, 0.0}},  // panda_joint2
+      {{{1.0, 0.0, 0.0}, {0.0, 0.0, -1.0}, {0.0, 1.0, 0.0}}, {0.0, -0.316, 0.0}},  // panda_joint3
+      {{{1.0, 0.0, 0.0}, {0.0, 0.0, -1.0}, {0.0, 1.0, 0.0}}, {0.0825, 0.0, 0.0}},  // panda_joint4
+      {{{1.0, 0.0, 0.0}, {0.0, 0.0, 1.0}, {0.0, -1.0, 0.0}}, {-0.0825, 0.384, 0.0}},  // panda_joint5
+      {{{1.0, 0.0, 0.0}, {0.0, 0.0, -1.0}, {0.0, 1.0, 0.0}}, {0.0, 0.0, 0.0}},  // panda_joint6
+      {{{1.0, 0.0, 0.0}, {0.0, 0.0, -1.0}, {0.0, 1.0, 0.0}}, {0.088, 0.0, 0.0}},  // panda_joint7
+  }};
+  static constexpr std::array<std::array<double, 3>, kDof> kJointAxis = {{{0.0, 0.0, 1.0}, {0.0, 0.0, 1.0}, {0.0, 0.0, 1.0}, {0.0, 0.0, 1.0}, {0.0, 0.0, 1.0}, {0.0, 0.0, 1.0}, {0.0, 0.0, 1.0}}};  // unit, joint frame
   static constexpr std::array<bool, kDof> kHasPositionLimits = {{true, true, true, true, true, true, true}};
   static constexpr std::array<double, kDof> kPositionLower = {{-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973}};  // [rad|m] (0 when unlimited)
   static constexpr std::array<double, kDof> kPositionUpper = {{2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973}};  // [rad|m] (0 when unlimited)

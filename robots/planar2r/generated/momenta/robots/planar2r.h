@@ -35,6 +35,11 @@ struct planar2r {
   static constexpr std::array<const char*, kDof> kJointNames = {{"shoulder", "elbow"}};
   static constexpr std::array<const char*, kDof> kBodyLinkNames = {{"link1", "link2"}};
   static constexpr std::array<JointType, kDof> kJointTypes = {{JointType::kRevolute, JointType::kRevolute}};
+  static constexpr std::array<ConstPose, kDof> kJointOrigin = {{
+      {{{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}}, {0.0, 0.0, 0.0}},  // shoulder
+      {{{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}}, {1.0, 0.0, 0.0}},  // elbow
+  }};
+  static constexpr std::array<std::array<double, 3>, kDof> kJointAxis = {{{0.0, -1.0, 0.0}, {0.0, -1.0, 0.0}}};  // unit, joint frame
   static constexpr std::array<bool, kDof> kHasPositionLimits = {{true, false}};
   static constexpr std::array<double, kDof> kPositionLower = {{-3.141592653589793, 0.0}};  // [rad|m] (0 when unlimited)
   static constexpr std::array<double, kDof> kPositionUpper = {{3.141592653589793, 0.0}};  // [rad|m] (0 when unlimited)

@@ -36,6 +36,15 @@ struct ur5 {
   static constexpr std::array<const char*, kDof> kJointNames = {{"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"}};
   static constexpr std::array<const char*, kDof> kBodyLinkNames = {{"shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link", "wrist_2_link", "wrist_3_link"}};
   static constexpr std::array<JointType, kDof> kJointTypes = {{JointType::kRevolute, JointType::kRevolute, JointType::kRevolute, JointType::kRevolute, JointType::kRevolute, JointType::kRevolute}};
+  static constexpr std::array<ConstPose, kDof> kJointOrigin = {{
+      {{{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}}, {0.0, 0.0, 0.0}},  // shoulder_pan_joint
+      {{{1.0, 0.0, 0.0}, {0.0, 0.0, -1.0}, {0.0, 1.0, 0.0}}, {0.0, 0.0, 0.089159}},  // shoulder_lift_joint
+      {{{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}}, {-0.425, 0.0, 0.0}},  // elbow_joint
+      {{{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}}, {-0.39225, 0.0, 0.0}},  // wrist_1_joint
+      {{{1.0, 0.0, 0.0}, {0.0, 0.0, -1.0}, {0.0, 1.0, 0.0}}, {0.0, 0.0, 0.10915}},  // wrist_2_joint
+      {{{1.0, 0.0, 0.0}, {0.0, 0.0, 1.0}, {0.0, -1.0, 0.0}}, {0.0, 0.0, 0.09465}},  // wrist_3_joint
+  }};
+  static constexpr std::array<std::array<double, 3>, kDof> kJointAxis = {{{0.0, 0.0, 1.0}, {0.0, 0.0, 1.0}, {0.0, 0.0, 1.0}, {0.0, 0.0, 1.0}, {0.0, 0.0, 1.0}, {0.0, 0.0, 1.0}}};  // unit, joint frame
   static constexpr std::array<bool, kDof> kHasPositionLimits = {{true, true, true, true, true, true}};
   static constexpr std::array<double, kDof> kPositionLower = {{-6.283185307179586, -6.283185307179586, -6.283185307179586, -6.283185307179586, -6.283185307179586, -6.283185307179586}};  // [rad|m] (0 when unlimited)
   static constexpr std::array<double, kDof> kPositionUpper = {{6.283185307179586, 6.283185307179586, 6.283185307179586, 6.283185307179586, 6.283185307179586, 6.283185307179586}};  // [rad|m] (0 when unlimited)
