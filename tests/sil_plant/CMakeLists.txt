@@ -1,6 +1,7 @@
 # tests/sil_plant/: proof of the SIL plant (platform/sil) on panda (7R), ur5 (6R), planar2r.
 #   test_sil_plant            CppUTest: energy balance, agreement with KDL and closed forms,
-#                             contacts, payload, sensors, bad input, no heap in advance()
+#                             contacts, payload, sensors, bad input, no heap in advance(),
+#                             truth RigidBodyModel vs the generated model, truth errors, time
 #   sil_plant_product_flags   compile-only: the plant headers under product flags
 #                             (-fno-exceptions -fno-rtti -Wshadow -Werror) for every robot
 #   sil-plant-bench           µs per advance(1 ms) at 10 kHz (built -O2; not a ctest)
@@ -16,8 +17,23 @@ endif()
 
 momenta_add_cpputest(test_sil_plant
   SOURCES test_energy.cpp test_reference.cpp test_contacts.cpp test_sensors.cpp test_bad_input.cpp
+          test_rigid_body_model.cpp test_truth.cpp
   LIBS momenta_sil_plant momenta_kdl_reference ${sil_robots}
   LABELS sil sil_plant)
+# The truth model is also checked on random URDFs (prismatic joints, odd frames) that
+# tests/dynamics generates, when that folder made them.
+set(sil_random_robots momenta_robot_rand_03 momenta_robot_rand_07 momenta_robot_rand_08
+                      momenta_robot_rand_16)
+set(have_random 1)
+foreach(r ${sil_random_robots})
+  if(NOT TARGET ${r})
+    set(have_random 0)
+  endif()
+endforeach()
+if(have_random)
+  target_link_libraries(test_sil_plant PRIVATE ${sil_random_robots})
+endif()
+target_compile_definitions(test_sil_plant PRIVATE MOMENTA_SIL_RANDOM_ROBOTS=${have_random})
 # The KDL reference reads the same URDFs the models were generated from.
 foreach(id panda ur5 planar2r)
   get_target_property(urdf momenta_robot_${id} MOMENTA_URDF)

@@ -9,8 +9,25 @@
 // Friction (momenta/model_types.h, JointDriveParameters):
 //     tau_F = fv v + (fc + (fs - fc) exp(-(v/vs)^2)) tanh(v / v_eps)
 // tau_ext = sum_K J_K(q)^T F_K over the contacts (contacts.h); a payload is part of M, c, g.
-// "True" dynamics = mass_scale * the generated model (a model error the controller does not
-// know about), so qdd = FD_model(q, qd, tau_link / mass_scale) without a payload.
+//
+// Truth, not the model: M, c, g, the forward dynamics and the energies come from a run-time
+// RigidBodyModel (rigid_body_model.h: its own RNEA / CRBA, parameters as data), never from
+// the generated functions the observer uses. Options::truth_model (default: the nominal
+// parameters of the robot header) is changed at init() by Options::inertial_errors
+// (explicit per link and/or seeded draws) and then by mass_scale (all masses and inertias
+// times s, the scenario files' older knob). An active payload (a point mass on the tip
+// body, contacts.h) is merged into the tip body of the truth model. No kinematic error is
+// modelled: joint origins and axes are the header's, and contacts, the wrist wrench and
+// the flange position use the generated forward kinematics / point Jacobians.
+// Motor (Options::motor_errors): the drive reports tau_m (tau_motor(): the command after
+// the position loop and saturation = current x nominal k_t); the joint receives
+//   tau_applied = k_scale * tau_m * (1 + a sin(n_rip * gear * pos + phase))
+// (torque-constant error k_scale, ripple of amplitude fraction a with n_rip periods per
+// motor revolution, gear from Robot::kDrive, pos = theta (elastic) or q), tau_motor_applied().
+// The position loop's gravity feedforward is the controller's model (generated g).
+//
+// Time: t = n * T exactly while every advance() has the same duration T (n counted since
+// reset() or the last change of duration), so a contact scheduled at k T is seen at k T.
 //
 // Integration: classic RK4 with a fixed substep <= integration_dt_s; the command is held
 // over one advance() (zero-order hold, the controller period); contacts, the position loop
@@ -30,6 +47,7 @@
 
 #include <momenta/model_types.h>
 #include <momenta/sil/contacts.h>
+#include <momenta/sil/rigid_body_model.h>
 
 namespace momenta::sil {
 
@@ -41,6 +59,27 @@ struct FrictionJoint {
   double fs = 0.0;
   double vs = 0.1;
   double v_eps = 0.01;
+};
+
+// Motor truth errors (see the header comment); defaults = an ideal motor. Per joint.
+template <int N>
+struct MotorErrors {
+  std::array<double, N> torque_constant_scale = filled(1.0);  // true k_t / nominal, > 0
+  std::array<double, N> ripple_amplitude = filled(0.0);       // fraction of tau_m, [0, 1)
+  std::array<double, N> ripple_periods_per_rev = filled(6.0); // per motor revolution, >= 0
+  std::array<double, N> ripple_phase_rad = filled(0.0);
+  bool any() const {
+    for (int i = 0; i < N; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (torque_constant_scale[k] != 1.0 || ripple_amplitude[k] != 0.0) return true;
+    }
+    return false;
+  }
+  static std::array<double, N> filled(double v) {
+    std::array<double, N> a{};
+    a.fill(v);
+    return a;
+  }
 };
 
 // kTorque: the command is the motor torque tau_m. kPositionLoop: the command is a joint
@@ -62,7 +101,12 @@ class Plant {
 
   struct Options {  // defaults from Robot::kDrive where it has them
     double integration_dt_s = 1e-4;  // largest RK4 substep
-    double mass_scale = 1.0;         // true M, c, g = mass_scale * model's
+    // Truth rigid-body model: nominal (= the header's parameters) unless replaced; then
+    // inertial_errors, then mass_scale (all masses and inertias times s) at init().
+    RigidBodyModel<N> truth_model = RigidBodyModel<N>::template from_robot<Robot>();
+    InertialErrors<N> inertial_errors{};
+    double mass_scale = 1.0;
+    MotorErrors<N> motor_errors{};
     bool friction = false;
     std::array<FrictionJoint, N> friction_params = default_friction();
     bool elastic = false;
@@ -91,11 +135,32 @@ class Plant {
       if (error != nullptr) *error = "sil::Plant<" + std::string(Robot::kName) + ">::init: " + why;
       return false;
     }
+    RigidBodyModel<N> truth = options.truth_model;
+    int redraws = 0;
+    if (!apply_inertial_errors(options.inertial_errors, truth, &why, &redraws)) {
+      if (error != nullptr) *error = "sil::Plant<" + std::string(Robot::kName) + ">::init: " + why;
+      return false;
+    }
+    truth.scale_inertia(options.mass_scale);
+    if (!truth.validate(&why)) {
+      if (error != nullptr) {
+        *error = "sil::Plant<" + std::string(Robot::kName) + ">::init: truth model: " + why;
+      }
+      return false;
+    }
     options_ = options;
+    truth_ = truth;
+    truth_active_ = truth;
+    truth_redraws_ = redraws;
+    motor_errors_any_ = options.motor_errors.any();
     reset(Vec::Zero(), Vec::Zero());
     return true;
   }
   const Options& options() const { return options_; }
+  // The truth model in use (after errors and mass_scale; without payloads) and how many
+  // rejected draws it took (apply_inertial_errors).
+  const RigidBodyModel<N>& truth_model() const { return truth_; }
+  int truth_redraws() const { return truth_redraws_; }
 
   // Start state; time and the energy ledger restart from zero, dummy heads go to rest.
   // Elastic: theta0 = q0 + K^-1 g_true(q0) (springs hold the arm), thetad0 = qd0.
@@ -105,8 +170,12 @@ class Plant {
     x_.q = ok ? q0 : Vec::Zero();
     x_.qd = ok ? qd0 : Vec::Zero();
     t_s_ = 0.0;
+    t_base_s_ = 0.0;
+    period_s_ = 0.0;
+    periods_ = 0;
     contacts_.reset_heads();
     payload_state_ = payload_mask(t_s_);
+    rebuild_active_model();
     if (options_.elastic) {
       Vec g;
       true_gravity(x_.q, g);
@@ -146,18 +215,29 @@ class Plant {
   // RK4 substeps. Payloads attach/detach at substep boundaries. If the state ever becomes
   // non-finite (e.g. a far too stiff contact), the last finite state is kept, time still
   // advances, and diverged() turns true for good (until reset()).
+  // Time is counted, not summed: while the duration stays bit-identical, after the n-th such
+  // call time_s() = t_b + n * duration (t_b = 0 after reset(); the time of the last change
+  // of duration otherwise), so with a fixed controller period T, time_s() == k * T exactly
+  // and substep j of cycle k starts at k T + j h. (A running sum t += T drifts: after 1500
+  // steps of 1 ms it is 1.4999999999999456 s and an event at 1.5 s lands one cycle late.)
   void advance(double duration_s) {
     if (!std::isfinite(duration_s) || !(duration_s > 0.0)) return;
     const double n_real = std::ceil(duration_s / options_.integration_dt_s - 1e-9);
     const long steps = n_real < 1.0 ? 1L : static_cast<long>(n_real);
     const double h = duration_s / static_cast<double>(steps);
+    if (duration_s != period_s_) {
+      t_base_s_ = t_s_;
+      period_s_ = duration_s;
+      periods_ = 0;
+    }
     const double t0 = t_s_;
     for (long k = 0; k < steps; ++k) {
       const double t = t0 + static_cast<double>(k) * h;
       update_payload_state(t);
       if (!diverged_) rk4_step(t, h);
     }
-    t_s_ = t0 + duration_s;
+    ++periods_;
+    t_s_ = t_base_s_ + static_cast<double>(periods_) * period_s_;
     update_payload_state(t_s_);
     refresh_outputs();
   }
@@ -174,6 +254,8 @@ class Plant {
   // tau_m - tau_F.
   Vec tau_joint() const { return out_.tau_joint; }
   Vec tau_motor() const { return out_.tau_motor; }        // after the loop and saturation
+  // What the motor really applies: tau_motor() with the torque-constant error and ripple.
+  Vec tau_motor_applied() const { return out_.tau_motor_applied; }
   Vec tau_friction() const { return out_.tau_friction; }  // tau_F (opposes the motion)
   Vec tau_external() const { return out_.tau_external; }  // sum J_K^T F_K, ground truth
   // Joint torque the payload exerts on the arm (-(M_p qdd + b_p)); 0 without payload.
@@ -185,18 +267,18 @@ class Plant {
   // Tip link (flange) position in the root frame.
   Vec3 flange_position() const { return out_.flange_p; }
 
-  // Energies [J] (root-frame gravity of the generated model).
-  // kinetic: mass_scale * T(q,qd) + payload 1/2 m |v_c|^2 + (elastic) 1/2 thetad^T B thetad
+  // Energies [J] of the truth model (incl. active payloads; root-frame gravity).
+  // kinetic: T_truth(q,qd) + (elastic) 1/2 thetad^T B thetad
   double kinetic_energy() const {
-    double e = options_.mass_scale * Robot::kinetic_energy(x_.q, x_.qd) + payload_kinetic(x_);
+    double e = truth_active_.kinetic_energy(x_.q, x_.qd);
     if (options_.elastic) {
       e += 0.5 * x_.theta_dot.dot(options_.motor_inertia_kgm2.cwiseProduct(x_.theta_dot));
     }
     return e;
   }
-  // potential: mass_scale * U(q) + payload -m g.p_c + (elastic) 1/2 (theta-q)^T K (theta-q)
+  // potential: U_truth(q) + (elastic) 1/2 (theta-q)^T K (theta-q)
   double potential_energy() const {
-    double e = options_.mass_scale * Robot::potential_energy(x_.q) + payload_potential(x_.q);
+    double e = truth_active_.potential_energy(x_.q);
     if (options_.elastic) {
       const Vec d = x_.theta - x_.q;
       e += 0.5 * d.dot(options_.stiffness_Nm_per_rad.cwiseProduct(d));
@@ -237,6 +319,7 @@ class Plant {
   };
   struct Outputs {
     Vec qdd = Vec::Zero(), tau_joint = Vec::Zero(), tau_motor = Vec::Zero();
+    Vec tau_motor_applied = Vec::Zero();
     Vec tau_friction = Vec::Zero(), tau_external = Vec::Zero(), tau_payload = Vec::Zero();
     Vec6 wrist = Vec6::Zero();
     Vec3 flange_p = Vec3::Zero();
@@ -274,6 +357,32 @@ class Plant {
     }
     if (!(std::isfinite(o.mass_scale) && o.mass_scale > 0.0)) {
       return fail("mass_scale must be finite and > 0 (got " + std::to_string(o.mass_scale) + ")");
+    }
+    {
+      std::string w;
+      if (!o.truth_model.validate(&w)) return fail("truth_model: " + w);
+    }
+    for (int i = 0; i < N; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const MotorErrors<N>& m = o.motor_errors;
+      if (!(std::isfinite(m.torque_constant_scale[k]) && m.torque_constant_scale[k] > 0.0)) {
+        return fail(joint("motor_errors.torque_constant_scale", i) + " must be finite and > 0");
+      }
+      if (!(std::isfinite(m.ripple_amplitude[k]) && m.ripple_amplitude[k] >= 0.0 &&
+            m.ripple_amplitude[k] < 1.0)) {
+        return fail(joint("motor_errors.ripple_amplitude", i) +
+                    " must be in [0, 1) (a fraction of the motor torque)");
+      }
+      if (!(std::isfinite(m.ripple_periods_per_rev[k]) && m.ripple_periods_per_rev[k] >= 0.0) ||
+          !std::isfinite(m.ripple_phase_rad[k])) {
+        return fail(joint("motor_errors.ripple_periods_per_rev", i) +
+                    " must be finite and >= 0, ripple_phase_rad finite");
+      }
+      if (m.ripple_amplitude[k] > 0.0 && !(Robot::kDrive[k].gear_ratio > 0.0)) {
+        return fail(joint("motor_errors.ripple_amplitude", i) +
+                    " needs a gear ratio > 0 in the robot config (got " +
+                    std::to_string(Robot::kDrive[k].gear_ratio) + ")");
+      }
     }
     for (int i = 0; i < N; ++i) {
       if (!(std::isfinite(o.torque_limit_Nm(i)) && o.torque_limit_Nm(i) >= 0.0)) {
@@ -340,16 +449,34 @@ class Plant {
   }
 
   // --- dynamics ------------------------------------------------------------------------------
-  void true_gravity(const Vec& q, Vec& g) const {
-    Robot::gravity_torque(q, g);
-    g *= options_.mass_scale;
+  void true_gravity(const Vec& q, Vec& g) const { truth_active_.gravity_torque(q, g); }
+
+  // The truth model with the active payloads merged into the tip body (a rigidly carried
+  // point mass is part of that body). Called whenever the payload mask changes.
+  void rebuild_active_model() {
+    truth_active_ = truth_;
     if (payload_state_ == 0U) return;
-    Jac J;
-    const Vec3 grav(Robot::kGravity[0], Robot::kGravity[1], Robot::kGravity[2]);
     for_each_active_payload([&](const auto& e) {
-      Robot::point_jacobian(Robot::kTipBody, e.point_in_body, q, J);
-      g.noalias() -= J.template topRows<3>().transpose() * (e.payload.mass_kg * grav);
+      truth_active_.add_point_mass(Robot::kTipBody, e.payload.mass_kg, e.point_in_body);
     });
+  }
+
+  // tau_applied = k_scale tau_m (1 + a sin(n gear pos + phase))
+  Vec applied_torque(const Vec& tau_m, const Vec& pos) const {
+    if (!motor_errors_any_) return tau_m;
+    const MotorErrors<N>& m = options_.motor_errors;
+    Vec tau;
+    for (int i = 0; i < N; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      double f = m.torque_constant_scale[k];
+      if (m.ripple_amplitude[k] > 0.0) {
+        const double angle = m.ripple_periods_per_rev[k] * Robot::kDrive[k].gear_ratio * pos(i) +
+                             m.ripple_phase_rad[k];
+        f *= 1.0 + m.ripple_amplitude[k] * std::sin(angle);
+      }
+      tau(i) = f * tau_m(i);
+    }
+    return tau;
   }
 
   void refresh_gravity_feedforward() {
@@ -379,7 +506,8 @@ class Plant {
 
   // xdot = f(t, x). With `refresh` the outputs, reports and wrist wrench are refreshed.
   void derivative(double t, const State& x, Derivative& dx, bool refresh) {
-    const Vec tau_m = motor_torque(x);
+    const Vec tau_drive = motor_torque(x);  // what the drive reports
+    const Vec tau_m = applied_torque(tau_drive, options_.elastic ? x.theta : x.q);
     const Vec& v_m = options_.elastic ? x.theta_dot : x.qd;
     Vec tau_f = Vec::Zero();
     if (options_.friction) {
@@ -406,35 +534,15 @@ class Plant {
       tau_link = tau_j + tau_ext;
       dx.theta_ddot.setZero();
     }
+    // Truth forward dynamics (payload merged into the tip body when attached).
+    truth_active_.forward_dynamics(x.q, x.qd, tau_link, dx.qdd);
     Vec tau_p = Vec::Zero();
-    if (payload_state_ == 0U) {
-      // (s M) qdd = tau - s (c + g)  <=>  qdd = FD_model(q, qd, tau / s)
-      Robot::forward_dynamics(x.q, x.qd, Vec(tau_link / options_.mass_scale), dx.qdd);
-    } else {
-      // Point-mass payload at the CoM c: (s M + m Jc^T Jc) qdd + s(c+g) + m Jc^T (Jcdot qd - gravity) = tau
-      Mat M;
-      Robot::mass_matrix(x.q, M);
-      M *= options_.mass_scale;
-      Vec bias;
-      const Vec zero = Vec::Zero();
-      Robot::inverse_dynamics(x.q, x.qd, zero, bias);
-      bias *= options_.mass_scale;
-      Mat Mp = Mat::Zero();
-      Vec bp = Vec::Zero();
-      Jac J;
-      Vec6 jdqd;
-      const Vec3 grav(Robot::kGravity[0], Robot::kGravity[1], Robot::kGravity[2]);
-      for_each_active_payload([&](const auto& e) {
-        Robot::point_jacobian(Robot::kTipBody, e.point_in_body, x.q, J);
-        Robot::point_jacobian_dot_qd(Robot::kTipBody, e.point_in_body, x.q, x.qd, jdqd);
-        const double m = e.payload.mass_kg;
-        Mp.noalias() += m * J.template topRows<3>().transpose() * J.template topRows<3>();
-        bp.noalias() += m * J.template topRows<3>().transpose() * (jdqd.template head<3>() - grav);
-      });
-      const Mat Mt = M + Mp;
-      dx.qdd = Mt.llt().solve(tau_link - bias - bp);
-      tau_p = -(Mp * dx.qdd + bp);
-      if (refresh) add_payload_wrench(x, dx.qdd, poses);
+    if (payload_state_ != 0U && refresh) {
+      // The payload's torque on the arm: (M + M_p) qdd + b + b_p = tau_link, so
+      // -(M_p qdd + b_p) = ID_arm(q, qd, qdd) - tau_link (ID_arm: truth without payload).
+      truth_.inverse_dynamics(x.q, x.qd, dx.qdd, tau_p);
+      tau_p -= tau_link;
+      add_payload_wrench(x, dx.qdd, poses);
     }
     dx.qd = x.qd;
     dx.theta_dot = options_.elastic ? x.theta_dot : x.qd;
@@ -447,7 +555,8 @@ class Plant {
     dx.external_power = tau_ext.dot(x.qd);
     if (refresh) {
       out_.qdd = dx.qdd;
-      out_.tau_motor = tau_m;
+      out_.tau_motor = tau_drive;
+      out_.tau_motor_applied = tau_m;
       out_.tau_friction = tau_f;
       out_.tau_joint = tau_j;
       out_.tau_external = tau_ext;
@@ -570,38 +679,22 @@ class Plant {
     if (mask == payload_state_) return;
     const double before = kinetic_energy() + potential_energy();
     payload_state_ = mask;
+    rebuild_active_model();
     x_.external_work += kinetic_energy() + potential_energy() - before;
   }
-  double payload_kinetic(const State& x) const {
-    if (payload_state_ == 0U) return 0.0;
-    double e = 0.0;
-    Jac J;
-    for_each_active_payload([&](const auto& p) {
-      Robot::point_jacobian(Robot::kTipBody, p.point_in_body, x.q, J);
-      const Vec3 v = J.template topRows<3>() * x.qd;
-      e += 0.5 * p.payload.mass_kg * v.squaredNorm();
-    });
-    return e;
-  }
-  double payload_potential(const Vec& q) const {
-    if (payload_state_ == 0U) return 0.0;
-    BodyPoses poses;
-    Robot::forward_kinematics(q, poses);
-    const auto& tip = poses[static_cast<std::size_t>(Robot::kTipBody)];
-    const Vec3 grav(Robot::kGravity[0], Robot::kGravity[1], Robot::kGravity[2]);
-    double e = 0.0;
-    for_each_active_payload([&](const auto& p) {
-      e -= p.payload.mass_kg * grav.dot(tip.p + tip.R * p.point_in_body);
-    });
-    return e;
-  }
-
   Options options_;
+  RigidBodyModel<N> truth_;         // truth after errors and mass_scale, no payload
+  RigidBodyModel<N> truth_active_;  // truth_ + the active payloads
+  int truth_redraws_ = 0;
+  bool motor_errors_any_ = false;
   State x_;
   Outputs out_;
   Vec command_ = Vec::Zero();
   Vec gravity_ff_ = Vec::Zero();
   double t_s_ = 0.0;
+  double t_base_s_ = 0.0;  // time of the last change of the advance() duration
+  double period_s_ = 0.0;  // the duration of the last advance()
+  long long periods_ = 0;  // advance() calls of duration period_s_ since t_base_s_
   double initial_energy_ = 0.0;
   unsigned payload_state_ = 0U;
   bool diverged_ = false;
