@@ -1,7 +1,8 @@
 // Energy balance of the SIL plant (the plant's own physics check, README "Energy ledger"):
 //   E(t) - E(0) = actuator work - dissipated + external work,
-// with E = kinetic + potential energy from the generated model's kinetic_energy /
-// potential_energy (computed from the state alone, not from the integrator) plus the
+// with E = kinetic + potential energy of the plant's truth model (rigid_body_model.h; equal
+// to the generated model's for default options; computed from the state alone, not from the
+// integrator) plus the
 // elastic-joint springs and rotors and the payload. Free rigid and elastic arms conserve E;
 // driven arms gain exactly the actuator work; friction and joint damping only remove energy.
 #include <Eigen/Dense>
