@@ -39,6 +39,17 @@ for o in summary.json trace.csv plots/residuals.svg plots/contact_force.svg plot
 done
 if compgen -G "$WORK/good/.staging-*" >/dev/null; then echo "FAIL staging directory left behind"; fail=1; fi
 
+# Issue 13 reproducer: a scenario name that was a gnuplot command injection runs nothing; the
+# run still draws its plots and the title keeps the text (newlines turned into spaces).
+hostile='"name": "demo\\nsystem \\"id > '"$WORK"'/FILE\\"\\n#"'  # JSON text: demo\nsystem \"id > FILE\"\n#
+awk -v name="$hostile" '{ sub(/"name": "planar2r_step_force"/, name); print }' "$GOOD" > "$WORK/hostile_name.json"
+grep -qF 'demo\nsystem \"id > ' "$WORK/hostile_name.json" || { echo "FAIL hostile name: fixture not built"; fail=1; }
+"$SIL" "$WORK/hostile_name.json" --out "$WORK/hostile" --quiet >/dev/null 2>&1 || { echo "FAIL hostile name: run failed"; fail=1; }
+[[ ! -e "$WORK/FILE" ]] || { echo "FAIL hostile name: gnuplot ran a command from the scenario name"; fail=1; }
+[[ -s "$WORK/hostile/plots/residuals.svg" ]] || { echo "FAIL hostile name: plots not drawn"; fail=1; }
+grep -qF "title_base = 'demo system \"id > $WORK/FILE\" #'" "$WORK/hostile/plots.gp" ||
+  { echo "FAIL hostile name: title not kept as text"; fail=1; }
+
 # Usage errors: exit 2, nothing written.
 "$SIL" "$GOOD" 2>/dev/null; rc=$?; [[ $rc -eq 2 ]] || { echo "FAIL missing --out: exit $rc"; fail=1; }
 "$SIL" "$WORK/does-not-exist.json" --out "$WORK/none" 2>/dev/null; rc=$?

@@ -303,3 +303,57 @@ TEST(SilOutputs, AbandonedStageLeavesNothingCommittedStageHasEveryFile) {
   CHECK(error.find("cannot create the output directory") != std::string::npos);
   fs::remove_all(dir);
 }
+
+// Scenario text reaches gnuplot only as a single-quoted literal (issue 13): a quote is
+// doubled, a newline (which would end the command) and every other control or invalid
+// byte is replaced, printable ASCII and valid UTF-8 stay as they are.
+TEST(SilOutputs, GnuplotStringLiteralKeepsTextAsData) {
+  STRCMP_EQUAL("'plain title'", gnuplot_string_literal("plain title").c_str());
+  STRCMP_EQUAL("'it''s'", gnuplot_string_literal("it's").c_str());
+  STRCMP_EQUAL("''''''", gnuplot_string_literal("''").c_str());  // two quotes -> four, inside the pair
+  STRCMP_EQUAL("'demo system \"id > FILE\" #'", gnuplot_string_literal("demo\nsystem \"id > FILE\"\n#").c_str());
+  STRCMP_EQUAL("'a b c d e'", gnuplot_string_literal("a\tb\rc\vd\fe").c_str());
+  STRCMP_EQUAL("'?x?y?'", gnuplot_string_literal(std::string("\x01x\x7fy", 4) + std::string(1, '\0')).c_str());
+  // `backquotes` and @macros are not substituted inside single quotes: kept as text
+  STRCMP_EQUAL("'`id` @t'", gnuplot_string_literal("`id` @t").c_str());
+  // UTF-8: kept when valid and printable; C1 controls, overlongs, stray or truncated bytes -> '?'
+  STRCMP_EQUAL("'\xc3\xa4 \xe2\x82\xac \xf0\x9f\x98\x80'", gnuplot_string_literal("\xc3\xa4 \xe2\x82\xac \xf0\x9f\x98\x80").c_str());
+  STRCMP_EQUAL("'?" "?'", gnuplot_string_literal("\xc2\x85").c_str());          // U+0085 NEL (a newline to some)
+  STRCMP_EQUAL("'?" "?'", gnuplot_string_literal("\xc0\x8a").c_str());          // overlong '\n'
+  STRCMP_EQUAL("'?a?'", gnuplot_string_literal("\x80" "a" "\xe2").c_str());  // stray continuation, truncated lead
+  STRCMP_EQUAL("'?" "?" "?'", gnuplot_string_literal("\xed\xa0\x80").c_str());    // UTF-16 surrogate
+}
+
+// The reproducer of issue 13: a scenario name that was a gnuplot command injection. The
+// plots are drawn (gnuplot runs the script) and the `system` line must stay inside the title.
+TEST(SilOutputs, HostileScenarioNameRunsNothingAndStaysReadable) {
+  const fs::path dir = fs::temp_directory_path() / ("momenta-sil-inject-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path marker = dir / "FILE";
+  Scenario s;
+  std::vector<std::string> errors;
+  CHECK(load_scenario(std::string(MOMENTA_SIL_GOOD_DIR) + "/planar2r_step_force.json", s, errors));
+  s.name = "demo\nsystem \"id > " + marker.string() + "\"\n#";
+  s.output.plots = true;
+  s.output.plot_format = "svg";
+  s.duration_s = 0.6;  // the contact starts at 0.5 s: enough for a plot, cheap
+  s.expect = ExpectSpec{};
+  const fs::path out = dir / "run";
+  {
+    OutputStage stage;
+    std::string error, warning;
+    CHECK(stage.open(out.string(), error));
+    RunResult r;
+    CHECK_TEXT(run_scenario(s, stage.trace(), r, error), error.c_str());
+    CHECK_TEXT(stage.commit(s, r, warning, error), error.c_str());
+    CHECK_TEXT(warning.empty(), warning.c_str());  // gnuplot accepted the script
+  }
+  CHECK_FALSE(fs::exists(marker));
+  CHECK(fs::file_size(out / "plots" / "residuals.svg") > 100u);
+  const std::string script = read((out / "plots.gp").string());
+  CHECK(script.find("title_base = 'demo system \"id > " + marker.string() + "\" #'\n") != std::string::npos);
+  // the title text is in the drawn plot (svg escapes the quotes)
+  CHECK(read((out / "plots" / "residuals.svg").string()).find("demo system") != std::string::npos);
+  fs::remove_all(dir);
+}

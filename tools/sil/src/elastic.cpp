@@ -3,6 +3,7 @@
 // elastic_spec.h, tests/sil/SCENARIO_FORMAT.md "Elastic joints").
 #include <momenta/sil_runner/elastic.h>
 #include <momenta/sil_runner/elastic_outputs.h>
+#include <momenta/sil_runner/outputs.h>
 
 #include <algorithm>
 #include <cmath>
@@ -262,9 +263,9 @@ std::string elastic_plot_script(const Scenario& s, const RunResult& r, const std
   const int panels = head ? 3 : 2;
   g << "\n# elastic joints: residual, link/motor velocity of the watched joint, contact (elastic.cpp)\n";
   g << "set terminal " << (ext == "png" ? "pngcairo noenhanced" : "svg noenhanced dynamic") << " size 1100,"
-    << 300 * panels + 80 << "\nset output 'plots/elastic_joint" << j << "." << ext << "'\n";
-  g << "set multiplot layout " << panels << ",1 title title_base.': joint " << j << " (" << r.reaction
-    << " after the detection)'\n";
+    << 300 * panels + 80 << "\nset output " << gnuplot_string_literal("plots/elastic_joint" + j + "." + ext) << "\n";
+  // strings from the scenario/run reach gnuplot only as literals (outputs.h)
+  g << "set multiplot layout " << panels << ",1 title title_base." << gnuplot_string_literal(": joint " + j + " (" + r.reaction + " after the detection)") << "\n";
   g << "unset title\nset autoscale y\nset ylabel 'r_" << j << " [Nm]'\n";
   g << "plot 'trace.csv' using 't_s':'r" << j << "' with lines lw 1.2 lc rgb 'black' title 'r_" << j
     << "', '' using 't_s':'th_contact" << j << "' with lines dt 2 lc rgb 'blue' title 'contact threshold', ''"

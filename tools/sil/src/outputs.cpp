@@ -94,11 +94,54 @@ void OutputStage::abandon() {
 
 namespace {
 
-std::string gnuplot_quote(const std::string& s) {
+// Length of the valid UTF-8 sequence at s[i] encoding a printable code point >= U+00A0
+// (no C1 controls, no overlongs, no surrogates, <= U+10FFFF); 0 when there is none.
+std::size_t printable_utf8_length(const std::string& s, std::size_t i) {
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char b0 = byte(i);
+  std::size_t n = 0;
+  unsigned cp = 0;
+  if (b0 >= 0xC2 && b0 <= 0xDF) { n = 2; cp = b0 & 0x1Fu; }
+  else if (b0 >= 0xE0 && b0 <= 0xEF) { n = 3; cp = b0 & 0x0Fu; }
+  else if (b0 >= 0xF0 && b0 <= 0xF4) { n = 4; cp = b0 & 0x07u; }
+  else return 0;
+  if (i + n > s.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k) {
+    if ((byte(i + k) & 0xC0u) != 0x80u) return 0;
+    cp = (cp << 6) | (byte(i + k) & 0x3Fu);
+  }
+  const unsigned min_cp[5] = {0, 0, 0x80, 0x800, 0x10000};
+  if (cp < min_cp[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF) || cp < 0xA0) return 0;
+  return n;
+}
+
+}  // namespace
+
+std::string gnuplot_string_literal(const std::string& text) {
   std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
+  for (std::size_t i = 0; i < text.size();) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == '\'') {
+      out += "''";
+      ++i;
+    } else if (c >= 0x20 && c < 0x7F) {
+      out += static_cast<char>(c);
+      ++i;
+    } else if (c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r') {
+      out += ' ';
+      ++i;
+    } else if (const std::size_t n = printable_utf8_length(text, i)) {
+      out.append(text, i, n);
+      i += n;
+    } else {
+      out += '?';
+      ++i;
+    }
+  }
   return out + "'";
 }
+
+namespace {
 
 // Vertical markers at the contact and detection times (and the reaction when different).
 std::string markers(const RunResult& r) {
@@ -128,9 +171,9 @@ std::string plot_script(const Scenario& s, const RunResult& r, int dof, const st
             thk0 = thc0 + dof, flags0 = thk0 + dof;
   const int force_col = flags0 + 6;
   g << "set datafile separator ','\nset key outside right top\nset grid\nset xlabel 't [s]'\n";
-  g << "title_base = " << gnuplot_quote(s.name) << "\n";
+  g << "title_base = " << gnuplot_string_literal(s.name) << "\n";
   // residuals vs thresholds, one panel per joint
-  g << "set terminal " << terminal(180 * dof + 80) << "\nset output 'plots/residuals." << ext << "'\n";
+  g << "set terminal " << terminal(180 * dof + 80) << "\nset output " << gnuplot_string_literal("plots/residuals." + ext) << "\n";
   g << "set multiplot layout " << dof << ",1 title title_base.': momentum residual r_j vs thresholds (orange: contact, red: detection)'\n";
   g << markers(r);
   for (int j = 0; j < dof; ++j) {
@@ -143,13 +186,13 @@ std::string plot_script(const Scenario& s, const RunResult& r, int dof, const st
   }
   g << "unset multiplot\n";
   // contact force
-  g << "set terminal " << terminal(400) << "\nset output 'plots/contact_force." << ext << "'\n";
+  g << "set terminal " << terminal(400) << "\nset output " << gnuplot_string_literal("plots/contact_force." + ext) << "\n";
   // a collision-free run has an all-zero force: give it a range instead of gnuplot's warning
   g << "set title title_base.': total contact force on the robot'\nset ylabel '|F| [N]'\n"
     << (r.peak_contact_force_N > 0.0 ? "set yrange [0:*]\n" : "set yrange [0:1]\n") << markers(r);
   g << "plot 'trace.csv' every ::1 using 1:" << force_col << " with lines lw 1.5 lc rgb 'dark-green' title '|F_K|'\n";
   // joint velocity
-  g << "set terminal " << terminal(500) << "\nset output 'plots/joint_velocity." << ext << "'\n";
+  g << "set terminal " << terminal(500) << "\nset output " << gnuplot_string_literal("plots/joint_velocity." + ext) << "\n";
   g << "set title title_base.': joint velocity (plant)'\nset ylabel 'qd [rad/s]'\nset autoscale y\n" << markers(r);
   g << "plot ";
   for (int j = 0; j < dof; ++j) {

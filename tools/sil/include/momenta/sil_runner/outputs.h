@@ -39,6 +39,15 @@ class OutputStage {
   bool open_ = false;
 };
 
+// `text` as one gnuplot single-quoted string literal: the only way scenario text (its
+// "name", the reaction names) reaches the gnuplot script. Inside single quotes gnuplot
+// substitutes nothing (no `backquote` commands, no @macros) and '' stands for one quote;
+// a newline would end the string and the command, so every control character, DEL, C1
+// control and byte that is not valid UTF-8 is replaced: whitespace controls (\t \n \v
+// \f \r) by a space, the others by '?'. Printable ASCII and valid UTF-8 are kept, so the
+// title stays readable. Tested in tests/sil/test_sil_runner.cpp (SilOutputs).
+std::string gnuplot_string_literal(const std::string& text);
+
 // summary.json content (also used by tests).
 std::string summary_json(const Scenario& s, const RunResult& r, const std::string& plots_reason, bool plots_written);
 
