@@ -3,8 +3,14 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
 find_package(nlohmann_json 3 REQUIRED)
 
+# Strict JSON input (duplicate keys, NUL bytes, overflowing numbers -> errors with a
+# position), header-only, shared by the host tools that read JSON (codegen, tools/sil).
+add_library(momenta_strict_json INTERFACE)
+target_include_directories(momenta_strict_json INTERFACE include)
+target_link_libraries(momenta_strict_json INTERFACE nlohmann_json::nlohmann_json)
+
 set(MOMENTA_CODEGEN_SOURCES "")
-foreach(src urdf_chain.cpp robot_config.cpp symbolic.cpp emit_header.cpp)
+foreach(src urdf_chain.cpp robot_config.cpp symbolic.cpp emit_header.cpp text_safety.cpp)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${src})
     list(APPEND MOMENTA_CODEGEN_SOURCES src/${src})
   endif()
@@ -12,7 +18,7 @@ endforeach()
 add_library(momenta_codegen_lib STATIC ${MOMENTA_CODEGEN_SOURCES})
 target_include_directories(momenta_codegen_lib PUBLIC src)
 target_link_libraries(momenta_codegen_lib PUBLIC Eigen3::Eigen PkgConfig::TINYXML2
-                      nlohmann_json::nlohmann_json)
+                      nlohmann_json::nlohmann_json momenta_strict_json)
 target_compile_definitions(momenta_codegen_lib PUBLIC
   MOMENTA_VERSION="${PROJECT_VERSION}")
 momenta_tool_flags(momenta_codegen_lib)

@@ -9,13 +9,14 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
-#include <regex>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "chain.h"
 #include "emit_header.h"
 #include "robot_config.h"
+#include "text_safety.h"
 
 namespace {
 
@@ -52,7 +53,9 @@ bool parse_number(const std::string& text, double& value) {
   return !text.empty() && end == text.c_str() + text.size() && errno == 0 && std::isfinite(value);
 }
 
-bool make_dirs(const std::string& dir) {
+// Creates DIR and its parents; `created` lists the ones this run made (innermost last), so a
+// failed run can remove them again (remove_created).
+bool make_dirs(const std::string& dir, std::vector<std::string>& created) {
   std::string partial;
   std::stringstream ss(dir);
   std::string part;
@@ -60,9 +63,17 @@ bool make_dirs(const std::string& dir) {
   while (std::getline(ss, part, '/')) {
     if (part.empty()) continue;
     partial += part + "/";
-    if (mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST) return false;
+    if (mkdir(partial.c_str(), 0755) == 0) {
+      created.push_back(partial);
+    } else if (errno != EEXIST) {
+      return false;
+    }
   }
   return true;
+}
+
+void remove_created(const std::vector<std::string>& created) {
+  for (auto it = created.rbegin(); it != created.rend(); ++it) rmdir(it->c_str());
 }
 
 // Write to a temporary file beside the target, then rename: readers never see half a file.
@@ -125,8 +136,8 @@ int main(int argc, char** argv) {
   if (request.tip_link.empty()) return usage_error("--tip is required");
   if (id.empty()) return usage_error("--name is required");
   if (out_dir.empty()) return usage_error("--out is required");
-  if (!std::regex_match(id, std::regex("[A-Za-z_][A-Za-z0-9_]*")))
-    return usage_error("--name '" + id + "' must be a C++ identifier ([A-Za-z_][A-Za-z0-9_]*)");
+  std::string id_why;
+  if (!valid_header_id(id, id_why)) return usage_error("--name " + display_name(id) + " " + id_why);
 
   std::array<double, 3> gravity{};
   if (!gravity_text.empty()) {
@@ -173,14 +184,21 @@ int main(int argc, char** argv) {
     options.urdf_hash = fnv1a64_hex(urdf_bytes);
     options.command = command;
     const std::string header = generate_robot_header(chain, config, options);
+    // The struct name must not be any other identifier of the header (kDof, Eigen, std,
+    // Vector, a function name, ...): the header would not compile.
+    if (identifier_used_elsewhere(header, id))
+      return usage_error("--name " + display_name(id) + " is a name the generated header itself uses");
 
-    if (!make_dirs(out_dir)) {
+    std::vector<std::string> created;
+    if (!make_dirs(out_dir, created)) {
       std::cerr << out_dir << ": cannot create directory: " << std::strerror(errno) << "\n";
+      remove_created(created);
       return 2;
     }
     std::string why;
     if (!write_atomically(out_dir + "/" + id + ".h", header, why)) {
       std::cerr << "momenta-codegen: " << why << "\n";
+      remove_created(created);
       return 2;
     }
   } catch (const std::exception& e) {

@@ -8,7 +8,10 @@
 // < "joints.<name>"; stribeck follows coulomb unless given at either level.
 #include "robot_config.h"
 
+#include <momenta/strict_json.h>
 #include <nlohmann/json.hpp>
+
+#include "text_safety.h"
 
 #include <algorithm>
 #include <cmath>
@@ -149,68 +152,18 @@ std::string chain_joint_list(const Chain& chain) {
   return names;
 }
 
-// nlohmann keeps the last of duplicate keys silently; this parser callback remembers the
-// first duplicate so it can be rejected (a second "viscous" is a copy-paste error).
-class DuplicateKeyFinder {
- public:
-  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
-    switch (event) {
-      case json::parse_event_t::object_start:
-        frames_.push_back({true, {}, ""});
-        break;
-      case json::parse_event_t::array_start:
-        frames_.push_back({false, {}, ""});
-        break;
-      case json::parse_event_t::object_end:
-      case json::parse_event_t::array_end:
-        frames_.pop_back();
-        break;
-      case json::parse_event_t::key: {
-        Frame& frame = frames_.back();
-        frame.current = parsed.get<std::string>();
-        if (!frame.keys.insert(frame.current).second && duplicate_.empty()) duplicate_ = path();
-        break;
-      }
-      case json::parse_event_t::value:
-        break;
-    }
-    return true;
-  }
-  const std::string& duplicate() const { return duplicate_; }
-
- private:
-  struct Frame {
-    bool is_object;
-    std::set<std::string> keys;
-    std::string current;
-  };
-  std::string path() const {
-    std::string p;
-    for (const Frame& frame : frames_) {
-      if (frame.is_object) p += (p.empty() ? "" : ".") + frame.current;
-    }
-    return p;
-  }
-  std::vector<Frame> frames_;
-  std::string duplicate_;
-};
-
+// Duplicate keys, NUL bytes, overflowing numbers (1e999) and malformed JSON are rejected
+// with their line by strict_json (nlohmann alone keeps the last duplicate silently and
+// throws out_of_range, not parse_error, on an overflow).
 json parse_config_text(const std::string& text) {
-  DuplicateKeyFinder duplicates;
   json document;
-  try {
-    document = json::parse(text, std::ref(duplicates), /*allow_exceptions=*/true,
-                           /*ignore_comments=*/true);
-  } catch (const json::parse_error& e) {
-    // e.byte is the 1-based offset of the offending character; count lines up to it.
-    const std::size_t end = std::min(text.size(), e.byte == 0 ? 0 : e.byte - 1);
-    const int line = 1 + int(std::count(text.begin(), text.begin() + std::ptrdiff_t(end), '\n'));
-    std::string reason = e.what();
-    const std::size_t tag_end = reason.find("] ");  // drop "[json.exception.parse_error.101] "
-    if (tag_end != std::string::npos) reason = reason.substr(tag_end + 2);
-    reject("JSON", "malformed JSON: " + reason, line);
+  strict_json::Failure failure;
+  if (!strict_json::parse_strict(text, document, failure, /*ignore_comments=*/true)) {
+    if (!failure.key_path.empty()) reject(failure.key_path, "duplicate key", failure.line);
+    const bool syntax = failure.reason.rfind("NUL", 0) != 0 && failure.reason.rfind("number out of range", 0) != 0;
+    reject("JSON", (syntax ? "malformed JSON: " : "") + failure.reason + " (column " + std::to_string(failure.column) + ")",
+           failure.line);
   }
-  if (!duplicates.duplicate().empty()) reject(duplicates.duplicate(), "duplicate key");
   return document;
 }
 
@@ -234,6 +187,8 @@ RobotConfig read_config(const json& document, const Chain& chain) {
   }
   if (document.contains("joints")) {
     for (const auto& [name, entry] : expect_object(document.at("joints"), "joints").items()) {
+      std::string why;
+      if (!valid_name(name, why)) reject("joints." + display_name(name), "joint name " + why);
       const int index = chain_index(chain, name);
       if (index < 0) {
         reject("joints." + name, "no joint '" + name + "' on the chain " + chain.root_link +
@@ -283,6 +238,9 @@ bool load_robot_config(const std::string& path, const Chain& chain, RobotConfig&
     return true;
   } catch (const ConfigRejection& rejection) {
     err = InputError{path, rejection.key, rejection.line, rejection.reason};
+    return false;
+  } catch (const nlohmann::json::exception& e) {  // not expected after parse_strict; never an abort
+    err = InputError{path, "config", 0, e.what()};
     return false;
   }
 }

@@ -36,6 +36,7 @@
 // (real URDFs, e.g. franka's panda_link8, write massless frames that way; a warning is
 // added). Mass < 0, or mass 0 with a non-zero tensor, is rejected.
 #include "chain.h"
+#include "text_safety.h"
 
 #include <tinyxml2.h>
 
@@ -79,7 +80,15 @@ struct Rejection {
   throw Rejection{std::move(element), line, std::move(reason)};
 }
 
-std::string quoted(const std::string& name) { return "'" + name + "'"; }
+// Names in messages are escaped: a rejected name may hold a newline or terminal escapes.
+std::string quoted(const std::string& name) { return display_name(name); }
+
+// Every name the URDF or the command line gives must follow the grammar of text_safety.h
+// (codegen/README.md "Names"): it ends up in C++ string literals and comments.
+void check_name(const std::string& name, const std::string& element, int line, const std::string& what) {
+  std::string why;
+  if (!valid_name(name, why)) reject(element, line, what + " " + quoted(name) + " " + why);
+}
 
 std::string format_number(double value) {
   char text[32];
@@ -389,6 +398,7 @@ std::string required_name(const tinyxml2::XMLElement* e, const std::string& what
   if (name == nullptr || *name == '\0') {
     reject("<" + what + ">", e->GetLineNum(), "missing attribute 'name'");
   }
+  check_name(name, "<" + what + ">", e->GetLineNum(), "name");
   return name;
 }
 
@@ -500,6 +510,7 @@ std::string read_link_reference(const tinyxml2::XMLElement* e, const char* which
   if (link == nullptr || *link == '\0')
     reject(where, ref->GetLineNum(), "missing attribute 'link'");
   line = ref->GetLineNum();
+  check_name(link, where, line, "link");
   return link;
 }
 
@@ -520,6 +531,7 @@ JointSpec read_joint(const tinyxml2::XMLElement* e) {
       reject(joint_element(joint.name, "<mimic>"), mimic->GetLineNum(),
              "missing attribute 'joint'");
     }
+    check_name(of, joint_element(joint.name, "<mimic>"), mimic->GetLineNum(), "joint");
     joint.mimic_of = of;
     joint.mimic_line = mimic->GetLineNum();
   }
@@ -552,7 +564,10 @@ RobotSpec read_robot(const tinyxml2::XMLDocument& doc) {
            "the document element must be <robot>");
   }
   RobotSpec spec;
-  if (const char* name = robot->Attribute("name")) spec.name = name;
+  if (const char* name = robot->Attribute("name")) {
+    check_name(name, "<robot>", robot->GetLineNum(), "name");
+    spec.name = name;
+  }
   for (const tinyxml2::XMLElement* e = robot->FirstChildElement(); e != nullptr;
        e = e->NextSiblingElement()) {
     const std::string tag = e->Name();
@@ -684,6 +699,7 @@ void check_locks(const RobotSpec& robot, const std::map<std::string, double>& lo
                  const std::vector<int>& path, const std::vector<bool>& in_subtree,
                  const std::string& root_name) {
   for (const auto& [name, value] : locks) {
+    check_name(name, "--lock", 0, "joint");
     const std::string where = "--lock " + name;
     const auto it = robot.joint_by_name.find(name);
     if (it == robot.joint_by_name.end()) reject(where, 0, "no joint named " + quoted(name));
@@ -842,6 +858,8 @@ Chain build_chain(const ChainRequest& request) {
   RobotSpec robot = read_robot(doc);
   connect_tree(robot);
 
+  check_name(request.root_link, "--root", 0, "link");
+  check_name(request.tip_link, "--tip", 0, "link");
   const int root = find_link(robot, request.root_link);
   if (root < 0) {
     reject("root link " + quoted(request.root_link), 0,

@@ -2,7 +2,8 @@
 # Fixtures live in fixtures/; bad-input URDFs are written by the tests to scratch/ in the
 # build tree so each one sits next to the assertion about it.
 momenta_add_cpputest(codegen_frontend_tests
-  SOURCES test_urdf_chain.cpp test_urdf_bad_input.cpp test_robot_config.cpp
+  SOURCES test_urdf_chain.cpp test_urdf_bad_input.cpp test_robot_config.cpp test_text_safety.cpp
+          test_strict_json.cpp
   LIBS momenta_codegen_lib
   LABELS codegen)
 target_compile_definitions(codegen_frontend_tests PRIVATE

@@ -52,6 +52,38 @@ expect_bad missing_root "--root is required" --urdf "$good" --tip l1 --name m
 printf '{ "joints": { "j1": { "viscous": -1 } } }' >"$scratch/neg.json"
 expect_bad bad_config "neg\.json.*joints\.j1\.viscous" --urdf "$good" "${base[@]}" --config "$scratch/neg.json"
 
+# Issue 13: names are data. --name must be an identifier the header does not use itself;
+# URDF names follow codegen/README.md "Names"; an overflowing config number is an input error.
+for id in class int kDof std Eigen Vector point_jacobian NULL a__b; do
+  expect_bad "name_$id" "--name '$id' (is a C\+\+ keyword|is a name the generated header itself uses|is reserved)" \
+    --urdf "$good" --root base --tip l1 --name "$id"
+done
+sed 's/name="j1"/name="j1\\"/' "$good" >"$scratch/backslash.urdf"
+expect_bad joint_backslash "backslash\.urdf:[0-9]+: <joint>: name 'j1..' contains '.' \(byte x5c\)" \
+  --urdf "$scratch/backslash.urdf" "${base[@]}"
+sed 's/name="j1"/name="j1\&#10;#error injected"/' "$good" >"$scratch/newline.urdf"
+expect_bad joint_newline "newline\.urdf:[0-9]+: <joint>: name 'j1.012#error injected' contains" \
+  --urdf "$scratch/newline.urdf" "${base[@]}"
+expect_bad root_newline "--root: link 'base.012#error x' contains" --urdf "$good" --root $'base\n#error x' --tip l1 --name m
+printf '{\n  "joints": { "j1": { "viscous": 1e999 } }\n}\n' >"$scratch/overflow.json"
+expect_bad config_overflow "overflow\.json:2: JSON: number out of range" --urdf "$good" "${base[@]}" --config "$scratch/overflow.json"
+# A failed run leaves no directory behind (a --name whose temp file name exceeds NAME_MAX
+# is refused before anything is created; a write failure removes the directories made).
+long=$(printf 'r%.0s' $(seq 1 250))
+"$codegen" --urdf "$good" --root base --tip l1 --name "$long" --out "$scratch/newdir/sub" 2>"$scratch/long.err" >/dev/null
+rc=$?
+[[ $rc -eq 2 ]] || fail "long_name: exit code $rc, expected 2"
+grep -q "at most 64" "$scratch/long.err" || fail "long_name: message '$(cat "$scratch/long.err")'"
+[[ ! -e "$scratch/newdir" ]] || fail "long_name: directories left behind"
+mkdir -p "$scratch/ro" && chmod 555 "$scratch/ro"
+if [[ ! -w "$scratch/ro" ]]; then  # root can write anyway: then skip
+  "$codegen" --urdf "$good" "${base[@]}" --out "$scratch/ro/a/b" 2>/dev/null; rc=$?
+  [[ $rc -eq 2 ]] || fail "unwritable: exit code $rc, expected 2"
+fi
+chmod 755 "$scratch/ro"
+"$codegen" --urdf "$good" "${base[@]}" --out "$scratch/fresh/x" 2>/dev/null || fail "fresh: exit $?"
+[[ -f "$scratch/fresh/x/m.h" ]] || fail "fresh: no header written into new directories"
+
 # Good input: exit 0, one header, identical bytes on a second run.
 "$codegen" --urdf "$good" "${base[@]}" --out "$scratch/out" 2>"$scratch/good.err" || fail "good: exit $?: $(cat "$scratch/good.err")"
 [[ -f "$scratch/out/m.h" ]] || fail "good: no m.h written"

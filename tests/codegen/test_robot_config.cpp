@@ -208,5 +208,26 @@ TEST(RobotConfig, DuplicateKey) {
   CHECK_CONFIG_REJECTED(
       load_config_text("duplicate",
                        "{ \"joints\": { \"tilted\": { \"viscous\": 1, \"viscous\": 2 } } }"),
-      0, "joints.tilted.viscous", "duplicate key");
+      1, "joints.tilted.viscous", "duplicate key");
+  // the line of the second key, not the first
+  const std::string text = "{\n  \"gravity\": [0, 0, -9.81],\n  \"gravity\": [0, 0, 0]\n}";
+  CHECK_CONFIG_REJECTED(load_config_text("duplicate_line", text), 3, "gravity", "duplicate key");
+}
+
+// issue 13: 1e999 made nlohmann throw out_of_range (not parse_error) and the generator abort
+TEST(RobotConfig, NumberOverflowIsAnInputErrorWithItsLine) {
+  const std::string text = "{\n  \"joints\": {\n    \"tilted\": { \"viscous\": 1e999 }\n  }\n}";
+  CHECK_CONFIG_REJECTED(load_config_text("overflow", text), 3, "JSON", "number out of range");
+  CHECK_CONFIG_REJECTED(load_config_text("overflow_unknown", "{\"x\": -1e400}"), 1, "JSON", "number out of range");
+}
+
+// text after a NUL byte was ignored
+TEST(RobotConfig, NulByteIsAnError) {
+  const std::string text("{ \"gravity\": [0, 0, -9.81] }\n\0{ \"joints\": 1 }", 45);
+  CHECK_CONFIG_REJECTED(load_config_text("nul", text), 2, "JSON", "NUL byte");
+}
+
+TEST(RobotConfig, JointNameOutsideTheGrammar) {
+  CHECK_CONFIG_REJECTED(load_config_text("bad_joint_name", "{ \"joints\": { \"a\\nb\": { \"viscous\": 1 } } }"), 0,
+                        "joints.'a\\012b'", "joint name contains '\\x0a'");
 }

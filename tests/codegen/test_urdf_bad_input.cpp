@@ -539,3 +539,55 @@ TEST(UrdfCollision, CollisionWithoutGeometry) {
   CHECK_REJECTED(load("no_geometry", urdf), line_of(urdf, "<collision/>"), "link 'l1' <collision>",
                  "missing <geometry>");
 }
+
+// Names become C++ string literals and // comments in the generated header: each must
+// follow the grammar of codegen/README.md "Names" (issue 13: a joint name ending in '\'
+// silently zeroed j2's gear ratio; a newline from &#10; put a live #error in the header).
+TEST_GROUP(UrdfNames){};
+
+TEST(UrdfNames, JointNameEndingInBackslash) {
+  const std::string urdf = robot(link("base") + link("l1") + joint("j1\\", "revolute", "base", "l1"));
+  CHECK_REJECTED(load("name_backslash", urdf), line_of(urdf, "<joint"), "<joint>",
+                 "name 'j1\\\\' contains '\\' (byte x5c) at position 3");
+}
+
+TEST(UrdfNames, NewlineEntityInAJointName) {
+  const std::string urdf = robot(link("base") + link("l1") + joint("j1&#10;#error x", "revolute", "base", "l1"));
+  CHECK_REJECTED(load("name_newline", urdf), line_of(urdf, "<joint"), "<joint>",
+                 "name 'j1\\012#error x' contains '\\x0a' (byte x0a) at position 3");
+}
+
+TEST(UrdfNames, LinkNameWithAQuote) {
+  const std::string urdf = robot(link("base") + "  <link name=\"l1&quot;; int x; //\"/>\n");
+  CHECK_REJECTED(load("name_quote", urdf), line_of(urdf, "<link name=\"l1"), "<link>", "contains '\"'");
+}
+
+TEST(UrdfNames, RobotNameAndLinkReferences) {
+  const std::string bad_robot =
+      "<?xml version=\"1.0\"?>\n<robot name=\"my robot\">\n" + link("base") + link("l1") +
+      joint("j1", "revolute", "base", "l1") + "</robot>\n";
+  CHECK_REJECTED(load("robot_name", bad_robot), 2, "<robot>", "contains ' '");
+  const std::string bad_child = robot(link("base") + link("l1") + joint("j1", "revolute", "base", "l1&#9;"));
+  CHECK_REJECTED(load("child_tab", bad_child), line_of(bad_child, "<child"), "joint 'j1' <child>",
+                 "link 'l1\\011' contains '\\x09'");
+}
+
+TEST(UrdfNames, MimicJointReference) {
+  const std::string urdf = one_joint_robot("", "    <mimic joint=\"a\\b\"/>\n");
+  CHECK_REJECTED(load("mimic_name", urdf), line_of(urdf, "<mimic"), "joint 'j1' <mimic>", "joint 'a\\\\b' contains");
+}
+
+TEST(UrdfNames, TooLong) {
+  const std::string long_name(129, 'n');
+  const std::string urdf = robot(link("base") + link(long_name) + joint("j1", "revolute", "base", long_name));
+  CHECK_REJECTED(load("name_long", urdf), line_of(urdf, "<link name=\"nnn"), "<link>",
+                 "is 129 characters long (at most 128)");
+}
+
+TEST(UrdfNames, RootTipAndLockFromTheCommandLine) {
+  const std::string urdf = one_joint_robot();
+  CHECK_REJECTED(load("root_newline", urdf, "base\n#error x", "l1"), 0, "--root",
+                 "link 'base\\012#error x' contains '\\x0a'");
+  CHECK_REJECTED(load("tip_newline", urdf, "base", "l1\n#define X"), 0, "--tip", "contains '\\x0a'");
+  CHECK_REJECTED(load("lock_newline", urdf, "base", "l1", {{"j\n2", 0.0}}), 0, "--lock", "joint 'j\\0122' contains");
+}
