@@ -25,7 +25,7 @@ done
 echo "bad scenarios: $n files checked"
 
 # A regression test must be able to fail: the good scenario with an impossible expectation.
-sed 's/"max_false_positives": 0/"max_false_positives": 0, "max_delay_ms": 0.001/' "$GOOD" > "$WORK/strict.json"
+sed 's/"max_delay_ms": 100.0/"max_delay_ms": 0.001/' "$GOOD" > "$WORK/strict.json"  # (a second key would now be a duplicate-key error)
 stderr="$("$SIL" "$WORK/strict.json" --out "$WORK/strict" --quiet 2>&1 >/dev/null)"; rc=$?
 if [[ $rc -ne 1 ]]; then echo "FAIL strict expectation: exit $rc, expected 1"; fail=1; fi
 grep -qF "expectation failed: max_delay_ms: expected <= 0.001 ms" <<<"$stderr" ||

@@ -15,6 +15,7 @@
 
 #include <Eigen/Dense>
 
+#include <cfenv>
 #include <cmath>
 #include <filesystem>
 #include <unistd.h>
@@ -356,4 +357,29 @@ TEST(SilOutputs, HostileScenarioNameRunsNothingAndStaysReadable) {
   // the title text is in the drawn plot (svg escapes the quotes)
   CHECK(read((out / "plots" / "residuals.svg").string()).find("demo system") != std::string::npos);
   fs::remove_all(dir);
+}
+
+// issue 13: a diverged plant was reported as a normal PASSED run. With the contact point
+// at 1e300 m (the loader now refuses it; set here directly) the contact torque is ~1e301 Nm
+// and the state overflows: the run must fail with the named reason, whatever "expect" says.
+TEST(SilRun, DivergedPlantFailsTheRunWithTheReason) {
+  Scenario s;
+  std::vector<std::string> errors;
+  CHECK(load_scenario(std::string(MOMENTA_SIL_GOOD_DIR) + "/planar2r_step_force.json", s, errors));
+  s.duration_s = 0.6;
+  s.expect = ExpectSpec{};  // no expectation at all: only the divergence can fail it
+  RunResult ok;
+  std::string error;
+  CHECK_TEXT(run_scenario(s, nullptr, ok, error), error.c_str());
+  CHECK(ok.passed);
+  STRCMP_EQUAL("", ok.failure_reason.c_str());
+  s.contacts[0].point_in_link = {{1e300, 0.0, 0.0}};
+  RunResult bad;
+  CHECK_TEXT(run_scenario(s, nullptr, bad, error), error.c_str());
+  CHECK_FALSE(bad.passed);
+  STRCMP_CONTAINS("plant diverged", bad.failure_reason.c_str());
+  const std::string summary = summary_json(s, bad, "", false);
+  STRCMP_CONTAINS("\"passed\": false", summary.c_str());
+  STRCMP_CONTAINS("\"failure_reason\": \"plant diverged", summary.c_str());
+  std::feclearexcept(FE_ALL_EXCEPT);  // the overflow is the point of this test (IEEE754 plugin)
 }

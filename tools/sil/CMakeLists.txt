@@ -16,7 +16,7 @@ add_library(momenta_sil_runner STATIC
   src/payload_id.cpp)
 target_include_directories(momenta_sil_runner PUBLIC include)
 target_link_libraries(momenta_sil_runner PUBLIC momenta_core momenta_robot_panda momenta_robot_ur5
-                      momenta_robot_planar2r nlohmann_json::nlohmann_json)
+                      momenta_robot_planar2r nlohmann_json::nlohmann_json momenta_strict_json)
 if(TARGET momenta_sil_plant)
   target_link_libraries(momenta_sil_runner PUBLIC momenta_sil_plant)
 else()

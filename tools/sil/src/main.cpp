@@ -119,6 +119,7 @@ int main(int argc, char** argv) {
                 result.events.size(), result.cycles, result.wall_time_s);
     std::printf("outputs: %s/summary.json, %s/trace.csv, %s/plots/\n", out_dir.c_str(), out_dir.c_str(), out_dir.c_str());
   }
+  if (!result.failure_reason.empty()) std::fprintf(stderr, "%s: run failed: %s\n", file.c_str(), result.failure_reason.c_str());
   for (const std::string& f : result.failed_expectations) std::fprintf(stderr, "%s: expectation failed: %s\n", file.c_str(), f.c_str());
   std::printf("%s\n", result.passed ? "PASSED" : "FAILED");
   return result.passed ? 0 : 1;

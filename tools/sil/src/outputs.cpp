@@ -255,6 +255,7 @@ std::string summary_json(const Scenario& s, const RunResult& r, const std::strin
   j["false_isolations"] = r.false_isolations;
   j["detected_events"] = r.detected_events;
   j["passed"] = r.passed;
+  j["failure_reason"] = r.failure_reason.empty() ? json(nullptr) : json(r.failure_reason);
   j["failed_expectations"] = r.failed_expectations;
   json events = json::array();
   for (const ContactEvent& e : r.events) {

@@ -660,6 +660,13 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   elastic.finish(out);
   evaluate_expectations(s, out);
+  // A diverged plant (non-finite state; the plant froze its last finite one) makes every
+  // figure above meaningless: the run fails with that reason whatever the expectations say.
+  if (plant.diverged()) {
+    out.failure_reason = "plant diverged: its state became non-finite (inputs far beyond the physical range, or "
+                         "plant.integration_dt_s too large for the stiffness); the results are not valid";
+    out.passed = false;
+  }
   return true;
 }
 

@@ -4,6 +4,7 @@
 #include <momenta/sil_runner/scenario.h>
 #include <momenta/sil_runner/suite.h>
 
+#include <momenta/strict_json.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -128,9 +129,9 @@ class ObjectReader {
     if (v == nullptr) return false;
     return check_vector(*v, key_path(key), out, size, lo, hi, lo_open);
   }
-  bool vec3(const std::string& key, Vec3& out, bool required) {
+  bool vec3(const std::string& key, Vec3& out, bool required, double limit = 1e300) {
     std::vector<double> v;
-    if (!vector(key, v, required, 3)) return false;
+    if (!vector(key, v, required, 3, -limit, limit)) return false;
     out = {{v[0], v[1], v[2]}};
     return true;
   }
@@ -390,8 +391,15 @@ void read_suite_expectations(ObjectReader& o, ExpectSpec& e) {
 
 void read_plant_elastic(ObjectReader& o, const RobotInfo& robot, const Scenario& s, PlantSpec& p);
 
+// Cost limits (tests/sil/SCENARIO_FORMAT.md "Limits"): a run must stay a simulation, not a hang.
+constexpr double kMinIntegrationDt = 1e-6;       // [s]
+constexpr double kMaxSubstepsPerCycle = 1000.0;  // RK4 steps per control cycle
+constexpr double kMaxTraceValues = 2e8;          // rows x columns of trace.csv (~2 GB of text)
+
 void read_plant(ObjectReader o, const RobotInfo& robot, const Scenario& s, PlantSpec& p) {
-  o.number("integration_dt_s", p.integration_dt_s, false, 0.0, s.control_dt_s, true);
+  // Lower bound: the plant's substep count is a long computed from control_dt/integration_dt
+  // (1e-200 overflowed it, UB) and each substep costs one RK4 step (1e-12 meant 1e9 per cycle).
+  o.number("integration_dt_s", p.integration_dt_s, false, kMinIntegrationDt, s.control_dt_s);
   read_plant_elastic(o, robot, s, p);
   o.number("mass_scale", p.mass_scale, false, 0.5, 2.0);
   o.boolean("friction", p.friction, false);
@@ -399,7 +407,10 @@ void read_plant(ObjectReader o, const RobotInfo& robot, const Scenario& s, Plant
   o.finish();
   if (p.integration_dt_s > 0.0) {
     const double n = s.control_dt_s / p.integration_dt_s;
-    if (std::fabs(n - std::round(n)) > 1e-9 * n) {
+    if (n > kMaxSubstepsPerCycle) {
+      o.errors().add(o.key_path("integration_dt_s"), "gives " + fmt(n) + " RK4 substeps per control cycle (at most " +
+                                                         fmt(kMaxSubstepsPerCycle) + ")");
+    } else if (std::fabs(n - std::round(n)) > 1e-9 * n) {
       o.errors().add(o.key_path("integration_dt_s"), "must divide control_dt_s (" + fmt(s.control_dt_s) +
                                                          ") into a whole number of steps");
     }
@@ -549,6 +560,10 @@ bool unit_vector(ObjectReader& o, const std::string& key, Vec3& v) {
 
 void read_soft_contact(ObjectReader& o, ContactSpec& c);
 
+// Contact geometry coordinates [m]: the robots here reach less than 2 m; a point at 1e300
+// gave joint velocities of 1e297 and a PASSED run (issue 13).
+constexpr double kMaxContactCoordinate = 100.0;
+
 void read_contact(ObjectReader o, const RobotInfo& robot, const Scenario& s, ContactSpec& c) {
   if (!o.choice("type", c.type, true, {"force", "obstacle", "dummy_head", "balloon"})) return;
   if (c.type == "dummy_head" || c.type == "balloon") {
@@ -563,7 +578,7 @@ void read_contact(ObjectReader o, const RobotInfo& robot, const Scenario& s, Con
         c.body = l->body;
       }
     }
-    o.vec3("point", c.point_in_link, true);
+    o.vec3("point", c.point_in_link, true, kMaxContactCoordinate);
     if (o.choice("direction_mode", c.direction_mode, true, {"fixed", "loading"})) {
       if (c.direction_mode == "fixed") {
         unit_vector(o, "direction", c.direction);
@@ -575,16 +590,16 @@ void read_contact(ObjectReader o, const RobotInfo& robot, const Scenario& s, Con
   } else {
     if (o.choice("shape", c.shape, true, {"sphere", "box", "plane"})) {
       if (c.shape == "sphere") {
-        o.vec3("center", c.center, true);
+        o.vec3("center", c.center, true, kMaxContactCoordinate);
         o.number("radius_m", c.radius_m, true, 0.0, 10.0, true);
       } else if (c.shape == "box") {
-        o.vec3("center", c.center, true);
+        o.vec3("center", c.center, true, kMaxContactCoordinate);
         std::vector<double> h;
         if (o.vector("half_extents_m", h, true, 3, 0.0, 10.0, true)) c.half_extents_m = {{h[0], h[1], h[2]}};
         std::vector<double> rpy;
         if (o.vector("rpy_rad", rpy, false, 3, -10.0, 10.0)) c.rpy_rad = {{rpy[0], rpy[1], rpy[2]}};
       } else {
-        o.vec3("point_on_plane", c.center, true);
+        o.vec3("point_on_plane", c.center, true, kMaxContactCoordinate);
         unit_vector(o, "normal", c.normal);
       }
     }
@@ -908,7 +923,7 @@ void read_soft_contact(ObjectReader& o, ContactSpec& c) {
   c.stiffness_N_m = head ? 1.0e5 : 500.0;
   c.damping_Ns_m = head ? 100.0 : 5.0;
   c.radius_m = head ? 0.08 : 0.15;
-  o.vec3("center", c.center, true);
+  o.vec3("center", c.center, true, kMaxContactCoordinate);
   o.number("radius_m", c.radius_m, false, 0.0, 10.0, true);
   o.number("stiffness_N_m", c.stiffness_N_m, false, 0.0, 1e8, true);
   o.number("damping_Ns_m", c.damping_Ns_m, false, 0.0, 1e6);
@@ -1048,17 +1063,24 @@ void read_rigid_extensions(ObjectReader& top, const RobotInfo& robot, Scenario& 
   if (auto o = top.object("payload", false)) read_payload(*o, s, s.payload);
 }
 
-}  // namespace
-
-bool parse_scenario(const std::string& text, const std::string& file, Scenario& s, std::vector<std::string>& errors) {
+bool parse_scenario_checked(const std::string& text, const std::string& file, Scenario& s,
+                            std::vector<std::string>& errors) {
   const std::size_t errors_before = errors.size();
   Errors err{file, &errors};
   json root;
-  try {
-    root = json::parse(text, /*callback=*/nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/true);
-  } catch (const json::parse_error& e) {
-    // e.what() names the line and column ("parse error at line 3, column 5: ...").
-    err.add("", std::string("not valid JSON: ") + e.what());
+  // strict_json: a duplicate key (the last would win silently), a NUL byte (the rest would be
+  // ignored) and a number outside the double range (nlohmann throws out_of_range) are
+  // reported with line and column, like a syntax error.
+  strict_json::Failure failure;
+  if (!strict_json::parse_strict(text, root, failure, /*ignore_comments=*/true)) {
+    const std::string at = " (line " + std::to_string(failure.line) + ", column " + std::to_string(failure.column) + ")";
+    if (!failure.key_path.empty()) {
+      err.add(failure.key_path, "duplicate key" + at);
+    } else if (failure.reason.rfind("NUL", 0) == 0 || failure.reason.rfind("number out of range", 0) == 0) {
+      err.add("", failure.reason + at);
+    } else {
+      err.add("", "not valid JSON: " + failure.reason);  // nlohmann's reason names line and column
+    }
     return false;
   }
   if (!root.is_object()) {
@@ -1127,7 +1149,24 @@ bool parse_scenario(const std::string& text, const std::string& file, Scenario& 
   check_elastic_consistency(s, err);
   const double cycles = s.duration_s / s.control_dt_s;
   if (cycles > 1e8) err.add("duration_s", "more than 1e8 control cycles (" + fmt(cycles) + "): split the run");
+  // trace.csv: one row per trace_decimation cycles; 1 + 7 DoF + 11 columns at least (run.cpp
+  // trace_columns; elastic joints, phases and the closed architecture add more)
+  const double trace_values = (cycles / s.output.trace_decimation + 1.0) * (12.0 + 7.0 * robot->dof);
+  if (trace_values > kMaxTraceValues)
+    err.add("output.trace_decimation", "the trace would hold about " + fmt(trace_values) + " values (at most " +
+                                           fmt(kMaxTraceValues) + "): raise trace_decimation or shorten the run");
   return errors.size() == errors_before;
+}
+
+}  // namespace
+
+bool parse_scenario(const std::string& text, const std::string& file, Scenario& s, std::vector<std::string>& errors) {
+  try {
+    return parse_scenario_checked(text, file, s, errors);
+  } catch (const std::exception& e) {  // a json type_error/out_of_range the readers missed: an input error, never an abort
+    errors.push_back(file + ": (top level): cannot be read: " + e.what());
+    return false;
+  }
 }
 
 bool load_scenario(const std::string& path, Scenario& out, std::vector<std::string>& errors) {

@@ -218,6 +218,7 @@ std::string suite_json(const std::vector<SuiteRow>& rows) {
       x["reaction"] = r.reaction;
       x["strategy_sequence"] = r.strategy_sequence;
       x["failed_expectations"] = r.failed_expectations;
+      if (!r.failure_reason.empty()) x["failure_reason"] = r.failure_reason;
       x["wall_time_s"] = r.wall_time_s;
       x["summary"] = (fs::path(row.out_dir) / "summary.json").string();
       x["plots"] = (fs::path(row.out_dir) / "plots").string();
@@ -241,6 +242,7 @@ std::string suite_markdown(const std::vector<SuiteRow>& rows) {
   m << "\n";
   for (const SuiteRow& row : rows) {
     if (!row.ran) m << "- **" << row.stem << "**: " << row.error << "\n";
+    if (!row.result.failure_reason.empty()) m << "- **" << row.stem << "**: " << row.result.failure_reason << "\n";
     for (const std::string& f : row.result.failed_expectations) m << "- **" << row.stem << "**: " << f << "\n";
   }
   m << "\nPer scenario: `<out>/<scenario>/summary.json`, `trace.csv`, `plots/`.\n";
@@ -335,6 +337,7 @@ bool run_suite(const SuiteOptions& options, std::FILE* progress, std::vector<Sui
         } else {
           std::fprintf(progress, "ERROR\n");
         }
+        if (!row.result.failure_reason.empty()) std::fprintf(progress, "       %s\n", row.result.failure_reason.c_str());
         for (const std::string& x : row.result.failed_expectations) std::fprintf(progress, "       %s\n", x.c_str());
         if (!row.ran) std::fprintf(progress, "       %s\n", row.error.c_str());
       }

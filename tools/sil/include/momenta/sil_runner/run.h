@@ -69,6 +69,9 @@ struct RunResult {
   // expectation check
   bool passed = false;
   std::vector<std::string> failed_expectations;  // "key: expected ..., got ..."
+  // Why the simulation itself is invalid whatever the expectations say (passed = false):
+  // "plant diverged: ..." when the plant's state became non-finite. Empty otherwise.
+  std::string failure_reason;
 };
 
 // Runs `s` (already validated by load_scenario) on its robot. Returns false with `error`
