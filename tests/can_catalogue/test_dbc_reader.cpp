@@ -150,6 +150,9 @@ TEST(DbcReader, BadDbcLinesAreErrorsWithFileLineAndReason) {
       {"FOO_ bar\n", "t.dbc:10:", "unknown statement 'FOO_'"},
       {"BO_ 1 M: 8 A\n SG_ a m1 : 0|8@1+ (1,0) [0|0] \"\" B\n", "t.dbc:10:", "needs exactly one M signal"},
       {"BO_ 1 M: 8 A\n SG_ a m1M : 0|8@1+ (1,0) [0|0] \"\" B\n", "t.dbc:11:", "not supported"},
+      // issue 13: std::stoll threw out_of_range (abort) on a long multiplexer value
+      {"BO_ 1 M: 8 A\n SG_ s M : 0|8@1+ (1,0) [0|0] \"\" B\n SG_ a m99999999999999999999 : 8|8@1+ (1,0) [0|0] \"\" B\n",
+       "t.dbc:12:", "multiplexer value '99999999999999999999' out of range"},
   };
   for (const Case& c : cases) {
     const std::string e = error_of(h + c.text);

@@ -167,6 +167,26 @@ TEST(DecodeCli, BadLogLinesAreReportedWithFileAndLineAndDecodingGoesOn) {
   CHECK_TEXT(r.err.find(".log:4: CAN FD frame for DBC message Status") != std::string::npos, r.err.c_str());
 }
 
+// issue 13: invalid UTF-8 in an interface name made j.dump() throw: the decoder aborted,
+// the frames still buffered were lost and the last line was cut. Now every line comes out
+// (the bad bytes as U+FFFD) and the run is clean.
+TEST(DecodeCli, InvalidUtf8InTheLogNeitherThrowsNorLosesLines) {
+  momenta::can::Status status;
+  CanFrame fs;
+  CHECK(momenta::can::encode(status, fs).ok());
+  const std::string good = candump_line(1.0, fs);
+  std::string log;
+  for (int i = 0; i < 100; ++i) log += good + "\n";
+  std::string bad = good;
+  bad.replace(bad.find("vcan0"), 5, "vc\xff\xfe" "0");
+  log += bad + "\n" + good + "\n";
+  const Run r = run_decoder(MOMENTA_CAN_DBC, log);
+  CHECK_EQUAL(0, r.status);
+  CHECK_EQUAL(102u, r.lines.size());
+  STRCMP_EQUAL("vc\xef\xbf\xbd\xef\xbf\xbd" "0", r.lines[100]["interface"].get<std::string>().c_str());
+  STRCMP_EQUAL("Status", r.lines[101]["name"].get<std::string>().c_str());
+}
+
 TEST(DecodeCli, OutOfRangeValuesAreFlagged) {
   // A JointState0 whose q count is the most negative code (-2^23): outside [min|max].
   const Run r = run_decoder(MOMENTA_CAN_DBC, "(1.0) vcan0 102#0000800000000000\n");

@@ -4,10 +4,12 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 namespace momenta {
 namespace dbc {
@@ -163,7 +165,12 @@ void parse_signal(Scanner& sc, Message& m) {
       s.is_multiplexor = true;
     } else if (mux.size() > 1 && mux[0] == 'm' &&
                mux.find_first_not_of("0123456789", 1) == std::string::npos) {
-      s.mux_value = std::stoll(mux.substr(1));
+      try {
+        s.mux_value = std::stoll(mux.substr(1));
+      } catch (const std::out_of_range&) {  // was an uncaught exception (abort)
+        sc.error("signal " + s.name + ": multiplexer value '" + mux.substr(1) + "' out of range (at most " +
+                 std::to_string(INT64_MAX) + ")");
+      }
     } else {
       sc.error("signal " + s.name + ": multiplexer indicator '" + mux +
                "' not supported (M, m<value>; extended multiplexing is not)");

@@ -108,6 +108,12 @@ int main(int argc, char** argv) {
   std::istream& in = log_path == "-" ? std::cin : file;
   const std::string log_name = log_path == "-" ? "<stdin>" : log_path;
 
+  // Invalid UTF-8 (a VAL_ label or an interface name from the log) must not make dump()
+  // throw: that aborted the decoder and lost the lines still in the output buffer. Each
+  // bad byte becomes U+FFFD; the line is still decoded.
+  auto emit = [](const nlohmann::json& j) {
+    std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+  };
   int bad_lines = 0;
   std::string line;
   int line_no = 0;
@@ -133,7 +139,7 @@ int main(int argc, char** argv) {
     if (f.error) {
       j["error"] = true;
       j["name"] = nullptr;
-      std::cout << j.dump() << "\n";
+      emit(j);
       continue;
     }
     if (f.remote) j["remote"] = true;
@@ -141,7 +147,7 @@ int main(int argc, char** argv) {
         f.id >= id_shift ? db.find(f.id - id_shift, f.extended) : nullptr;
     if (m == nullptr || f.remote) {
       j["name"] = m == nullptr ? nlohmann::json(nullptr) : nlohmann::json(m->name);
-      std::cout << j.dump() << "\n";
+      emit(j);
       continue;
     }
     if (static_cast<int>(f.data.size()) != m->size) {
@@ -177,7 +183,7 @@ int main(int argc, char** argv) {
     j["signals"] = signals;
     if (!labels.empty()) j["labels"] = labels;
     if (!out_of_range.empty()) j["out_of_range"] = out_of_range;
-    std::cout << j.dump() << "\n";
+    emit(j);
   }
   std::cout.flush();
   return bad_lines == 0 ? 0 : 1;
