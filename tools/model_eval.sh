@@ -86,7 +86,7 @@ build_entry() {
   eigen_flags="$(pkg-config --cflags eigen3 2>/dev/null || echo -I/usr/include/eigen3)"
   printf '[momenta] compiling the model (cached in %s)\n' "$entry" >&2
   # shellcheck disable=SC2086  # eigen_flags is a list of flags
-  if ! "$CXX" -std=c++17 -O1 -I "$ROOT/core/include" -I "$tmp/include" $eigen_flags \
+  if ! "$CXX" -std=c++17 -O1 -I "$ROOT/core/include" -I "$ROOT/codegen/include" -I "$tmp/include" $eigen_flags \
       "-DMOMENTA_ROBOT_HEADER=<momenta/robots/$NAME.h>" "-DMOMENTA_ROBOT=momenta::robots::$NAME" \
       -MMD -MF "$tmp/model-eval.d" \
       "$ROOT/tools/model_eval_main.cpp" -o "$tmp/model-eval" 2>"$tmp/compile.log"; then

@@ -10,6 +10,7 @@
 // key, wrong length, non-finite number) stops with a message naming the line, exit 2.
 #include MOMENTA_ROBOT_HEADER
 
+#include <momenta/strict_json.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -87,13 +88,17 @@ int main() {
     Vector q, qd, qdd;
     try {
       nlohmann::json obj;
-      try {
-        obj = nlohmann::json::parse(line);
-      } catch (const nlohmann::json::exception& e) {
+      // strict_json: a duplicate key (the last would win), a NUL byte (the rest of the line
+      // would be ignored) or a number out of the double range is an error with its column
+      momenta::strict_json::Failure failure;
+      if (!momenta::strict_json::parse_strict(line, obj, failure, /*ignore_comments=*/false)) {
+        if (!failure.key_path.empty() || failure.reason.rfind("NUL", 0) == 0 ||
+            failure.reason.rfind("number out of range", 0) == 0)
+          throw LineError{failure.reason + " (column " + std::to_string(failure.column) + ")"};
         const bool nan_or_inf = line.find("NaN") != std::string::npos || line.find("nan") != std::string::npos ||
                                 line.find("Infinity") != std::string::npos || line.find("inf") != std::string::npos;
         throw LineError{std::string("not valid JSON") + (nan_or_inf ? " (NaN/Infinity are not JSON numbers)" : "") +
-                        " (" + e.what() + ")"};
+                        " (" + failure.reason + ")"};
       }
       if (!obj.is_object()) throw LineError{"not a JSON object"};
       q = read_vector(obj, "q");

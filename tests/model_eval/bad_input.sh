@@ -36,11 +36,21 @@ expect not_json 2 'line 2: not valid JSON' 1 "$good"$'\n''{"q":[0.1,0.05,0.3],'$
 expect nan 2 'line 3: not valid JSON \(NaN/Infinity are not JSON numbers\)' 2 "$good"$'\n'"$good"$'\n''{"q":[NaN,0,0],"qd":[0,0,0],"qdd":[0,0,0]}'$'\n' "${model[@]}"
 expect infinity 2 'line 1: not valid JSON \(NaN/Infinity are not JSON numbers\)' 0 '{"q":[0,0,0],"qd":[-Infinity,0,0],"qdd":[0,0,0]}'$'\n' "${model[@]}"
 expect null_entry 2 'line 1: "qd"\[1\] is not a finite number' 0 '{"q":[0,0,0],"qd":[0,null,0],"qdd":[0,0,0]}'$'\n' "${model[@]}"
-expect huge_entry 2 'line 1: .*(not a finite number|not valid JSON)' 0 '{"q":[0,0,1e999],"qd":[0,0,0],"qdd":[0,0,0]}'$'\n' "${model[@]}"
+expect huge_entry 2 'line 1: number out of range .*1e999.*column' 0 '{"q":[0,0,1e999],"qd":[0,0,0],"qdd":[0,0,0]}'$'\n' "${model[@]}"
 expect string_entry 2 'line 1: "q"\[0\] is not a finite number' 0 '{"q":["0",0,0],"qd":[0,0,0],"qdd":[0,0,0]}'$'\n' "${model[@]}"
 expect short_q 2 'line 2: "q" has 2 entries, expected 3' 1 "$good"$'\n''{"q":[0,0],"qd":[0,0,0],"qdd":[0,0,0]}'$'\n' "${model[@]}"
 expect long_qdd 2 'line 1: "qdd" has 4 entries, expected 3' 0 '{"q":[0,0,0],"qd":[0,0,0],"qdd":[0,0,0,0]}'$'\n' "${model[@]}"
 expect missing_qdd 2 'line 1: missing "qdd"' 0 '{"q":[0,0,0],"qd":[0,0,0]}'$'\n' "${model[@]}"
+# issue 13: a duplicate key (the last won) and a NUL byte (the rest was ignored) are errors
+expect duplicate_key 2 'line 2: duplicate key "q" \(q\) \(column 27\)' 1 "$good"$'\n''{"q":[0,0,0],"qd":[0,0,0],"q":[1,1,1],"qdd":[0,0,0]}'$'\n' "${model[@]}"
+rc=0
+printf '%s\n{"q":[0,0,0],"qd":[0,0,0],"qdd":[0,0,0]}\0{"x":1}\n' "$good" |
+  "$model_eval" "$codegen" "${model[@]}" >"$work/nul.out" 2>"$work/nul.err" || rc=$?
+if [[ $rc != 2 ]] || ! grep -q 'line 2: NUL byte in the text (column 41)' "$work/nul.err" || [[ $(wc -l <"$work/nul.out") != 1 ]]; then
+  echo "FAIL nul_byte: exit $rc, stderr: $(cat "$work/nul.err")" >&2; failed=1
+else
+  echo "ok   nul_byte: $(cat "$work/nul.err")"
+fi
 expect not_object 2 'line 1: not a JSON object' 0 '[1,2,3]'$'\n' "${model[@]}"
 expect not_array 2 'line 1: "q" is not an array' 0 '{"q":1,"qd":[0,0,0],"qdd":[0,0,0]}'$'\n' "${model[@]}"
 # Codegen's rejection passes through with exit 2 and names the problem.
