@@ -96,6 +96,10 @@ bool load_chain(const ChainRequest& request, Chain& chain, InputError& err);
 // Tolerances for snapping URDF noise so constant folding keeps working:
 // angles within kAngleSnap of a multiple of pi/2 become exact; lengths and axis
 // components within kLengthSnap of zero become 0.
+// Most movable joints on one chain: the generator's expression graph holds 64 variables
+// and inverse dynamics needs q, qd, qdd per joint (3 n <= 64).
+constexpr std::size_t kMaxDof = 21;
+
 constexpr double kAngleSnap = 1e-4;   // [rad]
 constexpr double kLengthSnap = 1e-12; // [m] / unitless for axis components
 

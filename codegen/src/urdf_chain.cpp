@@ -129,6 +129,10 @@ std::vector<std::string> split_whitespace(const char* text) {
   return tokens;
 }
 
+// Largest magnitude of any URDF number (m, kg, kg m^2, rad, N, Nm, m/s): far beyond any
+// robot, small enough that products of a few of them stay finite (codegen/README.md).
+constexpr double kMaxMagnitude = 1e9;
+
 // Reads `count` whitespace-separated finite numbers from attribute `name` of `e`.
 std::vector<double> read_numbers(const tinyxml2::XMLElement* e, const char* name, std::size_t count,
                                  const std::string& where) {
@@ -146,6 +150,12 @@ std::vector<double> read_numbers(const tinyxml2::XMLElement* e, const char* name
   for (std::size_t i = 0; i < count; ++i) {
     if (!parse_finite(tokens[i], values[i])) {
       reject(where, e->GetLineNum(), attribute + ": '" + tokens[i] + "' is not a finite number");
+    }
+    // Products in the dynamics (m l^2, inertia transfers, gravity terms) must stay finite:
+    // 1e308 kg or a 1e200 m offset overflowed inside the generator ("internal error").
+    if (std::abs(values[i]) > kMaxMagnitude) {
+      reject(where, e->GetLineNum(),
+             attribute + ": '" + tokens[i] + "' is out of range (|value| <= " + format_number(kMaxMagnitude) + ")");
     }
   }
   return values;
@@ -885,6 +895,14 @@ Chain build_chain(const ChainRequest& request) {
   if (chain_joints.empty()) {
     reject("chain " + quoted(request.root_link) + " -> " + quoted(request.tip_link),
            robot.links[std::size_t(tip)].line, "no movable joint between root and tip");
+  }
+
+  // The expression graph holds at most 64 variables per function; inverse dynamics uses
+  // q, qd and qdd of every joint (symbolic.h), so 3 n <= 64.
+  if (chain_joints.size() > kMaxDof) {
+    reject("chain " + quoted(request.root_link) + " -> " + quoted(request.tip_link), robot.links[std::size_t(tip)].line,
+           std::to_string(chain_joints.size()) + " movable joints; the generator supports at most " +
+               std::to_string(kMaxDof) + " (64 symbolic variables: q, qd, qdd per joint)");
   }
 
   const std::vector<Placement> placement =

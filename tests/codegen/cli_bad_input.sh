@@ -67,6 +67,8 @@ expect_bad joint_newline "newline\.urdf:[0-9]+: <joint>: name 'j1.012#error inje
 expect_bad root_newline "--root: link 'base.012#error x' contains" --urdf "$good" --root $'base\n#error x' --tip l1 --name m
 printf '{\n  "joints": { "j1": { "viscous": 1e999 } }\n}\n' >"$scratch/overflow.json"
 expect_bad config_overflow "overflow\.json:2: JSON: number out of range" --urdf "$good" "${base[@]}" --config "$scratch/overflow.json"
+two_link "$scratch/huge_mass.urdf" "0 0 1" revolute 1e308  # was exit 1 "internal error", no location
+expect_bad huge_mass "huge_mass\.urdf:[0-9]+: link 'l1' <inertial> <mass>: .*out of range" --urdf "$scratch/huge_mass.urdf" "${base[@]}"
 # A failed run leaves no directory behind (a --name whose temp file name exceeds NAME_MAX
 # is refused before anything is created; a write failure removes the directories made).
 long=$(printf 'r%.0s' $(seq 1 250))

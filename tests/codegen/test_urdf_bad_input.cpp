@@ -591,3 +591,31 @@ TEST(UrdfNames, RootTipAndLockFromTheCommandLine) {
   CHECK_REJECTED(load("tip_newline", urdf, "base", "l1\n#define X"), 0, "--tip", "contains '\\x0a'");
   CHECK_REJECTED(load("lock_newline", urdf, "base", "l1", {{"j\n2", 0.0}}), 0, "--lock", "joint 'j\\0122' contains");
 }
+
+// issue 13: these reached the generator and ended as exit 1 "internal error" without a
+// location (a non-finite constant, more than 64 symbolic variables).
+TEST_GROUP(UrdfMagnitudes){};
+
+TEST(UrdfMagnitudes, HugeMassAndOffsetAreRejectedWithTheirLine) {
+  const std::string heavy = robot(link("base") + link_with_inertial("l1", "1e308", inertia("0.1", "0.1", "0.1")) +
+                                  joint("j1", "revolute", "base", "l1"));
+  CHECK_REJECTED(load("huge_mass", heavy), line_of(heavy, "<mass"), "link 'l1' <inertial> <mass>",
+                 "'1e308' is out of range (|value| <= 1000000000)");
+  const std::string far = one_joint_robot("", "    <origin xyz=\"1e200 0 0\"/>\n");
+  CHECK_REJECTED(load("huge_origin", far), line_of(far, "<origin"), "joint 'j1' <origin>", "is out of range");
+}
+
+TEST(UrdfMagnitudes, MoreThanTwentyOneJoints) {
+  auto serial = [](int n) {
+    std::string body = link("l0");
+    for (int i = 1; i <= n; ++i) {
+      body += link_with_inertial("l" + std::to_string(i), "1", inertia("0.1", "0.1", "0.1")) +
+              joint("j" + std::to_string(i), "revolute", "l" + std::to_string(i - 1), "l" + std::to_string(i));
+    }
+    return robot(body);
+  };
+  const std::string urdf = serial(22);
+  CHECK_REJECTED(load("dof22", urdf, "l0", "l22"), line_of(urdf, "<link name=\"l22\""), "chain 'l0' -> 'l22'",
+                 "22 movable joints; the generator supports at most 21");
+  CHECK(load("dof21", serial(21), "l0", "l21").loaded);  // the limit itself is accepted
+}
