@@ -1,5 +1,7 @@
 // momenta-sil SCENARIO --out DIR [--quiet]
 // momenta-sil --suite DIR --out OUT [--robot NAME]   (every DIR/*.json; suite.h)
+// momenta-sil calibrate SCENARIO... --out FILE [...]   (thresholds; calibrate.h)
+// momenta-sil quality [--runs N] [--shard i/n] [--out DIR] [--merge ...]   (quality.h)
 //
 // Runs one scenario file (tests/sil/SCENARIO_FORMAT.md) and writes DIR/summary.json,
 // DIR/trace.csv, DIR/plots/. Exit status:
@@ -7,7 +9,9 @@
 //   1  ran, some expectation failed (listed on stderr and in summary.json)
 //   2  bad command line or bad scenario file ("FILE: key.path: reason"), nothing written
 //   3  the run or the outputs failed (a component rejected its setup, disk error)
+#include <momenta/sil_runner/calibrate.h>
 #include <momenta/sil_runner/outputs.h>
+#include <momenta/sil_runner/quality.h>
 #include <momenta/sil_runner/run.h>
 #include <momenta/sil_runner/scenario.h>
 #include <momenta/sil_runner/suite.h>
@@ -35,6 +39,9 @@ int usage(const char* why) {
 
 int main(int argc, char** argv) {
   using namespace momenta::sil_runner;
+  // sub-commands: calibrate (calibrate.h), quality (quality.h)
+  if (argc >= 2 && std::strcmp(argv[1], "calibrate") == 0) return calibrate_main(argc - 1, argv + 1);
+  if (argc >= 2 && std::strcmp(argv[1], "quality") == 0) return quality_main(argc - 1, argv + 1);
   std::string file, out_dir, suite_dir, robot;
   bool quiet = false;
   for (int i = 1; i < argc; ++i) {
@@ -117,9 +124,23 @@ int main(int argc, char** argv) {
                 result.isolated_link.c_str(), result.true_link.c_str(), result.peak_contact_force_N,
                 result.reaction.c_str(), result.false_positives, result.false_isolations, result.detected_events,
                 result.events.size(), result.cycles, result.wall_time_s);
+    auto ms = [](double v) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.1f", v);
+      return v >= 0.0 ? std::string(b) : std::string("-");
+    };
+    for (std::size_t i = 0; i < result.events.size(); ++i) {
+      const ContactEvent& e = result.events[i];
+      std::printf("  event %zu: contact %.3f s, %s, delay %s ms (minimum %s ms), isolated %s (isolable %s, true %s)%s, "
+                  "peak %.1f N\n",
+                  i + 1, e.t_contact_s, e.detected ? "detected" : "NOT detected", ms(e.delay_ms).c_str(),
+                  ms(e.min_delay_ms).c_str(), e.isolated_link.c_str(), e.isolable_link.c_str(), e.true_link.c_str(),
+                  e.false_isolation ? " FALSE ISOLATION" : "", e.peak_force_N);
+    }
     std::printf("outputs: %s/summary.json, %s/trace.csv, %s/plots/\n", out_dir.c_str(), out_dir.c_str(), out_dir.c_str());
   }
   if (!result.failure_reason.empty()) std::fprintf(stderr, "%s: run failed: %s\n", file.c_str(), result.failure_reason.c_str());
+  for (const std::string& k : result.known_misses) std::fprintf(stderr, "%s: %s\n", file.c_str(), k.c_str());
   for (const std::string& f : result.failed_expectations) std::fprintf(stderr, "%s: expectation failed: %s\n", file.c_str(), f.c_str());
   std::printf("%s\n", result.passed ? "PASSED" : "FAILED");
   return result.passed ? 0 : 1;

@@ -1,6 +1,7 @@
 // momenta-sil — scenario loader: JSON (comments allowed) -> Scenario, validated key by key
 // (tests/sil/SCENARIO_FORMAT.md). Every problem is reported as "FILE: key.path: reason";
 // all problems of a file are collected (not only the first) so a user fixes them in one go.
+#include <momenta/sil_runner/calibrate.h>
 #include <momenta/sil_runner/scenario.h>
 #include <momenta/sil_runner/suite.h>
 
@@ -620,17 +621,31 @@ void read_estimator(ObjectReader o, EstimatorSpec& e) {
   o.finish();
 }
 
-void read_detector(ObjectReader o, const RobotInfo& robot, DetectorSpec& d) {
+void read_detector(ObjectReader o, const RobotInfo& robot, const std::string& scenario_file, DetectorSpec& d) {
   const int n = robot.dof;
   o.number("residual_gain_per_s", d.residual_gain_per_s, false, 0.0, 1e5, true);
   o.choice("residual", d.residual, false, {"momentum", "elastic_joint"});
-  // Thresholds: absolute per joint, or a fraction of the rated (URDF effort) torque.
+  // Thresholds: absolute per joint, or a fraction of the rated (URDF effort) torque, or a
+  // calibration file (calibrate.h; its path relative to the scenario file).
   const bool absolute = o.has("contact_Nm") || o.has("collision_Nm");
   const bool fraction = o.has("contact_fraction_of_rated") || o.has("collision_fraction_of_rated");
-  if (absolute && fraction) {
-    o.errors().add(o.path(), "give thresholds either as contact_Nm/collision_Nm or as *_fraction_of_rated, not both");
+  const bool from_file = o.has("thresholds_file");
+  if ((absolute ? 1 : 0) + (fraction ? 1 : 0) + (from_file ? 1 : 0) > 1) {
+    o.errors().add(o.path(), "give thresholds either as contact_Nm/collision_Nm, as *_fraction_of_rated or as "
+                             "thresholds_file, not several");
   }
-  if (fraction) {
+  if (from_file) {
+    std::string rel;
+    if (o.string("thresholds_file", rel, true)) {
+      d.thresholds_file = resolve_relative_to(scenario_file, rel);
+      std::string why;
+      if (!read_thresholds_file(d.thresholds_file, robot, d.contact_Nm, d.collision_Nm, why)) {
+        o.errors().add(o.key_path("thresholds_file"), why);
+        d.contact_Nm.clear();
+        d.collision_Nm.clear();
+      }
+    }
+  } else if (fraction) {
     double fc = 0.0, fk = 0.0;
     const bool a = o.number("contact_fraction_of_rated", fc, true, 0.0, 10.0, true);
     const bool b = o.number("collision_fraction_of_rated", fk, true, 0.0, 10.0, true);
@@ -852,6 +867,54 @@ void read_rigid_expectations(ObjectReader& o, const Scenario& s, ExpectSpec& e) 
   if (auto p = o.object("payload", false)) read_expect_payload(*p, e.payload);
 }
 
+// expect.events: an array of objects, one per contact episode (EventExpect, scenario.h).
+void read_expect_events(ObjectReader& o, const RobotInfo& robot, std::vector<EventExpect>& out) {
+  const json* a = o.array("events", false);
+  if (a == nullptr) return;
+  if (a->empty()) o.errors().add(o.key_path("events"), "expected at least one event object");
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const std::string where = o.key_path("events") + "[" + std::to_string(i) + "]";
+    if (!(*a)[i].is_object()) {
+      o.errors().add(where, std::string("expected an object, got ") + type_name((*a)[i]));
+      continue;
+    }
+    ObjectReader ev((*a)[i], where, o.errors());
+    EventExpect x;
+    bool b = false;
+    double d = 0.0;
+    if (ev.boolean("detected", b, false)) x.detected = b;
+    std::string link;
+    if (ev.string("isolated_link", link, false)) {
+      bool ok = link == "none" || link == "isolable" || link == "true_link";
+      for (const auto& l : robot.body_link_names) ok = ok || l == link;
+      if (!ok) {
+        ev.errors().add(ev.key_path("isolated_link"), "'" + link + "' is not isolable, true_link, none or a body link of " +
+                                                          robot.name + " (" + ObjectReader::join(robot.body_link_names) + ")");
+      }
+      x.isolated_link = link;
+    }
+    if (ev.boolean("false_isolation", b, false)) x.false_isolation = b;
+    if (ev.number("max_delay_ms", d, false, 0.0, 1e7)) x.max_delay_ms = d;
+    if (ev.number("max_delay_over_min_ms", d, false, 0.0, 1e7)) x.max_delay_over_min_ms = d;
+    if (ev.string("known_miss", x.known_miss, false) && x.known_miss.empty()) {
+      ev.errors().add(ev.key_path("known_miss"), "give the reason (a non-empty string)");
+    }
+    const bool iso_named = x.isolated_link && *x.isolated_link != "none";
+    if (x.detected && !*x.detected && (iso_named || x.false_isolation || x.max_delay_ms || x.max_delay_over_min_ms)) {
+      ev.errors().add(where, "detected is false: isolation and delay keys cannot apply");
+    }
+    if (x.isolated_link && x.false_isolation && *x.isolated_link == "isolable" && *x.false_isolation) {
+      ev.errors().add(ev.key_path("false_isolation"), "contradicts isolated_link: no run can pass");
+    }
+    if (!x.known_miss.empty() && !x.detected && !x.isolated_link && !x.false_isolation && !x.max_delay_ms &&
+        !x.max_delay_over_min_ms) {
+      ev.errors().add(ev.key_path("known_miss"), "names no expectation that is missed");
+    }
+    ev.finish();
+    out.push_back(x);
+  }
+}
+
 void read_expect(ObjectReader o, const RobotInfo& robot, const Scenario& s, ExpectSpec& e) {
   bool b = false;
   if (o.boolean("detected", b, false)) e.detected = b;
@@ -878,6 +941,7 @@ void read_expect(ObjectReader o, const RobotInfo& robot, const Scenario& s, Expe
   if (o.choice("reaction", r, false, suite::strategy_names())) e.reaction = r;
   if (auto el = o.object("elastic", false)) read_expect_elastic(*el, robot, e.elastic);
   read_suite_expectations(o, e);  // suite_loader.cpp
+  read_expect_events(o, robot, e.events);
   if (e.min_false_isolations && e.max_false_isolations && *e.min_false_isolations > *e.max_false_isolations) {
     o.errors().add(o.key_path("min_false_isolations"), "is above max_false_isolations: no run can pass");
   }
@@ -1138,7 +1202,7 @@ bool parse_scenario_checked(const std::string& text, const std::string& file, Sc
     }
   }
   if (auto o = top.object("estimator", false)) read_estimator(*o, s.estimator);
-  if (auto o = top.object("detector", true)) read_detector(*o, *robot, s.detector);
+  if (auto o = top.object("detector", true)) read_detector(*o, *robot, file, s.detector);
   if (auto o = top.object("intent", false)) read_intent(*o, s.intent);
   if (auto o = top.object("reaction", false)) read_reaction(*o, s, s.reaction);
   if (auto o = top.object("output", false)) read_output(*o, s.output);

@@ -47,6 +47,8 @@ class OutputStage {
 // \f \r) by a space, the others by '?'. Printable ASCII and valid UTF-8 are kept, so the
 // title stays readable. Tested in tests/sil/test_sil_runner.cpp (SilOutputs).
 std::string gnuplot_string_literal(const std::string& text);
+// Runs gnuplot on `script` in `dir` (its working directory): "" on success, else why not.
+std::string run_gnuplot_script(const std::string& dir, const std::string& script);
 
 // summary.json content (also used by tests).
 std::string summary_json(const Scenario& s, const RunResult& r, const std::string& plots_reason, bool plots_written);

@@ -134,6 +134,10 @@ struct DetectorSpec {
   double hysteresis_ratio = 0.8;
   int debounce_on_samples = 1, debounce_off_samples = 1;
   double ignore_before_s = 0.0;  // start-up transient: flags before this are not counted
+  // "thresholds_file": a calibration file (./momenta calibrate, calibrate.h) that gave
+  // contact_Nm / collision_Nm; the path as resolved (relative to the scenario file). Empty:
+  // the thresholds were given in the scenario.
+  std::string thresholds_file;
 };
 
 struct ReactionSpec {
@@ -171,6 +175,22 @@ struct OutputSpec {
   std::string plot_format = "svg";  // svg, png
 };
 
+// expect.events[i]: one contact episode, in order (tests/sil/SCENARIO_FORMAT.md
+// "Per-event expectations"). Every key optional.
+struct EventExpect {
+  std::optional<bool> detected;
+  // "isolable" (= the event's isolable_link, which must exist), "true_link", a body link name
+  // (which must also BE the isolable link: a name physics does not allow fails), or "none"
+  std::optional<std::string> isolated_link;
+  std::optional<bool> false_isolation;  // judged against the physical answer (isolable_link)
+  std::optional<double> max_delay_ms;           // this event's delay
+  std::optional<double> max_delay_over_min_ms;  // delay - analytic minimum delay
+  // Non-empty: the keys above are the seed's result and the code is known not to reproduce
+  // it (the reason). Their failures are reported as a known miss, not a failure; if they
+  // all hold the run fails ("remove known_miss"), so a fixed miss cannot go unnoticed.
+  std::string known_miss;
+};
+
 struct ExpectSpec {
   std::optional<bool> detected;
   std::optional<std::string> isolated_link;
@@ -186,6 +206,7 @@ struct ExpectSpec {
   std::optional<std::vector<std::string>> strategy_sequence, supervisor_sequence;
   std::optional<double> max_task_error_m, min_task_error_m;  // over the time a reaction is active
   std::optional<double> min_guided_displacement_m;           // tip travel along the push in collaboration
+  std::vector<EventExpect> events;  // expect.events (empty: no per-event check)
   ElasticExpect elastic;  // elastic-joint experiments (elastic_spec.h)
   std::vector<PhaseExpect> phases;  // expect.phases (energy_phases.h)
   ClosedArchExpect closed_arch;     // expect.closed_architecture (closed_arch.h)
