@@ -36,6 +36,7 @@
 // (real URDFs, e.g. franka's panda_link8, write massless frames that way; a warning is
 // added). Mass < 0, or mass 0 with a non-zero tensor, is rejected.
 #include "chain.h"
+#include "text_safety.h"
 
 #include <tinyxml2.h>
 
@@ -79,7 +80,15 @@ struct Rejection {
   throw Rejection{std::move(element), line, std::move(reason)};
 }
 
-std::string quoted(const std::string& name) { return "'" + name + "'"; }
+// Names in messages are escaped: a rejected name may hold a newline or terminal escapes.
+std::string quoted(const std::string& name) { return display_name(name); }
+
+// Every name the URDF or the command line gives must follow the grammar of text_safety.h
+// (codegen/README.md "Names"): it ends up in C++ string literals and comments.
+void check_name(const std::string& name, const std::string& element, int line, const std::string& what) {
+  std::string why;
+  if (!valid_name(name, why)) reject(element, line, what + " " + quoted(name) + " " + why);
+}
 
 std::string format_number(double value) {
   char text[32];
@@ -120,6 +129,10 @@ std::vector<std::string> split_whitespace(const char* text) {
   return tokens;
 }
 
+// Largest magnitude of any URDF number (m, kg, kg m^2, rad, N, Nm, m/s): far beyond any
+// robot, small enough that products of a few of them stay finite (codegen/README.md).
+constexpr double kMaxMagnitude = 1e9;
+
 // Reads `count` whitespace-separated finite numbers from attribute `name` of `e`.
 std::vector<double> read_numbers(const tinyxml2::XMLElement* e, const char* name, std::size_t count,
                                  const std::string& where) {
@@ -137,6 +150,12 @@ std::vector<double> read_numbers(const tinyxml2::XMLElement* e, const char* name
   for (std::size_t i = 0; i < count; ++i) {
     if (!parse_finite(tokens[i], values[i])) {
       reject(where, e->GetLineNum(), attribute + ": '" + tokens[i] + "' is not a finite number");
+    }
+    // Products in the dynamics (m l^2, inertia transfers, gravity terms) must stay finite:
+    // 1e308 kg or a 1e200 m offset overflowed inside the generator ("internal error").
+    if (std::abs(values[i]) > kMaxMagnitude) {
+      reject(where, e->GetLineNum(),
+             attribute + ": '" + tokens[i] + "' is out of range (|value| <= " + format_number(kMaxMagnitude) + ")");
     }
   }
   return values;
@@ -389,6 +408,7 @@ std::string required_name(const tinyxml2::XMLElement* e, const std::string& what
   if (name == nullptr || *name == '\0') {
     reject("<" + what + ">", e->GetLineNum(), "missing attribute 'name'");
   }
+  check_name(name, "<" + what + ">", e->GetLineNum(), "name");
   return name;
 }
 
@@ -500,6 +520,7 @@ std::string read_link_reference(const tinyxml2::XMLElement* e, const char* which
   if (link == nullptr || *link == '\0')
     reject(where, ref->GetLineNum(), "missing attribute 'link'");
   line = ref->GetLineNum();
+  check_name(link, where, line, "link");
   return link;
 }
 
@@ -520,6 +541,7 @@ JointSpec read_joint(const tinyxml2::XMLElement* e) {
       reject(joint_element(joint.name, "<mimic>"), mimic->GetLineNum(),
              "missing attribute 'joint'");
     }
+    check_name(of, joint_element(joint.name, "<mimic>"), mimic->GetLineNum(), "joint");
     joint.mimic_of = of;
     joint.mimic_line = mimic->GetLineNum();
   }
@@ -552,7 +574,10 @@ RobotSpec read_robot(const tinyxml2::XMLDocument& doc) {
            "the document element must be <robot>");
   }
   RobotSpec spec;
-  if (const char* name = robot->Attribute("name")) spec.name = name;
+  if (const char* name = robot->Attribute("name")) {
+    check_name(name, "<robot>", robot->GetLineNum(), "name");
+    spec.name = name;
+  }
   for (const tinyxml2::XMLElement* e = robot->FirstChildElement(); e != nullptr;
        e = e->NextSiblingElement()) {
     const std::string tag = e->Name();
@@ -684,6 +709,7 @@ void check_locks(const RobotSpec& robot, const std::map<std::string, double>& lo
                  const std::vector<int>& path, const std::vector<bool>& in_subtree,
                  const std::string& root_name) {
   for (const auto& [name, value] : locks) {
+    check_name(name, "--lock", 0, "joint");
     const std::string where = "--lock " + name;
     const auto it = robot.joint_by_name.find(name);
     if (it == robot.joint_by_name.end()) reject(where, 0, "no joint named " + quoted(name));
@@ -842,6 +868,8 @@ Chain build_chain(const ChainRequest& request) {
   RobotSpec robot = read_robot(doc);
   connect_tree(robot);
 
+  check_name(request.root_link, "--root", 0, "link");
+  check_name(request.tip_link, "--tip", 0, "link");
   const int root = find_link(robot, request.root_link);
   if (root < 0) {
     reject("root link " + quoted(request.root_link), 0,
@@ -867,6 +895,14 @@ Chain build_chain(const ChainRequest& request) {
   if (chain_joints.empty()) {
     reject("chain " + quoted(request.root_link) + " -> " + quoted(request.tip_link),
            robot.links[std::size_t(tip)].line, "no movable joint between root and tip");
+  }
+
+  // The expression graph holds at most 64 variables per function; inverse dynamics uses
+  // q, qd and qdd of every joint (symbolic.h), so 3 n <= 64.
+  if (chain_joints.size() > kMaxDof) {
+    reject("chain " + quoted(request.root_link) + " -> " + quoted(request.tip_link), robot.links[std::size_t(tip)].line,
+           std::to_string(chain_joints.size()) + " movable joints; the generator supports at most " +
+               std::to_string(kMaxDof) + " (64 symbolic variables: q, qd, qdd per joint)");
   }
 
   const std::vector<Placement> placement =

@@ -810,8 +810,8 @@ std::string plot_data_and_script(const QualityAggregate& a, std::string& data) {
   g << "set logscale x\nset xlabel 'force [N] (bin centre)'\nset ylabel 'detected fraction'\nset yrange [0:1.05]\nset key bottom right\n";
   g << "plot ";
   for (std::size_t i = 0; i < a.detectors.size(); ++i) {
-    g << (i ? ", " : "") << "'plot_data.dat' index 0 using 1:" << i + 2 << " with linespoints lw 2 title '"
-      << a.detectors[i].name << "'";
+    g << (i ? ", " : "") << "'plot_data.dat' index 0 using 1:" << i + 2 << " with linespoints lw 2 title "
+      << gnuplot_string_literal(a.detectors[i].name);
   }
   g << "\nunset logscale x\nset output 'delay_histogram.png'\nset title 'Detection delay (detected events)'\n";
   g << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8\nset yrange [0:*]\n";
@@ -819,11 +819,11 @@ std::string plot_data_and_script(const QualityAggregate& a, std::string& data) {
   for (std::size_t b = 0; b + 1 < a.delay_bin_edges_ms.size(); ++b) {
     const std::string label = b + 2 == a.delay_bin_edges_ms.size() ? ">" + fmt(a.delay_bin_edges_ms[b])
                                                                      : fmt(a.delay_bin_edges_ms[b]) + "-" + fmt(a.delay_bin_edges_ms[b + 1]);
-    g << (b ? ", " : "") << "'" << label << "' " << b;
+    g << (b ? ", " : "") << gnuplot_string_literal(label) << " " << b;
   }
   g << ")\nplot ";
   for (std::size_t i = 0; i < a.detectors.size(); ++i) {
-    g << (i ? ", " : "") << "'plot_data.dat' index 1 using " << i + 2 << " title '" << a.detectors[i].name << "'";
+    g << (i ? ", " : "") << "'plot_data.dat' index 1 using " << i + 2 << " title " << gnuplot_string_literal(a.detectors[i].name);
   }
   g << "\n";
   return g.str();

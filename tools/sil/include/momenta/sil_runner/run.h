@@ -109,6 +109,9 @@ struct RunResult {
   // expectation check
   bool passed = false;
   std::vector<std::string> failed_expectations;  // "key: expected ..., got ..."
+  // Why the simulation itself is invalid whatever the expectations say (passed = false):
+  // "plant diverged: ..." when the plant's state became non-finite. Empty otherwise.
+  std::string failure_reason;
   // expect.events[i] with known_miss: the seed's expectation the code does not meet, each
   // "events[i]: known miss (reason): key: expected ..., got ..." (not failures)
   std::vector<std::string> known_misses;
