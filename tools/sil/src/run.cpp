@@ -74,6 +74,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <random>
 
 #include <momenta/sil/plant.h>
 #include <momenta/sil/sensors.h>
@@ -252,6 +253,33 @@ bool setup_plant(const Scenario& s, const Reference<Robot>& reference, sil::Plan
   o.integration_dt_s = s.plant.integration_dt_s;
   o.mass_scale = s.plant.mass_scale;
   o.friction = s.plant.friction;
+  if (!s.plant.ideal) {
+    // The truth (SCENARIO_FORMAT.md "plant.truth"): seeded per-link inertial errors (drawn by
+    // the plant), motor torque constants drawn here from the same seed (another stream), ripple.
+    const TruthSpec& t = s.plant.truth;
+    constexpr int n = Robot::kDof;
+    o.inertial_errors.seed = t.seed;
+    o.inertial_errors.sigma_mass_rel = t.sigma_mass_rel;
+    o.inertial_errors.sigma_com_m = t.sigma_com_m;
+    o.inertial_errors.sigma_inertia_rel = t.sigma_inertia_rel;
+    for (int i = 0; i < n; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      if (!t.mass_rel.empty()) o.inertial_errors.body[u].mass_rel = t.mass_rel[u];
+      if (!t.com_offset_m.empty()) o.inertial_errors.body[u].com_offset_m = t.com_offset_m[u];
+      if (!t.inertia_rel.empty()) o.inertial_errors.body[u].inertia_rel = t.inertia_rel[u];
+    }
+    std::mt19937_64 rng(t.seed ^ 0x6d6f746f72ULL);  // "motor": a stream apart from the plant's draws
+    std::normal_distribution<double> kt(0.0, 1.0);
+    std::uniform_real_distribution<double> phase(0.0, 2.0 * kPi);
+    for (int i = 0; i < n; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      const double drawn = std::clamp(1.0 + t.sigma_torque_constant_rel * kt(rng), 0.5, 1.5);
+      o.motor_errors.torque_constant_scale[u] = t.torque_constant_scale.empty() ? drawn : t.torque_constant_scale[u];
+      o.motor_errors.ripple_amplitude[u] = t.ripple_amplitude;
+      o.motor_errors.ripple_periods_per_rev[u] = t.ripple_periods_per_rev;
+      o.motor_errors.ripple_phase_rad[u] = phase(rng);
+    }
+  }
   if (!s.plant.torque_limits) o.torque_limit_Nm.setZero();
   ElasticArm<Robot>::plant_options(s, o);  // elastic joints K, D, B (elastic.h)
   if (!plant.init(o, &error)) {

@@ -398,11 +398,63 @@ constexpr double kMinIntegrationDt = 1e-6;       // [s]
 constexpr double kMaxSubstepsPerCycle = 1000.0;  // RK4 steps per control cycle
 constexpr double kMaxTraceValues = 2e8;          // rows x columns of trace.csv (~2 GB of text)
 
+// plant.truth (TruthSpec): seeded draws and explicit per-link / per-joint errors.
+void read_truth(ObjectReader o, const RobotInfo& robot, TruthSpec& t) {
+  const int n = robot.dof;
+  int seed = 1;
+  if (o.integer("seed", seed, false, 0, 2147483647)) t.seed = static_cast<unsigned long long>(seed);
+  o.number("sigma_mass_rel", t.sigma_mass_rel, false, 0.0, 0.3);
+  o.number("sigma_com_m", t.sigma_com_m, false, 0.0, 0.05);
+  o.number("sigma_inertia_rel", t.sigma_inertia_rel, false, 0.0, 0.5);
+  per_joint(o, "mass_rel", t.mass_rel, false, n, -0.5, 1.0);
+  for (const char* key : {"com_offset_m", "inertia_rel"}) {
+    const json* a = o.array(key, false);
+    if (a == nullptr) continue;
+    std::vector<std::array<double, 3>>& out = std::string(key) == "com_offset_m" ? t.com_offset_m : t.inertia_rel;
+    const double lim = std::string(key) == "com_offset_m" ? 0.1 : 0.9;
+    if (static_cast<int>(a->size()) != n) {
+      o.errors().add(o.key_path(key), "needs one [x, y, z] per link (" + std::to_string(n) + "), got " +
+                                          std::to_string(a->size()));
+      continue;
+    }
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const json& v = (*a)[i];
+      const std::string at = o.key_path(key) + "[" + std::to_string(i) + "]";
+      if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number()) {
+        o.errors().add(at, "expected 3 numbers");
+        continue;
+      }
+      std::array<double, 3> x{{v[0].get<double>(), v[1].get<double>(), v[2].get<double>()}};
+      for (double c : x) {
+        if (!(std::isfinite(c) && c >= -lim && c <= lim)) {
+          o.errors().add(at, "each component must be within [" + fmt(-lim) + ", " + fmt(lim) + "]");
+          break;
+        }
+      }
+      out.push_back(x);
+    }
+  }
+  o.number("sigma_torque_constant_rel", t.sigma_torque_constant_rel, false, 0.0, 0.2);
+  per_joint(o, "torque_constant_scale", t.torque_constant_scale, false, n, 0.5, 1.5, true);
+  o.number("ripple_amplitude", t.ripple_amplitude, false, 0.0, 0.2);
+  o.number("ripple_periods_per_rev", t.ripple_periods_per_rev, false, 0.0, 1000.0);
+  o.finish();
+}
+
 void read_plant(ObjectReader o, const RobotInfo& robot, const Scenario& s, PlantSpec& p) {
   // Lower bound: the plant's substep count is a long computed from control_dt/integration_dt
   // (1e-200 overflowed it, UB) and each substep costs one RK4 step (1e-12 meant 1e9 per cycle).
   o.number("integration_dt_s", p.integration_dt_s, false, kMinIntegrationDt, s.control_dt_s);
   read_plant_elastic(o, robot, s, p);
+  o.boolean("ideal", p.ideal, false);
+  if (p.ideal) {
+    p.friction = false;
+    for (const char* key : {"truth", "friction"}) {
+      if (o.has(key)) o.errors().add(o.key_path(key), "an ideal plant has no truth errors and no friction");
+    }
+  } else if (auto t = o.object("truth", false)) {
+    read_truth(*t, robot, p.truth);
+  }
   o.number("mass_scale", p.mass_scale, false, 0.5, 2.0);
   o.boolean("friction", p.friction, false);
   o.boolean("torque_limits", p.torque_limits, false);

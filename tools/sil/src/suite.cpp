@@ -202,7 +202,7 @@ std::vector<std::vector<std::string>> cells(const SuiteRow& row) {
   const RunResult& r = row.result;
   if (!row.ran) return {{row.stem, row.robot, row.expected, "-", "-", "-", "-", "-", "-", "ERROR"}};
   std::vector<std::vector<std::string>> out;
-  out.push_back({row.stem, row.robot, row.expected, detected_text(r), delay_text(r),
+  out.push_back({row.stem, row.ideal ? row.robot + " IDEAL" : row.robot, row.expected, detected_text(r), delay_text(r),
                  r.events.size() == 1 ? ms_text(r.min_delay_ms) : "", isolated_text(row),
                  r.events.empty() ? "-" : fmt(r.peak_contact_force_N, "%.1f") + (r.events.size() == 1 ? iso_suffix(r.events[0]) : ""),
                  reaction_text(r), pass_text(row)});
@@ -380,6 +380,7 @@ bool run_suite(const SuiteOptions& options, std::FILE* progress, std::vector<Sui
     } else {
       row.name = s.name;
       row.robot = s.robot;
+      row.ideal = s.plant.ideal;
       row.expected = expectation_text(s);
       row.out_dir = (fs::path(options.out) / row.stem).string();
       ++index;

@@ -41,10 +41,31 @@ struct RobotInfo {
   std::vector<bool> has_position_limits;
 };
 
+// The truth the plant integrates where it differs from the controller's model
+// (tests/sil/SCENARIO_FORMAT.md "plant.truth"; platform/sil rigid_body_model.h, plant.h).
+// Defaults = the realistic mismatch every scenario runs with unless plant.ideal is true.
+// The sigmas are stated assumptions of this project for an identified arm model (not
+// measured on a robot): per-link mass 3 %, CoM 3 mm per axis, principal inertia 10 %, motor
+// torque constant 2 %, torque ripple 0.5 % of the torque at 6 periods per motor revolution.
+struct TruthSpec {
+  unsigned long long seed = 1;
+  double sigma_mass_rel = 0.03, sigma_com_m = 0.003, sigma_inertia_rel = 0.10;
+  // explicit per-link errors on top of the draws (empty: none); one entry per chain body
+  std::vector<double> mass_rel;
+  std::vector<std::array<double, 3>> com_offset_m, inertia_rel;
+  double sigma_torque_constant_rel = 0.02;
+  std::vector<double> torque_constant_scale;  // explicit per joint (empty: drawn)
+  double ripple_amplitude = 0.005, ripple_periods_per_rev = 6.0;
+};
+
 struct PlantSpec {
   double integration_dt_s = 0.0;  // 0: = control_dt_s / 4
-  double mass_scale = 1.0;        // plant inertial parameters = mass_scale x model (model error)
-  bool friction = false;          // plant has the drive friction of the robot config (kDrive)
+  // ideal: the plant is the controller's model (no friction, no parameter or motor errors):
+  // for analytic checks only; the demo table marks such scenarios "ideal".
+  bool ideal = false;
+  TruthSpec truth;
+  double mass_scale = 1.0;        // on top of the truth: all masses and inertias x mass_scale
+  bool friction = true;           // the drive friction of the robot config (kDrive) as the truth; off when ideal
   bool torque_limits = true;      // motor torque clipped to kDrive torque_limit_Nm
   // Elastic joints (plant.h: link M q'' + c + g = tau_J + tau_ext, motor B theta'' + tau_J =
   // tau_m - tau_F, tau_J = K (theta - q) + D (theta' - q')); K and B are required then.

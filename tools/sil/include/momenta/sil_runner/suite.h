@@ -33,6 +33,7 @@ struct SuiteOptions {
 
 struct SuiteRow {
   std::string file, stem, name, robot;
+  bool ideal = false;       // plant.ideal: the plant is the model (analytic check, no evidence)
   std::string expected;     // the expect block in words (expectation_text)
   bool ran = false;         // loaded and run to the end
   std::string error;        // load/run/output problem (then ran = false)
