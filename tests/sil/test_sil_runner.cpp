@@ -8,6 +8,7 @@
 //     tau_K = J_K^T F computed here independently from the generated Jacobian;
 //   - the trace has the documented columns and honours trace_decimation;
 //   - an abandoned output stage leaves nothing behind; a committed one has every file.
+#include <momenta/faults.h>
 #include <momenta/robots/planar2r.h>
 #include <momenta/sil_runner/outputs.h>
 #include <momenta/sil_runner/run.h>
@@ -16,6 +17,7 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <unistd.h>
 #include <fstream>
@@ -240,6 +242,33 @@ TEST(SilRun, ResidualSettlesAtTheContactTorque) {
   const Robot::Vector<double> tau_K =
       J.topRows<3>().transpose() * (s.contacts[0].profile.peak_N * Eigen::Vector3d(s.contacts[0].direction.data()));
   for (int j = 0; j < Robot::kDof; ++j) DOUBLES_EQUAL(tau_K(j), last[static_cast<std::size_t>(r1 + j)], 1e-3 * tau_K.norm());
+}
+
+// Parameters the pipeline refuses (here past the loader, which checks the same ranges) stop
+// the run with the reasons in the fault word: the word the runner prints is the one
+// CollisionPipeline::set_params filled (it used to print a word nothing ever set: 0).
+// Expected bits from faults.h: a threshold <= 0 is kBadThreshold, an observer gain <= 0 kBadGain.
+TEST(SilRun, RejectedPipelineParametersNameTheirFaultBits) {
+  struct Case {
+    const char* what;
+    std::uint32_t bit;
+  };
+  const Case cases[] = {{"contact threshold", momenta::fault::kBadThreshold}, {"observer gain", momenta::fault::kBadGain}};
+  for (const Case& c : cases) {
+    Scenario s;
+    std::vector<std::string> errors;
+    CHECK(load_scenario(std::string(MOMENTA_SIL_GOOD_DIR) + "/planar2r_step_force.json", s, errors));
+    if (c.bit == momenta::fault::kBadThreshold) s.detector.contact_Nm[1] = -1.0;
+    if (c.bit == momenta::fault::kBadGain) s.estimator.gain_per_s = 0.0;
+    RunResult r;
+    std::string error;
+    CHECK_FALSE_TEXT(run_scenario(s, nullptr, r, error), c.what);
+    const std::string key = "fault word ";
+    const std::size_t at = error.find(key);
+    CHECK_TEXT(at != std::string::npos, error.c_str());
+    const unsigned long word = std::stoul(error.substr(at + key.size()));
+    CHECK_TEXT((word & c.bit) != 0u, error.c_str());
+  }
 }
 
 TEST(SilRun, TraceHasTheDocumentedColumnsAndHonoursDecimation) {

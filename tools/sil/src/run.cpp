@@ -8,6 +8,11 @@
 //   -> momentum residual r (K_I, exact ZOH discretisation; seed "Momentum-based isolation")
 //   -> collision detector (contact/collision thresholds, hysteresis, debounce)
 //   -> isolation (last joint over its contact threshold; seed "Momentum-based isolation")
+//      observer -> residual -> detector -> isolation is core's CollisionPipeline (one step()
+//      per cycle; ND runs outside it and hands it the velocity); a sample it rejects is not
+//      decided on (detector and isolation held) and is counted in rejected_updates. The
+//      elastic-joint residual r_EJ (elastic.h) has its own detector on the same thresholds;
+//      a closed architecture replaces the detection by the motor-current one (closed_arch.h).
 //   -> reaction (latched at the first detection: stop_hold, reflex τ = K_R r + g, zero_gravity)
 //   -> controller command (trajectory at t_k; replaced by the reaction once engaged)
 //   -> torque limits -> plant.set_command -> plant.advance(T) (integration_dt_s sub-steps).
@@ -62,8 +67,7 @@
 #include <momenta/detection/collision_detector.h>
 #include <momenta/detection/isolation.h>
 #include <momenta/estimation/numerical_differentiation.h>
-#include <momenta/estimation/reduced_order_velocity_observer.h>
-#include <momenta/residuals/momentum_residual.h>
+#include <momenta/pipeline/collision_pipeline.h>
 #include <momenta/robots/panda.h>
 #include <momenta/robots/planar2r.h>
 #include <momenta/robots/ur5.h>
@@ -443,9 +447,6 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   // Velocity sources: the estimator under test feeds the residual; the controller has its
   // own ND + low-pass (a controller's velocity, not the one being evaluated).
   const bool use_observer = s.estimator.type == "observer";
-  typename ReducedOrderVelocityObserver<Robot>::Params op;
-  op.gain_per_s = s.estimator.gain_per_s;
-  ReducedOrderVelocityObserver<Robot> observer(op);
   typename NumericalDifferentiation<Robot>::Params np;
   np.low_pass = s.estimator.low_pass;
   np.cutoff_rad_s = s.estimator.cutoff_rad_s;
@@ -455,7 +456,11 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   cp.cutoff_rad_s = s.controller.velocity_filter_rad_s;
   NumericalDifferentiation<Robot> controller_velocity(cp);
 
-  MomentumResidual<Robot> residual(MomentumResidual<Robot>::Params::uniform(s.detector.residual_gain_per_s));
+  // Observer -> momentum residual -> detector -> isolator: core's CollisionPipeline
+  // (pipeline/collision_pipeline.h), the same wiring as the controller node and the firmware,
+  // on the scenario's parameters over the seed's defaults at T. Numerical differentiation stays
+  // outside (step_with_velocity). Isolation significance = the contact thresholds: the same
+  // answer as the isolation rule on the detector's contact_joints (isolation.h).
   typename CollisionDetector<Robot>::Params dp;
   dp.cruising.contact = to_vec<Robot>(s.detector.contact_Nm);
   dp.cruising.collision = to_vec<Robot>(s.detector.collision_Nm);
@@ -465,10 +470,27 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   dp.hysteresis_ratio = s.detector.hysteresis_ratio;
   dp.debounce_on_samples = s.detector.debounce_on_samples;
   dp.debounce_off_samples = s.detector.debounce_off_samples;
-  CollisionDetector<Robot> detector;
+  using Pipeline = CollisionPipeline<Robot>;
+  typename Pipeline::Params pp = default_params<Robot, double>(T);
+  pp.observer.gain_per_s = s.estimator.gain_per_s;
+  pp.residual = Pipeline::Residual::Params::uniform(s.detector.residual_gain_per_s);
+  pp.detector = dp;
+  pp.isolator.significance_threshold = dp.cruising.contact;
+  pp.phase = MotionPhase::kCruising;
+  Pipeline pipeline;
   FaultWord param_faults;
-  if (detector.set_params(dp) != Status::kOk) {
-    error = "detector: CollisionDetector rejected the thresholds (fault word " + std::to_string(param_faults.raw) + ")";
+  if (pipeline.set_params(pp, param_faults) != Status::kOk) {
+    error = "detector: CollisionPipeline rejected the estimator/residual/detector parameters (fault word " +
+            std::to_string(param_faults.raw) + ")";
+    return false;
+  }
+  pipeline.reset(qd0);  // the observer starts at the first sample with the initial velocity
+  typename Pipeline::Output po;
+  // Elastic-joint residual r_EJ (elastic.h): detected by its own detector on the same
+  // thresholds; the pipeline's detector decides on the rigid momentum residual only.
+  CollisionDetector<Robot> elastic_detector;
+  if (elastic_detector.set_params(dp) != Status::kOk) {
+    error = "detector: CollisionDetector rejected the thresholds";  // unreachable: the pipeline accepted dp
     return false;
   }
 
@@ -477,8 +499,7 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   // elastic joints: motor-side controller and hold, r_EJ, metrics (elastic.h)
   ElasticArm<Robot> elastic;
   if (!elastic.init(s, plant.options(), qd0, meas, error)) return false;
-  if (observer.reset(q_m, qd0, faults) != Status::kOk || nd.reset(q_m, qd0, faults) != Status::kOk ||
-      controller_velocity.reset(q_m, qd0, faults) != Status::kOk) {
+  if (nd.reset(q_m, qd0, faults) != Status::kOk || controller_velocity.reset(q_m, qd0, faults) != Status::kOk) {
     error = "estimator: reset rejected (fault word " + std::to_string(faults.raw) + ")";
     return false;
   }
@@ -538,27 +559,34 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
       meas = sensors.sample(plant);
       q_m = meas.q;
     }
-    // velocity estimate
+    // velocity estimate, residual, detection, isolation (the pipeline; the first sample
+    // k = 0 starts the observer and anchors the residual at r = 0)
+    // known torque: the identified payload after the model update (zero before; payload_id.h),
+    // at the velocity the residual uses: ND's of this sample; the observer's of the previous
+    // sample (the pipeline gives the observer tau + known, so known precedes this estimate)
     if (k > 0) {
-      count(use_observer ? observer.update(q_m, tau_prev, T, faults) : nd.update(q_m, T, faults));
+      if (!use_observer) count(nd.update(q_m, T, faults));
       count(controller_velocity.update(q_m, T, faults));
     }
-    const V& v = use_observer ? observer.velocity() : nd.velocity();
-    // residual, detection, isolation
-    // known torque: the identified payload after the model update (zero before; payload_id.h)
-    const V known_tau = payload.known_torque(q_m, v, qdd_d);
-    count(residual.update(q_m, v, tau_prev, known_tau, T, faults));
+    const V known_tau = payload.known_torque(q_m, use_observer ? pipeline.velocity() : nd.velocity(), qdd_d);
+    count(use_observer ? pipeline.step(q_m, tau_prev, known_tau, po, faults)
+                       : pipeline.step_with_velocity(q_m, nd.velocity(), tau_prev, known_tau, po, faults));
+    const V& v = pipeline.velocity();
     count(phases.update_sigma(q_m, v, tau_prev, known_tau, T, faults));
     elastic.update_measurements(meas, q_m, v, k == 0, T, out.rejected_updates, faults);
-    const V& r = elastic.elastic_residual() ? elastic.residual() : residual.residual();
+    const bool rigid = !elastic.elastic_residual();
+    const V& r = rigid ? pipeline.residual() : elastic.residual();
     count(payload.update(t, q_m, v, r, faults));
-    count(detector.update(r, MotionPhase::kCruising, faults));
-    typename CollisionDetector<Robot>::Output d = detector.output();
+    if (!rigid) count(elastic_detector.update(r, MotionPhase::kCruising, faults));
+    typename CollisionDetector<Robot>::Output d = rigid ? pipeline.detection() : elastic_detector.output();
     // closed architecture: the verdict comes from the motor currents (thresholds from the
     // desired motion of the previous cycle: the reference is evaluated below)
     count(closed.detect(meas.motor_current_A, q_d, qd_d, qdd_d, T, faults));
     closed.override_detection(d);
-    const IsolationResult iso = CollisionIsolator<Robot>::isolate_from_mask(d.contact_joints);
+    // the pipeline's isolation when its detection stands (= the rule on d.contact_joints),
+    // else the rule on the detection that replaced it (r_EJ, motor currents)
+    const IsolationResult iso = rigid && !closed.enabled() ? pipeline.isolation()
+                                                           : CollisionIsolator<Robot>::isolate_from_mask(d.contact_joints);
     count(intent.update(q_m, meas.wrist_wrench, r, T, faults));
     double residual_ratio = 0.0;
     for (int j = 0; j < n; ++j) residual_ratio = std::max(residual_ratio, std::fabs(r(j)) / dp.cruising.contact(j));
