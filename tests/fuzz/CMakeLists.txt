@@ -1,0 +1,76 @@
+# tests/fuzz/: libFuzzer harnesses (README.md). A separate small CMake project, built with
+# Debian's clang (libFuzzer ships only with clang), so the GCC host build is untouched:
+#   cmake -S tests/fuzz -B build/fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++
+# `./momenta fuzz` does this, replays every corpus and fuzzes each harness.
+cmake_minimum_required(VERSION 3.25)
+project(momenta_fuzz LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "tests/fuzz needs clang++ (libFuzzer); got ${CMAKE_CXX_COMPILER_ID}")
+endif()
+
+get_filename_component(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+
+# -O1 -g: fast enough to fuzz, exact stack traces. Every sanitizer report aborts
+# (-fno-sanitize-recover=all) so libFuzzer counts it as a crash.
+set(FUZZ_FLAGS -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined
+               -fno-sanitize-recover=all)
+add_compile_definitions(MOMENTA_ROOT="${ROOT}")
+
+function(momenta_fuzzer name)
+  cmake_parse_arguments(F "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} harnesses/${name}.cpp ${F_SOURCES})
+  target_compile_options(${name} PRIVATE ${FUZZ_FLAGS})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_include_directories(${name} PRIVATE
+    ${ROOT}/core/include ${ROOT}/platform/include ${ROOT}/drivers/catalogue/include
+    ${ROOT}/drivers/fake/include ${ROOT}/platform/controller/include
+    ${ROOT}/robots/panda/generated ${ROOT}/robots/ur5/generated ${ROOT}/robots/planar2r/generated
+    ${ROOT}/codegen/src ${ROOT}/tools/dbc/include ${ROOT}/tools/sil/include
+    ${ROOT}/platform/sil/include)
+  target_link_libraries(${name} PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json ${F_LIBS})
+  list(APPEND MOMENTA_FUZZERS ${name})
+  set(MOMENTA_FUZZERS ${MOMENTA_FUZZERS} PARENT_SCOPE)
+endfunction()
+
+set(CODEGEN ${ROOT}/codegen/src/urdf_chain.cpp ${ROOT}/codegen/src/robot_config.cpp)
+momenta_fuzzer(fuzz_urdf_chain SOURCES ${CODEGEN} LIBS PkgConfig::TINYXML2)
+momenta_fuzzer(fuzz_robot_config SOURCES ${CODEGEN} LIBS PkgConfig::TINYXML2)
+momenta_fuzzer(fuzz_scenario_loader SOURCES ${ROOT}/tools/sil/src/scenario_loader.cpp
+  ${ROOT}/tools/sil/src/robots.cpp ${ROOT}/tools/sil/src/calibrate.cpp ${ROOT}/tools/sil/src/suite.cpp)
+# The loader needs three small helpers from calibrate.cpp and suite.cpp (thresholds file,
+# strategy names), and those files reference the rest of the SIL runner: the rest is
+# linked from a plain -O1 library (no fuzzer instrumentation: never called by the harness).
+add_library(fuzz_sil_rest STATIC
+  ${ROOT}/tools/sil/src/run.cpp ${ROOT}/tools/sil/src/outputs.cpp ${ROOT}/tools/sil/src/elastic.cpp
+  ${ROOT}/tools/sil/src/energy_phases.cpp ${ROOT}/tools/sil/src/closed_arch.cpp
+  ${ROOT}/tools/sil/src/payload_id.cpp ${ROOT}/tools/sil/src/quality.cpp)
+target_compile_options(fuzz_sil_rest PRIVATE -O1)
+target_include_directories(fuzz_sil_rest PRIVATE
+  ${ROOT}/core/include ${ROOT}/platform/include ${ROOT}/robots/panda/generated
+  ${ROOT}/robots/ur5/generated ${ROOT}/robots/planar2r/generated ${ROOT}/tools/sil/include
+  ${ROOT}/platform/sil/include)
+target_link_libraries(fuzz_sil_rest PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(fuzz_scenario_loader PRIVATE fuzz_sil_rest)
+momenta_fuzzer(fuzz_can_catalogue)
+momenta_fuzzer(fuzz_dbc_reader SOURCES ${ROOT}/tools/dbc/src/dbc.cpp)
+momenta_fuzzer(fuzz_candump_decoder SOURCES ${ROOT}/tools/dbc/src/dbc.cpp ${ROOT}/tools/dbc/src/decode_main.cpp)
+set_source_files_properties(${ROOT}/tools/dbc/src/decode_main.cpp PROPERTIES
+  COMPILE_DEFINITIONS main=momenta_dbc_decode_main)
+momenta_fuzzer(fuzz_controller_intake)
+
+# `fuzzers.txt`: the list ./momenta fuzz iterates over.
+string(REPLACE ";" "\n" _list "${MOMENTA_FUZZERS}")
+file(WRITE ${CMAKE_BINARY_DIR}/fuzzers.txt "${_list}\n")
+
+# Seed generator for the frame-based corpora (not a fuzzer; tools/make_seeds.cpp).
+add_executable(make_seeds tools/make_seeds.cpp)
+target_include_directories(make_seeds PRIVATE ${ROOT}/core/include ${ROOT}/platform/include
+                           ${ROOT}/drivers/catalogue/include)
