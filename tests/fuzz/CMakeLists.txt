@@ -40,9 +40,20 @@ function(momenta_fuzzer name)
   set(MOMENTA_FUZZERS ${MOMENTA_FUZZERS} PARENT_SCOPE)
 endfunction()
 
-set(CODEGEN ${ROOT}/codegen/src/urdf_chain.cpp ${ROOT}/codegen/src/robot_config.cpp)
-momenta_fuzzer(fuzz_urdf_chain SOURCES ${CODEGEN} LIBS PkgConfig::TINYXML2)
-momenta_fuzzer(fuzz_robot_config SOURCES ${CODEGEN} LIBS PkgConfig::TINYXML2)
+# Sources shared by several harnesses: compiled once, instrumented (fuzzer-no-link).
+set(FUZZ_INCLUDES ${ROOT}/codegen/src ${ROOT}/tools/dbc/include)
+add_library(fuzz_codegen STATIC ${ROOT}/codegen/src/urdf_chain.cpp ${ROOT}/codegen/src/robot_config.cpp)
+add_library(fuzz_dbc STATIC ${ROOT}/tools/dbc/src/dbc.cpp)
+foreach(lib fuzz_codegen fuzz_dbc)
+  target_compile_options(${lib} PRIVATE -O1 -g -fno-omit-frame-pointer
+    -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all)
+  target_include_directories(${lib} PRIVATE ${FUZZ_INCLUDES})
+  target_link_libraries(${lib} PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json PkgConfig::TINYXML2)
+endforeach()
+target_link_libraries(fuzz_codegen PUBLIC PkgConfig::TINYXML2)
+
+momenta_fuzzer(fuzz_urdf_chain LIBS fuzz_codegen)
+momenta_fuzzer(fuzz_robot_config LIBS fuzz_codegen)
 momenta_fuzzer(fuzz_scenario_loader SOURCES ${ROOT}/tools/sil/src/scenario_loader.cpp
   ${ROOT}/tools/sil/src/robots.cpp ${ROOT}/tools/sil/src/calibrate.cpp ${ROOT}/tools/sil/src/suite.cpp)
 # The loader needs three small helpers from calibrate.cpp and suite.cpp (thresholds file,
@@ -60,8 +71,8 @@ target_include_directories(fuzz_sil_rest PRIVATE
 target_link_libraries(fuzz_sil_rest PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_link_libraries(fuzz_scenario_loader PRIVATE fuzz_sil_rest)
 momenta_fuzzer(fuzz_can_catalogue)
-momenta_fuzzer(fuzz_dbc_reader SOURCES ${ROOT}/tools/dbc/src/dbc.cpp)
-momenta_fuzzer(fuzz_candump_decoder SOURCES ${ROOT}/tools/dbc/src/dbc.cpp ${ROOT}/tools/dbc/src/decode_main.cpp)
+momenta_fuzzer(fuzz_dbc_reader LIBS fuzz_dbc)
+momenta_fuzzer(fuzz_candump_decoder SOURCES ${ROOT}/tools/dbc/src/decode_main.cpp LIBS fuzz_dbc)
 set_source_files_properties(${ROOT}/tools/dbc/src/decode_main.cpp PROPERTIES
   COMPILE_DEFINITIONS main=momenta_dbc_decode_main)
 momenta_fuzzer(fuzz_controller_intake)
