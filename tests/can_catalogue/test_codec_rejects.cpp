@@ -214,6 +214,35 @@ TEST(CatalogueRejects, IdMapMovesTheBlockAndRejectsIdsOutsideTheIdSpace) {
   CHECK_FALSE(last_node.valid());
 }
 
+// A block whose ids wrap the 32-bit arithmetic is not a valid IdMap: with base 0xFFFFFFF0
+// the Status id would be 0xFFFFFFF0 + 0x17 = 0x007 (mod 2^32), inside the 11-bit space but
+// outside the block, an id of the highest priority (regression: tests/fuzz corpus
+// fuzz_can_catalogue/regress-idmap-wrap).
+TEST(CatalogueRejects, IdMapWhoseBlockWrapsThe32BitIdIsInvalid) {
+  momenta::can::Status s;
+  for (bool extended : {false, true}) {
+    momenta::can::IdMap wraps;
+    wraps.extended = extended;
+    wraps.base_id = 0xFFFFFFF0u;
+    CHECK_FALSE(wraps.valid());
+    CanFrame untouched;
+    CHECK(momenta::can::encode(s, untouched, wraps).status == CodecStatus::kBadIdMap);
+    CHECK_EQUAL(0u, untouched.id);
+    momenta::can::IdMap node_wraps;  // the node multiple carries the block past 2^32
+    node_wraps.extended = extended;
+    node_wraps.base_id = 0xFFFFFF00u;
+    node_wraps.node = 8;
+    CHECK_FALSE(node_wraps.valid());
+    CHECK(momenta::can::encode(s, untouched, node_wraps).status == CodecStatus::kBadIdMap);
+  }
+  momenta::can::IdMap top;  // the last block of the 29-bit space is still valid
+  top.extended = true;
+  top.base_id = 0x1FFFFFFFu - (momenta::can::kNodeStride - 1u);
+  CHECK(top.valid());
+  top.base_id += 1u;
+  CHECK_FALSE(top.valid());
+}
+
 TEST(CatalogueRejects, IdentifyNamesEveryMessageAndNothingElse) {
   int known = 0;
   for (std::uint32_t id = 0; id <= 0x7FF; ++id) {

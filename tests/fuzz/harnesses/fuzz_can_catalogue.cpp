@@ -5,6 +5,7 @@
 //   encode(decoded) must succeed and give the same frame (id, format, length, payload;
 //   BRS excepted: decode accepts either), that frame's id must be a valid CAN id, and
 //   decode(encode(decoded)) must succeed and re-encode to the same frame again.
+// And with any IdMap, a successful encode gives a valid CAN id inside the map's block.
 #include "fuzz_support.h"
 
 #include <momenta/can/catalogue.h>
@@ -61,6 +62,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::memcpy(f.data, data + 11, n);
 
   (void)can::identify(f, ids);
+  // Encode side: whatever IdMap, a successful encode puts a valid CAN id inside the map's
+  // own block on the bus (identify() with the same map names the message again); an IdMap
+  // whose block wraps the 32-bit id arithmetic must be refused by valid().
+  CanFrame status_frame;
+  if (can::encode(can::Status{}, status_frame, ids).ok() &&
+      (!momenta::platform::valid_id(status_frame) || can::identify(status_frame, ids).kind != can::MessageKind::kStatus))
+    fuzz::fail("encode(Status) with this IdMap produced an id outside the map's block");
+  CanFrame ack_frame;
+  if (can::encode(can::ConfigAck{}, ack_frame, ids).ok() &&
+      (!momenta::platform::valid_id(ack_frame) || can::identify(ack_frame, ids).kind != can::MessageKind::kConfigAck))
+    fuzz::fail("encode(ConfigAck) with this IdMap produced an id outside the map's block");
   round_trip<can::JointState>(f, ids);
   round_trip<can::JointStatesFd>(f, ids);
   round_trip<can::JointCommand>(f, ids);

@@ -65,9 +65,12 @@ struct IdMap {
 
   constexpr std::uint32_t node_base() const { return base_id + std::uint32_t{node} * kNodeStride; }
   constexpr std::uint32_t id(std::uint32_t message_offset) const { return node_base() + message_offset; }
-  // Every id of the block fits the 11-bit (or 29-bit) space.
+  // Every id of the block fits the 11-bit (or 29-bit) space. Computed in 64 bits: in 32 bits
+  // a base id near 2^32 wraps (0xFFFFFFF0 + kStatus = 0x007) and the block would "fit" while
+  // encode() emits ids outside it, colliding with high-priority ids (found by tests/fuzz).
   constexpr bool valid() const {
-    return node_base() + (kNodeStride - 1u) <= (extended ? 0x1FFFFFFFu : 0x7FFu) && node_base() >= base_id;
+    const std::uint64_t last = std::uint64_t{base_id} + std::uint64_t{node} * kNodeStride + (kNodeStride - 1u);
+    return last <= (extended ? 0x1FFFFFFFu : 0x7FFu);
   }
 };
 
