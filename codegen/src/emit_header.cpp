@@ -561,7 +561,7 @@ std::string generate_robot_header(const Chain& chain, const RobotConfig& config,
   // Joint placements for run-time dynamics (e.g. the SIL truth model): body i-1 (or root)
   // frame -> joint i frame at q = 0, and the unit joint axis in the joint frame.
   h << "  static constexpr std::array<ConstPose, kDof> kJointOrigin = {{\n";
-  for (const ChainJoint& j : chain.joints) h << "      " << pose_literal(j.origin) << ",  // " << j.name << "\n";
+  for (const ChainJoint& j : chain.joints) h << "      " << pose_literal(j.origin) << ",  // " << comment(j.name) << "\n";
   h << "  }};\n";
   h << "  static constexpr std::array<std::array<double, 3>, kDof> kJointAxis = {{"
     << joint_array(chain, [](const ChainJoint& j, std::size_t) {

@@ -140,7 +140,10 @@ TEST(GeneratorDefence, HostileNamesCannotChangeTheHeader) {
   options.command = "momenta-codegen --root base\n#error cmd \\";
   const std::string header = generate_robot_header(chain, config, options);
   int drive_rows = 0;
+  bool in_drive = false;  // the kDrive table only (kJointOrigin rows have the same shape)
   for (const std::string& line : lines_of(header)) {
+    if (line.find("kDrive = {{") != std::string::npos) in_drive = true;
+    if (in_drive && line.rfind("  }};", 0) == 0) in_drive = false;
     CHECK_TEXT(line.empty() || line.back() != '\\', line.c_str());  // no line continuation anywhere
     const std::size_t first = line.find_first_not_of(' ');
     if (first != std::string::npos && line[first] == '#') {
@@ -148,7 +151,7 @@ TEST(GeneratorDefence, HostileNamesCannotChangeTheHeader) {
       CHECK_TEXT(line.find("passwd") == std::string::npos, line.c_str());
     }
     // every kDrive row keeps its own gear ratio (100 + joint index)
-    if (line.rfind("      {", 0) == 0 && line.find("},  // ") != std::string::npos) ++drive_rows;
+    if (in_drive && line.rfind("      {", 0) == 0 && line.find("},  // ") != std::string::npos) ++drive_rows;
   }
   LONGS_EQUAL(int(chain.joints.size()), drive_rows);
   STRCMP_CONTAINS("},  // j1\\x5c\n", header.c_str());
