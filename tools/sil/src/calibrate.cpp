@@ -110,7 +110,10 @@ double false_positive_probability_per_hour(const std::vector<GumbelFit>& f, cons
 
 void seed_draw(Scenario& s, unsigned seed) {
   s.sensors.seed = seed;
-  // plant.truth (per-link parameter errors, friction draws): seeded from `seed` here.
+  // plant.truth: each seed is also a new truth plant (per-link inertial errors, motor torque
+  // constants and ripple phases drawn from it; another stream than the sensor noise), so a
+  // calibration covers the family of plants the stated sigmas describe.
+  s.plant.truth.seed = 0x7472757468ULL ^ static_cast<unsigned long long>(seed);
 }
 
 int prepare_calibration_run(Scenario& s) {
