@@ -33,7 +33,7 @@ function(momenta_fuzzer name)
     ${ROOT}/core/include ${ROOT}/platform/include ${ROOT}/drivers/catalogue/include
     ${ROOT}/drivers/fake/include ${ROOT}/platform/controller/include
     ${ROOT}/robots/panda/generated ${ROOT}/robots/ur5/generated ${ROOT}/robots/planar2r/generated
-    ${ROOT}/codegen/src ${ROOT}/tools/dbc/include ${ROOT}/tools/sil/include
+    ${ROOT}/codegen/src ${ROOT}/codegen/include ${ROOT}/tools/dbc/include ${ROOT}/tools/sil/include
     ${ROOT}/platform/sil/include)
   target_link_libraries(${name} PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json ${F_LIBS})
   list(APPEND MOMENTA_FUZZERS ${name})
@@ -41,8 +41,9 @@ function(momenta_fuzzer name)
 endfunction()
 
 # Sources shared by several harnesses: compiled once, instrumented (fuzzer-no-link).
-set(FUZZ_INCLUDES ${ROOT}/codegen/src ${ROOT}/tools/dbc/include)
-add_library(fuzz_codegen STATIC ${ROOT}/codegen/src/urdf_chain.cpp ${ROOT}/codegen/src/robot_config.cpp)
+set(FUZZ_INCLUDES ${ROOT}/codegen/src ${ROOT}/codegen/include ${ROOT}/tools/dbc/include)
+add_library(fuzz_codegen STATIC ${ROOT}/codegen/src/urdf_chain.cpp ${ROOT}/codegen/src/robot_config.cpp
+  ${ROOT}/codegen/src/text_safety.cpp)
 add_library(fuzz_dbc STATIC ${ROOT}/tools/dbc/src/dbc.cpp)
 foreach(lib fuzz_codegen fuzz_dbc)
   target_compile_options(${lib} PRIVATE -O1 -g -fno-omit-frame-pointer
@@ -67,7 +68,7 @@ target_compile_options(fuzz_sil_rest PRIVATE -O1)
 target_include_directories(fuzz_sil_rest PRIVATE
   ${ROOT}/core/include ${ROOT}/platform/include ${ROOT}/robots/panda/generated
   ${ROOT}/robots/ur5/generated ${ROOT}/robots/planar2r/generated ${ROOT}/tools/sil/include
-  ${ROOT}/platform/sil/include)
+  ${ROOT}/platform/sil/include ${ROOT}/codegen/include)
 target_link_libraries(fuzz_sil_rest PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_link_libraries(fuzz_scenario_loader PRIVATE fuzz_sil_rest)
 momenta_fuzzer(fuzz_can_catalogue)
