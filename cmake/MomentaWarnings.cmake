@@ -1,4 +1,4 @@
-# Product-code warning and language flags (STYLE.md: stricter rules for product code).
+# Product-code warning and language flags (docs/STYLE.md: stricter rules for product code).
 # momenta_product_flags(target): -Wall -Wextra -Werror, no exceptions, no RTTI.
 function(momenta_product_flags target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -Wshadow

@@ -37,7 +37,7 @@
 
 #include <momenta/model_types.h>
 
-// CppUTest last: its operator-new macros break Eigen's placement new (STYLE.md).
+// CppUTest last: its operator-new macros break Eigen's placement new (docs/STYLE.md).
 #include <CppUTest/TestHarness.h>
 
 namespace momenta_test::dynamics {

@@ -3,7 +3,7 @@
 // Platform-neutral (any CanPort, any loop, any MCU): no clock, no heap, no exceptions, no
 // RTTI. Time comes in: run_cycle(now_us) is called once per control period by whoever owns
 // the loop (platform LoopRunner, an MCU timer, a test), and every timeout and rate below is
-// counted in cycles. Data flows one way per cycle (STYLE.md):
+// counted in cycles. Data flows one way per cycle (docs/STYLE.md):
 //
 //   drain CanPort rx (joint states classic or FD, config writes, error frames)
 //   -> validate the joint-state sample (complete, sequence, stale, ranges)
