@@ -1,10 +1,12 @@
 // codegen back end: runs the chain algorithms on symbols and prints straight-line C++.
 #include "emit_header.h"
+#include "fixed_point_bounds.h"
 
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_map>
@@ -521,6 +523,7 @@ class Generator {
     Alg alg(chain_, symbols("q", n_));
     std::vector<Output> out;
     residual_outputs(alg, symbols("qd", n_), "", out);
+    residual_proof_ = prove_fixed_point(g, out);
     return finish(g, "residual_terms",
                   "p = M qd, g(q) and S^T qd = dT/dq at one state, sharing trig and kinematics (momentum residual)",
                   "void residual_terms(const Vector<S>& q, const Vector<S>& qd, Vector<S>& p, Vector<S>& g, Vector<S>& STqd)",
@@ -549,6 +552,7 @@ class Generator {
       for (int k = 0; k < i; ++k)
         out.push_back({idx("w.L", i, k), f.L[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].id()});
     vector_outputs("w.d_inv", f.Dinv, out);
+    cycle_proof_ = prove_fixed_point(g, out);
     return finish(g, "cycle_terms",
                   "p, g, S^T qd, h = c + g and the LDL^T factors of M at one state (CycleTerms), sharing trig and kinematics",
                   "void cycle_terms(const Vector<S>& q, const Vector<S>& qd, CycleTerms<S>& w)", {"q", "qd"}, out);
@@ -558,6 +562,74 @@ class Generator {
   const RobotConfig& config_;
   int n_;
   std::vector<bool> l_zero_;  // L(i, k) of cycle_terms is the constant 0 (row-major, n x n)
+
+ public:
+  // The fixed-point proof of one per-cycle function (fixed_point_bounds.h): interval
+  // enclosures of every intermediate it evaluates for q within the joint limits and |qd|
+  // within the velocity limits, and the Q31.32 rounding error of its outputs with q and qd
+  // quantised to Q31.32 (0.5 LSB).
+  struct FixedPointProof {
+    bool done = false;
+    int nodes = 0;            // computed nodes (constants and variables excluded)
+    int unbounded = 0;        // of them without a finite enclosure
+    double max_abs = 0.0;     // largest |enclosure| over the bounded ones
+    std::string worst_unbounded;  // the first unbounded node's operation (for the comment)
+    std::vector<std::pair<std::string, Interval>> outputs;  // per output: enclosure
+    std::vector<double> output_error;                        // per output: Q31.32 error bound
+  };
+  const FixedPointProof& residual_terms_proof() const { return residual_proof_; }
+  const FixedPointProof& cycle_terms_proof() const { return cycle_proof_; }
+
+ private:
+  FixedPointProof residual_proof_, cycle_proof_;
+
+  FixedPointProof prove_fixed_point(const Graph& g, const std::vector<Output>& outputs) const {
+    auto joint_of = [&](const std::string& name, const char* base) -> int {
+      const std::string prefix = std::string(base) + "(";
+      if (name.compare(0, prefix.size(), prefix) != 0) return -1;
+      return std::stoi(name.substr(prefix.size()));
+    };
+    const auto var_interval = [&](const std::string& name) -> Interval {
+      const double inf = std::numeric_limits<double>::infinity();
+      int j = joint_of(name, "q");
+      if (j >= 0) {
+        const ChainJoint& cj = chain_.joints[static_cast<std::size_t>(j)];
+        if (cj.has_position_limits) return {cj.lower, cj.upper};
+        return {-inf, inf};  // continuous: only its sin/cos are bounded
+      }
+      j = joint_of(name, "qd");
+      if (j >= 0) {
+        const double v = chain_.joints[static_cast<std::size_t>(j)].velocity_limit;
+        if (v > 0.0) return {-v, v};
+        return {-inf, inf};  // no velocity limit given: no proof
+      }
+      return {-inf, inf};
+    };
+    constexpr double kLsb = 1.0 / 4294967296.0;  // Q31.32
+    const std::vector<Interval> b = interval_bounds(g, var_interval);
+    const std::vector<double> e = error_bounds(g, b, kLsb, [&](const std::string&) { return 0.5 * kLsb; });
+    std::vector<int> roots;
+    for (const Output& o : outputs) roots.push_back(o.node);
+    const std::vector<char> used = reachable_nodes(g, roots);
+    FixedPointProof p;
+    p.done = true;
+    for (int id = 0; id < g.size(); ++id) {
+      const sym::Op op = g.node(id).op;
+      if (!used[static_cast<std::size_t>(id)] || op == sym::Op::kConst || op == sym::Op::kVar) continue;
+      ++p.nodes;
+      const Interval& iv = b[static_cast<std::size_t>(id)];
+      if (!iv.bounded()) {
+        if (p.unbounded++ == 0) p.worst_unbounded = op == sym::Op::kDiv ? "a division by an enclosure containing 0" : "an unbounded input";
+      } else {
+        p.max_abs = std::fmax(p.max_abs, iv.magnitude());
+      }
+    }
+    for (const Output& o : outputs) {
+      p.outputs.emplace_back(o.lhs, b[static_cast<std::size_t>(o.node)]);
+      p.output_error.push_back(e[static_cast<std::size_t>(o.node)]);
+    }
+    return p;
+  }
 
  public:
   // The triangular solve that completes cycle_terms: L y = tau - h, L^T qdd = D^-1 y, in
@@ -612,6 +684,47 @@ const char* shape_name(ShapeKind k) {
 }
 
 }  // namespace
+
+// The FixedPointBounds block (fixed_point_bounds.h): what the interval analysis proved about
+// residual_terms and cycle_terms. A Q31.32 build (range 2^31) is safe from overflow in a
+// function when it is bounded and its kMaxAbs plus the rounding error is below 2^31.
+template <class Proof>
+void emit_fixed_point_bounds(std::ostringstream& h, const Proof& r, const Proof& c, int n) {
+  auto per_output = [&](const char* name, const char* prefix, bool error) {
+    h << "    static constexpr std::array<double, kDof> " << name << " = {{";
+    int k = 0;
+    for (std::size_t i = 0; i < r.outputs.size(); ++i) {
+      const std::string& lhs = r.outputs[i].first;
+      if (lhs.compare(0, std::string(prefix).size() + 1, std::string(prefix) + "(") != 0) continue;
+      const double v = error ? r.output_error[i] : r.outputs[i].second.magnitude();
+      h << (k++ ? ", " : "") << (std::isfinite(v) ? number(v) : std::string("-1.0"));
+    }
+    (void)n;
+    h << "}};\n";
+  };
+  auto summary = [&](const char* fn, const Proof& p) {
+    h << "    static constexpr bool k" << fn << "Bounded = " << (p.unbounded == 0 ? "true" : "false") << ";\n"
+      << "    static constexpr int k" << fn << "Nodes = " << p.nodes << ";\n"
+      << "    static constexpr int k" << fn << "UnboundedNodes = " << p.unbounded << ";"
+      << (p.unbounded ? "  // first one: " + p.worst_unbounded : std::string()) << "\n"
+      << "    static constexpr double k" << fn << "MaxAbs = " << number(p.max_abs) << ";  // over the bounded nodes\n";
+  };
+  h << "  // Fixed-point proof (momenta-codegen, codegen/src/fixed_point_bounds.h): interval enclosures\n"
+    << "  // of every intermediate of residual_terms and cycle_terms for q within the joint limits and\n"
+    << "  // |qd| within the velocity limits (unbounded when a limit is missing or a divisor's\n"
+    << "  // enclosure contains 0), and per residual_terms output its enclosure |max| and the Q31.32\n"
+    << "  // rounding error bound with q and qd quantised to Q31.32 (-1: no bound).\n"
+    << "  struct FixedPointBounds {\n";
+  summary("ResidualTerms", r);
+  summary("CycleTerms", c);
+  per_output("kPMaxAbs", "p", false);
+  per_output("kGMaxAbs", "g", false);
+  per_output("kSTqdMaxAbs", "STqd", false);
+  per_output("kPErrorQ31", "p", true);
+  per_output("kGErrorQ31", "g", true);
+  per_output("kSTqdErrorQ31", "STqd", true);
+  h << "  };\n\n";
+}
 
 std::string generate_robot_header(const Chain& chain, const RobotConfig& config, const HeaderOptions& opt) {
   const int n = static_cast<int>(chain.joints.size());
@@ -731,6 +844,7 @@ std::string generate_robot_header(const Chain& chain, const RobotConfig& config,
   for (const GeneratedFunction& f : functions)
     h << "    static constexpr int " << f.name << " = " << f.body.ops.total() << ";\n";
   h << "  };\n\n";
+  emit_fixed_point_bounds(h, generator.residual_terms_proof(), generator.cycle_terms_proof(), n);
 
   // Dispatchers for the per-body point functions.
   h << "  // Geometric Jacobian (root frame, linear rows first) of the point T_body(q) * point_in_body.\n"

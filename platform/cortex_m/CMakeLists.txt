@@ -34,6 +34,8 @@ elseif(MOMENTA_TARGET_NAME STREQUAL "cortex-m7")
   set(board mps2_an500)
 elseif(MOMENTA_TARGET_NAME STREQUAL "cortex-m4f")
   set(board mps2_an386)
+elseif(MOMENTA_TARGET_NAME STREQUAL "cortex-m3")
+  set(board mps2_an385)  # no FPU: the cycle in Q31.32 (MOMENTA_TARGET_SCALAR)
 else()
   message(FATAL_ERROR "platform/cortex_m: no QEMU board for target '${MOMENTA_TARGET_NAME}'")
 endif()
@@ -76,16 +78,36 @@ target_link_options(momenta_firmware PRIVATE -nostartfiles -L${MOMENTA_CORTEX_M_
 set_property(TARGET momenta_firmware APPEND PROPERTY LINK_DEPENDS
              ${MOMENTA_CORTEX_M_LD_DIR}/${board}.ld ${MOMENTA_CORTEX_M_LD_DIR}/cortex_m_sections.ld)
 
-# The same post-link checks as the target check programs: no heap, and on the
-# single-precision M4F no software double arithmetic.
+# The same post-link checks as the target check programs: no heap, on the
+# single-precision M4F no software double arithmetic, and on the FPU-less M3 (Q31.32) no
+# software floating point of either width anywhere in the image.
 set(soft_double ignore)
+set(soft_float ignore)
 if(MOMENTA_TARGET_SCALAR STREQUAL "float")
   set(soft_double forbid)
+elseif(MOMENTA_TARGET_NAME STREQUAL "cortex-m3")
+  set(soft_float forbid)
+  # The canary of that check: a float and a double multiply must be caught.
+  add_executable(soft_float_canary canary/soft_float_canary.c)
+  set_target_properties(soft_float_canary PROPERTIES SUFFIX .elf)
+  target_link_libraries(soft_float_canary PRIVATE momenta_cortex_m_startup)
+  target_compile_options(soft_float_canary PRIVATE -Wall -Wextra -Werror)
+  target_link_options(soft_float_canary PRIVATE -nostartfiles -L${MOMENTA_CORTEX_M_LD_DIR}
+                      -T ${MOMENTA_CORTEX_M_LD_DIR}/${board}.ld)
+  set(canary_stamp ${CMAKE_CURRENT_BINARY_DIR}/soft_float_canary.checked)
+  add_custom_command(OUTPUT ${canary_stamp}
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DELF=$<TARGET_FILE:soft_float_canary>
+            -DEXPECT_SOFT_FLOAT=ON -DSTAMP=${canary_stamp}
+            -P ${PROJECT_SOURCE_DIR}/toolchains/target_check/check_elf.cmake
+    DEPENDS soft_float_canary ${PROJECT_SOURCE_DIR}/toolchains/target_check/check_elf.cmake
+    COMMENT "target check: soft_float_canary (must be caught)"
+    VERBATIM)
+  add_custom_target(soft_float_canary_check ALL DEPENDS ${canary_stamp})
 endif()
 set(stamp ${CMAKE_CURRENT_BINARY_DIR}/momenta_firmware.checked)
 add_custom_command(OUTPUT ${stamp}
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DELF=$<TARGET_FILE:momenta_firmware> -DMAP=${map}
-          -DSOFT_DOUBLE=${soft_double} -DSTAMP=${stamp}
+          -DSOFT_DOUBLE=${soft_double} -DSOFT_FLOAT=${soft_float} -DSTAMP=${stamp}
           -P ${PROJECT_SOURCE_DIR}/toolchains/target_check/check_elf.cmake
   DEPENDS momenta_firmware ${PROJECT_SOURCE_DIR}/toolchains/target_check/check_elf.cmake
   COMMENT "target check: momenta_firmware"

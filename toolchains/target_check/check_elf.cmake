@@ -13,6 +13,13 @@
 # SOFT_DOUBLE=forbid fails when any of them is linked; EXPECT_SOFT_DOUBLE=ON inverts it
 # (the soft-double canary must be caught).
 #
+# Soft float: on a core without any FPU (Cortex-M3, Q31.32 fixed point) no floating point at
+# all: SOFT_FLOAT=forbid fails when any software float or double helper is linked
+# (__aeabi_f* / __aeabi_d*, integer<->float conversions __aeabi_*2f / *2d, libgcc's
+# __*sf* / __*df* forms). The ELF is the whole image, so this is stronger than "not in the
+# per-cycle path". EXPECT_SOFT_FLOAT=ON inverts it (the soft-float canary must be caught:
+# both __aeabi_fmul and __aeabi_dmul).
+#
 # Writes STAMP on success (so a failed check is re-run by the next build).
 cmake_minimum_required(VERSION 3.25)
 foreach(var NM ELF STAMP)
@@ -42,7 +49,10 @@ list(REMOVE_DUPLICATES symbols)
 set(heap_regex "^(malloc|free|calloc|realloc|reallocf|reallocarray|memalign|aligned_alloc|posix_memalign|valloc|pvalloc|_malloc_r|_free_r|_calloc_r|_realloc_r|_memalign_r|_sbrk|_sbrk_r|sbrk|__cxa_allocate_exception|_Znwj.*|_Znwm.*|_Znaj.*|_Znam.*|_ZdlPv.*|_ZdaPv.*)$")
 set(soft_double_regex "^(__aeabi_(dadd|dsub|drsub|dmul|ddiv|drdiv|dneg|dcmpeq|dcmplt|dcmple|dcmpge|dcmpgt|dcmpun|cdcmpeq|cdcmple|cdrcmple|f2d|d2f|i2d|ui2d|l2d|ul2d|d2iz|d2uiz|d2lz|d2ulz)|__(add|sub|mul|div|neg)df3|__extendsfdf2|__truncdfsf2)$")
 
+set(soft_float_regex "^(__aeabi_[fd][a-z0-9]+|__aeabi_[a-z0-9]+2[fd]|__(add|sub|mul|div|neg|extend|trunc|fix|fixuns|float|floatun|cmp|eq|ne|lt|le|gt|ge|unord)[a-z]*[sd]f[0-9]*)$")
+
 set(heap_found "")
+set(soft_float_found "")
 set(soft_double_found "")
 foreach(name IN LISTS symbols)
   if(name MATCHES "${heap_regex}")
@@ -50,6 +60,9 @@ foreach(name IN LISTS symbols)
   endif()
   if(name MATCHES "${soft_double_regex}")
     list(APPEND soft_double_found ${name})
+  endif()
+  if(name MATCHES "${soft_float_regex}")
+    list(APPEND soft_float_found ${name})
   endif()
 endforeach()
 
@@ -117,12 +130,29 @@ elseif(soft_double_found AND SOFT_DOUBLE STREQUAL "forbid")
   set(failed TRUE)
 endif()
 
+if(EXPECT_SOFT_FLOAT)
+  if(NOT soft_float_found MATCHES "__aeabi_fmul" OR NOT soft_float_found MATCHES "__aeabi_dmul")
+    message(NOTICE "${elf_name}: soft-float canary: __aeabi_fmul and __aeabi_dmul NOT both detected -- the check is blind")
+    set(failed TRUE)
+  else()
+    list(JOIN soft_float_found " " names)
+    message(STATUS "${elf_name}: soft-float canary caught as expected: ${names}")
+  endif()
+elseif(soft_float_found AND SOFT_FLOAT STREQUAL "forbid")
+  explain_symbols(why ${soft_float_found})
+  list(JOIN soft_float_found " " names)
+  message(NOTICE "${elf_name}: SOFTWARE FLOATING POINT LINKED on a core without FPU: ${names}\n${why}")
+  set(failed TRUE)
+endif()
+
 if(failed)
   file(REMOVE ${STAMP})
   message(FATAL_ERROR "${elf_name}: target check failed (see above)")
 endif()
-if(NOT EXPECT_HEAP AND NOT EXPECT_SOFT_DOUBLE)
-  if(SOFT_DOUBLE STREQUAL "forbid")
+if(NOT EXPECT_HEAP AND NOT EXPECT_SOFT_DOUBLE AND NOT EXPECT_SOFT_FLOAT)
+  if(SOFT_FLOAT STREQUAL "forbid")
+    message(STATUS "${elf_name}: no heap symbols, no software float or double arithmetic linked")
+  elseif(SOFT_DOUBLE STREQUAL "forbid")
     message(STATUS "${elf_name}: no heap symbols, no software double arithmetic linked")
   else()
     message(STATUS "${elf_name}: no heap symbols linked")

@@ -31,8 +31,13 @@ add_custom_target(momenta_firmware_inputs ALL DEPENDS ${inputs})
 # builds have none; vectorised reductions would sum in another order).
 # momenta-firmware-host-<scalar>[-velocity]: -velocity is the velocity-given image's
 # reference (MOMENTA_FIRMWARE_VELOCITY_GIVEN=1, platform/cortex_m/firmware/momenta_cycle.h).
-foreach(variant double float double-velocity float-velocity)
+# q31_32: the Cortex-M3 image's cycle in Q31.32 (momenta::Q31_32): integer arithmetic, so the
+# target must equal it bit for bit.
+foreach(variant double float q31_32 double-velocity float-velocity)
   string(REPLACE "-velocity" "" scalar ${variant})
+  if(scalar STREQUAL "q31_32")
+    set(scalar momenta::Q31_32)
+  endif()
   if(variant MATCHES "-velocity$")
     set(velocity_given 1)
   else()

@@ -79,11 +79,22 @@ struct Run {
   std::exit(2);
 }
 
-double decode(const std::string& hex, bool is_double, const std::string& path, int line) {
-  if (hex.size() != (is_double ? 16u : 8u) || hex.find_first_not_of("0123456789abcdef") != std::string::npos)
-    unreadable(path, line, "'" + hex + "' is not a " + (is_double ? "16" : "8") + "-digit IEEE-754 bit pattern");
+// One scalar of a C record: IEEE-754 bits (double: 16 digits, float: 8) or, for q31_32, the
+// raw two's complement integer of Q31.32 (16 digits; value = raw * 2^-32, exact in double
+// only up to 2^53 raw, i.e. |x| < 2^21: the residuals and velocities are far below).
+double decode(const std::string& hex, const std::string& scalar, const std::string& path, int line) {
+  const bool wide = scalar != "float";
+  if (hex.size() != (wide ? 16u : 8u) || hex.find_first_not_of("0123456789abcdef") != std::string::npos)
+    unreadable(path, line, "'" + hex + "' is not a " + (wide ? "16" : "8") + "-digit " +
+                               (scalar == "q31_32" ? "Q31.32 raw integer" : "IEEE-754 bit pattern"));
   const unsigned long long bits = std::strtoull(hex.c_str(), nullptr, 16);
-  if (is_double) {
+  if (scalar == "q31_32") {
+    std::int64_t raw;
+    const std::uint64_t b = bits;
+    std::memcpy(&raw, &b, sizeof raw);
+    return std::ldexp(static_cast<double>(raw), -32);
+  }
+  if (wide) {
     double d;
     const std::uint64_t b = bits;
     std::memcpy(&d, &b, sizeof d);
@@ -111,7 +122,7 @@ Run read_run(const std::string& path) {
     if (tag == "M") {
       if (!(s >> run.robot >> run.scalar >> run.dof >> run.samples >> run.contact_sample >> run.contact_body))
         unreadable(path, n, "malformed M record: " + text);
-      if (run.scalar != "double" && run.scalar != "float") unreadable(path, n, "unknown scalar '" + run.scalar + "'");
+      if (run.scalar != "double" && run.scalar != "float" && run.scalar != "q31_32") unreadable(path, n, "unknown scalar '" + run.scalar + "'");
     } else if (tag == "C") {
       if (run.dof <= 0) unreadable(path, n, "C record before the M record");
       Record r;
@@ -123,19 +134,19 @@ Run read_run(const std::string& path) {
       for (int j = 0; j < run.dof; ++j) {
         if (!(s >> word)) unreadable(path, n, "C record: too few residuals");
         r.r_bits.push_back(word);
-        r.r.push_back(decode(word, run.scalar == "double", path, n));
+        r.r.push_back(decode(word, run.scalar, path, n));
       }
       if (!(s >> word) || word != "v") unreadable(path, n, "C record: no 'v' after the residuals");
       for (int j = 0; j < run.dof; ++j) {
         if (!(s >> word)) unreadable(path, n, "C record: too few velocities");
         r.v_bits.push_back(word);
-        r.v.push_back(decode(word, run.scalar == "double", path, n));
+        r.v.push_back(decode(word, run.scalar, path, n));
       }
       if (s >> word) unreadable(path, n, "C record: trailing '" + word + "'");
       run.records.push_back(r);
     } else if (tag == "X") {
       std::string word;
-      while (s >> word) run.contact_torque_end.push_back(decode(word, true, path, n));
+      while (s >> word) run.contact_torque_end.push_back(decode(word, "double", path, n));
       if (static_cast<int>(run.contact_torque_end.size()) != run.dof)
         unreadable(path, n, "X record: expected " + std::to_string(run.dof) + " contact torques");
     } else if (tag == "T" || tag == "S") {

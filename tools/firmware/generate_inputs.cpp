@@ -26,6 +26,8 @@
 // The file is written to FILE.tmp and renamed: never a half-written header. Errors (bad
 // arguments, a trajectory outside the joint limits, a contact that would not be
 // isolable) name the argument or the joint and exit 2.
+#include <momenta/fixed_point.h>  // first: core/ templates see the Fixed overloads
+
 #include MOMENTA_DEFAULT_ROBOT_HEADER
 
 #include <momenta/pipeline/collision_pipeline.h>
@@ -105,6 +107,18 @@ void put_row(std::FILE* f, const Vector& v, bool as_float) {
     } else {
       std::fprintf(f, "%s%a", j ? ", " : "", v(j));
     }
+  }
+  std::fputs("},\n", f);
+}
+
+// One row as the raw integers of Q31.32 (the Cortex-M3 image reads them: no conversion from
+// double on the target). Round to nearest (Fixed's own conversion); the values were checked
+// to fit the format before the file was opened (main).
+void put_row_q31(std::FILE* f, const Vector& v) {
+  std::fputs("    {", f);
+  for (int j = 0; j < N; ++j) {
+    const momenta::Q31_32 x(v(j));
+    std::fprintf(f, "%s%lldll", j ? ", " : "", static_cast<long long>(x.raw()));
   }
   std::fputs("},\n", f);
 }
@@ -257,6 +271,17 @@ int main(int argc, char** argv) {
   const Vector lag_term = lagged - last_contact_torque;
   const Vector observer_term = r_reference - lagged;
 
+  // Every Q31.32 table value must fit the format (|x| < 2^31): checked before anything is
+  // written, so a failure leaves no file behind.
+  momenta::fixed_point::clear_saturation();
+  for (const auto* rows : {&q_rows, &tau_rows, &qd_rows}) {
+    for (const Vector& row : *rows) {
+      for (int j = 0; j < N; ++j) (void)momenta::Q31_32(row(j));
+    }
+  }
+  (void)momenta::Q31_32(dt);
+  if (momenta::fixed_point::saturation_occurred()) fail("a scripted q, qd, tau or dt does not fit Q31.32 (|x| < 2^31)");
+
   const std::string tmp = out + ".tmp";
   std::FILE* f = std::fopen(tmp.c_str(), "w");
   if (!f) fail("cannot write '" + tmp + "': " + std::strerror(errno));
@@ -271,8 +296,10 @@ int main(int argc, char** argv) {
   std::fprintf(f, "constexpr const char* kRobotName = \"%s\";\nconstexpr int kDof = %d;\nconstexpr int kSamples = %ld;\n",
                Robot::kName, N, samples);
   std::fprintf(f, "constexpr int kContactSample = %ld;\nconstexpr int kContactBody = %ld;\n", contact_sample, contact_body);
-  std::fprintf(f, "constexpr double kDt = %a;\nconstexpr float kDtFloat = %af;\n\n", dt,
+  std::fprintf(f, "constexpr double kDt = %a;\nconstexpr float kDtFloat = %af;\n", dt,
                static_cast<double>(static_cast<float>(dt)));
+  std::fprintf(f, "// dt and the kQ31 tables: raw Q31.32 integers (value = raw * 2^-32), round to nearest.\n"
+               "constexpr long long kDtQ31 = %lldll;\n\n", static_cast<long long>(momenta::Q31_32(dt).raw()));
   // The contact torque of the last interval as IEEE-754 bits: the image prints them (X
   // record) without any floating-point operation, for the comparer's scenario check.
   std::fputs("// tau_K = J_K^T F over the last interval [Nm], as the bits of doubles.\n"
@@ -306,6 +333,13 @@ int main(int argc, char** argv) {
     std::fprintf(f, "constexpr %s %s[kSamples][kDof] = {\n", as_float ? "float" : "double", names[table]);
     const auto& rows = table % 3 == 0 ? q_rows : table % 3 == 1 ? tau_rows : qd_rows;
     for (const Vector& row : rows) put_row(f, row, as_float);
+    std::fputs("};\n\n", f);
+  }
+  const char* q31_names[3] = {"kQQ31", "kTauQ31", "kQdQ31"};
+  for (int table = 0; table < 3; ++table) {
+    std::fprintf(f, "constexpr long long %s[kSamples][kDof] = {\n", q31_names[table]);
+    const auto& rows = table == 0 ? q_rows : table == 1 ? tau_rows : qd_rows;
+    for (const Vector& row : rows) put_row_q31(f, row);
     std::fputs("};\n\n", f);
   }
   std::fputs("}  // namespace momenta_firmware_inputs\n", f);

@@ -3,7 +3,7 @@
 # checks its output against the host build of the same source on the same inputs, and
 # prints its footprint and the instructions executed per control cycle (README.md).
 #
-#   tools/firmware/run_firmware.sh --target cortex-m7|cortex-m4f [--host-build DIR]
+#   tools/firmware/run_firmware.sh --target cortex-m7|cortex-m4f|cortex-m3 [--host-build DIR]
 #                                  [--cross-build DIR] [--no-host-build] [--timeout SECONDS]
 #                                  [--velocity-given]
 #                                  [--urdf FILE --root LINK --tip LINK [--config FILE]
@@ -28,6 +28,8 @@
 # cortex-m7  (qemu -M mps2-an500, double): bit for bit against the host double build.
 # cortex-m4f (qemu -M mps2-an386, float):  bit for bit against the host float build, and
 #            within R_TOL_FLOAT / V_TOL_FLOAT of the host double build.
+# cortex-m3  (qemu -M mps2-an385, no FPU, Q31.32): bit for bit against the host Q31.32 build,
+#            and within the derived error bound of the host double build (docs/fixed_point.md).
 # The image runs twice (with the instruction-counting plugin): the per-cycle counts of the
 # two runs must be identical. Exit 0 when every check passes, 1 on a failed check, 2 on a
 # usage or environment error (named).
@@ -71,8 +73,12 @@ done
 case "$target" in
   cortex-m7) machine=mps2-an500 scalar=double ;;
   cortex-m4f) machine=mps2-an386 scalar=float ;;
-  *) die "--target must be cortex-m7 or cortex-m4f (got '${target}')" ;;
+  cortex-m3) machine=mps2-an385 scalar=q31_32 ;;
+  *) die "--target must be cortex-m7, cortex-m4f or cortex-m3 (got '${target}')" ;;
 esac
+if [[ "$target" == cortex-m3 ]] && ((velocity_given)); then
+  die "--velocity-given: there is no velocity-given Q31.32 image (cortex-m3 runs the full cycle only)"
+fi
 [[ "$timeout_s" =~ ^[0-9]+$ ]] || die "--timeout: not a number of seconds: '$timeout_s'"
 # absolute: the cross tree reads the generated inputs from the host tree
 if ((build_host)); then mkdir -p "$host_build"; fi
@@ -150,7 +156,7 @@ if ((build_host)); then
   fi
   log "building the host tools (inputs, reference, comparer, plugin)"
   cmake --build "$host_build" -j "$JOBS" --target momenta_firmware_inputs momenta-firmware-host-double$variant \
-    momenta-firmware-host-float$variant momenta-firmware-compare momenta-qemu-insn >&2 || die "host build failed"
+    momenta-firmware-host-$scalar$variant momenta-firmware-compare momenta-qemu-insn >&2 || die "host build failed"
 fi
 for f in "$inputs" "$fw/momenta-firmware-host-$scalar$variant" "$fw/momenta-firmware-compare" "$fw/libmomenta-qemu-insn.so"; do
   [[ -e "$f" ]] || die "$f is missing: build the host tree first (without --no-host-build)"
@@ -168,7 +174,9 @@ if [[ ! -f "$cross_build/build.ninja" ]] ||
     { cat "$cross_build.configure.log" >&2; die "$target: configure failed"; }
 fi
 log "$target: building the image"
-cmake --build "$cross_build" -j "$JOBS" --target momenta_firmware_check fault_canary exit_canary >&2 ||
+extra_targets=()
+[[ "$target" == cortex-m3 ]] && extra_targets=(soft_float_canary_check)
+cmake --build "$cross_build" -j "$JOBS" --target momenta_firmware_check fault_canary exit_canary "${extra_targets[@]+"${extra_targets[@]}"}" >&2 ||
   die "$target: image build or target check failed"
 elf="$cross_build/platform/cortex_m/momenta_firmware.elf"
 
@@ -238,6 +246,14 @@ if [[ "$scalar" == float ]]; then
   log "$target: comparing (float target vs host double: |dr| <= $R_TOL_FLOAT Nm, |dv| <= $V_TOL_FLOAT rad/s)"
   "$fw/momenta-firmware-compare" --reference "$run/host-double.txt" --target "$run/target.1.txt" \
     --r-tol "$R_TOL_FLOAT" --v-tol "$V_TOL_FLOAT" "${compare_mode[@]}" >&2 || status=1
+elif [[ "$scalar" == q31_32 ]]; then
+  # The bound is the comparer's own error budget of Q31.32 against double (--budget q31_32:
+  # input quantisation, rounding per operation through the model's expression graph and the
+  # stages, the integrators' growth over the run; compare.cpp), not a measured figure.
+  "$fw/momenta-firmware-host-double" >"$run/host-double.txt" || { log "host double reference exited non-zero"; status=1; }
+  log "$target: comparing (Q31.32 target vs host double within the stated error budget)"
+  "$fw/momenta-firmware-compare" --reference "$run/host-double.txt" --target "$run/target.1.txt" \
+    --budget q31_32 >&2 || status=1
 fi
 if ! cmp -s "$run/target.1.txt" "$run/target.2.txt"; then
   log "$target: FAIL: the two runs printed different records"; status=1

@@ -4,16 +4,20 @@
 // the target image (board_cortex_m.cpp) and the host reference (tools/firmware/host_board.cpp).
 //
 // Build definitions: MOMENTA_ROBOT=<id>, MOMENTA_ROBOT_HEADER=<momenta/robots/<id>.h>,
-// MOMENTA_SCALAR=double|float, MOMENTA_FIRMWARE_VELOCITY_GIVEN=0|1 (1: the scripted velocity
+// MOMENTA_SCALAR=double|float|momenta::Q31_32 (the Cortex-M3 image: the whole cycle in Q31.32
+// fixed point, inputs read as raw integers), MOMENTA_FIRMWARE_VELOCITY_GIVEN=0|1 (1: the scripted velocity
 // is given, no observer; momenta_cycle.h). Output (tools/firmware/README.md "Record format"):
 //   M <robot> <scalar> <dof> <samples> <contact_sample> <contact_body>   once
 //   X <tau_K,0 .. tau_K,N-1 over the last interval: double bits>          once
 //   C ...                                                                per cycle
+//     (scalars as IEEE bits for double/float, as the raw two's complement integer for Q31.32)
 //   T <k> <ticks>                                                        per cycle, target only
 //   S <peak stack bytes> <stack reserve bytes>                           once, target only
 //   E <cycles> <failed cycles> <OR of all fault words, hex>              once
 // Exit status: 0 when every stage of every cycle returned kOk, 1 otherwise (all records
 // are still printed), 2 when the inputs do not belong to this robot or a line overflowed.
+#include <momenta/fixed_point.h>  // first: core/ templates must see the Fixed overloads
+
 #include MOMENTA_ROBOT_HEADER
 
 #include "board.h"
@@ -36,42 +40,47 @@ namespace inputs = momenta_firmware_inputs;
 static_assert(inputs::kDof == Robot::kDof, "momenta_firmware_inputs.h was generated for another robot");
 static_assert(inputs::kSamples >= 2, "at least one cycle after the initial sample");
 
-constexpr const char* kScalarName = std::is_same<S, double>::value ? "double" : "float";
+constexpr bool kQ31 = std::is_same<S, momenta::Q31_32>::value;
+static_assert(std::is_same<S, double>::value || std::is_same<S, float>::value || kQ31,
+              "MOMENTA_SCALAR must be double, float or momenta::Q31_32");
+constexpr const char* kScalarName = std::is_same<S, double>::value ? "double" : kQ31 ? "q31_32" : "float";
 
-// Sample k of the scripted inputs in S (float images read the float tables: no conversion
-// at run time).
+// One scripted value in T from its three tables (double, float, raw Q31.32): no conversion
+// at run time (float images read the float tables, Q31.32 images the raw integers). A
+// template, so only the branch of T is instantiated.
+template <class T>
+T pick(double d, float f, long long raw) {
+  if constexpr (std::is_same<T, double>::value) {
+    (void)f;
+    (void)raw;
+    return d;
+  } else if constexpr (std::is_same<T, float>::value) {
+    (void)d;
+    (void)raw;
+    return f;
+  } else {
+    (void)d;
+    (void)f;
+    return T::from_raw(raw);
+  }
+}
+
+// Sample k of the scripted inputs in S.
 void load(int k, Vector& q, Vector& tau) {
   for (int j = 0; j < Robot::kDof; ++j) {
-    if constexpr (std::is_same<S, double>::value) {
-      q(j) = inputs::kQ[k][j];
-      tau(j) = inputs::kTau[k][j];
-    } else {
-      q(j) = inputs::kQFloat[k][j];
-      tau(j) = inputs::kTauFloat[k][j];
-    }
+    q(j) = pick<S>(inputs::kQ[k][j], inputs::kQFloat[k][j], inputs::kQQ31[k][j]);
+    tau(j) = pick<S>(inputs::kTau[k][j], inputs::kTauFloat[k][j], inputs::kTauQ31[k][j]);
   }
 }
 
 #if MOMENTA_FIRMWARE_VELOCITY_GIVEN
 // The velocity-given image (momenta_cycle.h): the scripted exact velocity at t_k.
 void load_velocity(int k, Vector& qd) {
-  for (int j = 0; j < Robot::kDof; ++j) {
-    if constexpr (std::is_same<S, double>::value) {
-      qd(j) = inputs::kQd[k][j];
-    } else {
-      qd(j) = inputs::kQdFloat[k][j];
-    }
-  }
+  for (int j = 0; j < Robot::kDof; ++j) qd(j) = pick<S>(inputs::kQd[k][j], inputs::kQdFloat[k][j], inputs::kQdQ31[k][j]);
 }
 #endif
 
-S sample_time() {
-  if constexpr (std::is_same<S, double>::value) {
-    return inputs::kDt;
-  } else {
-    return inputs::kDtFloat;
-  }
-}
+S sample_time() { return pick<S>(inputs::kDt, inputs::kDtFloat, inputs::kDtQ31); }
 
 // Static: the pipeline's state lives in .bss, not on the stack.
 momenta::firmware::Cycle<Robot, S> g_cycle;

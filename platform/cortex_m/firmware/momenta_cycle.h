@@ -24,6 +24,7 @@
 #include "board.h"
 
 #include <momenta/faults.h>
+#include <momenta/fixed_point.h>  // before the pipeline: its templates must see the Fixed overloads
 #include <momenta/pipeline/collision_pipeline.h>
 #include <momenta/scalar.h>
 
@@ -162,6 +163,8 @@ class LineWriter {
     std::memcpy(&bits, &x, sizeof bits);
     put_hex(bits, 8);
   }
+  // Q31.32: the raw two's complement integer (16 hex digits; value = raw * 2^-32).
+  void put_bits(Q31_32 x) { put_hex(static_cast<std::uint64_t>(x.raw()), 16); }
   const char* c_str() const { return text_; }
   bool overflowed() const { return overflow_; }
 

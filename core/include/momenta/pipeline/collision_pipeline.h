@@ -61,6 +61,7 @@
 #include <momenta/residuals/momentum_residual.h>
 #include <momenta/scalar.h>
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 
@@ -327,6 +328,19 @@ class CollisionPipeline {
   bool started_ = false;
 };
 
+namespace pipeline_detail {
+// The rated torque per joint: the URDF effort limit, 100 Nm/N where none is given.
+template <class Robot, class S>
+constexpr std::array<S, Robot::kDof> rated_torques() {
+  std::array<S, Robot::kDof> r{};
+  for (std::size_t j = 0; j < r.size(); ++j) {
+    const double e = Robot::kEffortLimit[j];
+    r[j] = S(e > 0.0 ? e : 100.0);
+  }
+  return r;
+}
+}  // namespace pipeline_detail
+
 // The seed's rules for Robot at sample period T (default 1 ms, 1 kHz):
 //   - K_I = 25/s on every joint ("5-10 % of the rated torque with K_I = 25", seed slide
 //     "Collision detection in industrial robots");
@@ -349,11 +363,11 @@ CollisionPipelineParams<Robot, S> default_params(S period_s = scalar::from_doubl
   p.period_s = period_s;
   p.observer.gain_per_s = scalar::from_double<S>(200.0);
   p.residual = P::Residual::Params::uniform(scalar::from_double<S>(25.0));
+  // Converted at compile time: on a core without FPU (Q31.32 image) a run-time conversion
+  // from double would link the software double library (the image's ELF check forbids it).
+  static constexpr std::array<S, Robot::kDof> kRated = pipeline_detail::rated_torques<Robot, S>();
   typename P::Vector rated;
-  for (int j = 0; j < Robot::kDof; ++j) {
-    const double e = Robot::kEffortLimit[static_cast<std::size_t>(j)];
-    rated(j) = scalar::from_double<S>(e > 0.0 ? e : 100.0);
-  }
+  for (int j = 0; j < Robot::kDof; ++j) rated(j) = kRated[static_cast<std::size_t>(j)];
   p.detector = P::Detector::Params::from_rated_torque(rated, scalar::from_double<S>(0.05), scalar::from_double<S>(0.10),
                                                        scalar::from_double<S>(1.0), scalar::from_double<S>(2.0));
   p.isolator.significance_threshold = p.detector.cruising.contact;
