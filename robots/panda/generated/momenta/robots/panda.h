@@ -147,6 +147,28 @@ struct panda {
     static constexpr int cycle_terms = 2025;
   };
 
+  // Fixed-point proof (momenta-codegen, codegen/src/fixed_point_bounds.h): interval enclosures
+  // of every intermediate of residual_terms and cycle_terms for q within the joint limits and
+  // |qd| within the velocity limits (unbounded when a limit is missing or a divisor's
+  // enclosure contains 0), and per residual_terms output its enclosure |max| and the Q31.32
+  // rounding error bound with q and qd quantised to Q31.32 (-1: no bound).
+  struct FixedPointBounds {
+    static constexpr bool kResidualTermsBounded = true;
+    static constexpr int kResidualTermsNodes = 676;
+    static constexpr int kResidualTermsUnboundedNodes = 0;
+    static constexpr double kResidualTermsMaxAbs = 2114.5854374955284;  // over the bounded nodes
+    static constexpr bool kCycleTermsBounded = false;
+    static constexpr int kCycleTermsNodes = 2025;
+    static constexpr int kCycleTermsUnboundedNodes = 198;  // first one: a division by an enclosure containing 0
+    static constexpr double kCycleTermsMaxAbs = 12536.621565560088;  // over the bounded nodes
+    static constexpr std::array<double, kDof> kPMaxAbs = {{534.8661235160254, 401.1012677373148, 133.70553768670447, 98.49663850635572, 10.795554152040841, 6.411716902244335, 0.5092244508315078}};
+    static constexpr std::array<double, kDof> kGMaxAbs = {{1640.826297426321, 1253.382468483176, 387.58544974734696, 295.560166576139, 25.907491529696586, 16.873679180762608, 0.8517440027320188}};
+    static constexpr std::array<double, kDof> kSTqdMaxAbs = {{0.0, 1163.2902346244614, 1744.4351025188823, 1538.7715016704515, 2114.5854374955284, 1435.6027265881603, 1166.2576785787473}};
+    static constexpr std::array<double, kDof> kPErrorQ31 = {{5.895073702742708e-06, 3.9725686700280715e-06, 1.360331639886199e-06, 8.719517062794309e-07, 1.6295157337796873e-07, 8.554548477429162e-08, 2.2294086715462478e-08}};
+    static constexpr std::array<double, kDof> kGErrorQ31 = {{1.6020663051663612e-05, 1.0945722796640338e-05, 3.355716890971744e-06, 2.198403116776115e-06, 2.5853344157520066e-07, 1.3584222170989838e-07, 2.291725828268343e-08}};
+    static constexpr std::array<double, kDof> kSTqdErrorQ31 = {{0.0, 1.294523403360522e-05, 1.8539141930083893e-05, 1.7226554137933193e-05, 2.2379639802401434e-05, 1.680700952252418e-05, 1.413705262837337e-05}};
+  };
+
   // Geometric Jacobian (root frame, linear rows first) of the point T_body(q) * point_in_body.
   // body -1 (root) gives zeros. Returns false (J zeroed) when body is out of range.
   template <class S>

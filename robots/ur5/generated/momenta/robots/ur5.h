@@ -140,6 +140,28 @@ struct ur5 {
     static constexpr int cycle_terms = 1174;
   };
 
+  // Fixed-point proof (momenta-codegen, codegen/src/fixed_point_bounds.h): interval enclosures
+  // of every intermediate of residual_terms and cycle_terms for q within the joint limits and
+  // |qd| within the velocity limits (unbounded when a limit is missing or a divisor's
+  // enclosure contains 0), and per residual_terms output its enclosure |max| and the Q31.32
+  // rounding error bound with q and qd quantised to Q31.32 (-1: no bound).
+  struct FixedPointBounds {
+    static constexpr bool kResidualTermsBounded = true;
+    static constexpr int kResidualTermsNodes = 431;
+    static constexpr int kResidualTermsUnboundedNodes = 0;
+    static constexpr double kResidualTermsMaxAbs = 702.4823280000016;  // over the bounded nodes
+    static constexpr bool kCycleTermsBounded = false;
+    static constexpr int kCycleTermsNodes = 1174;
+    static constexpr int kCycleTermsUnboundedNodes = 126;  // first one: a division by an enclosure containing 0
+    static constexpr double kCycleTermsMaxAbs = 3889.402704917846;  // over the bounded nodes
+    static constexpr std::array<double, kDof> kPMaxAbs = {{120.99436365349185, 104.9803771955447, 35.683621127202, 4.902240823251451, 0.9670823598672883, 0.003320467085303565}};
+    static constexpr std::array<double, kDof> kGMaxAbs = {{391.4013158975533, 463.29673543034517, 147.24548840534433, 16.32833182634404, 3.174674356944007, 0.0}};
+    static constexpr std::array<double, kDof> kSTqdMaxAbs = {{0.0, 380.01353179222275, 511.17922751733846, 552.1338646809955, 526.8795799386507, 181.35602897457315}};
+    static constexpr std::array<double, kDof> kPErrorQ31 = {{1.1379225826598367e-06, 6.952666645296679e-07, 2.380920666567681e-07, 5.9377248161965996e-08, 2.433313944589118e-08, 3.0508216728205393e-09}};
+    static constexpr std::array<double, kDof> kGErrorQ31 = {{3.4707178133023804e-06, 2.9274062342600625e-06, 9.053248742468993e-07, 1.4113723230119835e-07, 4.073609381811271e-08, 0.0}};
+    static constexpr std::array<double, kDof> kSTqdErrorQ31 = {{0.0, 3.6010358102623918e-06, 4.602739680343752e-06, 4.769320473146049e-06, 4.739903631774138e-06, 2.3086342737853985e-06}};
+  };
+
   // Geometric Jacobian (root frame, linear rows first) of the point T_body(q) * point_in_body.
   // body -1 (root) gives zeros. Returns false (J zeroed) when body is out of range.
   template <class S>
