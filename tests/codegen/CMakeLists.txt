@@ -15,3 +15,13 @@ add_test(NAME codegen_cli_bad_input
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh $<TARGET_FILE:momenta-codegen>
           ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${CMAKE_CURRENT_BINARY_DIR}/cli_scratch)
 set_tests_properties(codegen_cli_bad_input PROPERTIES LABELS codegen)
+
+# The generator's fixed-point proof (codegen/src/fixed_point_bounds.h): enclosures checked by
+# sampling the Panda's residual-term graph at and within its limits, Q31.32 rounding bounds
+# checked against an evaluation in core's Fixed.
+momenta_add_cpputest(codegen_fixed_point_bounds
+  SOURCES test_fixed_point_bounds.cpp
+  LIBS momenta_codegen_lib momenta_core
+  LABELS codegen)
+target_compile_definitions(codegen_fixed_point_bounds PRIVATE
+  MOMENTA_PANDA_URDF="${PROJECT_SOURCE_DIR}/robots/panda/panda.urdf")

@@ -1,0 +1,234 @@
+// The fixed-point proof of the generator (codegen/src/fixed_point_bounds.h) against
+// independent evaluations of the same expression graph:
+//  - enclosures: every node's exact value (the graph evaluated in double) at states on the
+//    boundary of the box (each joint at a limit, each velocity at +-its limit) and inside it
+//    lies within its interval; and the same check, given a box half as wide in qd, is seen to
+//    fail (so the sampling does reach the limits and the check is not blind);
+//  - rounding: the graph evaluated in momenta::Q31_32 (core's Fixed, the firmware's
+//    arithmetic) differs from the double evaluation by at most the node's error bound;
+//  - the Panda's momentum-residual terms (p, g, S^T qd: what residual_terms evaluates) are
+//    bounded, and the LDL^T part of cycle_terms is reported unbounded (its divisors'
+//    enclosures contain 0), so a build relying on it must not claim a proof.
+#include <momenta/fixed_point.h>
+
+#include "chain.h"
+#include "dynamics_algorithms.h"
+#include "fixed_point_bounds.h"
+#include "symbolic.h"
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <CppUTest/TestHarness.h>
+
+namespace cg = momenta::codegen;
+namespace sym = momenta::codegen::sym;
+using momenta::Q31_32;
+
+namespace {
+
+struct Built {
+  sym::Graph g;
+  std::vector<int> residual_outputs;  // p, g, S^T qd
+  std::vector<int> ldl_outputs;       // D^-1 of the LDL^T of M
+  cg::Chain chain;
+};
+
+void build(Built& b) {
+  cg::ChainRequest req;
+  req.urdf_path = MOMENTA_PANDA_URDF;
+  req.root_link = "panda_link0";
+  req.tip_link = "panda_link8";
+  cg::InputError err;
+  CHECK_TRUE_TEXT(cg::load_chain(req, b.chain, err), "the Panda URDF must load");
+  sym::GraphScope scope(b.g);
+  const int n = static_cast<int>(b.chain.joints.size());
+  std::vector<sym::Sym> q, qd;
+  for (int i = 0; i < n; ++i) q.push_back(sym::Sym::variable("q(" + std::to_string(i) + ")"));
+  for (int i = 0; i < n; ++i) qd.push_back(sym::Sym::variable("qd(" + std::to_string(i) + ")"));
+  cg::ChainAlgorithms<sym::Sym> alg(b.chain, q);
+  std::vector<sym::Sym> p, stqd;
+  alg.momentum_and_christoffel_transpose_qd(qd, p, stqd);
+  const std::vector<sym::Sym> zero(static_cast<std::size_t>(n), sym::Sym(0.0));
+  const std::vector<sym::Sym> grav = alg.inverse_dynamics(zero, zero, Eigen::Vector3d(0.0, 0.0, -9.81));
+  for (int i = 0; i < n; ++i) {
+    b.residual_outputs.push_back(p[static_cast<std::size_t>(i)].id());
+    b.residual_outputs.push_back(grav[static_cast<std::size_t>(i)].id());
+    b.residual_outputs.push_back(stqd[static_cast<std::size_t>(i)].id());
+  }
+  // The LDL^T pivots of M as codegen's ldlt() forms them (M = L D L^T).
+  const auto M = alg.mass_matrix();
+  std::vector<std::vector<sym::Sym>> L(static_cast<std::size_t>(n), std::vector<sym::Sym>(static_cast<std::size_t>(n), sym::Sym(0.0)));
+  std::vector<sym::Sym> D(static_cast<std::size_t>(n));
+  for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
+    sym::Sym d = M[j][j];
+    for (std::size_t k = 0; k < j; ++k) d = d - L[j][k] * L[j][k] * D[k];
+    D[j] = d;
+    const sym::Sym dinv = sym::Sym(1.0) / d;
+    b.ldl_outputs.push_back(dinv.id());
+    for (std::size_t i = j + 1; i < static_cast<std::size_t>(n); ++i) {
+      sym::Sym s = M[i][j];
+      for (std::size_t k = 0; k < j; ++k) s = s - L[i][k] * L[j][k] * D[k];
+      L[i][j] = s * dinv;
+    }
+  }
+}
+
+int joint_of(const std::string& name, const std::string& base) {
+  if (name.compare(0, base.size() + 1, base + "(") != 0) return -1;
+  return std::stoi(name.substr(base.size() + 1));
+}
+
+// Every node of g evaluated in T at (q, qd).
+template <class T>
+std::vector<T> evaluate(const sym::Graph& g, const std::vector<double>& q, const std::vector<double>& qd) {
+  std::vector<T> v(static_cast<std::size_t>(g.size()));
+  for (int id = 0; id < g.size(); ++id) {
+    const sym::Node& n = g.node(id);
+    const T a = n.a >= 0 ? v[static_cast<std::size_t>(n.a)] : T();
+    const T b = n.b >= 0 ? v[static_cast<std::size_t>(n.b)] : T();
+    T r{};
+    switch (n.op) {
+      case sym::Op::kConst: r = T(n.value); break;
+      case sym::Op::kVar: {
+        const std::string& name = g.variable_name(n.var);
+        const int jq = joint_of(name, "q"), jv = joint_of(name, "qd");
+        r = T(jq >= 0 ? q[static_cast<std::size_t>(jq)] : qd[static_cast<std::size_t>(jv)]);
+        break;
+      }
+      case sym::Op::kAdd: r = a + b; break;
+      case sym::Op::kSub: r = a - b; break;
+      case sym::Op::kMul: r = a * b; break;
+      case sym::Op::kDiv: r = a / b; break;
+      case sym::Op::kNeg: r = -a; break;
+      case sym::Op::kSin: { using std::sin; using momenta::sin; r = sin(a); break; }
+      case sym::Op::kCos: { using std::cos; using momenta::cos; r = cos(a); break; }
+    }
+    v[static_cast<std::size_t>(id)] = r;
+  }
+  return v;
+}
+
+double to_double(Q31_32 x) { return x.to_double(); }
+
+struct Sampler {
+  std::uint64_t s = 12345u;
+  double uniform() {
+    s = s * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(s >> 11) / 9007199254740992.0;
+  }
+};
+
+// States: every fourth one inside the box, the others with each coordinate at a limit.
+void state(const cg::Chain& c, Sampler& rng, int k, std::vector<double>& q, std::vector<double>& qd) {
+  const std::size_t n = c.joints.size();
+  q.assign(n, 0.0);
+  qd.assign(n, 0.0);
+  for (std::size_t j = 0; j < n; ++j) {
+    const cg::ChainJoint& cj = c.joints[j];
+    const double u = rng.uniform(), w = rng.uniform();
+    if (k % 4 == 0) {
+      q[j] = cj.lower + u * (cj.upper - cj.lower);
+      qd[j] = (2.0 * w - 1.0) * cj.velocity_limit;
+    } else {
+      q[j] = u < 0.5 ? cj.lower : cj.upper;
+      qd[j] = w < 0.5 ? -cj.velocity_limit : cj.velocity_limit;
+    }
+  }
+}
+
+// Nodes whose double value left their enclosure over `samples` states (the box of `bounds`).
+int violations(const Built& b, const std::vector<cg::Interval>& bounds, int samples) {
+  Sampler rng;
+  const std::vector<char> used = cg::reachable_nodes(b.g, b.residual_outputs);
+  int bad = 0;
+  std::vector<double> q, qd;
+  for (int k = 0; k < samples; ++k) {
+    state(b.chain, rng, k, q, qd);
+    const std::vector<double> v = evaluate<double>(b.g, q, qd);
+    for (int id = 0; id < b.g.size(); ++id) {
+      if (!used[static_cast<std::size_t>(id)]) continue;
+      const cg::Interval& iv = bounds[static_cast<std::size_t>(id)];
+      // the double evaluation itself rounds: 1e-12 relative slack of the node's magnitude
+      const double slack = 1e-12 * (1.0 + iv.magnitude());
+      if (v[static_cast<std::size_t>(id)] < iv.lo - slack || v[static_cast<std::size_t>(id)] > iv.hi + slack) ++bad;
+    }
+  }
+  return bad;
+}
+
+cg::Interval box(const cg::Chain& c, const std::string& name, double qd_scale) {
+  const int jq = joint_of(name, "q"), jv = joint_of(name, "qd");
+  if (jq >= 0) return {c.joints[static_cast<std::size_t>(jq)].lower, c.joints[static_cast<std::size_t>(jq)].upper};
+  const double v = c.joints[static_cast<std::size_t>(jv)].velocity_limit * qd_scale;
+  return {-v, v};
+}
+
+}  // namespace
+
+TEST_GROUP(FixedPointBounds) {
+  Built b;
+  void setup() override { build(b); }
+};
+
+TEST(FixedPointBounds, EveryIntermediateStaysInItsEnclosureAtAndWithinTheLimits) {
+  const auto bounds = cg::interval_bounds(b.g, [&](const std::string& n) { return box(b.chain, n, 1.0); });
+  CHECK_EQUAL(0, violations(b, bounds, 400));
+}
+
+TEST(FixedPointBounds, TheSamplingCatchesATooNarrowEnclosure) {
+  // enclosures for |qd| <= half the limit: states at the full limit must leave some of them
+  const auto narrow = cg::interval_bounds(b.g, [&](const std::string& n) { return box(b.chain, n, 0.5); });
+  CHECK_TRUE(violations(b, narrow, 400) > 0);
+}
+
+TEST(FixedPointBounds, ResidualTermsAreBoundedFarBelowTheQ31Range) {
+  const auto bounds = cg::interval_bounds(b.g, [&](const std::string& n) { return box(b.chain, n, 1.0); });
+  const std::vector<char> used = cg::reachable_nodes(b.g, b.residual_outputs);
+  double worst = 0.0;
+  for (int id = 0; id < b.g.size(); ++id) {
+    if (!used[static_cast<std::size_t>(id)]) continue;
+    CHECK_TRUE(bounds[static_cast<std::size_t>(id)].bounded());
+    worst = std::fmax(worst, bounds[static_cast<std::size_t>(id)].magnitude());
+  }
+  // Q31.32 holds |x| < 2^31; the proof leaves a margin of 2^10 (the header's kMaxAbs)
+  CHECK_TRUE(worst < std::ldexp(1.0, 21));
+}
+
+TEST(FixedPointBounds, LdlPivotsAreNotProvenByPlainIntervals) {
+  const auto bounds = cg::interval_bounds(b.g, [&](const std::string& n) { return box(b.chain, n, 1.0); });
+  int unbounded = 0;
+  for (int id : b.ldl_outputs) unbounded += bounds[static_cast<std::size_t>(id)].bounded() ? 0 : 1;
+  CHECK_TRUE(unbounded > 0);
+}
+
+TEST(FixedPointBounds, Q31EvaluationWithinTheRoundingBound) {
+  const auto bounds = cg::interval_bounds(b.g, [&](const std::string& n) { return box(b.chain, n, 1.0); });
+  constexpr double kLsb = 1.0 / 4294967296.0;
+  const auto err = cg::error_bounds(b.g, bounds, kLsb, [&](const std::string&) { return 0.5 * kLsb; });
+  const std::vector<char> used = cg::reachable_nodes(b.g, b.residual_outputs);
+  Sampler rng;
+  std::vector<double> q, qd;
+  int bad = 0;
+  double worst_ratio = 0.0;
+  momenta::fixed_point::clear_saturation();
+  for (int k = 0; k < 100; ++k) {
+    state(b.chain, rng, k, q, qd);
+    const auto vd = evaluate<double>(b.g, q, qd);
+    const auto vq = evaluate<Q31_32>(b.g, q, qd);
+    for (int id = 0; id < b.g.size(); ++id) {
+      if (!used[static_cast<std::size_t>(id)]) continue;
+      const double d = std::fabs(to_double(vq[static_cast<std::size_t>(id)]) - vd[static_cast<std::size_t>(id)]);
+      // + the double evaluation's own rounding (1e-13 relative)
+      const double bound = err[static_cast<std::size_t>(id)] + 1e-13 * (1.0 + std::fabs(vd[static_cast<std::size_t>(id)]));
+      if (d > bound) ++bad;
+      if (err[static_cast<std::size_t>(id)] > 0.0) worst_ratio = std::fmax(worst_ratio, d / bound);
+    }
+  }
+  CHECK_FALSE(momenta::fixed_point::saturation_occurred());
+  CHECK_EQUAL(0, bad);
+  // the bound is not vacuous: some node uses a visible part of it
+  CHECK_TRUE(worst_ratio > 1e-3);
+}
