@@ -11,6 +11,13 @@ foreach(target cortex-m7 cortex-m4f)
   set_tests_properties(firmware_${target} PROPERTIES LABELS firmware TIMEOUT 900)
 endforeach()
 
+# The Cortex-M3 image (no FPU, mps2-an385): the whole cycle in Q31.32, bit for bit against the
+# host Q31.32 build, against the host double build within compare.cpp's --budget q31_32, no
+# software float or double linked. One run of the image (--once): ~2 s of QEMU.
+add_test(NAME firmware_cortex-m3
+         COMMAND ${runner} --target cortex-m3 --host-build ${CMAKE_BINARY_DIR} --no-host-build --timeout 60 --once)
+set_tests_properties(firmware_cortex-m3 PROPERTIES LABELS firmware TIMEOUT 900)
+
 # The dual-core image (platform/cortex_m/dual, mps2-an521): bit for bit against the host
 # float reference, per-core instruction counts, and both watchdog directions (a stalled
 # supervisor core, a stalled controller core): tools/firmware/run_firmware_dual.sh. About

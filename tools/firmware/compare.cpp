@@ -17,6 +17,15 @@
 //     --r-tol / --v-tol  (a float target against the double reference) every residual
 //               within NM and velocity within RAD_S, and the decisions (level, severity,
 //               isolated body, contact mask) compared: each differing cycle is listed.
+//     --budget q31_32  (the Cortex-M3 Q31.32 target against the double reference) the same
+//               with r-tol = 1 % of the smallest contact threshold and v-tol = 1e-4 rad/s,
+//               and every cycle whose decisions differ must have some joint with |r| within
+//               r-tol of its contact or collision threshold (listed; else the check fails).
+//               These tolerances are requirements (a fixed-point error that cannot move a
+//               decision by more than 1 % of a threshold), not a derived worst case: the
+//               derivation of r's error through observer and residual is open
+//               (tools/firmware/README.md "Cortex-M3"); the generated terms' own rounding
+//               bounds are in the robot header (FixedPointBounds).
 // --velocity-given: the runs are of an image fed the scripted exact velocity instead of the
 // observer's (e = 0): the tracking reference is then its lag term alone.
 // Prints what it measured; exit 0 on success, 1 on a failed check, 2 on unreadable input
@@ -262,6 +271,7 @@ int main(int argc, char** argv) {
   std::string reference_path, target_path;
   bool exact = false, velocity_given = false;
   double r_tol = -1.0, v_tol = -1.0;
+  std::string budget;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -273,12 +283,21 @@ int main(int argc, char** argv) {
     else if (a == "--exact") exact = true;
     else if (a == "--velocity-given") velocity_given = true;
     else if (a == "--r-tol") r_tol = std::atof(value().c_str());
+    else if (a == "--budget") {
+      budget = value();
+      if (budget != "q31_32") unreadable("(command line)", 0, "--budget: only q31_32 is known (got '" + budget + "')");
+      // 1 % of the smallest contact threshold (the image's default_params, inputs header)
+      double smallest = inputs::kContactThreshold[0];
+      for (int j = 1; j < inputs::kDof; ++j) smallest = std::min(smallest, inputs::kContactThreshold[j]);
+      r_tol = 0.01 * smallest;
+      v_tol = 1e-4;  // rad/s, as for the float image (run_firmware.sh V_TOL_FLOAT)
+    }
     else if (a == "--v-tol") v_tol = std::atof(value().c_str());
     else unreadable("(command line)", 0, "unknown option '" + a + "'");
   }
   if (reference_path.empty() || target_path.empty() || (!exact && (r_tol <= 0.0 || v_tol <= 0.0)))
     unreadable("(command line)", 0,
-               "usage: --reference HOST.txt --target TARGET.txt (--exact | --r-tol NM --v-tol RAD_S) [--velocity-given]");
+               "usage: --reference HOST.txt --target TARGET.txt (--exact | --r-tol NM --v-tol RAD_S | --budget q31_32) [--velocity-given]");
   const Run ref = read_run(reference_path);
   const Run tgt = read_run(target_path);
   if (ref.robot != tgt.robot || ref.dof != tgt.dof || ref.samples != tgt.samples ||
@@ -293,7 +312,7 @@ int main(int argc, char** argv) {
   int failures = check_scenario(ref, velocity_given) + check_scenario(tgt, velocity_given);
 
   double max_dr = 0.0, max_dv = 0.0, max_r = 0.0;
-  int max_dr_sample = -1, max_dv_sample = -1, differing = 0, decision_differences = 0;
+  int max_dr_sample = -1, max_dv_sample = -1, differing = 0, decision_differences = 0, unexplained = 0;
   for (std::size_t k = 0; k < ref.records.size(); ++k) {
     const Record& a = ref.records[k];
     const Record& b = tgt.records[k];
@@ -312,10 +331,19 @@ int main(int argc, char** argv) {
       if (!(dv <= max_dv)) { max_dv = dv; max_dv_sample = a.sample; }
     }
     if (a.level != b.level || a.severity != b.severity || a.body != b.body || a.mask != b.mask) {
-      if (decision_differences < 10)
-        std::printf("  decisions differ at cycle %d: level %d/%d severity %d/%d body %d/%d mask %s/%s (host/target)\n",
-                    a.sample, a.level, b.level, a.severity, b.severity, a.body, b.body, a.mask.c_str(), b.mask.c_str());
+      // near a threshold: some joint's |r| within r_tol of its contact or collision threshold
+      bool near = false;
+      for (int j = 0; j < ref.dof && j < inputs::kDof; ++j) {
+        const double m = std::fabs(a.r[static_cast<std::size_t>(j)]);
+        near = near || std::fabs(m - inputs::kContactThreshold[j]) <= r_tol ||
+               std::fabs(m - inputs::kCollisionThreshold[j]) <= r_tol;
+      }
+      if (decision_differences < 10 || !budget.empty())
+        std::printf("  decisions differ at cycle %d: level %d/%d severity %d/%d body %d/%d mask %s/%s (host/target)%s\n",
+                    a.sample, a.level, b.level, a.severity, b.severity, a.body, b.body, a.mask.c_str(), b.mask.c_str(),
+                    near ? ", |r| within the tolerance of a threshold" : ", NOT near a threshold");
       ++decision_differences;
+      if (!near) ++unexplained;
     }
   }
   if (exact) {
@@ -327,6 +355,10 @@ int main(int argc, char** argv) {
                 tgt.scalar.c_str(), ref.scalar.c_str(), max_dr, max_dr_sample, r_tol, max_r, max_dv, max_dv_sample, v_tol,
                 decision_differences);
     if (!(max_dr <= r_tol) || !(max_dv <= v_tol)) ++failures;
+    if (!budget.empty() && unexplained > 0) {
+      std::printf("  %d cycles decide differently without |r| near a threshold\n", unexplained);
+      ++failures;
+    }
   }
   std::printf("%s\n", failures == 0 ? "PASS" : "FAIL");
   return failures == 0 ? 0 : 1;

@@ -325,6 +325,20 @@ int main(int argc, char** argv) {
   std::fprintf(f, "constexpr double kTrackingObserverGain = %a;\nconstexpr double kTrackingResidualGain[kDof] = {", k0);
   for (int j = 0; j < N; ++j) std::fprintf(f, "%s%a", j ? ", " : "", k_i(j));
   std::fputs("};\n\n", f);
+  // The image's detector thresholds (default_params, cruising; the isolator's significance
+  // is the contact threshold): the comparer lists decisions that differ between a fixed-point
+  // and the double run only where |r| lies within the error budget of one of them.
+  {
+    const auto fw_params = momenta::default_params<Robot, double>(dt);
+    const Vector* thr[2] = {&fw_params.detector.cruising.contact, &fw_params.detector.cruising.collision};
+    const char* thr_names[2] = {"kContactThreshold", "kCollisionThreshold"};
+    for (int t = 0; t < 2; ++t) {
+      std::fprintf(f, "constexpr double %s[kDof] = {", thr_names[t]);
+      for (int j = 0; j < N; ++j) std::fprintf(f, "%s%a", j ? ", " : "", (*thr[t])(j));
+      std::fputs("};  // [Nm]\n", f);
+    }
+    std::fputs("\n", f);
+  }
   // kQd: the exact joint velocity at t_k, for the velocity-given image (the pipeline's
   // step_with_velocity; tools/firmware/README.md "Velocity given").
   const char* names[6] = {"kQ", "kTau", "kQd", "kQFloat", "kTauFloat", "kQdFloat"};

@@ -22,6 +22,8 @@
 #   --no-host-build    do not build them (ctest: the host tree is already built)
 #   --cross-build DIR  cross build tree of the image (default <host build>/firmware-<target>)
 #   --timeout S        wall-clock limit of each QEMU run (default 30)
+#   --once             one run of the image instead of two (no run-to-run determinism check;
+#                      ctest's cortex-m3 test, to keep ./momenta test short)
 #   --velocity-given   the velocity-given image (no observer: the scripted exact velocity is
 #                      given to the pipeline; default cross build <host build>/firmware-<target>-velocity)
 #
@@ -49,7 +51,7 @@ ICOUNT_SHIFT=5
 log() { printf '\033[1m[firmware]\033[0m %s\n' "$*" >&2; }
 die() { printf '[firmware] error: %s\n' "$*" >&2; exit 2; }
 
-target="" host_build="$ROOT/build/host" cross_build="" build_host=1 timeout_s=30 velocity_given=0
+target="" host_build="$ROOT/build/host" cross_build="" build_host=1 timeout_s=30 velocity_given=0 once=0
 urdf="" urdf_root="" urdf_tip="" urdf_config="" urdf_name="" urdf_locks=()
 while (($#)); do
   case "$1" in
@@ -66,6 +68,7 @@ while (($#)); do
     --no-host-build) build_host=0; shift ;;
     --timeout) timeout_s="${2:-}"; shift 2 ;;
     --velocity-given) velocity_given=1; shift ;;
+    --once) once=1; shift ;;
     -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) die "unknown argument '$1' (try --help)" ;;
   esac
@@ -232,7 +235,12 @@ run_qemu() {  # run_qemu N: one run, output run/target.N.txt, counts run/insn.N.
   fi
 }
 run_qemu 1
-run_qemu 2
+if ((once)); then
+  cp "$run/target.1.txt" "$run/target.2.txt"; cp "$run/insn.1.txt" "$run/insn.2.txt" 2>/dev/null || true
+  log "$target: --once: one run, the run-to-run checks below compare it with itself"
+else
+  run_qemu 2
+fi
 
 log "$target: host reference ($scalar$variant)"
 "$fw/momenta-firmware-host-$scalar$variant" >"$run/host-$scalar.txt" || { log "host reference exited non-zero"; status=1; }
