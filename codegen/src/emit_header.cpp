@@ -449,21 +449,45 @@ class Generator {
     std::vector<std::vector<Sym>> L;
     std::vector<Sym> D, Dinv;
   };
-  Factor ldlt(const std::vector<std::vector<Sym>>& M) const {
+  // facts (optional): what each factor node is, for the fixed-point proof's SPD bounds
+  // (fixed_point_bounds.h LdlFact); the expressions are the same with or without.
+  Factor ldlt(const std::vector<std::vector<Sym>>& M, std::vector<LdlFact>* facts = nullptr) const {
     const std::size_t n = static_cast<std::size_t>(n_);
     Factor f;
     f.L.assign(n, std::vector<Sym>(n, Sym(0.0)));
     f.D.resize(n);
     f.Dinv.resize(n);
+    using K = LdlFact::Kind;
+    auto fact = [&](const Sym& x, K kind, std::size_t i, std::size_t j) {
+      if (facts) facts->push_back({x.id(), kind, M[i][i].id(), M[j][j].id()});
+    };
     for (std::size_t j = 0; j < n; ++j) {
       Sym d = M[j][j];
-      for (std::size_t k = 0; k < j; ++k) d = d - f.L[j][k] * f.L[j][k] * f.D[k];
+      fact(d, K::kPivotPartial, j, j);
+      for (std::size_t k = 0; k < j; ++k) {
+        const Sym ll = f.L[j][k] * f.L[j][k];
+        const Sym lld = ll * f.D[k];
+        d = d - lld;
+        fact(ll, K::kLL, j, j);
+        fact(lld, K::kLLD, j, j);
+        fact(d, K::kPivotPartial, j, j);
+      }
       f.D[j] = d;
       f.Dinv[j] = Sym(1.0) / d;
+      fact(f.Dinv[j], K::kPivotInverse, j, j);
       for (std::size_t i = j + 1; i < n; ++i) {
         Sym s = M[i][j];
-        for (std::size_t k = 0; k < j; ++k) s = s - f.L[i][k] * f.L[j][k] * f.D[k];
+        fact(s, K::kOffPartial, i, j);
+        for (std::size_t k = 0; k < j; ++k) {
+          const Sym ll = f.L[i][k] * f.L[j][k];
+          const Sym lld = ll * f.D[k];
+          s = s - lld;
+          fact(ll, K::kLL, i, j);
+          fact(lld, K::kLLD, i, j);
+          fact(s, K::kOffPartial, i, j);
+        }
         f.L[i][j] = s * f.Dinv[j];
+        fact(f.L[i][j], K::kL, i, j);
       }
     }
     return f;
@@ -544,7 +568,8 @@ class Generator {
     const std::vector<Sym> h =
         alg.inverse_dynamics(qd, std::vector<Sym>(static_cast<std::size_t>(n_), Sym(0.0)), gravity_vector(config_));
     vector_outputs("w.h", h, out);
-    const Factor f = ldlt(alg.mass_matrix());
+    std::vector<LdlFact> facts;
+    const Factor f = ldlt(alg.mass_matrix(), &facts);
     l_zero_.assign(static_cast<std::size_t>(n_ * n_), false);
     for (int i = 0; i < n_; ++i)
       for (int k = 0; k < i; ++k) l_zero_[static_cast<std::size_t>(i * n_ + k)] = f.L[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].id() == g.zero();
@@ -552,7 +577,7 @@ class Generator {
       for (int k = 0; k < i; ++k)
         out.push_back({idx("w.L", i, k), f.L[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].id()});
     vector_outputs("w.d_inv", f.Dinv, out);
-    cycle_proof_ = prove_fixed_point(g, out);
+    cycle_proof_ = prove_fixed_point(g, out, ldl_refinement(std::move(facts), inertia_lambda_lower_bound(chain_)));
     return finish(g, "cycle_terms",
                   "p, g, S^T qd, h = c + g and the LDL^T factors of M at one state (CycleTerms), sharing trig and kinematics",
                   "void cycle_terms(const Vector<S>& q, const Vector<S>& qd, CycleTerms<S>& w)", {"q", "qd"}, out);
@@ -583,7 +608,8 @@ class Generator {
  private:
   FixedPointProof residual_proof_, cycle_proof_;
 
-  FixedPointProof prove_fixed_point(const Graph& g, const std::vector<Output>& outputs) const {
+  FixedPointProof prove_fixed_point(const Graph& g, const std::vector<Output>& outputs,
+                                    const Refinement& refine = nullptr) const {
     auto joint_of = [&](const std::string& name, const char* base) -> int {
       const std::string prefix = std::string(base) + "(";
       if (name.compare(0, prefix.size(), prefix) != 0) return -1;
@@ -606,7 +632,7 @@ class Generator {
       return {-inf, inf};
     };
     constexpr double kLsb = 1.0 / 4294967296.0;  // Q31.32
-    const std::vector<Interval> b = interval_bounds(g, var_interval);
+    const std::vector<Interval> b = interval_bounds(g, var_interval, refine);
     const std::vector<double> e = error_bounds(g, b, kLsb, [&](const std::string&) { return 0.5 * kLsb; });
     std::vector<int> roots;
     for (const Output& o : outputs) roots.push_back(o.node);
@@ -689,7 +715,7 @@ const char* shape_name(ShapeKind k) {
 // residual_terms and cycle_terms. A Q31.32 build (range 2^31) is safe from overflow in a
 // function when it is bounded and its kMaxAbs plus the rounding error is below 2^31.
 template <class Proof>
-void emit_fixed_point_bounds(std::ostringstream& h, const Proof& r, const Proof& c, int n) {
+void emit_fixed_point_bounds(std::ostringstream& h, const Proof& r, const Proof& c, int n, double lambda_lo) {
   auto per_output = [&](const char* name, const char* prefix, bool error) {
     h << "    static constexpr std::array<double, kDof> " << name << " = {{";
     int k = 0;
@@ -712,9 +738,12 @@ void emit_fixed_point_bounds(std::ostringstream& h, const Proof& r, const Proof&
   h << "  // Fixed-point proof (momenta-codegen, codegen/src/fixed_point_bounds.h): interval enclosures\n"
     << "  // of every intermediate of residual_terms and cycle_terms for q within the joint limits and\n"
     << "  // |qd| within the velocity limits (unbounded when a limit is missing or a divisor's\n"
-    << "  // enclosure contains 0), and per residual_terms output its enclosure |max| and the Q31.32\n"
+    << "  // enclosure contains 0; the LDL^T factors of M bounded by the SPD facts with\n"
+    << "  // lambda_min(M) >= min_i lambda_min(I_c,i) / 4, kLambdaMinLowerBound), and per\n"
+    << "  // residual_terms output its enclosure |max| and the Q31.32\n"
     << "  // rounding error bound with q and qd quantised to Q31.32 (-1: no bound).\n"
     << "  struct FixedPointBounds {\n";
+  h << "    static constexpr double kLambdaMinLowerBound = " << number(lambda_lo) << ";  // [kg m^2], 0: none\n";
   summary("ResidualTerms", r);
   summary("CycleTerms", c);
   per_output("kPMaxAbs", "p", false);
@@ -844,7 +873,8 @@ std::string generate_robot_header(const Chain& chain, const RobotConfig& config,
   for (const GeneratedFunction& f : functions)
     h << "    static constexpr int " << f.name << " = " << f.body.ops.total() << ";\n";
   h << "  };\n\n";
-  emit_fixed_point_bounds(h, generator.residual_terms_proof(), generator.cycle_terms_proof(), n);
+  emit_fixed_point_bounds(h, generator.residual_terms_proof(), generator.cycle_terms_proof(), n,
+                          inertia_lambda_lower_bound(chain));
 
   // Dispatchers for the per-body point functions.
   h << "  // Geometric Jacobian (root frame, linear rows first) of the point T_body(q) * point_in_body.\n"

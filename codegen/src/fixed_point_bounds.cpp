@@ -3,6 +3,10 @@
 #include "fixed_point_bounds.h"
 
 #include <algorithm>
+#include <memory>
+#include <unordered_map>
+
+#include <Eigen/Eigenvalues>
 
 namespace momenta::codegen {
 
@@ -56,7 +60,8 @@ std::vector<char> reachable_nodes(const sym::Graph& g, const std::vector<int>& o
 }
 
 std::vector<Interval> interval_bounds(const sym::Graph& g,
-                                      const std::function<Interval(const std::string&)>& var_interval) {
+                                      const std::function<Interval(const std::string&)>& var_interval,
+                                      const Refinement& refine) {
   std::vector<Interval> b(static_cast<std::size_t>(g.size()));
   for (int id = 0; id < g.size(); ++id) {
     const sym::Node& n = g.node(id);
@@ -91,8 +96,58 @@ std::vector<Interval> interval_bounds(const sym::Graph& g,
       case sym::Op::kCos: r = sin_range(A.bounded() ? Interval{A.lo + kPi / 2, A.hi + kPi / 2} : A); break;
     }
     b[static_cast<std::size_t>(id)] = r;
+    if (refine) refine(id, b);
   }
   return b;
+}
+
+double inertia_lambda_lower_bound(const Chain& chain) {
+  double mu = kInf;
+  for (const ChainJoint& j : chain.joints) {
+    if (j.type != ChainJointType::kRevolute) return 0.0;
+    const Eigen::Matrix3d& I = j.body.inertia_com;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I, Eigen::EigenvaluesOnly);
+    if (es.info() != Eigen::Success) return 0.0;
+    const double lo = es.eigenvalues()(0) - 1e-9 * std::fabs(I.trace());
+    if (!(lo > 0.0)) return 0.0;
+    mu = std::fmin(mu, lo);
+  }
+  return std::isfinite(mu) ? down(mu / 4.0) : 0.0;
+}
+
+Refinement ldl_refinement(std::vector<LdlFact> facts, double lambda_lo) {
+  if (!(lambda_lo > 0.0)) return nullptr;
+  auto by_node = std::make_shared<std::unordered_multimap<int, LdlFact>>();
+  for (const LdlFact& f : facts) by_node->emplace(f.node, f);
+  return [by_node, lambda_lo](int id, std::vector<Interval>& b) {
+    const auto range = by_node->equal_range(id);
+    for (auto it = range.first; it != range.second; ++it) {
+      const LdlFact& f = it->second;
+      const double mi = b[static_cast<std::size_t>(f.m_ii)].hi, mj = b[static_cast<std::size_t>(f.m_jj)].hi;
+      if (!(mi > 0.0) || !(mj > 0.0) || !std::isfinite(mi) || !std::isfinite(mj)) continue;  // no fact without M's bound
+      const double geo = up(std::sqrt(up(mi * mj)));
+      Interval fact;
+      switch (f.kind) {
+        case LdlFact::Kind::kPivotPartial: fact = {lambda_lo, mj}; break;
+        case LdlFact::Kind::kPivotInverse: fact = {down(1.0 / mj), up(1.0 / lambda_lo)}; break;
+        case LdlFact::Kind::kOffPartial: fact = {-geo, geo}; break;
+        case LdlFact::Kind::kL: {
+          const double l = up(std::sqrt(up(mi / lambda_lo)));
+          fact = {-l, l};
+          break;
+        }
+        case LdlFact::Kind::kLL: {
+          const double l = up(geo / lambda_lo);
+          fact = {-l, l};
+          break;
+        }
+        case LdlFact::Kind::kLLD: fact = {-geo, geo}; break;
+      }
+      Interval& r = b[static_cast<std::size_t>(id)];
+      const Interval cut{std::fmax(r.lo, fact.lo), std::fmin(r.hi, fact.hi)};
+      if (cut.lo <= cut.hi) r = cut;  // an intersection: never widens
+    }
+  };
 }
 
 std::vector<double> error_bounds(const sym::Graph& g, const std::vector<Interval>& bounds, double lsb,

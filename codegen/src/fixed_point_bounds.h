@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "chain.h"
 #include "symbolic.h"
 
 namespace momenta::codegen {
@@ -43,9 +44,47 @@ struct Interval {
   double magnitude() const { return std::fmax(std::fabs(lo), std::fabs(hi)); }
 };
 
+// Called after each node's enclosure is computed (ascending id): may narrow b[id] by facts
+// the interval rules cannot see (ldl_refinement below). Must only ever intersect.
+using Refinement = std::function<void(int id, std::vector<Interval>& b)>;
+
 // The enclosure of every node of g (index = node id); var_interval(name) for each variable.
 std::vector<Interval> interval_bounds(const sym::Graph& g,
-                                      const std::function<Interval(const std::string&)>& var_interval);
+                                      const std::function<Interval(const std::string&)>& var_interval,
+                                      const Refinement& refine = nullptr);
+
+// ---- the LDL^T factors of the mass matrix (M = L D L^T, L unit lower triangular) ----
+// Plain intervals cannot bound them: each pivot D_j = M_jj - sum_k L_jk^2 D_k is a difference
+// of overestimated enclosures, which contains 0, so 1/D_j is unbounded. Theorems about a
+// symmetric positive definite M do bound them, given lambda_lo <= lambda_min(M(q)) for every q:
+//   pivots and their partial sums  S_jj^(k) in [lambda_lo, M_jj]   (Schur complements of M:
+//       D_j = 1/[(M_0..j)^-1]_jj >= lambda_min(M_0..j) >= lambda_min(M), Cauchy interlacing;
+//       each subtracted term L_jk^2 D_k >= 0)
+//   1/D_j in [1/M_jj, 1/lambda_lo]
+//   off-diagonal partial sums S_ij^(k): |.| <= sqrt(M_ii M_jj)  (a Schur complement is SPD)
+//   L_ij = S_ij^(j) / D_j:              |.| <= sqrt(M_ii / lambda_lo)
+//   L_ik L_jk:                          |.| <= sqrt(M_ii M_jj) / lambda_lo
+//   L_ik L_jk D_k = S_ik S_jk / S_kk:   |.| <= sqrt(M_ii M_jj)
+// with M_ii the upper end of M_ii's own enclosure. lambda_lo (inertia_lambda_lower_bound):
+// for an all-revolute chain, 2T = qd^T M qd >= sum_i w_i^T I_c,i w_i >= mu sum_i |w_i|^2 with
+// w_i the angular velocity of body i and mu = min_i lambda_min(I_c,i) (the bodies' rotational
+// energy alone); qd_i = a_i . (w_i - w_i-1) (unit axes, w_-1 = 0 for the fixed base) gives
+// |qd|^2 <= 4 sum_i |w_i|^2, so lambda_min(M(q)) >= mu / 4 for every q.
+struct LdlFact {
+  enum class Kind { kPivotPartial, kPivotInverse, kOffPartial, kL, kLL, kLLD };
+  int node = -1;
+  Kind kind = Kind::kPivotPartial;
+  int m_ii = -1;  // node of M_ii (row)
+  int m_jj = -1;  // node of M_jj (column)
+};
+
+// mu / 4 of the rule above for an all-revolute chain whose bodies all have a positive
+// definite rotational inertia (eigenvalues from Eigen, lowered by a relative 1e-9 of the
+// trace for their rounding); 0 (no bound) otherwise.
+double inertia_lambda_lower_bound(const Chain& chain);
+
+// The refinement that applies facts (nothing when lambda_lo <= 0).
+Refinement ldl_refinement(std::vector<LdlFact> facts, double lambda_lo);
 
 // Worst-case |Q-format value - exact value| per node (index = node id), +inf where a node is
 // unbounded or a divisor's interval comes within its error of 0.

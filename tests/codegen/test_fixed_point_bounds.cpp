@@ -7,8 +7,10 @@
 //  - rounding: the graph evaluated in momenta::Q31_32 (core's Fixed, the firmware's
 //    arithmetic) differs from the double evaluation by at most the node's error bound;
 //  - the Panda's momentum-residual terms (p, g, S^T qd: what residual_terms evaluates) are
-//    bounded, and the LDL^T part of cycle_terms is reported unbounded (its divisors'
-//    enclosures contain 0), so a build relying on it must not claim a proof.
+//    bounded; the LDL^T factors of M are unbounded by plain intervals (the pivots' enclosures
+//    contain 0) and bounded with the SPD facts (ldl_refinement), whose enclosures the sampled
+//    factors also respect (a numerical check of the theorems behind them, including
+//    lambda_min(M) >= min_i lambda_min(I_c,i) / 4).
 #include <momenta/fixed_point.h>
 
 #include "chain.h"
@@ -32,7 +34,8 @@ namespace {
 struct Built {
   sym::Graph g;
   std::vector<int> residual_outputs;  // p, g, S^T qd
-  std::vector<int> ldl_outputs;       // D^-1 of the LDL^T of M
+  std::vector<int> ldl_outputs;       // D^-1 and L of the LDL^T of M
+  std::vector<cg::LdlFact> facts;     // as codegen's ldlt() records them
   cg::Chain chain;
 };
 
@@ -62,16 +65,39 @@ void build(Built& b) {
   const auto M = alg.mass_matrix();
   std::vector<std::vector<sym::Sym>> L(static_cast<std::size_t>(n), std::vector<sym::Sym>(static_cast<std::size_t>(n), sym::Sym(0.0)));
   std::vector<sym::Sym> D(static_cast<std::size_t>(n));
+  using K = cg::LdlFact::Kind;
+  auto fact = [&](const sym::Sym& x, K kind, std::size_t i, std::size_t j) {
+    b.facts.push_back({x.id(), kind, M[i][i].id(), M[j][j].id()});
+  };
   for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
     sym::Sym d = M[j][j];
-    for (std::size_t k = 0; k < j; ++k) d = d - L[j][k] * L[j][k] * D[k];
+    fact(d, K::kPivotPartial, j, j);
+    for (std::size_t k = 0; k < j; ++k) {
+      const sym::Sym ll = L[j][k] * L[j][k];
+      const sym::Sym lld = ll * D[k];
+      d = d - lld;
+      fact(ll, K::kLL, j, j);
+      fact(lld, K::kLLD, j, j);
+      fact(d, K::kPivotPartial, j, j);
+    }
     D[j] = d;
     const sym::Sym dinv = sym::Sym(1.0) / d;
+    fact(dinv, K::kPivotInverse, j, j);
     b.ldl_outputs.push_back(dinv.id());
     for (std::size_t i = j + 1; i < static_cast<std::size_t>(n); ++i) {
       sym::Sym s = M[i][j];
-      for (std::size_t k = 0; k < j; ++k) s = s - L[i][k] * L[j][k] * D[k];
+      fact(s, K::kOffPartial, i, j);
+      for (std::size_t k = 0; k < j; ++k) {
+        const sym::Sym ll = L[i][k] * L[j][k];
+        const sym::Sym lld = ll * D[k];
+        s = s - lld;
+        fact(ll, K::kLL, i, j);
+        fact(lld, K::kLLD, i, j);
+        fact(s, K::kOffPartial, i, j);
+      }
       L[i][j] = s * dinv;
+      fact(L[i][j], K::kL, i, j);
+      b.ldl_outputs.push_back(L[i][j].id());
     }
   }
 }
@@ -140,9 +166,10 @@ void state(const cg::Chain& c, Sampler& rng, int k, std::vector<double>& q, std:
 }
 
 // Nodes whose double value left their enclosure over `samples` states (the box of `bounds`).
-int violations(const Built& b, const std::vector<cg::Interval>& bounds, int samples) {
+int violations(const Built& b, const std::vector<cg::Interval>& bounds, int samples,
+               const std::vector<int>* roots = nullptr) {
   Sampler rng;
-  const std::vector<char> used = cg::reachable_nodes(b.g, b.residual_outputs);
+  const std::vector<char> used = cg::reachable_nodes(b.g, roots ? *roots : b.residual_outputs);
   int bad = 0;
   std::vector<double> q, qd;
   for (int k = 0; k < samples; ++k) {
@@ -197,11 +224,28 @@ TEST(FixedPointBounds, ResidualTermsAreBoundedFarBelowTheQ31Range) {
   CHECK_TRUE(worst < std::ldexp(1.0, 21));
 }
 
-TEST(FixedPointBounds, LdlPivotsAreNotProvenByPlainIntervals) {
-  const auto bounds = cg::interval_bounds(b.g, [&](const std::string& n) { return box(b.chain, n, 1.0); });
+TEST(FixedPointBounds, LdlFactorsUnboundedByPlainIntervalsBoundedByTheSpdFacts) {
+  const auto var = [&](const std::string& n) { return box(b.chain, n, 1.0); };
+  const auto plain = cg::interval_bounds(b.g, var);
   int unbounded = 0;
-  for (int id : b.ldl_outputs) unbounded += bounds[static_cast<std::size_t>(id)].bounded() ? 0 : 1;
+  for (int id : b.ldl_outputs) unbounded += plain[static_cast<std::size_t>(id)].bounded() ? 0 : 1;
   CHECK_TRUE(unbounded > 0);
+  const double lambda_lo = cg::inertia_lambda_lower_bound(b.chain);
+  // a quarter of the smallest eigenvalue of the Panda bodies' URDF inertias (link 6: 1.25e-3 kg m^2)
+  CHECK_TRUE(lambda_lo > 2e-4 && lambda_lo < 4e-4);
+  const auto refined = cg::interval_bounds(b.g, var, cg::ldl_refinement(b.facts, lambda_lo));
+  const std::vector<char> used = cg::reachable_nodes(b.g, b.ldl_outputs);
+  for (int id = 0; id < b.g.size(); ++id)
+    if (used[static_cast<std::size_t>(id)]) CHECK_TRUE(refined[static_cast<std::size_t>(id)].bounded());
+  // the sampled factors (every node of the factorisation) respect the refined enclosures
+  CHECK_EQUAL(0, violations(b, refined, 400, &b.ldl_outputs));
+}
+
+TEST(FixedPointBounds, TheSamplingCatchesAWrongSpdFact) {
+  // a lambda_lo 1000 times too large makes 1/D_j's enclosure too small: states must leave it
+  const auto var = [&](const std::string& n) { return box(b.chain, n, 1.0); };
+  const auto wrong = cg::interval_bounds(b.g, var, cg::ldl_refinement(b.facts, 1000.0 * cg::inertia_lambda_lower_bound(b.chain)));
+  CHECK_TRUE(violations(b, wrong, 400, &b.ldl_outputs) > 0);
 }
 
 TEST(FixedPointBounds, Q31EvaluationWithinTheRoundingBound) {

@@ -44,14 +44,13 @@ constexpr bool kQ31 = std::is_same<S, momenta::Q31_32>::value;
 static_assert(std::is_same<S, double>::value || std::is_same<S, float>::value || kQ31,
               "MOMENTA_SCALAR must be double, float or momenta::Q31_32");
 // Q31.32 holds |x| < 2^31. The generator's interval proof (the header's FixedPointBounds,
-// codegen/src/fixed_point_bounds.h) must bound every intermediate of the residual terms for
-// all states within the joint and velocity limits, with a margin of 2^10; the LDL^T part of
-// cycle_terms (divisions by the pivots) has no interval proof: it is guarded at run time by
-// the saturation fault (fixed_point.h, reported through the detector's fault word).
-static_assert(!kQ31 || (Robot::FixedPointBounds::kResidualTermsBounded &&
-                        Robot::FixedPointBounds::kResidualTermsMaxAbs < 2147483648.0 / 1024.0 &&
-                        Robot::FixedPointBounds::kCycleTermsMaxAbs < 2147483648.0 / 1024.0),
-              "the robot's residual terms are not proven to fit Q31.32 (FixedPointBounds)");
+// codegen/src/fixed_point_bounds.h) must bound every intermediate of cycle_terms (the only
+// generated function of the cycle; its LDL^T factors through the SPD facts there) for all
+// states within the joint and velocity limits, below 2^30 (the rounding errors, many orders
+// smaller, must not reach the rail either). A robot without that proof does not build.
+static_assert(!kQ31 || (Robot::FixedPointBounds::kCycleTermsBounded &&
+                        Robot::FixedPointBounds::kCycleTermsMaxAbs < 1073741824.0),
+              "the robot's cycle_terms are not proven to fit Q31.32 (FixedPointBounds)");
 constexpr const char* kScalarName = std::is_same<S, double>::value ? "double" : kQ31 ? "q31_32" : "float";
 
 // One scripted value in T from its three tables (double, float, raw Q31.32): no conversion

@@ -117,17 +117,20 @@ struct planar2r {
   // Fixed-point proof (momenta-codegen, codegen/src/fixed_point_bounds.h): interval enclosures
   // of every intermediate of residual_terms and cycle_terms for q within the joint limits and
   // |qd| within the velocity limits (unbounded when a limit is missing or a divisor's
-  // enclosure contains 0), and per residual_terms output its enclosure |max| and the Q31.32
+  // enclosure contains 0; the LDL^T factors of M bounded by the SPD facts with
+  // lambda_min(M) >= min_i lambda_min(I_c,i) / 4, kLambdaMinLowerBound), and per
+  // residual_terms output its enclosure |max| and the Q31.32
   // rounding error bound with q and qd quantised to Q31.32 (-1: no bound).
   struct FixedPointBounds {
+    static constexpr double kLambdaMinLowerBound = 0.00046874995906249985;  // [kg m^2], 0: none
     static constexpr bool kResidualTermsBounded = true;
     static constexpr int kResidualTermsNodes = 45;
     static constexpr int kResidualTermsUnboundedNodes = 0;
     static constexpr double kResidualTermsMaxAbs = 105.0000000000001;  // over the bounded nodes
-    static constexpr bool kCycleTermsBounded = false;
+    static constexpr bool kCycleTermsBounded = true;
     static constexpr int kCycleTermsNodes = 76;
-    static constexpr int kCycleTermsUnboundedNodes = 1;  // first one: a division by an enclosure containing 0
-    static constexpr double kCycleTermsMaxAbs = 230.44200000000026;  // over the bounded nodes
+    static constexpr int kCycleTermsUnboundedNodes = 0;
+    static constexpr double kCycleTermsMaxAbs = 2133.333519644462;  // over the bounded nodes
     static constexpr std::array<double, kDof> kPMaxAbs = {{30.548958333333363, 6.209375000000004}};
     static constexpr std::array<double, kDof> kGMaxAbs = {{80.44200000000009, 11.772000000000011}};
     static constexpr std::array<double, kDof> kSTqdMaxAbs = {{0.0, 105.0000000000001}};
