@@ -449,48 +449,10 @@ class Generator {
     std::vector<std::vector<Sym>> L;
     std::vector<Sym> D, Dinv;
   };
-  // facts (optional): what each factor node is, for the fixed-point proof's SPD bounds
-  // (fixed_point_bounds.h LdlFact); the expressions are the same with or without.
+  // The unrolled LDL^T (fixed_point_bounds.h symbolic_ldlt; facts for the fixed-point proof).
   Factor ldlt(const std::vector<std::vector<Sym>>& M, std::vector<LdlFact>* facts = nullptr) const {
-    const std::size_t n = static_cast<std::size_t>(n_);
-    Factor f;
-    f.L.assign(n, std::vector<Sym>(n, Sym(0.0)));
-    f.D.resize(n);
-    f.Dinv.resize(n);
-    using K = LdlFact::Kind;
-    auto fact = [&](const Sym& x, K kind, std::size_t i, std::size_t j) {
-      if (facts) facts->push_back({x.id(), kind, M[i][i].id(), M[j][j].id()});
-    };
-    for (std::size_t j = 0; j < n; ++j) {
-      Sym d = M[j][j];
-      fact(d, K::kPivotPartial, j, j);
-      for (std::size_t k = 0; k < j; ++k) {
-        const Sym ll = f.L[j][k] * f.L[j][k];
-        const Sym lld = ll * f.D[k];
-        d = d - lld;
-        fact(ll, K::kLL, j, j);
-        fact(lld, K::kLLD, j, j);
-        fact(d, K::kPivotPartial, j, j);
-      }
-      f.D[j] = d;
-      f.Dinv[j] = Sym(1.0) / d;
-      fact(f.Dinv[j], K::kPivotInverse, j, j);
-      for (std::size_t i = j + 1; i < n; ++i) {
-        Sym s = M[i][j];
-        fact(s, K::kOffPartial, i, j);
-        for (std::size_t k = 0; k < j; ++k) {
-          const Sym ll = f.L[i][k] * f.L[j][k];
-          const Sym lld = ll * f.D[k];
-          s = s - lld;
-          fact(ll, K::kLL, i, j);
-          fact(lld, K::kLLD, i, j);
-          fact(s, K::kOffPartial, i, j);
-        }
-        f.L[i][j] = s * f.Dinv[j];
-        fact(f.L[i][j], K::kL, i, j);
-      }
-    }
-    return f;
+    SymbolicLdl s = symbolic_ldlt(M, facts);
+    return Factor{std::move(s.L), std::move(s.D), std::move(s.Dinv)};
   }
 
   // qdd = M^-1 (tau - c - g): unrolled LDL^T of M (M = L D L^T, L unit lower triangular).

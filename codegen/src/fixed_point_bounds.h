@@ -86,6 +86,56 @@ double inertia_lambda_lower_bound(const Chain& chain);
 // The refinement that applies facts (nothing when lambda_lo <= 0).
 Refinement ldl_refinement(std::vector<LdlFact> facts, double lambda_lo);
 
+// M = L D L^T (L unit lower triangular) of a symbolic M, unrolled, D^-1 kept (one division
+// per joint): the generator's factorisation (cycle_terms, forward_dynamics), here so that the
+// proof's tests and the firmware's error budget build the very same graph. facts
+// (optional): what each factor node is (LdlFact); the expressions are the same without.
+struct SymbolicLdl {
+  std::vector<std::vector<sym::Sym>> L;
+  std::vector<sym::Sym> D, Dinv;
+};
+inline SymbolicLdl symbolic_ldlt(const std::vector<std::vector<sym::Sym>>& M, std::vector<LdlFact>* facts = nullptr) {
+  const std::size_t n = M.size();
+  SymbolicLdl f;
+  f.L.assign(n, std::vector<sym::Sym>(n, sym::Sym(0.0)));
+  f.D.resize(n);
+  f.Dinv.resize(n);
+  using K = LdlFact::Kind;
+  auto fact = [&](const sym::Sym& x, K kind, std::size_t i, std::size_t j) {
+    if (facts) facts->push_back({x.id(), kind, M[i][i].id(), M[j][j].id()});
+  };
+  for (std::size_t j = 0; j < n; ++j) {
+    sym::Sym d = M[j][j];
+    fact(d, K::kPivotPartial, j, j);
+    for (std::size_t k = 0; k < j; ++k) {
+      const sym::Sym ll = f.L[j][k] * f.L[j][k];
+      const sym::Sym lld = ll * f.D[k];
+      d = d - lld;
+      fact(ll, K::kLL, j, j);
+      fact(lld, K::kLLD, j, j);
+      fact(d, K::kPivotPartial, j, j);
+    }
+    f.D[j] = d;
+    f.Dinv[j] = sym::Sym(1.0) / d;
+    fact(f.Dinv[j], K::kPivotInverse, j, j);
+    for (std::size_t i = j + 1; i < n; ++i) {
+      sym::Sym s = M[i][j];
+      fact(s, K::kOffPartial, i, j);
+      for (std::size_t k = 0; k < j; ++k) {
+        const sym::Sym ll = f.L[i][k] * f.L[j][k];
+        const sym::Sym lld = ll * f.D[k];
+        s = s - lld;
+        fact(ll, K::kLL, i, j);
+        fact(lld, K::kLLD, i, j);
+        fact(s, K::kOffPartial, i, j);
+      }
+      f.L[i][j] = s * f.Dinv[j];
+      fact(f.L[i][j], K::kL, i, j);
+    }
+  }
+  return f;
+}
+
 // Worst-case |Q-format value - exact value| per node (index = node id), +inf where a node is
 // unbounded or a divisor's interval comes within its error of 0.
 std::vector<double> error_bounds(const sym::Graph& g, const std::vector<Interval>& bounds, double lsb,

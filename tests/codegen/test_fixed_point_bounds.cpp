@@ -61,44 +61,11 @@ void build(Built& b) {
     b.residual_outputs.push_back(grav[static_cast<std::size_t>(i)].id());
     b.residual_outputs.push_back(stqd[static_cast<std::size_t>(i)].id());
   }
-  // The LDL^T pivots of M as codegen's ldlt() forms them (M = L D L^T).
-  const auto M = alg.mass_matrix();
-  std::vector<std::vector<sym::Sym>> L(static_cast<std::size_t>(n), std::vector<sym::Sym>(static_cast<std::size_t>(n), sym::Sym(0.0)));
-  std::vector<sym::Sym> D(static_cast<std::size_t>(n));
-  using K = cg::LdlFact::Kind;
-  auto fact = [&](const sym::Sym& x, K kind, std::size_t i, std::size_t j) {
-    b.facts.push_back({x.id(), kind, M[i][i].id(), M[j][j].id()});
-  };
-  for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
-    sym::Sym d = M[j][j];
-    fact(d, K::kPivotPartial, j, j);
-    for (std::size_t k = 0; k < j; ++k) {
-      const sym::Sym ll = L[j][k] * L[j][k];
-      const sym::Sym lld = ll * D[k];
-      d = d - lld;
-      fact(ll, K::kLL, j, j);
-      fact(lld, K::kLLD, j, j);
-      fact(d, K::kPivotPartial, j, j);
-    }
-    D[j] = d;
-    const sym::Sym dinv = sym::Sym(1.0) / d;
-    fact(dinv, K::kPivotInverse, j, j);
-    b.ldl_outputs.push_back(dinv.id());
-    for (std::size_t i = j + 1; i < static_cast<std::size_t>(n); ++i) {
-      sym::Sym s = M[i][j];
-      fact(s, K::kOffPartial, i, j);
-      for (std::size_t k = 0; k < j; ++k) {
-        const sym::Sym ll = L[i][k] * L[j][k];
-        const sym::Sym lld = ll * D[k];
-        s = s - lld;
-        fact(ll, K::kLL, i, j);
-        fact(lld, K::kLLD, i, j);
-        fact(s, K::kOffPartial, i, j);
-      }
-      L[i][j] = s * dinv;
-      fact(L[i][j], K::kL, i, j);
-      b.ldl_outputs.push_back(L[i][j].id());
-    }
+  // The LDL^T factors of M as the generator forms them (symbolic_ldlt), with their facts.
+  const cg::SymbolicLdl f = cg::symbolic_ldlt(alg.mass_matrix(), &b.facts);
+  for (std::size_t i = 0; i < f.Dinv.size(); ++i) {
+    b.ldl_outputs.push_back(f.Dinv[i].id());
+    for (std::size_t k = 0; k < i; ++k) b.ldl_outputs.push_back(f.L[i][k].id());
   }
 }
 
