@@ -18,6 +18,19 @@ add_test(NAME firmware_cortex-m3
          COMMAND ${runner} --target cortex-m3 --host-build ${CMAKE_BINARY_DIR} --no-host-build --timeout 60 --once)
 set_tests_properties(firmware_cortex-m3 PROPERTIES LABELS firmware TIMEOUT 900)
 
+# The Q31.32 error budget and the comparer's --bounds check are not blind (budget_canary.sh):
+# host runs only, no QEMU.
+add_test(NAME firmware_budget_canary
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/budget_canary.sh
+                 $<TARGET_FILE:momenta-firmware-compare> $<TARGET_FILE:momenta-firmware-host-double>
+                 $<TARGET_FILE:momenta-firmware-host-q31_32> $<TARGET_FILE:momenta-firmware-budget>
+                 ${PROJECT_SOURCE_DIR}/robots/panda/panda.urdf panda_link0 panda_link8
+                 ${PROJECT_SOURCE_DIR}/robots/panda/panda.config.json ${CMAKE_CURRENT_BINARY_DIR}/budget_canary)
+set_tests_properties(firmware_budget_canary PROPERTIES LABELS firmware)
+if(NOT MOMENTA_DEFAULT_ROBOT STREQUAL "panda")
+  set_tests_properties(firmware_budget_canary PROPERTIES DISABLED TRUE)  # the fixture is the Panda's
+endif()
+
 # The dual-core image (platform/cortex_m/dual, mps2-an521): bit for bit against the host
 # float reference, per-core instruction counts, and both watchdog directions (a stalled
 # supervisor core, a stalled controller core): tools/firmware/run_firmware_dual.sh. About

@@ -60,6 +60,13 @@ add_executable(momenta-firmware-compare compare.cpp ${inputs})
 target_include_directories(momenta-firmware-compare PRIVATE ${inputs_dir})
 momenta_tool_flags(momenta-firmware-compare)
 
+# The Q31.32 image's error budget against the double run (fixed_point_budget.cpp): the
+# generator's expression graph rebuilt from the URDF, a running error analysis per cycle.
+add_executable(momenta-firmware-budget fixed_point_budget.cpp ${inputs})
+target_include_directories(momenta-firmware-budget PRIVATE ${inputs_dir})
+target_link_libraries(momenta-firmware-budget PRIVATE momenta_codegen_lib)
+momenta_tool_flags(momenta-firmware-budget)
+
 # QEMU TCG plugin (C, no QEMU or glib headers needed).
 add_library(momenta-qemu-insn MODULE insn_count_plugin.c)
 target_compile_options(momenta-qemu-insn PRIVATE -Wall -Wextra -Werror -fvisibility=hidden)

@@ -17,15 +17,12 @@
 //     --r-tol / --v-tol  (a float target against the double reference) every residual
 //               within NM and velocity within RAD_S, and the decisions (level, severity,
 //               isolated body, contact mask) compared: each differing cycle is listed.
-//     --budget q31_32  (the Cortex-M3 Q31.32 target against the double reference) the same
-//               with r-tol = 1 % of the smallest contact threshold and v-tol = 1e-4 rad/s,
-//               and every cycle whose decisions differ must have some joint with |r| within
-//               r-tol of its contact or collision threshold (listed; else the check fails).
-//               These tolerances are requirements (a fixed-point error that cannot move a
-//               decision by more than 1 % of a threshold), not a derived worst case: the
-//               derivation of r's error through observer and residual is open
-//               (tools/firmware/README.md "Cortex-M3"); the generated terms' own rounding
-//               bounds are in the robot header (FixedPointBounds).
+//     --bounds FILE  (the Cortex-M3 Q31.32 target against the double reference) per cycle and
+//               joint |dr| <= E_r and |dv| <= E_v, the stated worst-case error of the Q31.32
+//               cycle from momenta-firmware-budget (fixed_point_budget.cpp: a running error
+//               analysis along the double run), and every cycle whose decisions differ must
+//               have some joint with |r| within E_r of its contact or collision threshold
+//               (listed; else the check fails).
 // --velocity-given: the runs are of an image fed the scripted exact velocity instead of the
 // observer's (e = 0): the tracking reference is then its lag term alone.
 // Prints what it measured; exit 0 on success, 1 on a failed check, 2 on unreadable input
@@ -271,7 +268,7 @@ int main(int argc, char** argv) {
   std::string reference_path, target_path;
   bool exact = false, velocity_given = false;
   double r_tol = -1.0, v_tol = -1.0;
-  std::string budget;
+  std::string bounds_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -283,21 +280,42 @@ int main(int argc, char** argv) {
     else if (a == "--exact") exact = true;
     else if (a == "--velocity-given") velocity_given = true;
     else if (a == "--r-tol") r_tol = std::atof(value().c_str());
-    else if (a == "--budget") {
-      budget = value();
-      if (budget != "q31_32") unreadable("(command line)", 0, "--budget: only q31_32 is known (got '" + budget + "')");
-      // 1 % of the smallest contact threshold (the image's default_params, inputs header)
-      double smallest = inputs::kContactThreshold[0];
-      for (int j = 1; j < inputs::kDof; ++j) smallest = std::min(smallest, inputs::kContactThreshold[j]);
-      r_tol = 0.01 * smallest;
-      v_tol = 1e-4;  // rad/s, as for the float image (run_firmware.sh V_TOL_FLOAT)
-    }
+    else if (a == "--bounds") bounds_path = value();
     else if (a == "--v-tol") v_tol = std::atof(value().c_str());
     else unreadable("(command line)", 0, "unknown option '" + a + "'");
   }
+  // --bounds: per cycle "B k E_r,0..E_r,N-1 E_v,0..E_v,N-1" (momenta-firmware-budget)
+  std::vector<std::vector<double>> bound_r, bound_v;  // index: cycle k
+  if (!bounds_path.empty()) {
+    std::ifstream in(bounds_path);
+    if (!in) unreadable(bounds_path, 0, "cannot open");
+    std::string text;
+    int line = 0;
+    while (std::getline(in, text)) {
+      ++line;
+      std::istringstream ls(text);
+      std::string tag;
+      int k = -1;
+      if (!(ls >> tag >> k) || tag != "B" || k != static_cast<int>(bound_r.size()) + 1)
+        unreadable(bounds_path, line, "expected 'B " + std::to_string(bound_r.size() + 1) + " ...'");
+      std::vector<double> vals;
+      double x;
+      while (ls >> x) {
+        if (!(x >= 0.0) || !std::isfinite(x)) unreadable(bounds_path, line, "a bound is negative or not finite");
+        vals.push_back(x);
+      }
+      if (vals.size() != 2u * static_cast<std::size_t>(inputs::kDof)) unreadable(bounds_path, line, "expected 2 x dof bounds");
+      bound_r.emplace_back(vals.begin(), vals.begin() + inputs::kDof);
+      bound_v.emplace_back(vals.begin() + inputs::kDof, vals.end());
+    }
+    if (static_cast<int>(bound_r.size()) != inputs::kSamples - 1)
+      unreadable(bounds_path, line, "bounds for " + std::to_string(bound_r.size()) + " cycles, the run has " + std::to_string(inputs::kSamples - 1));
+    r_tol = v_tol = 1.0;  // per cycle below
+  }
+  const bool per_cycle = !bound_r.empty();
   if (reference_path.empty() || target_path.empty() || (!exact && (r_tol <= 0.0 || v_tol <= 0.0)))
     unreadable("(command line)", 0,
-               "usage: --reference HOST.txt --target TARGET.txt (--exact | --r-tol NM --v-tol RAD_S | --budget q31_32) [--velocity-given]");
+               "usage: --reference HOST.txt --target TARGET.txt (--exact | --r-tol NM --v-tol RAD_S | --bounds FILE) [--velocity-given]");
   const Run ref = read_run(reference_path);
   const Run tgt = read_run(target_path);
   if (ref.robot != tgt.robot || ref.dof != tgt.dof || ref.samples != tgt.samples ||
@@ -312,7 +330,8 @@ int main(int argc, char** argv) {
   int failures = check_scenario(ref, velocity_given) + check_scenario(tgt, velocity_given);
 
   double max_dr = 0.0, max_dv = 0.0, max_r = 0.0;
-  int max_dr_sample = -1, max_dv_sample = -1, differing = 0, decision_differences = 0, unexplained = 0;
+  int max_dr_sample = -1, max_dv_sample = -1, differing = 0, decision_differences = 0, unexplained = 0, outside = 0;
+  double max_bound_r = 0.0, max_bound_v = 0.0, worst_ratio_r = 0.0, worst_ratio_v = 0.0;
   for (std::size_t k = 0; k < ref.records.size(); ++k) {
     const Record& a = ref.records[k];
     const Record& b = tgt.records[k];
@@ -329,16 +348,31 @@ int main(int argc, char** argv) {
       max_r = std::max(max_r, std::fabs(a.r[static_cast<std::size_t>(j)]));
       if (!(dr <= max_dr)) { max_dr = dr; max_dr_sample = a.sample; }
       if (!(dv <= max_dv)) { max_dv = dv; max_dv_sample = a.sample; }
+      if (per_cycle) {
+        const std::size_t c = static_cast<std::size_t>(a.sample - 1);
+        const double er = bound_r[c][static_cast<std::size_t>(j)], ev = bound_v[c][static_cast<std::size_t>(j)];
+        max_bound_r = std::max(max_bound_r, er);
+        max_bound_v = std::max(max_bound_v, ev);
+        worst_ratio_r = std::max(worst_ratio_r, dr / er);
+        worst_ratio_v = std::max(worst_ratio_v, dv / ev);
+        if (!(dr <= er) || !(dv <= ev)) {
+          if (outside < 10)
+            std::printf("  cycle %d joint %d: |dr| %.3g Nm (bound %.3g), |dv| %.3g rad/s (bound %.3g): OUTSIDE the error budget\n",
+                        a.sample, j, dr, er, dv, ev);
+          ++outside;
+        }
+      }
     }
     if (a.level != b.level || a.severity != b.severity || a.body != b.body || a.mask != b.mask) {
       // near a threshold: some joint's |r| within r_tol of its contact or collision threshold
       bool near = false;
       for (int j = 0; j < ref.dof && j < inputs::kDof; ++j) {
         const double m = std::fabs(a.r[static_cast<std::size_t>(j)]);
-        near = near || std::fabs(m - inputs::kContactThreshold[j]) <= r_tol ||
-               std::fabs(m - inputs::kCollisionThreshold[j]) <= r_tol;
+        const double tol = per_cycle ? bound_r[static_cast<std::size_t>(a.sample - 1)][static_cast<std::size_t>(j)] : r_tol;
+        near = near || std::fabs(m - inputs::kContactThreshold[j]) <= tol ||
+               std::fabs(m - inputs::kCollisionThreshold[j]) <= tol;
       }
-      if (decision_differences < 10 || !budget.empty())
+      if (decision_differences < 10 || per_cycle)
         std::printf("  decisions differ at cycle %d: level %d/%d severity %d/%d body %d/%d mask %s/%s (host/target)%s\n",
                     a.sample, a.level, b.level, a.severity, b.severity, a.body, b.body, a.mask.c_str(), b.mask.c_str(),
                     near ? ", |r| within the tolerance of a threshold" : ", NOT near a threshold");
@@ -350,12 +384,21 @@ int main(int argc, char** argv) {
     std::printf("  exact comparison: %zu cycle records, %d differ\n", ref.records.size(), differing);
     if (differing) ++failures;
   } else {
-    std::printf("  bounded comparison (%s target vs %s reference): max |dr| = %.3g Nm (cycle %d; bound %.3g, max |r| %.3g), "
-                "max |dv| = %.3g rad/s (cycle %d; bound %.3g), %d cycles with different decisions\n",
-                tgt.scalar.c_str(), ref.scalar.c_str(), max_dr, max_dr_sample, r_tol, max_r, max_dv, max_dv_sample, v_tol,
-                decision_differences);
-    if (!(max_dr <= r_tol) || !(max_dv <= v_tol)) ++failures;
-    if (!budget.empty() && unexplained > 0) {
+    if (per_cycle) {
+      std::printf("  error-budget comparison (%s target vs %s reference): max |dr| = %.3g Nm (cycle %d; stated bound up to %.3g, "
+                  "worst |dr|/bound %.3g), max |dv| = %.3g rad/s (cycle %d; stated bound up to %.3g, worst |dv|/bound %.3g), "
+                  "%d cycle-joints outside the budget, %d cycles with different decisions\n",
+                  tgt.scalar.c_str(), ref.scalar.c_str(), max_dr, max_dr_sample, max_bound_r, worst_ratio_r, max_dv,
+                  max_dv_sample, max_bound_v, worst_ratio_v, outside, decision_differences);
+      if (outside > 0) ++failures;
+    } else {
+      std::printf("  bounded comparison (%s target vs %s reference): max |dr| = %.3g Nm (cycle %d; bound %.3g, max |r| %.3g), "
+                  "max |dv| = %.3g rad/s (cycle %d; bound %.3g), %d cycles with different decisions\n",
+                  tgt.scalar.c_str(), ref.scalar.c_str(), max_dr, max_dr_sample, r_tol, max_r, max_dv, max_dv_sample, v_tol,
+                  decision_differences);
+      if (!(max_dr <= r_tol) || !(max_dv <= v_tol)) ++failures;
+    }
+    if (per_cycle && unexplained > 0) {
       std::printf("  %d cycles decide differently without |r| near a threshold\n", unexplained);
       ++failures;
     }

@@ -31,7 +31,7 @@
 # cortex-m4f (qemu -M mps2-an386, float):  bit for bit against the host float build, and
 #            within R_TOL_FLOAT / V_TOL_FLOAT of the host double build.
 # cortex-m3  (qemu -M mps2-an385, no FPU, Q31.32): bit for bit against the host Q31.32 build,
-#            and within the derived error bound of the host double build (docs/fixed_point.md).
+#            and within the stated error budget of the host double build (momenta-firmware-budget).
 # The image runs twice (with the instruction-counting plugin): the per-cycle counts of the
 # two runs must be identical. Exit 0 when every check passes, 1 on a failed check, 2 on a
 # usage or environment error (named).
@@ -159,9 +159,11 @@ if ((build_host)); then
   fi
   log "building the host tools (inputs, reference, comparer, plugin)"
   cmake --build "$host_build" -j "$JOBS" --target momenta_firmware_inputs momenta-firmware-host-double$variant \
-    momenta-firmware-host-$scalar$variant momenta-firmware-compare momenta-qemu-insn >&2 || die "host build failed"
+    momenta-firmware-host-$scalar$variant momenta-firmware-compare momenta-qemu-insn \
+    $([[ "$scalar" == q31_32 ]] && echo momenta-firmware-budget) >&2 || die "host build failed"
 fi
-for f in "$inputs" "$fw/momenta-firmware-host-$scalar$variant" "$fw/momenta-firmware-compare" "$fw/libmomenta-qemu-insn.so"; do
+for f in "$inputs" "$fw/momenta-firmware-host-$scalar$variant" "$fw/momenta-firmware-compare" "$fw/libmomenta-qemu-insn.so" \
+         $([[ "$scalar" == q31_32 ]] && echo "$fw/momenta-firmware-budget"); do
   [[ -e "$f" ]] || die "$f is missing: build the host tree first (without --no-host-build)"
 done
 
@@ -255,13 +257,28 @@ if [[ "$scalar" == float ]]; then
   "$fw/momenta-firmware-compare" --reference "$run/host-double.txt" --target "$run/target.1.txt" \
     --r-tol "$R_TOL_FLOAT" --v-tol "$V_TOL_FLOAT" "${compare_mode[@]}" >&2 || status=1
 elif [[ "$scalar" == q31_32 ]]; then
-  # The bound is the comparer's own error budget of Q31.32 against double (--budget q31_32:
-  # input quantisation, rounding per operation through the model's expression graph and the
-  # stages, the integrators' growth over the run; compare.cpp), not a measured figure.
+  # The stated worst-case error of the Q31.32 cycle per cycle and joint (momenta-firmware-budget,
+  # fixed_point_budget.cpp: input quantisation, 0.5 LSB per operation through the generator's
+  # expression graph and the stages, the observer's and the residual's growth over the run,
+  # along the double run's trajectory), not a measured figure.
   "$fw/momenta-firmware-host-double" >"$run/host-double.txt" || { log "host double reference exited non-zero"; status=1; }
-  log "$target: comparing (Q31.32 target vs host double within the stated error budget)"
+  budget_robot=()
+  if [[ -n "$urdf" ]]; then
+    budget_robot=(--urdf "$urdf" --root "$urdf_root" --tip "$urdf_tip")
+    [[ -n "$urdf_config" ]] && budget_robot+=(--config "$urdf_config")
+    ((${#urdf_locks[@]} == 0)) || { log "$target: FAIL: the error budget does not take --lock yet"; status=1; }
+  else
+    default_robot="$(sed -n 's/^MOMENTA_DEFAULT_ROBOT:[A-Z]*=//p' "$host_build/CMakeCache.txt")"
+    read -r _ b_urdf b_root b_tip b_config _ < <(awk -v id="$default_robot" '$1 == id' "$ROOT/robots/shipped.txt")
+    [[ -n "${b_urdf:-}" ]] || die "robots/shipped.txt has no row for the default robot '$default_robot'"
+    budget_robot=(--urdf "$ROOT/robots/$b_urdf" --root "$b_root" --tip "$b_tip")
+    [[ "$b_config" != "-" ]] && budget_robot+=(--config "$ROOT/robots/$b_config")
+  fi
+  log "$target: error budget of the Q31.32 cycle against the double run (momenta-firmware-budget)"
+  "$fw/momenta-firmware-budget" "${budget_robot[@]}" --reference "$run/host-double.txt" --out "$run/bounds.txt" >&2 || status=1
+  log "$target: comparing (Q31.32 target vs host double within the stated error budget, per cycle and joint)"
   "$fw/momenta-firmware-compare" --reference "$run/host-double.txt" --target "$run/target.1.txt" \
-    --budget q31_32 >&2 || status=1
+    --bounds "$run/bounds.txt" >&2 || status=1
 fi
 if ! cmp -s "$run/target.1.txt" "$run/target.2.txt"; then
   log "$target: FAIL: the two runs printed different records"; status=1
