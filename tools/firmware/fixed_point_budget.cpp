@@ -6,24 +6,31 @@
 //
 // The model part is the generator's own expression graph, rebuilt here from the URDF exactly
 // as codegen builds cycle_terms (same algorithms, same order: hash-consing gives the same
-// nodes), followed by the triangular solve of forward_dynamics_from_terms. Per cycle k its
-// nodes are enclosed over the box [x - e, x + e] around the double run's state (q_k, v_k,
-// tau_k+1), e the inputs' error bounds, and error_bounds() (codegen/src/fixed_point_bounds.h:
-// 0.5 LSB per multiply / division, the operand errors propagated, 4 LSB per sin/cos) gives
-// |Q - exact| of p, g, S^T qd (this cycle's residual) and of the acceleration a (the
-// observer's next step). The stages (core/: reduced_order_velocity_observer.h,
-// momentum_residual.h), per joint, u = 2^-32:
-//   observer  v_k = alpha v + c_dq (q_k - q_k-1) + c_acc a_k-1
-//     E_v,k = alpha E_v + |d alpha| |v| + c_dq 2(0.5u) + |d c_dq| |dq| + c_acc E_a + |d c_acc| |a| + 3 (0.5u)
-//   residual  r_k = a_r r + c_r (p_k - p_k-1 - T tau - (T/2)(w_k + w_k-1)),  w = S^T qd - g
-//     E_r,k = a_r E_r + |d a_r| |r| + c_r E_inc + |d c_r| |inc| + 2 (0.5u)
-//     (|inc| = |r_k - a_r r_k-1| / c_r and |a| likewise from the double run's own recursions)
-//     E_inc = E_p,k + E_p,k-1 + T (0.5u) + |dT| |tau| + (T/2)(E_w,k + E_w,k-1) + |d(T/2)| |w_k + w_k-1| + 3 (0.5u)
-// with the coefficients' own deviations from double (T rounded to Q31.32: |dT| <= 0.5u;
-// k T: + 0.5u; exp in Q31.32 within 2 LSB + 1e-8 e^x, the bound tests/core/fixed_point asserts;
-// (1 - alpha)/T, (1 - alpha)/k: a division's 0.5u each) and |x| the double run's value plus
-// its error bound. Both runs start from the same sample at rest (v_0 = 0, r_0 = 0 exactly).
-// The double run's own rounding (~1e-16 relative) is covered by a 1e-12 relative term.
+// nodes), followed by the triangular solve of forward_dynamics_from_terms. Per cycle k, at
+// the double run's state (q_k, v_k, tau_k+1) with q and tau quantised (0.5 LSB, u = 2^-32),
+// error_bounds() (codegen/src/fixed_point_bounds.h: 0.5 LSB per multiply / division, the
+// operand errors propagated, 4 LSB per sin/cos; divisors through the SPD facts) gives the
+// rounding injected into p, w = S^T qd - g and the acceleration a. The stages (core/:
+// reduced_order_velocity_observer.h, momentum_residual.h), per joint:
+//   observer  v_k = alpha v_k-1 + c_dq (q_k - q_k-1) + c_acc a_k-1
+//   residual  r_k = a_r r_k-1 + c_r (p_k - p_k-1 - T tau_k - (T/2)(w_k + w_k-1))
+// The Q31.32 run's velocity error dv obeys, to first order, dv_k = J_k dv_k-1 + eta_k with
+// J_k = alpha I + c_acc da/dqd (central differences of the graph in double at the double
+// state) and |eta_k| <= |d alpha| |v| + c_dq u + |d c_dq| |dq| + c_acc rho_a + |d c_acc| |a| +
+// 3 (0.5u); so dv_k = sum_i A_k,i eta_i with A_k,i = J_k ... J_i+1, and |dv_k| <= sum_i
+// |A_k,i| |eta_i| (the absolute value taken after the products: the observer's contraction
+// is kept, which a per-step absolute bound loses: it diverges). The residual's error is
+// linear in the dv_i as well (p = M qd: dp = M dv; dw = dS^Tqd/dqd dv), through R_k,i, plus
+// the roundings of p, w, tau and of the residual's own arithmetic filtered by a_r:
+//   E_r,k = sum_i |R_k,i| |eta_i| + [a_r E + |d a_r| |r| + c_r E_inc + |d c_r| |inc| + 2 (0.5u)]
+//   E_inc = rho_p,k + rho_p,k-1 + T (0.5u) + |dT| |tau| + (T/2)(rho_w,k + rho_w,k-1) + (|dT|/2 + 0.5u) |w_k + w_k-1| + 3 (0.5u)
+// Coefficient deviations: T rounded to Q31.32 (|dT| <= 0.5u), k T (+ 0.5u), exp in Q31.32 within
+// 2 LSB + 1e-8 e^x (what tests/core/fixed_point asserts), (1 - alpha)/T, (1 - alpha)/k, 1/T and
+// (1 - a)(1/T) 0.5u each; |a|, |inc|, |r|, |v| from the double run (its own recursions).
+// Both runs start from the same sample at rest (v_0 = 0, r_0 = 0 exactly). The double run's
+// own rounding is covered by a 1e-12 relative term. Limits: first order in dv (the
+// remainder is O(|dv|^2 |d2a/dqd2|), ~1e-12 here, not bounded); the Jacobians are central
+// differences in double (step 1e-5 rad/s), not enclosures.
 // Output: one line per cycle "B <k> Er_0..Er_N-1 Ev_0..Ev_N-1" (decimal), read by
 // momenta-firmware-compare --bounds. Exit 2 on unreadable input (named), nothing written.
 #include "chain.h"
