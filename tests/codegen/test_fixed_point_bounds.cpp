@@ -216,10 +216,15 @@ TEST(FixedPointBounds, TheSamplingCatchesAWrongSpdFact) {
 }
 
 TEST(FixedPointBounds, Q31EvaluationWithinTheRoundingBound) {
-  const auto bounds = cg::interval_bounds(b.g, [&](const std::string& n) { return box(b.chain, n, 1.0); });
+  // over the whole box, the LDL^T factors through the SPD facts: every node of the residual
+  // terms and of the factorisation
+  const auto bounds = cg::interval_bounds(b.g, [&](const std::string& n) { return box(b.chain, n, 1.0); },
+                                          cg::ldl_refinement(b.facts, cg::inertia_lambda_lower_bound(b.chain)));
   constexpr double kLsb = 1.0 / 4294967296.0;
   const auto err = cg::error_bounds(b.g, bounds, kLsb, [&](const std::string&) { return 0.5 * kLsb; });
-  const std::vector<char> used = cg::reachable_nodes(b.g, b.residual_outputs);
+  std::vector<int> roots = b.residual_outputs;
+  roots.insert(roots.end(), b.ldl_outputs.begin(), b.ldl_outputs.end());
+  const std::vector<char> used = cg::reachable_nodes(b.g, roots);
   Sampler rng;
   std::vector<double> q, qd;
   int bad = 0;
