@@ -717,7 +717,8 @@ void emit_fixed_point_bounds(std::ostringstream& h, const Proof& r, const Proof&
   h << "  };\n\n";
 }
 
-std::string generate_robot_header(const Chain& chain, const RobotConfig& config, const HeaderOptions& opt) {
+std::string generate_robot_header(const Chain& chain, const RobotConfig& config, const HeaderOptions& opt,
+                                  FixedPointSummary* fixed_point) {
   const int n = static_cast<int>(chain.joints.size());
   if (n == 0) throw std::runtime_error("chain has no movable joint");
   Generator generator(chain, config);
@@ -837,6 +838,13 @@ std::string generate_robot_header(const Chain& chain, const RobotConfig& config,
   h << "  };\n\n";
   emit_fixed_point_bounds(h, generator.residual_terms_proof(), generator.cycle_terms_proof(), n,
                           inertia_lambda_lower_bound(chain));
+  if (fixed_point) {
+    const auto& c = generator.cycle_terms_proof();
+    fixed_point->cycle_terms_bounded = c.unbounded == 0;
+    fixed_point->cycle_terms_unbounded_nodes = c.unbounded;
+    fixed_point->cycle_terms_max_abs = c.max_abs;
+    fixed_point->lambda_lower_bound = inertia_lambda_lower_bound(chain);
+  }
 
   // Dispatchers for the per-body point functions.
   h << "  // Geometric Jacobian (root frame, linear rows first) of the point T_body(q) * point_in_body.\n"

@@ -16,9 +16,18 @@ struct HeaderOptions {
   std::string command;       // how to regenerate (relative paths only)
 };
 
-// Deterministic: the same inputs give byte-identical text.
+// What the fixed-point proof found for cycle_terms (the header's FixedPointBounds).
+struct FixedPointSummary {
+  bool cycle_terms_bounded = false;
+  int cycle_terms_unbounded_nodes = 0;
+  double cycle_terms_max_abs = 0.0;  // over the bounded nodes
+  double lambda_lower_bound = 0.0;   // [kg m^2], 0: none
+};
+
+// Deterministic: the same inputs give byte-identical text. fixed_point (optional): the proof's
+// summary, for --fixed-point (main.cpp).
 std::string generate_robot_header(const Chain& chain, const RobotConfig& config,
-                                  const HeaderOptions& options);
+                                  const HeaderOptions& options, FixedPointSummary* fixed_point = nullptr);
 
 // 64-bit FNV-1a of a byte string, printed as "fnv1a64:%016x".
 std::string fnv1a64_hex(const std::string& bytes);

@@ -25,7 +25,9 @@ using namespace momenta::codegen;
 const char* kUsage =
     "usage: momenta-codegen --urdf FILE --root LINK --tip LINK --name ID --out DIR\n"
     "                       [--lock JOINT=VALUE ...] [--config FILE] [--gravity gx,gy,gz]\n"
-    "Writes DIR/ID.h (atomically). See codegen/README.md.\n";
+    "                       [--fixed-point q31_32]\n"
+    "Writes DIR/ID.h (atomically). See codegen/README.md. --fixed-point q31_32: refuse (exit 2,\n"
+    "nothing written) a robot whose cycle_terms cannot be proven to fit Q31.32 within its limits.\n";
 
 int usage_error(const std::string& why) {
   std::cerr << "momenta-codegen: " << why << "\n" << kUsage;
@@ -98,7 +100,7 @@ bool write_atomically(const std::string& path, const std::string& text, std::str
 
 int main(int argc, char** argv) {
   ChainRequest request;
-  std::string id, out_dir, config_path, gravity_text;
+  std::string id, out_dir, config_path, gravity_text, fixed_point;
   std::string command = "momenta-codegen";
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -110,7 +112,7 @@ int main(int argc, char** argv) {
     std::string v;
     if (arg == "--help" || arg == "-h") { std::cout << kUsage; return 0; }
     if (arg != "--urdf" && arg != "--root" && arg != "--tip" && arg != "--name" && arg != "--out" &&
-        arg != "--lock" && arg != "--config" && arg != "--gravity")
+        arg != "--lock" && arg != "--config" && arg != "--gravity" && arg != "--fixed-point")
       return usage_error("unknown argument '" + arg + "'");
     if (!value(v)) return usage_error(arg + " needs a value");
     if (arg == "--urdf") { request.urdf_path = v; command += " --urdf " + basename_of(v); }
@@ -120,6 +122,11 @@ int main(int argc, char** argv) {
     else if (arg == "--out") out_dir = v;
     else if (arg == "--config") { config_path = v; command += " --config " + basename_of(v); }
     else if (arg == "--gravity") { gravity_text = v; command += " --gravity " + v; }
+    else if (arg == "--fixed-point") {
+      // a check, not an output option: the header is the same with or without it
+      if (v != "q31_32") return usage_error("--fixed-point: only q31_32 is known, got '" + v + "'");
+      fixed_point = v;
+    }
     else if (arg == "--lock") {
       const auto eq = v.find('=');
       double value_num = 0.0;
@@ -183,7 +190,21 @@ int main(int argc, char** argv) {
     options.urdf_name = basename_of(request.urdf_path);
     options.urdf_hash = fnv1a64_hex(urdf_bytes);
     options.command = command;
-    const std::string header = generate_robot_header(chain, config, options);
+    FixedPointSummary proof;
+    const std::string header = generate_robot_header(chain, config, options, &proof);
+    // --fixed-point q31_32: the Q31.32 cycle (firmware --target cortex-m3) needs every
+    // intermediate of cycle_terms proven below 2^30 for all states within the limits
+    // (fixed_point_bounds.h); refused otherwise, nothing written.
+    if (!fixed_point.empty() && !(proof.cycle_terms_bounded && proof.cycle_terms_max_abs < 1073741824.0)) {
+      std::cerr << request.urdf_path << ": cannot prove that cycle_terms fits Q31.32 for every state within the limits: ";
+      if (!proof.cycle_terms_bounded)
+        std::cerr << proof.cycle_terms_unbounded_nodes << " intermediates have no bound (a joint without position or "
+                  << "velocity limit, a prismatic joint, or a body without positive definite inertia: lambda_min(M) >= "
+                  << proof.lambda_lower_bound << " kg m^2)\n";
+      else
+        std::cerr << "the largest intermediate may reach " << proof.cycle_terms_max_abs << " (Q31.32 needs < 2^30)\n";
+      return 2;
+    }
     // The struct name must not be any other identifier of the header (kDof, Eigen, std,
     // Vector, a function name, ...): the header would not compile.
     if (identifier_used_elsewhere(header, id))

@@ -52,6 +52,23 @@ expect_bad missing_root "--root is required" --urdf "$good" --tip l1 --name m
 printf '{ "joints": { "j1": { "viscous": -1 } } }' >"$scratch/neg.json"
 expect_bad bad_config "neg\.json.*joints\.j1\.viscous" --urdf "$good" "${base[@]}" --config "$scratch/neg.json"
 
+# --fixed-point q31_32 (codegen/src/fixed_point_bounds.h): a robot whose cycle_terms cannot be
+# proven to fit Q31.32 within its limits is refused, nothing written; the good one passes.
+# 1e9 kg, 1 m from a horizontal axis: gravity alone is 9.8e9 Nm, beyond Q31.32's 2^31
+cat >"$scratch/huge_inertia.urdf" <<'URDF'
+<robot name="t">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="1 0 0"/><mass value="1e9"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+</robot>
+URDF
+expect_bad fixed_point_huge "cannot prove that cycle_terms fits Q31\.32.*may reach" --urdf "$scratch/huge_inertia.urdf" \
+  "${base[@]}" --fixed-point q31_32
+expect_bad fixed_point_format "--fixed-point: only q31_32" --urdf "$good" "${base[@]}" --fixed-point q15_16
+"$codegen" --urdf "$good" "${base[@]}" --fixed-point q31_32 --out "$scratch/fp_ok" 2>"$scratch/fp_ok.err" ||
+  fail "fixed_point_ok: the revolute two-link robot was refused: $(cat "$scratch/fp_ok.err")"
+
 # Issue 13: names are data. --name must be an identifier the header does not use itself;
 # URDF names follow codegen/README.md "Names"; an overflowing config number is an input error.
 for id in class int kDof std Eigen Vector point_jacobian NULL a__b; do

@@ -129,6 +129,8 @@ if [[ -n "$urdf$urdf_root$urdf_tip$urdf_config$urdf_name" || ${#urdf_locks[@]} -
   gen_args=(--urdf "$urdf" --root "$urdf_root" --tip "$urdf_tip" --name "$urdf_name" --out "$entry/.gen")
   [[ -n "$urdf_config" ]] && gen_args+=(--config "$urdf_config")
   for l in "${urdf_locks[@]+"${urdf_locks[@]}"}"; do gen_args+=(--lock "$l"); done
+  # the Q31.32 image: refuse at generation a robot whose cycle cannot be proven to fit
+  [[ "$target" == cortex-m3 ]] && gen_args+=(--fixed-point q31_32)
   rm -rf "$entry/.gen"
   rc=0
   "$codegen" "${gen_args[@]}" 2>"$entry/codegen.log" || rc=$?
