@@ -2,7 +2,8 @@
 // image) against the double run, per cycle and joint, by a running error analysis along the
 // double run's own trajectory (tools/firmware/README.md "Cortex-M3").
 //
-//   momenta-firmware-budget --urdf F --root A --tip B [--config C] --reference HOST_DOUBLE.txt --out BOUNDS.txt
+//   momenta-firmware-budget --urdf F --root A --tip B [--config C] [--lock J=V ...]
+//                           --reference HOST_DOUBLE.txt --out BOUNDS.txt
 //
 // The model part is the generator's own expression graph, rebuilt here from the URDF exactly
 // as codegen builds cycle_terms (same algorithms, same order: hash-consing gives the same
@@ -144,12 +145,20 @@ int main(int argc, char** argv) {
     else if (a == "--root") req.root_link = v;
     else if (a == "--tip") req.tip_link = v;
     else if (a == "--config") config_path = v;
+    else if (a == "--lock") {  // JOINT=VALUE, as momenta-codegen --lock
+      const auto eq = v.find('=');
+      char* end = nullptr;
+      const double x = eq == std::string::npos ? 0.0 : std::strtod(v.c_str() + eq + 1, &end);
+      if (eq == std::string::npos || eq == 0 || end == v.c_str() + eq + 1 || *end != '\0' || !std::isfinite(x))
+        fail("--lock expects JOINT=VALUE (a finite number), got '" + v + "'");
+      req.locked_joints[v.substr(0, eq)] = x;
+    }
     else if (a == "--reference") reference_path = v;
     else if (a == "--out") out_path = v;
     else fail("unknown argument '" + a + "'");
   }
   if (req.urdf_path.empty() || req.root_link.empty() || req.tip_link.empty() || reference_path.empty() || out_path.empty())
-    fail("usage: --urdf F --root A --tip B [--config C] --reference HOST_DOUBLE.txt --out BOUNDS.txt");
+    fail("usage: --urdf F --root A --tip B [--config C] [--lock J=V ...] --reference HOST_DOUBLE.txt --out BOUNDS.txt");
   cg::Chain chain;
   cg::InputError err;
   if (!cg::load_chain(req, chain, err)) fail(err.message());

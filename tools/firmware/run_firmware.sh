@@ -268,7 +268,7 @@ elif [[ "$scalar" == q31_32 ]]; then
   if [[ -n "$urdf" ]]; then
     budget_robot=(--urdf "$urdf" --root "$urdf_root" --tip "$urdf_tip")
     [[ -n "$urdf_config" ]] && budget_robot+=(--config "$urdf_config")
-    ((${#urdf_locks[@]} == 0)) || { log "$target: FAIL: the error budget does not take --lock yet"; status=1; }
+    for l in "${urdf_locks[@]+"${urdf_locks[@]}"}"; do budget_robot+=(--lock "$l"); done
   else
     default_robot="$(sed -n 's/^MOMENTA_DEFAULT_ROBOT:[A-Z]*=//p' "$host_build/CMakeCache.txt")"
     read -r _ b_urdf b_root b_tip b_config _ < <(awk -v id="$default_robot" '$1 == id' "$ROOT/robots/shipped.txt")
@@ -306,7 +306,7 @@ else
     log "$target: FAIL: instruction counts differ between two runs of the same image"; status=1
   fi
   stats() { sort -n | awk '{v[NR] = $1} END {if (NR) printf "min %d / median %d / max %d over %d cycles", v[1], v[int((NR + 1) / 2)], v[NR], NR}'; }
-  log "$target: instructions per control cycle: $(awk '$1 != "total" {print $2}' "$run/insn.1.txt" | stats) (identical in both runs)"
+  log "$target: instructions per control cycle: $(awk '$1 != "total" {print $2}' "$run/insn.1.txt" | stats) ($( ((once)) && echo "one run: --once" || echo "identical in both runs"))"
   log "$target:   distinct counts (cycles x instructions): $(awk '$1 != "total" {print $2}' "$run/insn.1.txt" | sort -n | uniq -c | awk '{printf "%s%dx%d", (NR > 1 ? ", " : ""), $1, $2}')"
   # By detector state (level of the C record): the pipeline's arithmetic is the same every
   # cycle; what differs is the detector's state-dependent logic (README.md "Determinism").
