@@ -209,13 +209,20 @@ int main(int argc, char** argv) {
 
   // The Q31.32 coefficients' deviation from double (header comment).
   const double T = inputs::kDt, dT = kHalf;
-  const double k0 = 200.0, ki = 25.0;  // default_params (collision_pipeline.h): observer 200/s, K_I 25/s
+  // The image's gains (default_params, as the inputs header records them): k0, K_I per joint.
+  const double k0 = inputs::kTrackingObserverGain;
   const double alpha = std::exp(-k0 * T), d_alpha = alpha * (k0 * dT + kHalf) + exp_error(-k0 * T);
   const double c_dq = (1.0 - alpha) / T, d_c_dq = d_alpha / T + (1.0 - alpha) * dT / (T * T) + kHalf;
   const double c_acc = (1.0 - alpha) / k0, d_c_acc = d_alpha / k0 + kHalf;
-  const double a_r = std::exp(-ki * T), d_a_r = a_r * (ki * dT + kHalf) + exp_error(-ki * T);
-  // c_r = (1 - a) * (1/T): the reciprocal's and the product's rounding
-  const double c_r = (1.0 - a_r) / T, d_c_r = d_a_r / T + (1.0 - a_r) * (dT / (T * T) + kHalf) + kHalf;
+  // per joint: a_r = exp(-K_I T), c_r = (1 - a_r) * (1/T) (the reciprocal's and the product's rounding)
+  Eigen::VectorXd a_r(n), d_a_r(n), c_r(n), d_c_r(n);
+  for (int j = 0; j < n; ++j) {
+    const double ki = inputs::kTrackingResidualGain[j];
+    a_r(j) = std::exp(-ki * T);
+    d_a_r(j) = a_r(j) * (ki * dT + kHalf) + exp_error(-ki * T);
+    c_r(j) = (1.0 - a_r(j)) / T;
+    d_c_r(j) = d_a_r(j) / T + (1.0 - a_r(j)) * (dT / (T * T) + kHalf) + kHalf;
+  }
 
   using Mat = Eigen::MatrixXd;  // host tool: dynamic sizes are fine here
   using Vec = Eigen::VectorXd;
@@ -333,15 +340,15 @@ int main(int argc, char** argv) {
       R.resize(m, Mat::Zero(n, n));
       for (std::size_t i = 0; i < m; ++i) {
         const Mat A_prev = i + 1 < m ? A_before[i] : Mat::Zero(n, n);  // A_k-1,i (zero for i = k)
-        R[i] = a_r * R[i] + c_r * (P * A[i] - P_prev * A_prev - 0.5 * T * (W * A[i] + W_prev * A_prev));
+        R[i] = a_r.asDiagonal() * R[i] + c_r.asDiagonal() * (P * A[i] - P_prev * A_prev - 0.5 * T * (W * A[i] + W_prev * A_prev));
       }
       for (int j = 0; j < n; ++j) {
         const double tau = std::fabs(inputs::kTau[k][j]);
         const double r_prev = ref.r[static_cast<std::size_t>(k - 1)][static_cast<std::size_t>(j)];
-        const double inc = std::fabs(ref.r[static_cast<std::size_t>(k)][static_cast<std::size_t>(j)] - a_r * r_prev) / c_r;
+        const double inc = std::fabs(ref.r[static_cast<std::size_t>(k)][static_cast<std::size_t>(j)] - a_r(j) * r_prev) / c_r(j);
         const double E_inc = rho_p(j) + rho_p_prev(j) + T * kHalf + dT * tau + 0.5 * T * (rho_w(j) + rho_w_prev(j)) +
                              (0.5 * dT + kHalf) * (w(j) + w_prev(j)) + 3.0 * kHalf;
-        Er_rho(j) = a_r * Er_rho(j) + d_a_r * std::fabs(r_prev) + c_r * E_inc + d_c_r * inc + 2.0 * kHalf +
+        Er_rho(j) = a_r(j) * Er_rho(j) + d_a_r(j) * std::fabs(r_prev) + c_r(j) * E_inc + d_c_r(j) * inc + 2.0 * kHalf +
                     1e-12 * (std::fabs(ref.r[static_cast<std::size_t>(k)][static_cast<std::size_t>(j)]) + 1e-9);
       }
       Ev.setZero();
