@@ -4,7 +4,7 @@
 # (both the firmware's own source; the target equals the Q31.32 one bit for bit) the stated
 # budget must hold, and the same budget divided by 10 must be caught (the measured error
 # uses up to a third of the stated one on the Panda run), as must a bounds file for another
-# run length.
+# run length, and a decision that differs away from every threshold.
 #   budget_canary.sh COMPARE HOST_DOUBLE HOST_Q31 BUDGET URDF ROOT TIP CONFIG SCRATCH
 set -uo pipefail
 compare="$1" host_double="$2" host_q31="$3" budget="$4" urdf="$5" root="$6" tip="$7" config="$8" dir="$9"
@@ -21,9 +21,16 @@ if "$compare" --reference "$dir/double.txt" --target "$dir/q31.txt" --bounds "$d
   fail "a budget 10 times too small was not caught"
 fi
 grep -q "OUTSIDE the error budget" "$dir/tenth.log" || fail "the too-small budget failed for another reason"
+# a decision changed where no |r| is near a threshold (cycle 50, before the contact: |r| of a
+# few mNm against thresholds of 0.6 Nm and more) must fail the comparison
+awk '$1 == "C" && $2 == 50 { $8 = 1 } { print }' "$dir/q31.txt" >"$dir/decision.txt"
+if "$compare" --reference "$dir/double.txt" --target "$dir/decision.txt" --bounds "$dir/bounds.txt" >"$dir/decision.log"; then
+  fail "a decision changed away from any threshold was not caught"
+fi
+grep -q "decisions differ at cycle 50.*NOT near a threshold" "$dir/decision.log" || fail "the changed decision failed for another reason"
 head -n -1 "$dir/bounds.txt" >"$dir/short.txt"
 rc=0
 "$compare" --reference "$dir/double.txt" --target "$dir/q31.txt" --bounds "$dir/short.txt" >"$dir/short.log" 2>&1 || rc=$?
 ((rc == 2)) || fail "a bounds file one cycle short: exit $rc, expected 2"
 grep "error-budget comparison" "$dir/ok.log"
-echo "budget_canary: PASS (budget holds; a tenth of it and a short file are caught)"
+echo "budget_canary: PASS (budget holds; a tenth of it, a decision changed away from the thresholds and a short file are caught)"
