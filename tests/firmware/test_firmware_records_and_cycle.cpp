@@ -54,6 +54,21 @@ TEST(FirmwareLineWriter, FloatBitsMatchMemcpyAndPrintf) {
   }
 }
 
+// Q31.32 (the Cortex-M3 image): the raw two's complement integer, 16 hex digits, decoded by
+// the comparer as raw * 2^-32: -1.5 is raw -3 * 2^31 = 0xfffffffe80000000.
+TEST(FirmwareLineWriter, Q31RawIntegerInHex) {
+  LineWriter w;
+  w.clear();
+  w.put_bits(momenta::Q31_32::from_raw(-(std::int64_t{3} << 31)));
+  STRCMP_EQUAL("fffffffe80000000", w.c_str());
+  w.clear();
+  w.put_bits(momenta::Q31_32::max());
+  STRCMP_EQUAL("7fffffffffffffff", w.c_str());
+  w.clear();
+  w.put_bits(momenta::Q31_32::from_raw(1));
+  STRCMP_EQUAL("0000000000000001", w.c_str());
+}
+
 TEST(FirmwareLineWriter, IntegersInFullRange) {
   const std::int64_t values[] = {0, 7, -1, 1234567890123LL, std::numeric_limits<std::int64_t>::min(),
                                  std::numeric_limits<std::int64_t>::max()};
