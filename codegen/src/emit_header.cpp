@@ -539,10 +539,33 @@ class Generator {
       for (int k = 0; k < i; ++k)
         out.push_back({idx("w.L", i, k), f.L[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].id()});
     vector_outputs("w.d_inv", f.Dinv, out);
-    cycle_proof_ = prove_fixed_point(g, out, ldl_refinement(std::move(facts), inertia_lambda_lower_bound(chain_)));
-    return finish(g, "cycle_terms",
+    GeneratedFunction fn = finish(g, "cycle_terms",
                   "p, g, S^T qd, h = c + g and the LDL^T factors of M at one state (CycleTerms), sharing trig and kinematics",
                   "void cycle_terms(const Vector<S>& q, const Vector<S>& qd, CycleTerms<S>& w)", {"q", "qd"}, out);
+    // The fixed-point proof also covers forward_dynamics_from_terms (emitted as text): its
+    // solve, in its operation order, appended to the graph after the emission (unreachable
+    // from cycle_terms' outputs, so the emitted code is unchanged), with |tau| <= the effort
+    // limits.
+    const std::vector<Sym> tau = symbols("tau", n_);
+    const std::size_t n = static_cast<std::size_t>(n_);
+    std::vector<SolveFact> solve_facts;
+    const SymbolicLdl factors{f.L, f.D, f.Dinv};
+    const std::vector<Sym> x = symbolic_solve(factors, tau, h, &solve_facts);
+    std::vector<Output> proof_out = out;
+    vector_outputs("qdd", x, proof_out);
+    SolveContext ctx;
+    const auto M = alg.mass_matrix();
+    for (std::size_t i = 0; i < n; ++i) {
+      ctx.m_diag.push_back(M[i][i].id());
+      ctx.h.push_back(h[i].id());
+      ctx.tau_max.push_back(chain_.joints[i].effort_limit);
+    }
+    const double lambda_lo = inertia_lambda_lower_bound(chain_);
+    cycle_proof_ = prove_fixed_point(g, out, ldl_refinement(facts, lambda_lo));
+    solve_proof_ = prove_fixed_point(g, proof_out,
+                                     both(ldl_refinement(std::move(facts), lambda_lo),
+                                          solve_refinement(std::move(solve_facts), std::move(ctx), lambda_lo)));
+    return fn;
   }
 
   const Chain& chain_;
@@ -566,9 +589,11 @@ class Generator {
   };
   const FixedPointProof& residual_terms_proof() const { return residual_proof_; }
   const FixedPointProof& cycle_terms_proof() const { return cycle_proof_; }
+  // cycle_terms followed by forward_dynamics_from_terms (|tau| within the effort limits)
+  const FixedPointProof& solve_proof() const { return solve_proof_; }
 
  private:
-  FixedPointProof residual_proof_, cycle_proof_;
+  FixedPointProof residual_proof_, cycle_proof_, solve_proof_;
 
   FixedPointProof prove_fixed_point(const Graph& g, const std::vector<Output>& outputs,
                                     const Refinement& refine = nullptr) const {
@@ -590,6 +615,12 @@ class Generator {
         const double v = chain_.joints[static_cast<std::size_t>(j)].velocity_limit;
         if (v > 0.0) return {-v, v};
         return {-inf, inf};  // no velocity limit given: no proof
+      }
+      j = joint_of(name, "tau");
+      if (j >= 0) {
+        const double e = chain_.joints[static_cast<std::size_t>(j)].effort_limit;
+        if (e > 0.0) return {-e, e};
+        return {-inf, inf};  // no effort limit given: no proof
       }
       return {-inf, inf};
     };
@@ -677,7 +708,7 @@ const char* shape_name(ShapeKind k) {
 // residual_terms and cycle_terms. A Q31.32 build (range 2^31) is safe from overflow in a
 // function when it is bounded and its kMaxAbs plus the rounding error is below 2^31.
 template <class Proof>
-void emit_fixed_point_bounds(std::ostringstream& h, const Proof& r, const Proof& c, int n, double lambda_lo) {
+void emit_fixed_point_bounds(std::ostringstream& h, const Proof& r, const Proof& c, const Proof& sv, int n, double lambda_lo) {
   auto per_output = [&](const char* name, const char* prefix, bool error) {
     h << "    static constexpr std::array<double, kDof> " << name << " = {{";
     int k = 0;
@@ -698,8 +729,9 @@ void emit_fixed_point_bounds(std::ostringstream& h, const Proof& r, const Proof&
       << "    static constexpr double k" << fn << "MaxAbs = " << number(p.max_abs) << ";  // over the bounded nodes\n";
   };
   h << "  // Fixed-point proof (momenta-codegen, codegen/src/fixed_point_bounds.h): interval enclosures\n"
-    << "  // of every intermediate of residual_terms and cycle_terms for q within the joint limits and\n"
-    << "  // |qd| within the velocity limits (unbounded when a limit is missing or a divisor's\n"
+    << "  // of every intermediate of residual_terms, of cycle_terms, and of cycle_terms followed by\n"
+    << "  // forward_dynamics_from_terms (WithSolve*), for q within the joint limits, |qd| within the\n"
+    << "  // velocity limits and |tau| within the effort limits (unbounded when a limit is missing or a divisor's\n"
     << "  // enclosure contains 0; the LDL^T factors of M bounded by the SPD facts with\n"
     << "  // lambda_min(M) >= min_i lambda_min(I_c,i) / 4, kLambdaMinLowerBound), and per\n"
     << "  // residual_terms output its enclosure |max| and the Q31.32\n"
@@ -708,6 +740,7 @@ void emit_fixed_point_bounds(std::ostringstream& h, const Proof& r, const Proof&
   h << "    static constexpr double kLambdaMinLowerBound = " << number(lambda_lo) << ";  // [kg m^2], 0: none\n";
   summary("ResidualTerms", r);
   summary("CycleTerms", c);
+  summary("WithSolve", sv);
   per_output("kPMaxAbs", "p", false);
   per_output("kGMaxAbs", "g", false);
   per_output("kSTqdMaxAbs", "STqd", false);
@@ -836,7 +869,7 @@ std::string generate_robot_header(const Chain& chain, const RobotConfig& config,
   for (const GeneratedFunction& f : functions)
     h << "    static constexpr int " << f.name << " = " << f.body.ops.total() << ";\n";
   h << "  };\n\n";
-  emit_fixed_point_bounds(h, generator.residual_terms_proof(), generator.cycle_terms_proof(), n,
+  emit_fixed_point_bounds(h, generator.residual_terms_proof(), generator.cycle_terms_proof(), generator.solve_proof(), n,
                           inertia_lambda_lower_bound(chain));
   if (fixed_point) {
     const auto& c = generator.cycle_terms_proof();

@@ -185,4 +185,57 @@ std::vector<double> error_bounds(const sym::Graph& g, const std::vector<Interval
   return e;
 }
 
+Refinement solve_refinement(std::vector<SolveFact> facts, SolveContext ctx, double lambda_lo) {
+  if (!(lambda_lo > 0.0)) return nullptr;
+  for (double t : ctx.tau_max)
+    if (!(t > 0.0)) return nullptr;  // no effort limit: |b| has no bound
+  auto by_node = std::make_shared<std::unordered_multimap<int, SolveFact>>();
+  for (const SolveFact& f : facts) by_node->emplace(f.node, f);
+  return [by_node, ctx, lambda_lo](int id, std::vector<Interval>& b) {
+    const auto range = by_node->equal_range(id);
+    if (range.first == range.second) return;
+    // B = |tau - h|_2 upper bound and tr M from the (earlier) enclosures of h and M_ii
+    double b2 = 0.0, tr = 0.0;
+    for (std::size_t j = 0; j < ctx.h.size(); ++j) {
+      const Interval& hj = b[static_cast<std::size_t>(ctx.h[j])];
+      const Interval& mj = b[static_cast<std::size_t>(ctx.m_diag[j])];
+      if (!hj.bounded() || !mj.bounded() || !(mj.hi > 0.0)) return;
+      const double bj = up(ctx.tau_max[j] + hj.magnitude());
+      b2 = up(b2 + up(bj * bj));
+      tr = up(tr + mj.hi);
+    }
+    const double B = up(std::sqrt(b2));
+    const auto m = [&](int j) { return b[static_cast<std::size_t>(ctx.m_diag[static_cast<std::size_t>(j)])].hi; };
+    const auto hmag = [&](int j) { return b[static_cast<std::size_t>(ctx.h[static_cast<std::size_t>(j)])].magnitude(); };
+    for (auto it = range.first; it != range.second; ++it) {
+      const SolveFact& f = it->second;
+      double lim = kInf;
+      switch (f.kind) {
+        case SolveFact::Kind::kX:
+        case SolveFact::Kind::kYD: lim = B / lambda_lo; break;
+        case SolveFact::Kind::kY: lim = std::sqrt(m(f.i) / lambda_lo) * B; break;
+        case SolveFact::Kind::kLY: lim = std::sqrt(m(f.i) * m(f.k)) / lambda_lo * B; break;
+        case SolveFact::Kind::kForward:
+          lim = ctx.tau_max[static_cast<std::size_t>(f.i)] + hmag(f.i) + std::sqrt(m(f.i) * tr) / lambda_lo * B;
+          break;
+        case SolveFact::Kind::kLX: lim = std::sqrt(m(f.k) / lambda_lo) * B / lambda_lo; break;
+        case SolveFact::Kind::kBackward: lim = std::sqrt(tr / lambda_lo) * B / lambda_lo; break;
+      }
+      lim = up(lim * (1.0 + 1e-12));
+      Interval& r = b[static_cast<std::size_t>(id)];
+      const Interval cut{std::fmax(r.lo, -lim), std::fmin(r.hi, lim)};
+      if (cut.lo <= cut.hi) r = cut;
+    }
+  };
+}
+
+Refinement both(Refinement a, Refinement b) {
+  if (!a) return b;
+  if (!b) return a;
+  return [a, b](int id, std::vector<Interval>& v) {
+    a(id, v);
+    b(id, v);
+  };
+}
+
 }  // namespace momenta::codegen

@@ -86,6 +86,35 @@ double inertia_lambda_lower_bound(const Chain& chain);
 // The refinement that applies facts (nothing when lambda_lo <= 0).
 Refinement ldl_refinement(std::vector<LdlFact> facts, double lambda_lo);
 
+// ---- the solve qdd = M^-1 (tau - h) with those factors (forward_dynamics_from_terms) ----
+// L y = b (b = tau - h), then x = D^-1 y - L^T x. With B >= |b|_2 (|tau_i| <= the effort
+// limit, |h_i| <= its enclosure), R = D^1/2 L^T (R^T R = M), lambda = lambda_lo:
+//   x = M^-1 b:                       |x_i| <= B / lambda
+//   y = L^-1 b = D^1/2 R^-T b:        |y_i| <= sqrt(D_i / lambda) B <= sqrt(M_ii / lambda) B
+//   y_i D_i^-1:                       |.| <= B / sqrt(lambda D_i) <= B / lambda
+//   L_ik y_k:                         |.| <= sqrt(M_ii M_kk) / lambda B
+//   forward partial sums of row i:    b_i - L_i,<m y_<m = b_i - M_i,<m M_<m^-1 b_<m:
+//                                     |.| <= |b_i| + sqrt(M_ii tr M) / lambda B
+//   L_ki x_k:                         |.| <= sqrt(M_kk / lambda) B / lambda
+//   backward partial sums of row i:   x_i + sum_{k >= m} L_ki x_k = D_i^-1/2 (R z)_i for the
+//                                     part z of x: |.| <= sqrt(tr M / D_i) |x| <= sqrt(tr M / lambda) B / lambda
+struct SolveFact {
+  enum class Kind { kX, kY, kYD, kLY, kForward, kLX, kBackward };
+  int node = -1;
+  Kind kind = Kind::kX;
+  int i = 0;  // row
+  int k = 0;  // the other index (kLY: column of L, kLX: row of L)
+};
+struct SolveContext {
+  std::vector<int> m_diag;       // node of M_ii per joint
+  std::vector<int> h;            // node of h_i per joint
+  std::vector<double> tau_max;   // effort limits (0: none -> no facts)
+};
+Refinement solve_refinement(std::vector<SolveFact> facts, SolveContext context, double lambda_lo);
+
+// Both refinements, one after the other (each only intersects).
+Refinement both(Refinement a, Refinement b);
+
 // M = L D L^T (L unit lower triangular) of a symbolic M, unrolled, D^-1 kept (one division
 // per joint): the generator's factorisation (cycle_terms, forward_dynamics), here so that the
 // proof's tests and the firmware's error budget build the very same graph. facts
@@ -143,5 +172,42 @@ std::vector<double> error_bounds(const sym::Graph& g, const std::vector<Interval
 
 // The nodes the outputs are computed from (what the emitted code evaluates): flags by id.
 std::vector<char> reachable_nodes(const sym::Graph& g, const std::vector<int>& outputs);
+
+// forward_dynamics_from_terms' solve in its operation order (codegen emits it as text),
+// x = M^-1 (tau - h) from symbolic_ldlt's factors; facts (optional) as SolveFact.
+inline std::vector<sym::Sym> symbolic_solve(const SymbolicLdl& f, const std::vector<sym::Sym>& tau,
+                                            const std::vector<sym::Sym>& h, std::vector<SolveFact>* facts = nullptr) {
+  const std::size_t n = tau.size();
+  std::vector<sym::Sym> y(n), x(n);
+  using SK = SolveFact::Kind;
+  auto sf = [&](const sym::Sym& v, SK kind, std::size_t i, std::size_t k) {
+    if (facts) facts->push_back({v.id(), kind, static_cast<int>(i), static_cast<int>(k)});
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    sym::Sym s = tau[i] - h[i];
+    sf(s, SK::kForward, i, i);
+    for (std::size_t k = 0; k < i; ++k) {
+      const sym::Sym ly = f.L[i][k] * y[k];
+      s = s - ly;
+      sf(ly, SK::kLY, i, k);
+      sf(s, SK::kForward, i, i);
+    }
+    y[i] = s;
+    sf(s, SK::kY, i, i);
+  }
+  for (std::size_t i = n; i-- > 0;) {
+    sym::Sym s = y[i] * f.Dinv[i];
+    sf(s, SK::kYD, i, i);
+    for (std::size_t k = i + 1; k < n; ++k) {
+      const sym::Sym lx = f.L[k][i] * x[k];
+      s = s - lx;
+      sf(lx, SK::kLX, i, k);
+      sf(s, SK::kBackward, i, i);
+    }
+    x[i] = s;
+    sf(s, SK::kX, i, i);
+  }
+  return x;
+}
 
 }  // namespace momenta::codegen

@@ -36,6 +36,9 @@ struct Built {
   std::vector<int> residual_outputs;  // p, g, S^T qd
   std::vector<int> ldl_outputs;       // D^-1 and L of the LDL^T of M
   std::vector<cg::LdlFact> facts;     // as codegen's ldlt() records them
+  std::vector<int> solve_outputs;     // qdd = M^-1 (tau - h) by forward_dynamics_from_terms' solve
+  std::vector<cg::SolveFact> solve_facts;
+  cg::SolveContext solve_context;
   cg::Chain chain;
 };
 
@@ -62,10 +65,22 @@ void build(Built& b) {
     b.residual_outputs.push_back(stqd[static_cast<std::size_t>(i)].id());
   }
   // The LDL^T factors of M as the generator forms them (symbolic_ldlt), with their facts.
-  const cg::SymbolicLdl f = cg::symbolic_ldlt(alg.mass_matrix(), &b.facts);
+  const auto M = alg.mass_matrix();
+  const cg::SymbolicLdl f = cg::symbolic_ldlt(M, &b.facts);
   for (std::size_t i = 0; i < f.Dinv.size(); ++i) {
     b.ldl_outputs.push_back(f.Dinv[i].id());
     for (std::size_t k = 0; k < i; ++k) b.ldl_outputs.push_back(f.L[i][k].id());
+  }
+  // the observer's solve with |tau| within the effort limits
+  const std::vector<sym::Sym> h = alg.inverse_dynamics(qd, zero, Eigen::Vector3d(0.0, 0.0, -9.81));
+  std::vector<sym::Sym> tau;
+  for (int i = 0; i < n; ++i) tau.push_back(sym::Sym::variable("tau(" + std::to_string(i) + ")"));
+  const std::vector<sym::Sym> x = cg::symbolic_solve(f, tau, h, &b.solve_facts);
+  for (int i = 0; i < n; ++i) {
+    b.solve_outputs.push_back(x[static_cast<std::size_t>(i)].id());
+    b.solve_context.m_diag.push_back(M[static_cast<std::size_t>(i)][static_cast<std::size_t>(i)].id());
+    b.solve_context.h.push_back(h[static_cast<std::size_t>(i)].id());
+    b.solve_context.tau_max.push_back(b.chain.joints[static_cast<std::size_t>(i)].effort_limit);
   }
 }
 
@@ -76,7 +91,8 @@ int joint_of(const std::string& name, const std::string& base) {
 
 // Every node of g evaluated in T at (q, qd).
 template <class T>
-std::vector<T> evaluate(const sym::Graph& g, const std::vector<double>& q, const std::vector<double>& qd) {
+std::vector<T> evaluate(const sym::Graph& g, const std::vector<double>& q, const std::vector<double>& qd,
+                        const std::vector<double>& tau) {
   std::vector<T> v(static_cast<std::size_t>(g.size()));
   for (int id = 0; id < g.size(); ++id) {
     const sym::Node& n = g.node(id);
@@ -87,8 +103,8 @@ std::vector<T> evaluate(const sym::Graph& g, const std::vector<double>& q, const
       case sym::Op::kConst: r = T(n.value); break;
       case sym::Op::kVar: {
         const std::string& name = g.variable_name(n.var);
-        const int jq = joint_of(name, "q"), jv = joint_of(name, "qd");
-        r = T(jq >= 0 ? q[static_cast<std::size_t>(jq)] : qd[static_cast<std::size_t>(jv)]);
+        const int jq = joint_of(name, "q"), jv = joint_of(name, "qd"), jt = joint_of(name, "tau");
+        r = T(jq >= 0 ? q[static_cast<std::size_t>(jq)] : jv >= 0 ? qd[static_cast<std::size_t>(jv)] : tau[static_cast<std::size_t>(jt)]);
         break;
       }
       case sym::Op::kAdd: r = a + b; break;
@@ -115,19 +131,24 @@ struct Sampler {
 };
 
 // States: every fourth one inside the box, the others with each coordinate at a limit.
-void state(const cg::Chain& c, Sampler& rng, int k, std::vector<double>& q, std::vector<double>& qd) {
+void state(const cg::Chain& c, Sampler& rng, int k, std::vector<double>& q, std::vector<double>& qd,
+           std::vector<double>& tau) {
   const std::size_t n = c.joints.size();
   q.assign(n, 0.0);
   qd.assign(n, 0.0);
+  tau.assign(n, 0.0);
   for (std::size_t j = 0; j < n; ++j) {
     const cg::ChainJoint& cj = c.joints[j];
     const double u = rng.uniform(), w = rng.uniform();
+    const double t = rng.uniform();
     if (k % 4 == 0) {
       q[j] = cj.lower + u * (cj.upper - cj.lower);
       qd[j] = (2.0 * w - 1.0) * cj.velocity_limit;
+      tau[j] = (2.0 * t - 1.0) * cj.effort_limit;
     } else {
       q[j] = u < 0.5 ? cj.lower : cj.upper;
       qd[j] = w < 0.5 ? -cj.velocity_limit : cj.velocity_limit;
+      tau[j] = t < 0.5 ? -cj.effort_limit : cj.effort_limit;
     }
   }
 }
@@ -138,10 +159,10 @@ int violations(const Built& b, const std::vector<cg::Interval>& bounds, int samp
   Sampler rng;
   const std::vector<char> used = cg::reachable_nodes(b.g, roots ? *roots : b.residual_outputs);
   int bad = 0;
-  std::vector<double> q, qd;
+  std::vector<double> q, qd, tau;
   for (int k = 0; k < samples; ++k) {
-    state(b.chain, rng, k, q, qd);
-    const std::vector<double> v = evaluate<double>(b.g, q, qd);
+    state(b.chain, rng, k, q, qd, tau);
+    const std::vector<double> v = evaluate<double>(b.g, q, qd, tau);
     for (int id = 0; id < b.g.size(); ++id) {
       if (!used[static_cast<std::size_t>(id)]) continue;
       const cg::Interval& iv = bounds[static_cast<std::size_t>(id)];
@@ -154,7 +175,8 @@ int violations(const Built& b, const std::vector<cg::Interval>& bounds, int samp
 }
 
 cg::Interval box(const cg::Chain& c, const std::string& name, double qd_scale) {
-  const int jq = joint_of(name, "q"), jv = joint_of(name, "qd");
+  const int jq = joint_of(name, "q"), jv = joint_of(name, "qd"), jt = joint_of(name, "tau");
+  if (jt >= 0) return {-c.joints[static_cast<std::size_t>(jt)].effort_limit, c.joints[static_cast<std::size_t>(jt)].effort_limit};
   if (jq >= 0) return {c.joints[static_cast<std::size_t>(jq)].lower, c.joints[static_cast<std::size_t>(jq)].upper};
   const double v = c.joints[static_cast<std::size_t>(jv)].velocity_limit * qd_scale;
   return {-v, v};
@@ -208,6 +230,23 @@ TEST(FixedPointBounds, LdlFactorsUnboundedByPlainIntervalsBoundedByTheSpdFacts) 
   CHECK_EQUAL(0, violations(b, refined, 400, &b.ldl_outputs));
 }
 
+TEST(FixedPointBounds, SolveFactsHoldAtAndWithinTheLimits) {
+  // forward_dynamics_from_terms' solve: plain intervals explode (products of L enclosures),
+  // the norm facts bound every node; sampled states (tau at +-the effort limits too) stay inside
+  const auto var = [&](const std::string& n) { return box(b.chain, n, 1.0); };
+  const double lambda_lo = cg::inertia_lambda_lower_bound(b.chain);
+  const auto refined = cg::interval_bounds(
+      b.g, var, cg::both(cg::ldl_refinement(b.facts, lambda_lo), cg::solve_refinement(b.solve_facts, b.solve_context, lambda_lo)));
+  const std::vector<char> used = cg::reachable_nodes(b.g, b.solve_outputs);
+  for (int id = 0; id < b.g.size(); ++id)
+    if (used[static_cast<std::size_t>(id)]) CHECK_TRUE(refined[static_cast<std::size_t>(id)].bounded());
+  CHECK_EQUAL(0, violations(b, refined, 400, &b.solve_outputs));
+  // ... and a fact made 10^6 times too tight (lambda_lo 1e6 too large) is caught
+  const auto wrong = cg::interval_bounds(
+      b.g, var, cg::solve_refinement(b.solve_facts, b.solve_context, 1e6 * lambda_lo));
+  CHECK_TRUE(violations(b, wrong, 400, &b.solve_outputs) > 0);
+}
+
 TEST(FixedPointBounds, TheSamplingCatchesAWrongSpdFact) {
   // a lambda_lo 1000 times too large makes 1/D_j's enclosure too small: states must leave it
   const auto var = [&](const std::string& n) { return box(b.chain, n, 1.0); };
@@ -226,14 +265,14 @@ TEST(FixedPointBounds, Q31EvaluationWithinTheRoundingBound) {
   roots.insert(roots.end(), b.ldl_outputs.begin(), b.ldl_outputs.end());
   const std::vector<char> used = cg::reachable_nodes(b.g, roots);
   Sampler rng;
-  std::vector<double> q, qd;
+  std::vector<double> q, qd, tau;
   int bad = 0;
   double worst_ratio = 0.0;
   momenta::fixed_point::clear_saturation();
   for (int k = 0; k < 100; ++k) {
-    state(b.chain, rng, k, q, qd);
-    const auto vd = evaluate<double>(b.g, q, qd);
-    const auto vq = evaluate<Q31_32>(b.g, q, qd);
+    state(b.chain, rng, k, q, qd, tau);
+    const auto vd = evaluate<double>(b.g, q, qd, tau);
+    const auto vq = evaluate<Q31_32>(b.g, q, qd, tau);
     for (int id = 0; id < b.g.size(); ++id) {
       if (!used[static_cast<std::size_t>(id)]) continue;
       const double d = std::fabs(to_double(vq[static_cast<std::size_t>(id)]) - vd[static_cast<std::size_t>(id)]);

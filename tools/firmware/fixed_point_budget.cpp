@@ -187,17 +187,7 @@ int main(int argc, char** argv) {
     const cg::SymbolicLdl f = cg::symbolic_ldlt(alg.mass_matrix(), &facts);
     for (int i = 0; i < n; ++i) tau.push_back(sym::Sym::variable("tau(" + std::to_string(i) + ")"));
     // forward_dynamics_from_terms, the same operation order (codegen emits it as text)
-    std::vector<sym::Sym> y(static_cast<std::size_t>(n)), x(static_cast<std::size_t>(n));
-    for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
-      sym::Sym s = tau[i] - h[i];
-      for (std::size_t k = 0; k < i; ++k) s = s - f.L[i][k] * y[k];
-      y[i] = s;
-    }
-    for (std::size_t i = static_cast<std::size_t>(n); i-- > 0;) {
-      sym::Sym s = y[i] * f.Dinv[i];
-      for (std::size_t k = i + 1; k < static_cast<std::size_t>(n); ++k) s = s - f.L[k][i] * x[k];
-      x[i] = s;
-    }
+    const std::vector<sym::Sym> x = cg::symbolic_solve(f, tau, h);
     for (int i = 0; i < n; ++i) {
       p_id.push_back(p[static_cast<std::size_t>(i)].id());
       g_id.push_back(gv[static_cast<std::size_t>(i)].id());

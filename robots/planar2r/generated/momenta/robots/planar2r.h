@@ -115,8 +115,9 @@ struct planar2r {
   };
 
   // Fixed-point proof (momenta-codegen, codegen/src/fixed_point_bounds.h): interval enclosures
-  // of every intermediate of residual_terms and cycle_terms for q within the joint limits and
-  // |qd| within the velocity limits (unbounded when a limit is missing or a divisor's
+  // of every intermediate of residual_terms, of cycle_terms, and of cycle_terms followed by
+  // forward_dynamics_from_terms (WithSolve*), for q within the joint limits, |qd| within the
+  // velocity limits and |tau| within the effort limits (unbounded when a limit is missing or a divisor's
   // enclosure contains 0; the LDL^T factors of M bounded by the SPD facts with
   // lambda_min(M) >= min_i lambda_min(I_c,i) / 4, kLambdaMinLowerBound), and per
   // residual_terms output its enclosure |max| and the Q31.32
@@ -131,6 +132,10 @@ struct planar2r {
     static constexpr int kCycleTermsNodes = 76;
     static constexpr int kCycleTermsUnboundedNodes = 0;
     static constexpr double kCycleTermsMaxAbs = 2133.333519644462;  // over the bounded nodes
+    static constexpr bool kWithSolveBounded = true;
+    static constexpr int kWithSolveNodes = 84;
+    static constexpr int kWithSolveUnboundedNodes = 0;
+    static constexpr double kWithSolveMaxAbs = 548605.8061270444;  // over the bounded nodes
     static constexpr std::array<double, kDof> kPMaxAbs = {{30.548958333333363, 6.209375000000004}};
     static constexpr std::array<double, kDof> kGMaxAbs = {{80.44200000000009, 11.772000000000011}};
     static constexpr std::array<double, kDof> kSTqdMaxAbs = {{0.0, 105.0000000000001}};

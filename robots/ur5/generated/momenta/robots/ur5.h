@@ -141,8 +141,9 @@ struct ur5 {
   };
 
   // Fixed-point proof (momenta-codegen, codegen/src/fixed_point_bounds.h): interval enclosures
-  // of every intermediate of residual_terms and cycle_terms for q within the joint limits and
-  // |qd| within the velocity limits (unbounded when a limit is missing or a divisor's
+  // of every intermediate of residual_terms, of cycle_terms, and of cycle_terms followed by
+  // forward_dynamics_from_terms (WithSolve*), for q within the joint limits, |qd| within the
+  // velocity limits and |tau| within the effort limits (unbounded when a limit is missing or a divisor's
   // enclosure contains 0; the LDL^T factors of M bounded by the SPD facts with
   // lambda_min(M) >= min_i lambda_min(I_c,i) / 4, kLambdaMinLowerBound), and per
   // residual_terms output its enclosure |max| and the Q31.32
@@ -157,6 +158,10 @@ struct ur5 {
     static constexpr int kCycleTermsNodes = 1174;
     static constexpr int kCycleTermsUnboundedNodes = 0;
     static constexpr double kCycleTermsMaxAbs = 181044.21555219337;  // over the bounded nodes
+    static constexpr bool kWithSolveBounded = true;
+    static constexpr int kWithSolveNodes = 1246;
+    static constexpr int kWithSolveUnboundedNodes = 0;
+    static constexpr double kWithSolveMaxAbs = 132763129751.93379;  // over the bounded nodes
     static constexpr std::array<double, kDof> kPMaxAbs = {{120.99436365349185, 104.9803771955447, 35.683621127202, 4.902240823251451, 0.9670823598672883, 0.003320467085303565}};
     static constexpr std::array<double, kDof> kGMaxAbs = {{391.4013158975533, 463.29673543034517, 147.24548840534433, 16.32833182634404, 3.174674356944007, 0.0}};
     static constexpr std::array<double, kDof> kSTqdMaxAbs = {{0.0, 380.01353179222275, 511.17922751733846, 552.1338646809955, 526.8795799386507, 181.35602897457315}};
