@@ -44,10 +44,12 @@ constexpr bool kQ31 = std::is_same<S, momenta::Q31_32>::value;
 static_assert(std::is_same<S, double>::value || std::is_same<S, float>::value || kQ31,
               "MOMENTA_SCALAR must be double, float or momenta::Q31_32");
 // Q31.32 holds |x| < 2^31. The generator's interval proof (the header's FixedPointBounds,
-// codegen/src/fixed_point_bounds.h) must bound every intermediate of cycle_terms (the only
-// generated function of the cycle; its LDL^T factors through the SPD facts there) for all
-// states within the joint and velocity limits, below 2^30 (the rounding errors, many orders
-// smaller, must not reach the rail either). A robot without that proof does not build.
+// codegen/src/fixed_point_bounds.h) must bound every intermediate of cycle_terms (its LDL^T
+// factors through the SPD facts there) for all states within the joint and velocity limits,
+// below 2^30 (the rounding errors, many orders smaller, must not reach the rail either): a
+// robot without that proof does not build. Not covered: the observer's triangular solve
+// (forward_dynamics_from_terms, kWithSolve*: its bound is above 2^31 for the shipped arms),
+// guarded at run time only by the saturation fault (fixed_point.h, through the detector).
 static_assert(!kQ31 || (Robot::FixedPointBounds::kCycleTermsBounded &&
                         Robot::FixedPointBounds::kCycleTermsMaxAbs < 1073741824.0),
               "the robot's cycle_terms are not proven to fit Q31.32 (FixedPointBounds)");
