@@ -1,10 +1,12 @@
 // codegen back end: runs the chain algorithms on symbols and prints straight-line C++.
 #include "emit_header.h"
+#include "fixed_point_bounds.h"
 
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_map>
@@ -447,24 +449,10 @@ class Generator {
     std::vector<std::vector<Sym>> L;
     std::vector<Sym> D, Dinv;
   };
-  Factor ldlt(const std::vector<std::vector<Sym>>& M) const {
-    const std::size_t n = static_cast<std::size_t>(n_);
-    Factor f;
-    f.L.assign(n, std::vector<Sym>(n, Sym(0.0)));
-    f.D.resize(n);
-    f.Dinv.resize(n);
-    for (std::size_t j = 0; j < n; ++j) {
-      Sym d = M[j][j];
-      for (std::size_t k = 0; k < j; ++k) d = d - f.L[j][k] * f.L[j][k] * f.D[k];
-      f.D[j] = d;
-      f.Dinv[j] = Sym(1.0) / d;
-      for (std::size_t i = j + 1; i < n; ++i) {
-        Sym s = M[i][j];
-        for (std::size_t k = 0; k < j; ++k) s = s - f.L[i][k] * f.L[j][k] * f.D[k];
-        f.L[i][j] = s * f.Dinv[j];
-      }
-    }
-    return f;
+  // The unrolled LDL^T (fixed_point_bounds.h symbolic_ldlt; facts for the fixed-point proof).
+  Factor ldlt(const std::vector<std::vector<Sym>>& M, std::vector<LdlFact>* facts = nullptr) const {
+    SymbolicLdl s = symbolic_ldlt(M, facts);
+    return Factor{std::move(s.L), std::move(s.D), std::move(s.Dinv)};
   }
 
   // qdd = M^-1 (tau - c - g): unrolled LDL^T of M (M = L D L^T, L unit lower triangular).
@@ -521,6 +509,7 @@ class Generator {
     Alg alg(chain_, symbols("q", n_));
     std::vector<Output> out;
     residual_outputs(alg, symbols("qd", n_), "", out);
+    residual_proof_ = prove_fixed_point(g, out);
     return finish(g, "residual_terms",
                   "p = M qd, g(q) and S^T qd = dT/dq at one state, sharing trig and kinematics (momentum residual)",
                   "void residual_terms(const Vector<S>& q, const Vector<S>& qd, Vector<S>& p, Vector<S>& g, Vector<S>& STqd)",
@@ -541,7 +530,8 @@ class Generator {
     const std::vector<Sym> h =
         alg.inverse_dynamics(qd, std::vector<Sym>(static_cast<std::size_t>(n_), Sym(0.0)), gravity_vector(config_));
     vector_outputs("w.h", h, out);
-    const Factor f = ldlt(alg.mass_matrix());
+    std::vector<LdlFact> facts;
+    const Factor f = ldlt(alg.mass_matrix(), &facts);
     l_zero_.assign(static_cast<std::size_t>(n_ * n_), false);
     for (int i = 0; i < n_; ++i)
       for (int k = 0; k < i; ++k) l_zero_[static_cast<std::size_t>(i * n_ + k)] = f.L[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].id() == g.zero();
@@ -549,15 +539,116 @@ class Generator {
       for (int k = 0; k < i; ++k)
         out.push_back({idx("w.L", i, k), f.L[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].id()});
     vector_outputs("w.d_inv", f.Dinv, out);
-    return finish(g, "cycle_terms",
+    GeneratedFunction fn = finish(g, "cycle_terms",
                   "p, g, S^T qd, h = c + g and the LDL^T factors of M at one state (CycleTerms), sharing trig and kinematics",
                   "void cycle_terms(const Vector<S>& q, const Vector<S>& qd, CycleTerms<S>& w)", {"q", "qd"}, out);
+    // The fixed-point proof also covers forward_dynamics_from_terms (emitted as text): its
+    // solve, in its operation order, appended to the graph after the emission (unreachable
+    // from cycle_terms' outputs, so the emitted code is unchanged), with |tau| <= the effort
+    // limits.
+    const std::vector<Sym> tau = symbols("tau", n_);
+    const std::size_t n = static_cast<std::size_t>(n_);
+    std::vector<SolveFact> solve_facts;
+    const SymbolicLdl factors{f.L, f.D, f.Dinv};
+    const std::vector<Sym> x = symbolic_solve(factors, tau, h, &solve_facts);
+    std::vector<Output> proof_out = out;
+    vector_outputs("qdd", x, proof_out);
+    SolveContext ctx;
+    const auto M = alg.mass_matrix();
+    for (std::size_t i = 0; i < n; ++i) {
+      ctx.m_diag.push_back(M[i][i].id());
+      ctx.h.push_back(h[i].id());
+      ctx.tau_max.push_back(chain_.joints[i].effort_limit);
+    }
+    const double lambda_lo = inertia_lambda_lower_bound(chain_);
+    cycle_proof_ = prove_fixed_point(g, out, ldl_refinement(facts, lambda_lo));
+    solve_proof_ = prove_fixed_point(g, proof_out,
+                                     both(ldl_refinement(std::move(facts), lambda_lo),
+                                          solve_refinement(std::move(solve_facts), std::move(ctx), lambda_lo)));
+    return fn;
   }
 
   const Chain& chain_;
   const RobotConfig& config_;
   int n_;
   std::vector<bool> l_zero_;  // L(i, k) of cycle_terms is the constant 0 (row-major, n x n)
+
+ public:
+  // The fixed-point proof of one per-cycle function (fixed_point_bounds.h): interval
+  // enclosures of every intermediate it evaluates for q within the joint limits and |qd|
+  // within the velocity limits, and the Q31.32 rounding error of its outputs with q and qd
+  // quantised to Q31.32 (0.5 LSB).
+  struct FixedPointProof {
+    bool done = false;
+    int nodes = 0;            // computed nodes (constants and variables excluded)
+    int unbounded = 0;        // of them without a finite enclosure
+    double max_abs = 0.0;     // largest |enclosure| over the bounded ones
+    std::string worst_unbounded;  // the first unbounded node's operation (for the comment)
+    std::vector<std::pair<std::string, Interval>> outputs;  // per output: enclosure
+    std::vector<double> output_error;                        // per output: Q31.32 error bound
+  };
+  const FixedPointProof& residual_terms_proof() const { return residual_proof_; }
+  const FixedPointProof& cycle_terms_proof() const { return cycle_proof_; }
+  // cycle_terms followed by forward_dynamics_from_terms (|tau| within the effort limits)
+  const FixedPointProof& solve_proof() const { return solve_proof_; }
+
+ private:
+  FixedPointProof residual_proof_, cycle_proof_, solve_proof_;
+
+  FixedPointProof prove_fixed_point(const Graph& g, const std::vector<Output>& outputs,
+                                    const Refinement& refine = nullptr) const {
+    auto joint_of = [&](const std::string& name, const char* base) -> int {
+      const std::string prefix = std::string(base) + "(";
+      if (name.compare(0, prefix.size(), prefix) != 0) return -1;
+      return std::stoi(name.substr(prefix.size()));
+    };
+    const auto var_interval = [&](const std::string& name) -> Interval {
+      const double inf = std::numeric_limits<double>::infinity();
+      int j = joint_of(name, "q");
+      if (j >= 0) {
+        const ChainJoint& cj = chain_.joints[static_cast<std::size_t>(j)];
+        if (cj.has_position_limits) return {cj.lower, cj.upper};
+        return {-inf, inf};  // continuous: only its sin/cos are bounded
+      }
+      j = joint_of(name, "qd");
+      if (j >= 0) {
+        const double v = chain_.joints[static_cast<std::size_t>(j)].velocity_limit;
+        if (v > 0.0) return {-v, v};
+        return {-inf, inf};  // no velocity limit given: no proof
+      }
+      j = joint_of(name, "tau");
+      if (j >= 0) {
+        const double e = chain_.joints[static_cast<std::size_t>(j)].effort_limit;
+        if (e > 0.0) return {-e, e};
+        return {-inf, inf};  // no effort limit given: no proof
+      }
+      return {-inf, inf};
+    };
+    constexpr double kLsb = 1.0 / 4294967296.0;  // Q31.32
+    const std::vector<Interval> b = interval_bounds(g, var_interval, refine);
+    const std::vector<double> e = error_bounds(g, b, kLsb, [&](const std::string&) { return 0.5 * kLsb; });
+    std::vector<int> roots;
+    for (const Output& o : outputs) roots.push_back(o.node);
+    const std::vector<char> used = reachable_nodes(g, roots);
+    FixedPointProof p;
+    p.done = true;
+    for (int id = 0; id < g.size(); ++id) {
+      const sym::Op op = g.node(id).op;
+      if (!used[static_cast<std::size_t>(id)] || op == sym::Op::kConst || op == sym::Op::kVar) continue;
+      ++p.nodes;
+      const Interval& iv = b[static_cast<std::size_t>(id)];
+      if (!iv.bounded()) {
+        if (p.unbounded++ == 0) p.worst_unbounded = op == sym::Op::kDiv ? "a division by an enclosure containing 0" : "an unbounded input";
+      } else {
+        p.max_abs = std::fmax(p.max_abs, iv.magnitude());
+      }
+    }
+    for (const Output& o : outputs) {
+      p.outputs.emplace_back(o.lhs, b[static_cast<std::size_t>(o.node)]);
+      p.output_error.push_back(e[static_cast<std::size_t>(o.node)]);
+    }
+    return p;
+  }
 
  public:
   // The triangular solve that completes cycle_terms: L y = tau - h, L^T qdd = D^-1 y, in
@@ -613,7 +704,54 @@ const char* shape_name(ShapeKind k) {
 
 }  // namespace
 
-std::string generate_robot_header(const Chain& chain, const RobotConfig& config, const HeaderOptions& opt) {
+// The FixedPointBounds block (fixed_point_bounds.h): what the interval analysis proved about
+// residual_terms and cycle_terms. A Q31.32 build (range 2^31) is safe from overflow in a
+// function when it is bounded and its kMaxAbs plus the rounding error is below 2^31.
+template <class Proof>
+void emit_fixed_point_bounds(std::ostringstream& h, const Proof& r, const Proof& c, const Proof& sv, int n, double lambda_lo) {
+  auto per_output = [&](const char* name, const char* prefix, bool error) {
+    h << "    static constexpr std::array<double, kDof> " << name << " = {{";
+    int k = 0;
+    for (std::size_t i = 0; i < r.outputs.size(); ++i) {
+      const std::string& lhs = r.outputs[i].first;
+      if (lhs.compare(0, std::string(prefix).size() + 1, std::string(prefix) + "(") != 0) continue;
+      const double v = error ? r.output_error[i] : r.outputs[i].second.magnitude();
+      h << (k++ ? ", " : "") << (std::isfinite(v) ? number(v) : std::string("-1.0"));
+    }
+    (void)n;
+    h << "}};\n";
+  };
+  auto summary = [&](const char* fn, const Proof& p) {
+    h << "    static constexpr bool k" << fn << "Bounded = " << (p.unbounded == 0 ? "true" : "false") << ";\n"
+      << "    static constexpr int k" << fn << "Nodes = " << p.nodes << ";\n"
+      << "    static constexpr int k" << fn << "UnboundedNodes = " << p.unbounded << ";"
+      << (p.unbounded ? "  // first one: " + p.worst_unbounded : std::string()) << "\n"
+      << "    static constexpr double k" << fn << "MaxAbs = " << number(p.max_abs) << ";  // over the bounded nodes\n";
+  };
+  h << "  // Fixed-point proof (momenta-codegen, codegen/src/fixed_point_bounds.h): interval enclosures\n"
+    << "  // of every intermediate of residual_terms, of cycle_terms, and of cycle_terms followed by\n"
+    << "  // forward_dynamics_from_terms (WithSolve*), for q within the joint limits, |qd| within the\n"
+    << "  // velocity limits and |tau| within the effort limits (unbounded when a limit is missing or a divisor's\n"
+    << "  // enclosure contains 0; the LDL^T factors of M bounded by the SPD facts with\n"
+    << "  // lambda_min(M) >= min_i lambda_min(I_c,i) / 4, kLambdaMinLowerBound), and per\n"
+    << "  // residual_terms output its enclosure |max| and the Q31.32\n"
+    << "  // rounding error bound with q and qd quantised to Q31.32 (-1: no bound).\n"
+    << "  struct FixedPointBounds {\n";
+  h << "    static constexpr double kLambdaMinLowerBound = " << number(lambda_lo) << ";  // [kg m^2], 0: none\n";
+  summary("ResidualTerms", r);
+  summary("CycleTerms", c);
+  summary("WithSolve", sv);
+  per_output("kPMaxAbs", "p", false);
+  per_output("kGMaxAbs", "g", false);
+  per_output("kSTqdMaxAbs", "STqd", false);
+  per_output("kPErrorQ31", "p", true);
+  per_output("kGErrorQ31", "g", true);
+  per_output("kSTqdErrorQ31", "STqd", true);
+  h << "  };\n\n";
+}
+
+std::string generate_robot_header(const Chain& chain, const RobotConfig& config, const HeaderOptions& opt,
+                                  FixedPointSummary* fixed_point) {
   const int n = static_cast<int>(chain.joints.size());
   if (n == 0) throw std::runtime_error("chain has no movable joint");
   Generator generator(chain, config);
@@ -731,6 +869,15 @@ std::string generate_robot_header(const Chain& chain, const RobotConfig& config,
   for (const GeneratedFunction& f : functions)
     h << "    static constexpr int " << f.name << " = " << f.body.ops.total() << ";\n";
   h << "  };\n\n";
+  emit_fixed_point_bounds(h, generator.residual_terms_proof(), generator.cycle_terms_proof(), generator.solve_proof(), n,
+                          inertia_lambda_lower_bound(chain));
+  if (fixed_point) {
+    const auto& c = generator.cycle_terms_proof();
+    fixed_point->cycle_terms_bounded = c.unbounded == 0;
+    fixed_point->cycle_terms_unbounded_nodes = c.unbounded;
+    fixed_point->cycle_terms_max_abs = c.max_abs;
+    fixed_point->lambda_lower_bound = inertia_lambda_lower_bound(chain);
+  }
 
   // Dispatchers for the per-body point functions.
   h << "  // Geometric Jacobian (root frame, linear rows first) of the point T_body(q) * point_in_body.\n"

@@ -17,6 +17,12 @@
 //     --r-tol / --v-tol  (a float target against the double reference) every residual
 //               within NM and velocity within RAD_S, and the decisions (level, severity,
 //               isolated body, contact mask) compared: each differing cycle is listed.
+//     --bounds FILE  (the Cortex-M3 Q31.32 target against the double reference) per cycle and
+//               joint |dr| <= E_r and |dv| <= E_v, the stated worst-case error of the Q31.32
+//               cycle from momenta-firmware-budget (fixed_point_budget.cpp: a running error
+//               analysis along the double run), and every cycle whose decisions differ must
+//               have some joint with |r| within E_r of its contact or collision threshold
+//               (listed; else the check fails).
 // --velocity-given: the runs are of an image fed the scripted exact velocity instead of the
 // observer's (e = 0): the tracking reference is then its lag term alone.
 // Prints what it measured; exit 0 on success, 1 on a failed check, 2 on unreadable input
@@ -79,11 +85,22 @@ struct Run {
   std::exit(2);
 }
 
-double decode(const std::string& hex, bool is_double, const std::string& path, int line) {
-  if (hex.size() != (is_double ? 16u : 8u) || hex.find_first_not_of("0123456789abcdef") != std::string::npos)
-    unreadable(path, line, "'" + hex + "' is not a " + (is_double ? "16" : "8") + "-digit IEEE-754 bit pattern");
+// One scalar of a C record: IEEE-754 bits (double: 16 digits, float: 8) or, for q31_32, the
+// raw two's complement integer of Q31.32 (16 digits; value = raw * 2^-32, exact in double
+// only up to 2^53 raw, i.e. |x| < 2^21: the residuals and velocities are far below).
+double decode(const std::string& hex, const std::string& scalar, const std::string& path, int line) {
+  const bool wide = scalar != "float";
+  if (hex.size() != (wide ? 16u : 8u) || hex.find_first_not_of("0123456789abcdef") != std::string::npos)
+    unreadable(path, line, "'" + hex + "' is not a " + (wide ? "16" : "8") + "-digit " +
+                               (scalar == "q31_32" ? "Q31.32 raw integer" : "IEEE-754 bit pattern"));
   const unsigned long long bits = std::strtoull(hex.c_str(), nullptr, 16);
-  if (is_double) {
+  if (scalar == "q31_32") {
+    std::int64_t raw;
+    const std::uint64_t b = bits;
+    std::memcpy(&raw, &b, sizeof raw);
+    return std::ldexp(static_cast<double>(raw), -32);
+  }
+  if (wide) {
     double d;
     const std::uint64_t b = bits;
     std::memcpy(&d, &b, sizeof d);
@@ -111,7 +128,7 @@ Run read_run(const std::string& path) {
     if (tag == "M") {
       if (!(s >> run.robot >> run.scalar >> run.dof >> run.samples >> run.contact_sample >> run.contact_body))
         unreadable(path, n, "malformed M record: " + text);
-      if (run.scalar != "double" && run.scalar != "float") unreadable(path, n, "unknown scalar '" + run.scalar + "'");
+      if (run.scalar != "double" && run.scalar != "float" && run.scalar != "q31_32") unreadable(path, n, "unknown scalar '" + run.scalar + "'");
     } else if (tag == "C") {
       if (run.dof <= 0) unreadable(path, n, "C record before the M record");
       Record r;
@@ -123,19 +140,19 @@ Run read_run(const std::string& path) {
       for (int j = 0; j < run.dof; ++j) {
         if (!(s >> word)) unreadable(path, n, "C record: too few residuals");
         r.r_bits.push_back(word);
-        r.r.push_back(decode(word, run.scalar == "double", path, n));
+        r.r.push_back(decode(word, run.scalar, path, n));
       }
       if (!(s >> word) || word != "v") unreadable(path, n, "C record: no 'v' after the residuals");
       for (int j = 0; j < run.dof; ++j) {
         if (!(s >> word)) unreadable(path, n, "C record: too few velocities");
         r.v_bits.push_back(word);
-        r.v.push_back(decode(word, run.scalar == "double", path, n));
+        r.v.push_back(decode(word, run.scalar, path, n));
       }
       if (s >> word) unreadable(path, n, "C record: trailing '" + word + "'");
       run.records.push_back(r);
     } else if (tag == "X") {
       std::string word;
-      while (s >> word) run.contact_torque_end.push_back(decode(word, true, path, n));
+      while (s >> word) run.contact_torque_end.push_back(decode(word, "double", path, n));
       if (static_cast<int>(run.contact_torque_end.size()) != run.dof)
         unreadable(path, n, "X record: expected " + std::to_string(run.dof) + " contact torques");
     } else if (tag == "T" || tag == "S") {
@@ -251,6 +268,7 @@ int main(int argc, char** argv) {
   std::string reference_path, target_path;
   bool exact = false, velocity_given = false;
   double r_tol = -1.0, v_tol = -1.0;
+  std::string bounds_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -262,12 +280,42 @@ int main(int argc, char** argv) {
     else if (a == "--exact") exact = true;
     else if (a == "--velocity-given") velocity_given = true;
     else if (a == "--r-tol") r_tol = std::atof(value().c_str());
+    else if (a == "--bounds") bounds_path = value();
     else if (a == "--v-tol") v_tol = std::atof(value().c_str());
     else unreadable("(command line)", 0, "unknown option '" + a + "'");
   }
+  // --bounds: per cycle "B k E_r,0..E_r,N-1 E_v,0..E_v,N-1" (momenta-firmware-budget)
+  std::vector<std::vector<double>> bound_r, bound_v;  // index: cycle k
+  if (!bounds_path.empty()) {
+    std::ifstream in(bounds_path);
+    if (!in) unreadable(bounds_path, 0, "cannot open");
+    std::string text;
+    int line = 0;
+    while (std::getline(in, text)) {
+      ++line;
+      std::istringstream ls(text);
+      std::string tag;
+      int k = -1;
+      if (!(ls >> tag >> k) || tag != "B" || k != static_cast<int>(bound_r.size()) + 1)
+        unreadable(bounds_path, line, "expected 'B " + std::to_string(bound_r.size() + 1) + " ...'");
+      std::vector<double> vals;
+      double x;
+      while (ls >> x) {
+        if (!(x >= 0.0) || !std::isfinite(x)) unreadable(bounds_path, line, "a bound is negative or not finite");
+        vals.push_back(x);
+      }
+      if (vals.size() != 2u * static_cast<std::size_t>(inputs::kDof)) unreadable(bounds_path, line, "expected 2 x dof bounds");
+      bound_r.emplace_back(vals.begin(), vals.begin() + inputs::kDof);
+      bound_v.emplace_back(vals.begin() + inputs::kDof, vals.end());
+    }
+    if (static_cast<int>(bound_r.size()) != inputs::kSamples - 1)
+      unreadable(bounds_path, line, "bounds for " + std::to_string(bound_r.size()) + " cycles, the run has " + std::to_string(inputs::kSamples - 1));
+    r_tol = v_tol = 1.0;  // per cycle below
+  }
+  const bool per_cycle = !bound_r.empty();
   if (reference_path.empty() || target_path.empty() || (!exact && (r_tol <= 0.0 || v_tol <= 0.0)))
     unreadable("(command line)", 0,
-               "usage: --reference HOST.txt --target TARGET.txt (--exact | --r-tol NM --v-tol RAD_S) [--velocity-given]");
+               "usage: --reference HOST.txt --target TARGET.txt (--exact | --r-tol NM --v-tol RAD_S | --bounds FILE) [--velocity-given]");
   const Run ref = read_run(reference_path);
   const Run tgt = read_run(target_path);
   if (ref.robot != tgt.robot || ref.dof != tgt.dof || ref.samples != tgt.samples ||
@@ -282,7 +330,8 @@ int main(int argc, char** argv) {
   int failures = check_scenario(ref, velocity_given) + check_scenario(tgt, velocity_given);
 
   double max_dr = 0.0, max_dv = 0.0, max_r = 0.0;
-  int max_dr_sample = -1, max_dv_sample = -1, differing = 0, decision_differences = 0;
+  int max_dr_sample = -1, max_dv_sample = -1, differing = 0, decision_differences = 0, unexplained = 0, outside = 0;
+  double max_bound_r = 0.0, max_bound_v = 0.0, worst_ratio_r = 0.0, worst_ratio_v = 0.0;
   for (std::size_t k = 0; k < ref.records.size(); ++k) {
     const Record& a = ref.records[k];
     const Record& b = tgt.records[k];
@@ -299,23 +348,60 @@ int main(int argc, char** argv) {
       max_r = std::max(max_r, std::fabs(a.r[static_cast<std::size_t>(j)]));
       if (!(dr <= max_dr)) { max_dr = dr; max_dr_sample = a.sample; }
       if (!(dv <= max_dv)) { max_dv = dv; max_dv_sample = a.sample; }
+      if (per_cycle) {
+        const std::size_t c = static_cast<std::size_t>(a.sample - 1);
+        const double er = bound_r[c][static_cast<std::size_t>(j)], ev = bound_v[c][static_cast<std::size_t>(j)];
+        max_bound_r = std::max(max_bound_r, er);
+        max_bound_v = std::max(max_bound_v, ev);
+        worst_ratio_r = std::max(worst_ratio_r, dr / er);
+        worst_ratio_v = std::max(worst_ratio_v, dv / ev);
+        if (!(dr <= er) || !(dv <= ev)) {
+          if (outside < 10)
+            std::printf("  cycle %d joint %d: |dr| %.3g Nm (bound %.3g), |dv| %.3g rad/s (bound %.3g): OUTSIDE the error budget\n",
+                        a.sample, j, dr, er, dv, ev);
+          ++outside;
+        }
+      }
     }
     if (a.level != b.level || a.severity != b.severity || a.body != b.body || a.mask != b.mask) {
-      if (decision_differences < 10)
-        std::printf("  decisions differ at cycle %d: level %d/%d severity %d/%d body %d/%d mask %s/%s (host/target)\n",
-                    a.sample, a.level, b.level, a.severity, b.severity, a.body, b.body, a.mask.c_str(), b.mask.c_str());
+      // near a threshold: some joint's |r| within r_tol of its contact or collision threshold
+      bool near = false;
+      for (int j = 0; j < ref.dof && j < inputs::kDof; ++j) {
+        const double m = std::fabs(a.r[static_cast<std::size_t>(j)]);
+        const double tol = per_cycle ? bound_r[static_cast<std::size_t>(a.sample - 1)][static_cast<std::size_t>(j)] : r_tol;
+        near = near || std::fabs(m - inputs::kContactThreshold[j]) <= tol ||
+               std::fabs(m - inputs::kCollisionThreshold[j]) <= tol;
+      }
+      if (decision_differences < 10 || per_cycle)
+        std::printf("  decisions differ at cycle %d: level %d/%d severity %d/%d body %d/%d mask %s/%s (host/target)%s\n",
+                    a.sample, a.level, b.level, a.severity, b.severity, a.body, b.body, a.mask.c_str(), b.mask.c_str(),
+                    near ? ", |r| within the tolerance of a threshold" : ", NOT near a threshold");
       ++decision_differences;
+      if (!near) ++unexplained;
     }
   }
   if (exact) {
     std::printf("  exact comparison: %zu cycle records, %d differ\n", ref.records.size(), differing);
     if (differing) ++failures;
   } else {
-    std::printf("  bounded comparison (%s target vs %s reference): max |dr| = %.3g Nm (cycle %d; bound %.3g, max |r| %.3g), "
-                "max |dv| = %.3g rad/s (cycle %d; bound %.3g), %d cycles with different decisions\n",
-                tgt.scalar.c_str(), ref.scalar.c_str(), max_dr, max_dr_sample, r_tol, max_r, max_dv, max_dv_sample, v_tol,
-                decision_differences);
-    if (!(max_dr <= r_tol) || !(max_dv <= v_tol)) ++failures;
+    if (per_cycle) {
+      std::printf("  error-budget comparison (%s target vs %s reference): max |dr| = %.3g Nm (cycle %d; stated bound up to %.3g, "
+                  "worst |dr|/bound %.3g), max |dv| = %.3g rad/s (cycle %d; stated bound up to %.3g, worst |dv|/bound %.3g), "
+                  "%d cycle-joints outside the budget, %d cycles with different decisions\n",
+                  tgt.scalar.c_str(), ref.scalar.c_str(), max_dr, max_dr_sample, max_bound_r, worst_ratio_r, max_dv,
+                  max_dv_sample, max_bound_v, worst_ratio_v, outside, decision_differences);
+      if (outside > 0) ++failures;
+    } else {
+      std::printf("  bounded comparison (%s target vs %s reference): max |dr| = %.3g Nm (cycle %d; bound %.3g, max |r| %.3g), "
+                  "max |dv| = %.3g rad/s (cycle %d; bound %.3g), %d cycles with different decisions\n",
+                  tgt.scalar.c_str(), ref.scalar.c_str(), max_dr, max_dr_sample, r_tol, max_r, max_dv, max_dv_sample, v_tol,
+                  decision_differences);
+      if (!(max_dr <= r_tol) || !(max_dv <= v_tol)) ++failures;
+    }
+    if (per_cycle && unexplained > 0) {
+      std::printf("  %d cycles decide differently without |r| near a threshold\n", unexplained);
+      ++failures;
+    }
   }
   std::printf("%s\n", failures == 0 ? "PASS" : "FAIL");
   return failures == 0 ? 0 : 1;
