@@ -66,7 +66,7 @@ add_library(fuzz_sil_rest STATIC
   ${ROOT}/tools/sil/src/run.cpp ${ROOT}/tools/sil/src/outputs.cpp ${ROOT}/tools/sil/src/elastic.cpp
   ${ROOT}/tools/sil/src/energy_phases.cpp ${ROOT}/tools/sil/src/closed_arch.cpp
   ${ROOT}/tools/sil/src/payload_id.cpp ${ROOT}/tools/sil/src/quality.cpp
-  ${ROOT}/tools/sil/src/staging_cleanup.cpp)
+  ${ROOT}/tools/sil/src/staging_cleanup.cpp ${ROOT}/tools/sil/src/can_path.cpp)
 target_compile_options(fuzz_sil_rest PRIVATE -O1)
 target_include_directories(fuzz_sil_rest PRIVATE
   ${ROOT}/core/include ${ROOT}/platform/include ${ROOT}/robots/panda/generated

@@ -23,7 +23,7 @@ add_library(momenta_sil_runner STATIC
   src/payload_id.cpp
   src/calibrate.cpp
   src/quality.cpp
-  src/robot_variant.cpp src/staging_cleanup.cpp)
+  src/robot_variant.cpp src/staging_cleanup.cpp src/can_path.cpp)
 target_include_directories(momenta_sil_runner PUBLIC include)
 target_link_libraries(momenta_sil_runner PUBLIC momenta_core momenta_robot_panda momenta_robot_ur5
                       momenta_robot_planar2r nlohmann_json::nlohmann_json momenta_strict_json
@@ -36,6 +36,8 @@ else()
 endif()
 momenta_tool_flags(momenta_sil_runner)
 target_compile_options(momenta_sil_runner PRIVATE -O2)
+# The CAN sensor path's codec round trips (can_path.h says why): -O3, after the target's -O2.
+set_source_files_properties(src/can_path.cpp PROPERTIES COMPILE_OPTIONS -O3)
 
 # Scenarios naming a URDF robot (robot_variant.h): this runner re-execs tools/sil/robot_variant.sh,
 # which builds a variant of this project's tree with MOMENTA_EXTRA_ROBOT (robots/CMakeLists.txt)

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -177,6 +178,15 @@ std::string plot_script(const Scenario& s, const RunResult& r, int dof, const st
   const int force_col = flags0 + 6;
   g << "set datafile separator ','\nset key outside right top\nset grid\nset xlabel 't [s]'\n";
   g << "title_base = " << gnuplot_string_literal(s.name) << "\n";
+  // The thresholds are piecewise constant (they change only with the motion phase), so their
+  // lines are drawn from every `stride`-th row: >= 4000 points over the run, i.e. more than 3
+  // per pixel of the 1100-px plot, so a phase change is drawn within a pixel of where it is.
+  // The residual, force and velocity lines keep every row (a short peak must stay visible).
+  // Why: in the 1-hour scenario (36,000 rows) the 28 threshold lines were 80 % of the
+  // residual plot's points (a 19.5 MB SVG) and of gnuplot's time (9.6 s of CPU -> 3.7 s).
+  const long long rows = r.cycles / std::max(1, s.output.trace_decimation) + 1;
+  const long long stride = std::max(1LL, rows / 4000);
+  const std::string every_th = "every " + (stride > 1 ? std::to_string(stride) : std::string()) + "::1";
   // residuals vs thresholds, one panel per joint
   g << "set terminal " << terminal(180 * dof + 80) << "\nset output " << gnuplot_string_literal("plots/residuals." + ext) << "\n";
   g << "set multiplot layout " << dof << ",1 title title_base.': momentum residual r_j vs thresholds (orange: contact, red: detection)'\n";
@@ -184,9 +194,10 @@ std::string plot_script(const Scenario& s, const RunResult& r, int dof, const st
   for (int j = 0; j < dof; ++j) {
     g << "set ylabel 'r_" << j + 1 << " [Nm]'\n";
     g << "plot 'trace.csv' every ::1 using 1:" << r0 + j << " with lines lw 1.2 lc rgb 'black' title 'r_" << j + 1
-      << "', '' every ::1 using 1:" << thc0 + j << " with lines dt 2 lc rgb 'blue' title 'contact', '' every ::1 using 1:(-$"
-      << thc0 + j << ") with lines dt 2 lc rgb 'blue' notitle, '' every ::1 using 1:" << thk0 + j
-      << " with lines dt 4 lc rgb 'purple' title 'collision', '' every ::1 using 1:(-$" << thk0 + j
+      << "', '' " << every_th << " using 1:" << thc0 + j << " with lines dt 2 lc rgb 'blue' title 'contact', '' "
+      << every_th << " using 1:(-$" << thc0 + j << ") with lines dt 2 lc rgb 'blue' notitle, '' " << every_th
+      << " using 1:" << thk0 + j << " with lines dt 4 lc rgb 'purple' title 'collision', '' " << every_th
+      << " using 1:(-$" << thk0 + j
       << ") with lines dt 4 lc rgb 'purple' notitle\n";
   }
   g << "unset multiplot\n";

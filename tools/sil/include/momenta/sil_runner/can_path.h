@@ -16,12 +16,30 @@
 
 #include <Eigen/Core>
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
 namespace momenta::sil_runner {
 
 enum class CanPathMode { kOff, kClassic, kFd };
+
+// The encode/decode round trips themselves, out of line in src/can_path.cpp: that file is
+// compiled -O3, where GCC unrolls the catalogue's bit loops (signal.h) with the constant
+// signal layouts; at the runner's -O2 they cost ~30 % more per frame, and the classic path
+// runs 7 frames per cycle (25.2 million in scenario 10's hour). Joint-count independent, so
+// one object serves every robot (and the URDF-robot runner variants).
+namespace can_path_detail {
+struct Sample {  // one sample of up to kMaxJoints joints; in: the true values, out: the decoded ones
+  std::array<double, can::kMaxJoints> q{}, qd{}, tau{};
+};
+// n joints as JointState frames (classic) / one JointStatesFd frame; `frames` counts each
+// frame that made the round trip. false + why: the sample is refused (x may be partly
+// overwritten: the caller keeps its own copy).
+bool pass_classic(int n, std::uint8_t sequence, Sample& x, long long& frames, std::string& why);
+bool pass_fd(int n, std::uint8_t sequence, double t_s, Sample& x, long long& frames, std::string& why);
+}  // namespace can_path_detail
 
 template <int N>
 class CanSensorPath {
@@ -41,76 +59,26 @@ class CanSensorPath {
     if (mode_ == CanPathMode::kOff) return true;
     const std::uint8_t sequence = sequence_;
     sequence_ = static_cast<std::uint8_t>(sequence_ + 1u);  // the drive counts every sample it tries
-    Vec dq = q, dqd = qd, dtau = tau;
-    if (mode_ == CanPathMode::kClassic) {
-      for (int j = 0; j < N; ++j) {
-        can::JointState m;
-        m.joint = j;
-        m.q_rad = q(j);
-        m.qd_rad_s = qd(j);
-        m.effort = tau(j);
-        m.effort_kind = can::EffortKind::kJointTorque;
-        m.sequence = sequence;
-        platform::CanFrame f;
-        const can::CodecResult e = can::encode(m, f);
-        if (!e.ok()) return fail("encode", e, j, why);
-        can::JointState d;
-        const can::CodecResult r = can::decode(f, d);
-        if (!r.ok()) return fail("decode", r, j, why);
-        if (d.joint != j || d.effort_kind != can::EffortKind::kJointTorque || d.sequence != sequence) {
-          why = "JointState" + std::to_string(j) + ": decoded joint/effort kind/sequence differ from the sent ones";
-          return false;
-        }
-        dq(j) = d.q_rad;
-        dqd(j) = d.qd_rad_s;
-        dtau(j) = d.effort;
-        ++frames_;
-      }
-    } else {
-      can::JointStatesFd m;
-      m.joint_count = N;
-      m.effort_kind = can::EffortKind::kJointTorque;
-      m.timestamp_us = static_cast<std::uint64_t>(t_s * 1e6 + 0.5);
-      m.sequence = sequence;
-      for (int j = 0; j < N; ++j) {
-        const auto u = static_cast<std::size_t>(j);
-        m.q_rad[u] = q(j);
-        m.qd_rad_s[u] = qd(j);
-        m.effort[u] = tau(j);
-      }
-      platform::CanFrame f;
-      const can::CodecResult e = can::encode(m, f);
-      if (!e.ok()) return fail("encode", e, -1, why);
-      can::JointStatesFd d;
-      const can::CodecResult r = can::decode(f, d);
-      if (!r.ok()) return fail("decode", r, -1, why);
-      if (d.joint_count != N || d.effort_kind != can::EffortKind::kJointTorque || d.sequence != sequence) {
-        why = "JointStatesFd: decoded joint count/effort kind/sequence differ from the sent ones";
-        return false;
-      }
-      for (int j = 0; j < N; ++j) {
-        const auto u = static_cast<std::size_t>(j);
-        dq(j) = d.q_rad[u];
-        dqd(j) = d.qd_rad_s[u];
-        dtau(j) = d.effort[u];
-      }
-      ++frames_;
+    can_path_detail::Sample x;
+    for (int j = 0; j < N; ++j) {
+      const auto u = static_cast<std::size_t>(j);
+      x.q[u] = q(j);
+      x.qd[u] = qd(j);
+      x.tau[u] = tau(j);
     }
-    q = dq;
-    qd = dqd;
-    tau = dtau;
+    const bool ok = mode_ == CanPathMode::kClassic ? can_path_detail::pass_classic(N, sequence, x, frames_, why)
+                                                   : can_path_detail::pass_fd(N, sequence, t_s, x, frames_, why);
+    if (!ok) return false;
+    for (int j = 0; j < N; ++j) {
+      const auto u = static_cast<std::size_t>(j);
+      q(j) = x.q[u];
+      qd(j) = x.qd[u];
+      tau(j) = x.tau[u];
+    }
     return true;
   }
 
  private:
-  static bool fail(const char* step, const can::CodecResult& r, int joint, std::string& why) {
-    why = std::string(step) + " " + (r.message != nullptr ? r.message : "?");
-    if (joint >= 0) why += std::to_string(joint);
-    if (r.signal != nullptr) why += std::string(".") + r.signal;
-    why += std::string(": ") + can::to_string(r.status) + " (" + (r.reason != nullptr ? r.reason : "") + ")";
-    return false;
-  }
-
   CanPathMode mode_;
   std::uint8_t sequence_ = 0;
   long long frames_ = 0;
