@@ -1,5 +1,5 @@
 // momenta-sil — the CAN sensor path's round trips (can_path.h): the catalogue's own encoders
-// and decoders, one sample at a time. Compiled -O3 (tools/sil/CMakeLists.txt; why: can_path.h).
+// and decoders, one sample at a time. Compiled -O3 (tools/sil/CMakeLists.txt; the figures: can_path.h).
 #include <momenta/sil_runner/can_path.h>
 
 namespace momenta::sil_runner::can_path_detail {

@@ -26,10 +26,12 @@ namespace momenta::sil_runner {
 enum class CanPathMode { kOff, kClassic, kFd };
 
 // The encode/decode round trips themselves, out of line in src/can_path.cpp: that file is
-// compiled -O3, where GCC unrolls the catalogue's bit loops (signal.h) with the constant
-// signal layouts; at the runner's -O2 they cost ~30 % more per frame, and the classic path
-// runs 7 frames per cycle (25.2 million in scenario 10's hour). Joint-count independent, so
-// one object serves every robot (and the URDF-robot runner variants).
+// compiled -O3 (the whole runner at -O3 trips a GCC 12 -Wmaybe-uninitialized false positive
+// under -Werror, NOTES.md session 3, so it stays -O2: tools/sil/CMakeLists.txt). Measured
+// on the catalogue's bit-by-bit signal loops (signal.h), one JointState encode + decode:
+// 396 ns CPU at -O2, 272 ns at -O3 (GCC 12, x86-64); the classic path runs 7 frames per
+// cycle, 25.2 million in scenario 10's hour. Joint-count independent, so one object serves
+// every robot (and the URDF-robot runner variants).
 namespace can_path_detail {
 struct Sample {  // one sample of up to kMaxJoints joints; in: the true values, out: the decoded ones
   std::array<double, can::kMaxJoints> q{}, qd{}, tau{};
