@@ -1,7 +1,8 @@
-// The example-robot-data Panda (../shared/robots/panda.urdf, with hand and fingers) generated
-// at build time by momenta_add_robot(), fingers locked at 0.02 m: the "bring your own robot"
-// path, against KDL built from the same file by our own converter. Also proves that the
-// agreement check itself fails, with a useful message, when model and reference differ.
+// The example-robot-data Panda (tests/codegen/fixtures/third_party/panda.urdf, with hand and
+// fingers) generated at build time by momenta_add_robot(), fingers locked at 0.02 m: the
+// "bring your own robot" path, against KDL built from the same file by our own converter.
+// Also proves that the agreement check itself fails, with a useful message, when model and
+// reference differ.
 #include <momenta/robots/shared_panda.h>
 
 #include <fstream>

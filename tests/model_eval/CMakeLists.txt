@@ -27,7 +27,8 @@ function(model_eval_vs_kdl name n seed)
   set_tests_properties(model_eval_vs_kdl_${name} PROPERTIES LABELS "model_eval;kdl" TIMEOUT 600)
 endfunction()
 
-# /work/shared/robots/panda.urdf (example-robot-data Panda): the issue's reference robot.
+# The example-robot-data Panda (tests/codegen/fixtures/third_party/panda.urdf, its licence beside
+# it): the issue's reference robot.
 set(MOMENTA_SHARED_PANDA_URDF ${PROJECT_SOURCE_DIR}/tests/codegen/fixtures/third_party/panda.urdf)
 if(EXISTS ${MOMENTA_SHARED_PANDA_URDF})
   model_eval_vs_kdl(shared_panda 200 1
