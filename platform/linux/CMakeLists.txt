@@ -9,7 +9,4 @@ target_include_directories(momenta_platform_linux PUBLIC ${CMAKE_CURRENT_SOURCE_
 target_link_libraries(momenta_platform_linux PUBLIC momenta_platform_hal Threads::Threads)
 momenta_product_flags(momenta_platform_linux)
 
-# momenta-loop-timing: latency/compute percentiles of a real RT loop on this machine.
-add_executable(momenta-loop-timing tools/loop_timing.cpp)
-target_link_libraries(momenta-loop-timing PRIVATE momenta_platform_linux)
-momenta_product_flags(momenta-loop-timing)
+# Loop timing on this machine: ./momenta timing (tools/can, momenta-can-timing), the one timing tool.
