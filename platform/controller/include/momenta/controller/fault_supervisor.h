@@ -29,10 +29,17 @@ class FaultSupervisor {
   // configuration's bits (core half) are set again while they last.
   void begin_cycle(bool loop_overrun, std::uint32_t config_bits) {
     active_ = 0;
+    closed_ = false;
     if (loop_overrun) active_ |= fault::kLoopOverrun;
     if (config_bits != 0u) core_.set(config_bits);
   }
-  void set_active(std::uint32_t platform_bits) { active_ |= platform_bits; }
+  // A bit seen after end_cycle() (a refused Status, BusBudget or ConfigAck: they are sent
+  // last) is owed to the next Status directly; otherwise the next begin_cycle() would drop it
+  // before any Status carried it.
+  void set_active(std::uint32_t platform_bits) {
+    active_ |= platform_bits;
+    if (closed_) sticky_ |= platform_bits;
+  }
   void set_core(std::uint32_t core_bits) { core_.set(core_bits); }
   void stop(std::uint32_t reason) {
     stop_reasons_ |= reason;
@@ -100,7 +107,10 @@ class FaultSupervisor {
   }
 
   // End of a cycle's checks: what was active is kept for the next Status.
-  void end_cycle() { sticky_ |= active_; }
+  void end_cycle() {
+    sticky_ |= active_;
+    closed_ = true;
+  }
   // The word the next Status carries; reported(): it was sent, the bits start over (conditions
   // still present are set again by the next cycle that sees them).
   std::uint32_t report_word() const { return core_.raw | sticky_; }
@@ -122,6 +132,7 @@ class FaultSupervisor {
   std::uint32_t last_rx_overflow_ = 0;
   std::uint32_t bus_off_cycles_ = 0;
   std::uint64_t last_gap_cycle_ = 0;
+  bool closed_ = false;  // end_cycle() ran in this cycle
   std::atomic<bool> watchdog_tripped_{false};
 };
 
