@@ -82,10 +82,10 @@ TEST(SampleAssembly, ABurstStraddlingTwoCyclesCompletesInTheSecond) {
 TEST(SampleAssembly, ANewerBurstDropsTheIncompleteOlderOne) {
   burst(a, 1);
   a.take();
-  burst(a, 2, 0, 3);  // sample 2 never completes
-  burst(a, 3, 0, 2);  // sample 3 starts: joints 0..3 of sample 2 are dropped
-  CHECK_FALSE(a.take().fresh);
-  burst(a, 3, 3, Robot::kDof - 1);
+  burst(a, 2, 0, 3);                 // sample 2 never completes
+  burst(a, 3, 4, Robot::kDof - 1);   // sample 3 starts with the joints sample 2 lacked:
+  CHECK_FALSE(a.take().fresh);       // no sample mixed of 2 and 3 (joints 0..3 of 2 dropped)
+  burst(a, 3, 0, 3);
   const Assembly::Taken t = a.take();
   CHECK_TRUE(t.fresh);
   CHECK_TRUE(t.gap);       // sample 2 was lost
