@@ -687,16 +687,26 @@ std::string generate_robot_header(const Chain& chain, const RobotConfig& config,
   h << "  static constexpr std::array<double, 3> kGravity = {{" << number(config.gravity[0]) << ", "
     << number(config.gravity[1]) << ", " << number(config.gravity[2]) << "}};  // [m/s^2], root frame\n\n";
 
-  h << "  // Drive data from the robot config (JointDriveParameters field order).\n";
-  h << "  static constexpr std::array<JointDriveParameters, kDof> kDrive = {{\n";
+  // Each field assigned by name (a constexpr lambda: C++17 has no designated initializers),
+  // so reordering JointDriveParameters cannot silently swap friction and stiffness.
+  h << "  // Drive data from the robot config, field by field.\n";
+  h << "  static constexpr std::array<JointDriveParameters, kDof> kDrive = [] {\n";
+  h << "    std::array<JointDriveParameters, kDof> d{};\n";
   for (std::size_t i = 0; i < config.joints.size(); ++i) {
-    const JointDrive& d = config.joints[i];
-    h << "      {" << number(d.viscous_Nms) << ", " << number(d.coulomb_Nm) << ", " << number(d.stribeck_Nm) << ", "
-      << number(d.stribeck_velocity) << ", " << number(d.smoothing_velocity) << ", " << number(d.motor_inertia) << ", "
-      << number(d.stiffness) << ", " << number(d.damping) << ", " << number(d.gear_ratio) << ", "
-      << number(d.torque_limit_Nm) << "},  // " << comment(chain.joints[i].name) << "\n";
+    const JointDrive& jd = config.joints[i];
+    const std::string e = "d[" + std::to_string(i) + "].";
+    h << "    // " << comment(chain.joints[i].name) << "\n";
+    h << "    " << e << "viscous_Nms = " << number(jd.viscous_Nms) << "; " << e << "coulomb_Nm = " << number(jd.coulomb_Nm)
+      << "; " << e << "stribeck_Nm = " << number(jd.stribeck_Nm) << ";\n";
+    h << "    " << e << "stribeck_velocity = " << number(jd.stribeck_velocity) << "; " << e
+      << "smoothing_velocity = " << number(jd.smoothing_velocity) << "; " << e
+      << "motor_inertia = " << number(jd.motor_inertia) << ";\n";
+    h << "    " << e << "stiffness = " << number(jd.stiffness) << "; " << e << "damping = " << number(jd.damping) << "; "
+      << e << "gear_ratio = " << number(jd.gear_ratio) << "; " << e << "torque_limit_Nm = " << number(jd.torque_limit_Nm)
+      << ";\n";
   }
-  h << "  }};\n\n";
+  h << "    return d;\n";
+  h << "  }();\n\n";
 
   h << "  // Every URDF link of the root's subtree: link frame = pose(body) * offset.\n";
   h << "  static constexpr std::array<LinkPlacement, kNumLinks> kLinks = {{\n";

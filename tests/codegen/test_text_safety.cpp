@@ -2,6 +2,7 @@
 // header (C++ string literal, // comment text), the --name checks, and the generator's
 // defence in depth — a chain whose names slipped past the front end still gives a header
 // in which no name can end a literal, continue a comment or start a preprocessor line.
+#include <cstdlib>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -140,21 +141,24 @@ TEST(GeneratorDefence, HostileNamesCannotChangeTheHeader) {
   options.command = "momenta-codegen --root base\n#error cmd \\";
   const std::string header = generate_robot_header(chain, config, options);
   int drive_rows = 0;
-  bool in_drive = false;  // the kDrive table only (kJointOrigin rows have the same shape)
+  bool in_drive = false;  // the kDrive initializer only
   for (const std::string& line : lines_of(header)) {
-    if (line.find("kDrive = {{") != std::string::npos) in_drive = true;
-    if (in_drive && line.rfind("  }};", 0) == 0) in_drive = false;
+    if (line.find("kDrive = [] {") != std::string::npos) in_drive = true;
+    if (in_drive && line.rfind("  }();", 0) == 0) in_drive = false;
     CHECK_TEXT(line.empty() || line.back() != '\\', line.c_str());  // no line continuation anywhere
     const std::size_t first = line.find_first_not_of(' ');
     if (first != std::string::npos && line[first] == '#') {
       CHECK_TEXT(line == "#pragma once" || line.rfind("#include <", 0) == 0, line.c_str());
       CHECK_TEXT(line.find("passwd") == std::string::npos, line.c_str());
     }
-    // every kDrive row keeps its own gear ratio (100 + joint index)
-    if (in_drive && line.rfind("      {", 0) == 0 && line.find("},  // ") != std::string::npos) ++drive_rows;
+    // every joint's kDrive assignments stay live code: its own gear ratio (100 + joint index)
+    const std::size_t gear = line.find("].gear_ratio = ");
+    if (in_drive && line.rfind("    d[", 0) == 0 && gear != std::string::npos &&
+        std::strtod(line.c_str() + gear + 15, nullptr) == 100.0 + drive_rows)
+      ++drive_rows;
   }
   LONGS_EQUAL(int(chain.joints.size()), drive_rows);
-  STRCMP_CONTAINS("},  // j1\\x5c\n", header.c_str());
+  STRCMP_CONTAINS("    // j1\\x5c\n    d[0].viscous_Nms", header.c_str());
   STRCMP_CONTAINS("\"j2\\012#error injected\"", header.c_str());
   STRCMP_CONTAINS("\"base\\\"; int x; //\"", header.c_str());
   STRCMP_CONTAINS("// j2\\x0a#error injected\n", header.c_str());

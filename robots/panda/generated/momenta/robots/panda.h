@@ -57,16 +57,39 @@ struct panda {
   static constexpr std::array<std::array<double, 6>, kDof> kBodyInertia = {{{0.70337, 0.70661, 0.009117, -0.000139, 0.006772, 0.019169}, {0.007962, 0.02811, 0.025995, -0.003925, 0.010254, 0.000704}, {0.037242, 0.036155, 0.01083, -0.004761, -0.011396, -0.012805}, {0.025853, 0.019552, 0.028323, 0.007796, -0.001332, 0.008641}, {0.035549, 0.029474, 0.008627, -0.002117, -0.004037, 0.000229}, {0.001964, 0.004354, 0.005433, 0.000109, -0.001158, 0.000341}, {0.012516, 0.010027, 0.004815, -0.000428, -0.001196, -0.000741}}};
   static constexpr std::array<double, 3> kGravity = {{0.0, 0.0, -9.81}};  // [m/s^2], root frame
 
-  // Drive data from the robot config (JointDriveParameters field order).
-  static constexpr std::array<JointDriveParameters, kDof> kDrive = {{
-      {0.0, 0.273075, 0.273075, 0.1, 0.3907700123, 0.0, 0.0, 0.0, 1.0, 87.0},  // panda_joint1
-      {0.0, 0.43612, 0.43612, 0.1, 0.2206117564, 0.0, 0.0, 0.0, 1.0, 87.0},  // panda_joint2
-      {0.0, 0.32034, 0.32034, 0.1, 0.1973164957, 0.0, 0.0, 0.0, 1.0, 87.0},  // panda_joint3
-      {0.0, 0.6397, 0.6397, 0.1, 0.357762553, 0.0, 0.0, 0.0, 1.0, 87.0},  // panda_joint4
-      {0.0, 0.41952, 0.41952, 0.1, 0.2396099151, 0.0, 0.0, 0.0, 1.0, 12.0},  // panda_joint5
-      {0.0, 0.151505, 0.151505, 0.1, 0.1167337886, 0.0, 0.0, 0.0, 1.0, 12.0},  // panda_joint6
-      {0.0, 0.282445, 0.282445, 0.1, 0.193498452, 0.0, 0.0, 0.0, 1.0, 12.0},  // panda_joint7
-  }};
+  // Drive data from the robot config, field by field.
+  static constexpr std::array<JointDriveParameters, kDof> kDrive = [] {
+    std::array<JointDriveParameters, kDof> d{};
+    // panda_joint1
+    d[0].viscous_Nms = 0.0; d[0].coulomb_Nm = 0.273075; d[0].stribeck_Nm = 0.273075;
+    d[0].stribeck_velocity = 0.1; d[0].smoothing_velocity = 0.3907700123; d[0].motor_inertia = 0.0;
+    d[0].stiffness = 0.0; d[0].damping = 0.0; d[0].gear_ratio = 1.0; d[0].torque_limit_Nm = 87.0;
+    // panda_joint2
+    d[1].viscous_Nms = 0.0; d[1].coulomb_Nm = 0.43612; d[1].stribeck_Nm = 0.43612;
+    d[1].stribeck_velocity = 0.1; d[1].smoothing_velocity = 0.2206117564; d[1].motor_inertia = 0.0;
+    d[1].stiffness = 0.0; d[1].damping = 0.0; d[1].gear_ratio = 1.0; d[1].torque_limit_Nm = 87.0;
+    // panda_joint3
+    d[2].viscous_Nms = 0.0; d[2].coulomb_Nm = 0.32034; d[2].stribeck_Nm = 0.32034;
+    d[2].stribeck_velocity = 0.1; d[2].smoothing_velocity = 0.1973164957; d[2].motor_inertia = 0.0;
+    d[2].stiffness = 0.0; d[2].damping = 0.0; d[2].gear_ratio = 1.0; d[2].torque_limit_Nm = 87.0;
+    // panda_joint4
+    d[3].viscous_Nms = 0.0; d[3].coulomb_Nm = 0.6397; d[3].stribeck_Nm = 0.6397;
+    d[3].stribeck_velocity = 0.1; d[3].smoothing_velocity = 0.357762553; d[3].motor_inertia = 0.0;
+    d[3].stiffness = 0.0; d[3].damping = 0.0; d[3].gear_ratio = 1.0; d[3].torque_limit_Nm = 87.0;
+    // panda_joint5
+    d[4].viscous_Nms = 0.0; d[4].coulomb_Nm = 0.41952; d[4].stribeck_Nm = 0.41952;
+    d[4].stribeck_velocity = 0.1; d[4].smoothing_velocity = 0.2396099151; d[4].motor_inertia = 0.0;
+    d[4].stiffness = 0.0; d[4].damping = 0.0; d[4].gear_ratio = 1.0; d[4].torque_limit_Nm = 12.0;
+    // panda_joint6
+    d[5].viscous_Nms = 0.0; d[5].coulomb_Nm = 0.151505; d[5].stribeck_Nm = 0.151505;
+    d[5].stribeck_velocity = 0.1; d[5].smoothing_velocity = 0.1167337886; d[5].motor_inertia = 0.0;
+    d[5].stiffness = 0.0; d[5].damping = 0.0; d[5].gear_ratio = 1.0; d[5].torque_limit_Nm = 12.0;
+    // panda_joint7
+    d[6].viscous_Nms = 0.0; d[6].coulomb_Nm = 0.282445; d[6].stribeck_Nm = 0.282445;
+    d[6].stribeck_velocity = 0.1; d[6].smoothing_velocity = 0.193498452; d[6].motor_inertia = 0.0;
+    d[6].stiffness = 0.0; d[6].damping = 0.0; d[6].gear_ratio = 1.0; d[6].torque_limit_Nm = 12.0;
+    return d;
+  }();
 
   // Every URDF link of the root's subtree: link frame = pose(body) * offset.
   static constexpr std::array<LinkPlacement, kNumLinks> kLinks = {{

@@ -51,11 +51,19 @@ struct planar2r {
   static constexpr std::array<std::array<double, 6>, kDof> kBodyInertia = {{{0.0025, 0.16791666666666666, 0.16791666666666666, 0.0, 0.0, 0.0}, {0.001875, 0.0809375, 0.0809375, 0.0, 0.0, 0.0}}};
   static constexpr std::array<double, 3> kGravity = {{0.0, 0.0, -9.81}};  // [m/s^2], root frame
 
-  // Drive data from the robot config (JointDriveParameters field order).
-  static constexpr std::array<JointDriveParameters, kDof> kDrive = {{
-      {0.0, 0.0, 0.0, 0.1, 0.001, 0.0, 0.0, 0.0, 1.0, 5e+01},  // shoulder
-      {0.0, 0.0, 0.0, 0.1, 0.001, 0.0, 0.0, 0.0, 1.0, 3e+01},  // elbow
-  }};
+  // Drive data from the robot config, field by field.
+  static constexpr std::array<JointDriveParameters, kDof> kDrive = [] {
+    std::array<JointDriveParameters, kDof> d{};
+    // shoulder
+    d[0].viscous_Nms = 0.0; d[0].coulomb_Nm = 0.0; d[0].stribeck_Nm = 0.0;
+    d[0].stribeck_velocity = 0.1; d[0].smoothing_velocity = 0.001; d[0].motor_inertia = 0.0;
+    d[0].stiffness = 0.0; d[0].damping = 0.0; d[0].gear_ratio = 1.0; d[0].torque_limit_Nm = 5e+01;
+    // elbow
+    d[1].viscous_Nms = 0.0; d[1].coulomb_Nm = 0.0; d[1].stribeck_Nm = 0.0;
+    d[1].stribeck_velocity = 0.1; d[1].smoothing_velocity = 0.001; d[1].motor_inertia = 0.0;
+    d[1].stiffness = 0.0; d[1].damping = 0.0; d[1].gear_ratio = 1.0; d[1].torque_limit_Nm = 3e+01;
+    return d;
+  }();
 
   // Every URDF link of the root's subtree: link frame = pose(body) * offset.
   static constexpr std::array<LinkPlacement, kNumLinks> kLinks = {{

@@ -56,15 +56,35 @@ struct ur5 {
   static constexpr std::array<std::array<double, 6>, kDof> kBodyInertia = {{{0.0102675, 0.00666, 0.0102675, 0.0, 0.0, 0.0}, {0.0151074, 0.1338858354, 0.1338858354, 0.0, 0.0, 0.0}, {0.004194, 0.03197149547, 0.03197149547, 0.0, 0.0, 0.0}, {0.0025599, 0.0021942, 0.0025599, 0.0, 0.0, 0.0}, {0.0025599, 0.0021942, 0.0025599, 0.0, 0.0, 0.0}, {8.4695925e-05, 8.4695925e-05, 0.0001321171875, 0.0, 0.0, 0.0}}};
   static constexpr std::array<double, 3> kGravity = {{0.0, 0.0, -9.81}};  // [m/s^2], root frame
 
-  // Drive data from the robot config (JointDriveParameters field order).
-  static constexpr std::array<JointDriveParameters, kDof> kDrive = {{
-      {0.0, 0.0, 0.0, 0.1, 0.001, 0.0, 0.0, 0.0, 1.0, 1.5e+02},  // shoulder_pan_joint
-      {0.0, 0.0, 0.0, 0.1, 0.001, 0.0, 0.0, 0.0, 1.0, 1.5e+02},  // shoulder_lift_joint
-      {0.0, 0.0, 0.0, 0.1, 0.001, 0.0, 0.0, 0.0, 1.0, 1.5e+02},  // elbow_joint
-      {0.0, 0.0, 0.0, 0.1, 0.001, 0.0, 0.0, 0.0, 1.0, 28.0},  // wrist_1_joint
-      {0.0, 0.0, 0.0, 0.1, 0.001, 0.0, 0.0, 0.0, 1.0, 28.0},  // wrist_2_joint
-      {0.0, 0.0, 0.0, 0.1, 0.001, 0.0, 0.0, 0.0, 1.0, 28.0},  // wrist_3_joint
-  }};
+  // Drive data from the robot config, field by field.
+  static constexpr std::array<JointDriveParameters, kDof> kDrive = [] {
+    std::array<JointDriveParameters, kDof> d{};
+    // shoulder_pan_joint
+    d[0].viscous_Nms = 0.0; d[0].coulomb_Nm = 0.0; d[0].stribeck_Nm = 0.0;
+    d[0].stribeck_velocity = 0.1; d[0].smoothing_velocity = 0.001; d[0].motor_inertia = 0.0;
+    d[0].stiffness = 0.0; d[0].damping = 0.0; d[0].gear_ratio = 1.0; d[0].torque_limit_Nm = 1.5e+02;
+    // shoulder_lift_joint
+    d[1].viscous_Nms = 0.0; d[1].coulomb_Nm = 0.0; d[1].stribeck_Nm = 0.0;
+    d[1].stribeck_velocity = 0.1; d[1].smoothing_velocity = 0.001; d[1].motor_inertia = 0.0;
+    d[1].stiffness = 0.0; d[1].damping = 0.0; d[1].gear_ratio = 1.0; d[1].torque_limit_Nm = 1.5e+02;
+    // elbow_joint
+    d[2].viscous_Nms = 0.0; d[2].coulomb_Nm = 0.0; d[2].stribeck_Nm = 0.0;
+    d[2].stribeck_velocity = 0.1; d[2].smoothing_velocity = 0.001; d[2].motor_inertia = 0.0;
+    d[2].stiffness = 0.0; d[2].damping = 0.0; d[2].gear_ratio = 1.0; d[2].torque_limit_Nm = 1.5e+02;
+    // wrist_1_joint
+    d[3].viscous_Nms = 0.0; d[3].coulomb_Nm = 0.0; d[3].stribeck_Nm = 0.0;
+    d[3].stribeck_velocity = 0.1; d[3].smoothing_velocity = 0.001; d[3].motor_inertia = 0.0;
+    d[3].stiffness = 0.0; d[3].damping = 0.0; d[3].gear_ratio = 1.0; d[3].torque_limit_Nm = 28.0;
+    // wrist_2_joint
+    d[4].viscous_Nms = 0.0; d[4].coulomb_Nm = 0.0; d[4].stribeck_Nm = 0.0;
+    d[4].stribeck_velocity = 0.1; d[4].smoothing_velocity = 0.001; d[4].motor_inertia = 0.0;
+    d[4].stiffness = 0.0; d[4].damping = 0.0; d[4].gear_ratio = 1.0; d[4].torque_limit_Nm = 28.0;
+    // wrist_3_joint
+    d[5].viscous_Nms = 0.0; d[5].coulomb_Nm = 0.0; d[5].stribeck_Nm = 0.0;
+    d[5].stribeck_velocity = 0.1; d[5].smoothing_velocity = 0.001; d[5].motor_inertia = 0.0;
+    d[5].stiffness = 0.0; d[5].damping = 0.0; d[5].gear_ratio = 1.0; d[5].torque_limit_Nm = 28.0;
+    return d;
+  }();
 
   // Every URDF link of the root's subtree: link frame = pose(body) * offset.
   static constexpr std::array<LinkPlacement, kNumLinks> kLinks = {{
