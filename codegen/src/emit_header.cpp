@@ -194,6 +194,8 @@ class Generator {
     f.push_back(forward_dynamics());
     f.push_back(residual_terms());
     f.push_back(cycle_terms());
+    f.push_back(gravity_jacobian());
+    f.push_back(gravity_rate_terms());
     return f;
   }
 
@@ -552,6 +554,70 @@ class Generator {
     return finish(g, "cycle_terms",
                   "p, g, S^T qd, h = c + g and the LDL^T factors of M at one state (CycleTerms), sharing trig and kinematics",
                   "void cycle_terms(const Vector<S>& q, const Vector<S>& qd, CycleTerms<S>& w)", {"q", "qd"}, out);
+  }
+
+  // Gravity's derivatives for the exact gravity cancellation of elastic joints (De Luca &
+  // Flacco, CDC 2010; core/include/momenta/reaction/elastic_gravity_cancellation.h):
+  //   G(q) = dg/dq,  G(i, j) = d g_i / d q_j  (= d^2 U / dq_i dq_j: symmetric),
+  //   gdot = G qd                                           (time derivative of g(q(t))),
+  //   g2   = sum_i (d^2 g / dq dq_i) qd qd_i = (d/dq (G qd)) qd at constant qd,
+  // so that g_ddot = G qdd + g2. Both by symbolic differentiation of the RNEA-at-rest graph
+  // of g (Graph::derivative / directional_derivative), CSE by hash-consing as for S^T qd.
+  void gravity_jacobian_outputs(Graph& g, const std::vector<Sym>& q, const std::vector<Sym>& grav,
+                                std::vector<std::vector<Sym>>& G) const {
+    G.assign(static_cast<std::size_t>(n_), std::vector<Sym>(static_cast<std::size_t>(n_)));
+    for (int j = 0; j < n_; ++j) {
+      std::unordered_map<int, int> memo;
+      for (int i = 0; i < n_; ++i)
+        G[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] =
+            Sym::from_id(g.derivative(grav[static_cast<std::size_t>(i)].id(), q[static_cast<std::size_t>(j)].id(), memo));
+    }
+  }
+
+  GeneratedFunction gravity_jacobian() {
+    Graph g;
+    GraphScope scope(g);
+    const std::vector<Sym> q = symbols("q", n_);
+    Alg alg(chain_, q);
+    const std::vector<Sym> zero(static_cast<std::size_t>(n_), Sym(0.0));
+    const std::vector<Sym> grav = alg.inverse_dynamics(zero, zero, gravity_vector(config_));
+    std::vector<std::vector<Sym>> G;
+    gravity_jacobian_outputs(g, q, grav, G);
+    std::vector<Output> out;
+    matrix_outputs("G", G, out);
+    return finish(g, "gravity_jacobian", "G(q) = dg/dq, G(i, j) = d g_i / d q_j (symmetric: the Hessian of U)",
+                  "void gravity_jacobian(const Vector<S>& q, Matrix<S>& G)", {"q"}, out);
+  }
+
+  GeneratedFunction gravity_rate_terms() {
+    Graph g;
+    GraphScope scope(g);
+    const std::vector<Sym> q = symbols("q", n_);
+    const std::vector<Sym> qd = symbols("qd", n_);
+    Alg alg(chain_, q);
+    const std::vector<Sym> zero(static_cast<std::size_t>(n_), Sym(0.0));
+    const std::vector<Sym> grav = alg.inverse_dynamics(zero, zero, gravity_vector(config_));
+    std::vector<std::vector<Sym>> G;
+    gravity_jacobian_outputs(g, q, grav, G);
+    std::unordered_map<int, int> rates;
+    for (int k = 0; k < n_; ++k) rates.emplace(q[static_cast<std::size_t>(k)].id(), qd[static_cast<std::size_t>(k)].id());
+    std::vector<Sym> gdot(static_cast<std::size_t>(n_)), g2(static_cast<std::size_t>(n_));
+    for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i) {
+      Sym s(0.0);
+      for (std::size_t j = 0; j < static_cast<std::size_t>(n_); ++j) s = s + G[i][j] * qd[j];
+      gdot[i] = s;
+    }
+    std::unordered_map<int, int> memo;  // one memo: the same rates for every output
+    for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i)
+      g2[i] = Sym::from_id(g.directional_derivative(gdot[i].id(), rates, memo));
+    std::vector<Output> out;
+    matrix_outputs("G", G, out);
+    vector_outputs("gdot", gdot, out);
+    vector_outputs("g2", g2, out);
+    return finish(g, "gravity_rate_terms",
+                  "G = dg/dq, gdot = G qd and g2 = sum_i (d^2 g/dq dq_i) qd qd_i at one state (g_ddot = G qdd + g2)",
+                  "void gravity_rate_terms(const Vector<S>& q, const Vector<S>& qd, Matrix<S>& G, Vector<S>& gdot, Vector<S>& g2)",
+                  {"q", "qd"}, out);
   }
 
   const Chain& chain_;

@@ -24,7 +24,9 @@
 // ChainJntToJacSolver, tip origin, root frame, linear rows first) and Jdot qd
 // (tip_jacobian_dot_qd vs ChainJntToJacDotSolver, hybrid). Also checked once: DoF, joint
 // names and types in order, gravity, and the total merged mass (sum of kBodyMass vs the
-// KDL chain's segment masses) to 1e-12 relative.
+// KDL chain's segment masses) to 1e-12 relative. gravity_jacobian / gravity_rate_terms
+// (dg/dq, G qd, sum_i d2g/dq dq_i qd qd_i) against finite differences of JntToGravity
+// (tolerances at the check).
 //
 // The generated functions run with Eigen's heap check on (EIGEN_RUNTIME_NO_MALLOC, as
 // the test support force-includes). On the first disagreeing state the current CppUTest
@@ -200,6 +202,63 @@ void check_against_kdl(const std::string& urdf, const std::string& root, const s
       std::snprintf(buf, sizeof buf, "\n  %s(%d,%d): generated %.17g, KDL %.17g (|diff| = %.3g x allowed)", r.name,
                     r.worst.row, r.worst.col, r.worst.actual, r.worst.expected, r.worst.ratio);
       msg += buf;
+    }
+    // Gravity's derivatives (gravity_jacobian, gravity_rate_terms: the exact elastic-joint
+    // gravity cancellation's dg/dq and sum_i d2g/dq dq_i qd qd_i) against Richardson-
+    // extrapolated finite differences of KDL's JntToGravity, an independent reference (the
+    // error budget is the one of tests/support/dynamics_identities.h, check_gravity_derivatives:
+    // rounding ~2e-11 W for G, ~2e-8 W |qd|^2 for g2, W = |gravity| * total mass * reach).
+    // Accepted, element by element: 1e-9 W (G, gdot x (1 + |qd|)), 1e-6 W max(1, |qd|^2) (g2).
+    {
+      typename Robot::template Matrix<double> G;
+      typename Robot::template Vector<double> gdot, g2;
+      typename Robot::template BodyPoses<double> poses;
+      Robot::gravity_rate_terms(q, qd, G, gdot, g2);
+      Robot::forward_kinematics(q, poses);
+      double reach = pose.p.norm(), total_mass = 0.0;
+      for (const auto& bp : poses) reach = std::max(reach, bp.p.norm());
+      for (double m : Robot::kBodyMass) total_mass += m;
+      const double W = ref->gravity().norm() * total_mass * (0.1 + reach);
+      auto g_kdl = [&](const Eigen::VectorXd& x) { return Eigen::VectorXd(ref->gravity_torque(x)); };
+      auto d1 = [&](const Eigen::VectorXd& u, double h) {
+        auto d = [&](double st) { return Eigen::VectorXd((g_kdl(qx + st * u) - g_kdl(qx - st * u)) / (2 * st)); };
+        return Eigen::VectorXd((4.0 * d(h) - d(2 * h)) / 3.0);
+      };
+      const Eigen::VectorXd g0 = g_kdl(qx);
+      auto d2 = [&](const Eigen::VectorXd& u, double h) {
+        auto e = [&](double st) { return Eigen::VectorXd((g_kdl(qx + st * u) - 2.0 * g0 + g_kdl(qx - st * u)) / (st * st)); };
+        return Eigen::VectorXd((4.0 * e(h) - e(2 * h)) / 3.0);
+      };
+      Eigen::MatrixXd G_kdl(N, N);
+      for (int j = 0; j < N; ++j) G_kdl.col(j) = d1(Eigen::VectorXd::Unit(N, j), 1e-3);
+      const double v = qdx.norm();
+      const Eigen::VectorXd g2_kdl = v > 0.0 ? Eigen::VectorXd(v * v * d2(qdx / v, 2e-3)) : Eigen::VectorXd::Zero(N);
+      const Eigen::VectorXd gdot_kdl = G_kdl * qdx;
+      struct Fd {
+        const char* name;
+        double worst, allowed;
+      };
+      auto worst_abs = [](const auto& a, const auto& b) {
+        double w = 0.0;
+        for (Eigen::Index r = 0; r < b.rows(); ++r)
+          for (Eigen::Index c = 0; c < b.cols(); ++c) {
+            const double d = std::abs(static_cast<double>(a(r, c)) - b(r, c));
+            w = std::isnan(d) ? INFINITY : std::max(w, d);
+          }
+        return w;
+      };
+      const Fd fd[] = {
+          {"dg/dq", worst_abs(G, G_kdl), 1e-9 * W},
+          {"gdot", worst_abs(gdot, gdot_kdl), 1e-9 * W * (1.0 + v)},
+          {"g2", worst_abs(g2, g2_kdl), 1e-6 * W * std::max(1.0, v * v)},
+      };
+      for (const auto& r : fd) {
+        if (r.worst <= r.allowed) continue;
+        char buf[256];
+        std::snprintf(buf, sizeof buf, "\n  %s vs FD of KDL gravity: worst |diff| %.3g > allowed %.3g", r.name, r.worst,
+                      r.allowed);
+        msg += buf;
+      }
     }
     if (!msg.empty()) {
       fail("state " + std::to_string(s) + " (seed " + std::to_string(seed) + ") differs by more than " +

@@ -595,6 +595,78 @@ void check_gravity_gradient(const Setup& setup) {
   }
 }
 
+// Gravity's derivatives for the exact elastic-joint gravity cancellation (gravity_jacobian,
+// gravity_rate_terms) against finite differences of the generated gravity_torque:
+//   G == dg/dq (Richardson-extrapolated central differences), G == G^T (the Hessian of U),
+//   gravity_rate_terms' G == gravity_jacobian, gdot == G qd,
+//   g2 == d^2/ds^2 g(q + s u) |qd|^2 at s = 0, u = qd/|qd| (g2 = sum_ij d^2g/dq_i dq_j qd_i qd_j).
+// Error budget (step h along a unit direction, g's derivatives along it ~ weight moment W,
+// eps_g ~ 50 ulp W ~ 1e-14 W the rounding of one g):
+//   first derivative D1 = (4 d(h) - d(2h)) / 3, d(h) = (g(+h) - g(-h)) / 2h, h = 1e-3:
+//     truncation h^4/30 |g^(5)| ~ 3e-14 W, rounding ~ 1.5 eps_g / h ~ 2e-11 W;
+//   second derivative D2 = (4 e(h) - e(2h)) / 3, e(h) = (g(+h) - 2 g(0) + g(-h)) / h^2,
+//     h = 2e-3: truncation ~ h^4/90 |g^(6)| ~ 2e-13 W, rounding ~ 6 eps_g / h^2 ~ 2e-8 W.
+// Accepted: 1e-9 W for G (50x the rounding), 1e-6 W |qd|^2 for g2 (50x); a dropped or
+// mis-signed term is O(W).
+template <class Robot>
+VectorD<Robot> gravity_first_difference(const VectorD<Robot>& q, const VectorD<Robot>& u, double h) {
+  auto d = [&](double step) {
+    VectorD<Robot> gp, gm;
+    const VectorD<Robot> qp = q + step * u, qm = q - step * u;
+    Robot::gravity_torque(qp, gp);
+    Robot::gravity_torque(qm, gm);
+    return VectorD<Robot>((gp - gm) / (2 * step));
+  };
+  return (4.0 * d(h) - d(2 * h)) / 3.0;
+}
+template <class Robot>
+VectorD<Robot> gravity_second_difference(const VectorD<Robot>& q, const VectorD<Robot>& u, double h) {
+  VectorD<Robot> g0;
+  Robot::gravity_torque(q, g0);
+  auto e = [&](double step) {
+    VectorD<Robot> gp, gm;
+    const VectorD<Robot> qp = q + step * u, qm = q - step * u;
+    Robot::gravity_torque(qp, gp);
+    Robot::gravity_torque(qm, gm);
+    return VectorD<Robot>((gp - 2.0 * g0 + gm) / (step * step));
+  };
+  return (4.0 * e(h) - e(2 * h)) / 3.0;
+}
+
+template <class Robot>
+void check_gravity_derivatives(const Setup& setup) {
+  using namespace tolerance;
+  Report report(setup, "G == dg/dq, g2 == d2g/dq2 qd qd (FD)");
+  const int n_states = state_count(setup);
+  for (int k = 0; k < n_states; ++k) {
+    const State<Robot> s = random_state<Robot>(setup.seed, k);
+    const Scales<Robot> scale = Scales<Robot>::at(s);
+    report.at_state(k, s);
+    MatrixD<Robot> G, G2, G_fd;
+    VectorD<Robot> gdot, g2;
+    {
+      NoHeapScope no_heap;
+      Robot::gravity_jacobian(s.q, G);
+      Robot::gravity_rate_terms(s.q, s.qd, G2, gdot, g2);
+    }
+    for (int j = 0; j < Robot::kDof; ++j) G_fd.col(j) = gravity_first_difference<Robot>(s.q, unit_vector<Robot>(j), 1e-3);
+    const double W = scale.weight_moment;
+    MOMENTA_EXPECT_CLOSE(report, "gravity_jacobian", G, "dg/dq (FD of gravity_torque)", G_fd, 1e-9 * W * Robot::kDof);
+    const MatrixD<Robot> Gt = G.transpose();
+    MOMENTA_EXPECT_CLOSE(report, "gravity_jacobian", G, "its transpose (Hessian of U)", Gt, kAlgebraic * (G.norm() + W));
+    MOMENTA_EXPECT_CLOSE(report, "gravity_rate_terms G", G2, "gravity_jacobian", G, kAlgebraic * (G.norm() + W));
+    const VectorD<Robot> Gqd = G * s.qd;
+    MOMENTA_EXPECT_CLOSE(report, "gravity_rate_terms gdot", gdot, "G qd", Gqd, kAlgebraic * (G.norm() + W) * (1.0 + scale.speed));
+    const double v = s.qd.norm();
+    if (v > 0.0) {
+      const VectorD<Robot> u = s.qd / v;
+      const VectorD<Robot> g2_fd = v * v * gravity_second_difference<Robot>(s.q, u, 2e-3);
+      MOMENTA_EXPECT_CLOSE(report, "gravity_rate_terms g2", g2, "d2/ds2 g(q + s qd) (FD)", g2_fd,
+                           1e-6 * W * std::max(1.0, v * v));
+    }
+  }
+}
+
 // p == M qd, T == qd^T M qd / 2 (and T >= 0).
 template <class Robot>
 void check_momentum_and_energy(const Setup& setup) {
@@ -1189,6 +1261,7 @@ void check_all_identities(const Setup& setup) {
   check_inverse_dynamics<Robot>(setup);
   check_christoffel_transpose<Robot>(setup);
   check_gravity_gradient<Robot>(setup);
+  check_gravity_derivatives<Robot>(setup);
   check_momentum_and_energy<Robot>(setup);
   check_forward_dynamics<Robot>(setup);
   check_cycle_terms<Robot>(setup);
@@ -1220,6 +1293,7 @@ void check_all_identities(const Setup& setup) {
   MOMENTA_DYNAMICS_IDENTITY_TEST(GROUP, ChristoffelTransposeQdIsGradientOfT,                       \
                                  check_christoffel_transpose, ROBOT)                               \
   MOMENTA_DYNAMICS_IDENTITY_TEST(GROUP, GravityIsGradientOfU, check_gravity_gradient, ROBOT)       \
+  MOMENTA_DYNAMICS_IDENTITY_TEST(GROUP, GravityDerivativesMatchFd, check_gravity_derivatives, ROBOT) \
   MOMENTA_DYNAMICS_IDENTITY_TEST(GROUP, MomentumAndKineticEnergy, check_momentum_and_energy,       \
                                  ROBOT)                                                            \
   MOMENTA_DYNAMICS_IDENTITY_TEST(GROUP, ForwardDynamicsInvertsInverseDynamics,                     \

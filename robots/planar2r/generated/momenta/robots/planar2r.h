@@ -112,6 +112,8 @@ struct planar2r {
     static constexpr int forward_dynamics = 48;
     static constexpr int residual_terms = 45;
     static constexpr int cycle_terms = 76;
+    static constexpr int gravity_jacobian = 34;
+    static constexpr int gravity_rate_terms = 97;
   };
 
   // Geometric Jacobian (root frame, linear rows first) of the point T_body(q) * point_in_body.
@@ -944,6 +946,164 @@ struct planar2r {
     w.L(1, 0) = t71;
     w.d_inv(0) = t69;
     w.d_inv(1) = t75;
+  }
+
+  // G(q) = dg/dq, G(i, j) = d g_i / d q_j (symmetric: the Hessian of U)
+  // ops: 10 add, 20 mul, 0 div, 0 neg, 4 sin/cos (34 total)
+  template <class S>
+  static void gravity_jacobian(const Vector<S>& q, Matrix<S>& G) {
+    (void)q;
+    S t0, t1;
+    momenta::trig::sincos(q(0), t0, t1);
+    S t2, t3;
+    momenta::trig::sincos(q(1), t2, t3);
+    const S t4 = S(9.81) * t0;
+    const S t5 = t1 * t2;
+    const S t6 = S(9.81) * t5;
+    const S t7 = t0 * t3;
+    const S t8 = S(9.81) * t7;
+    const S t9 = t6 + t8;
+    const S t10 = t1 * t3;
+    const S t11 = S(9.81) * t10;
+    const S t12 = t0 * t2;
+    const S t13 = S(-9.81) * t12;
+    const S t14 = t11 + t13;
+    const S t15 = t2 * t14;
+    const S t16 = S(1.5) * t15;
+    const S t17 = t3 * t9;
+    const S t18 = S(-9.81) * t5;
+    const S t19 = S(-9.81) * t7;
+    const S t20 = t18 + t19;
+    const S t21 = S(-0.6000000000000001) * t20;
+    const S t22 = t4 + t21;
+    const S t23 = t3 * t20;
+    const S t24 = S(1.5) * t23;
+    const S t25 = t16 + t24;
+    const S t26 = t25 - t22;
+    const S t27 = S(0.6000000000000001) * t20;
+    const S t28 = t15 + t17;
+    const S t29 = S(1.5) * t28;
+    const S t30 = t23 - t15;
+    const S t31 = S(1.5) * t30;
+    const S t32 = t29 + t31;
+    const S t33 = t32 - t21;
+    G(0, 0) = t26;
+    G(0, 1) = t33;
+    G(1, 0) = t27;
+    G(1, 1) = t27;
+  }
+
+  // G = dg/dq, gdot = G qd and g2 = sum_i (d^2 g/dq dq_i) qd qd_i at one state (g_ddot = G qdd + g2)
+  // ops: 31 add, 62 mul, 0 div, 0 neg, 4 sin/cos (97 total)
+  template <class S>
+  static void gravity_rate_terms(const Vector<S>& q, const Vector<S>& qd, Matrix<S>& G, Vector<S>& gdot, Vector<S>& g2) {
+    (void)q;
+    (void)qd;
+    S t0, t1;
+    momenta::trig::sincos(q(0), t0, t1);
+    S t2, t3;
+    momenta::trig::sincos(q(1), t2, t3);
+    const S t4 = S(9.81) * t0;
+    const S t5 = t1 * t2;
+    const S t6 = S(9.81) * t5;
+    const S t7 = t0 * t3;
+    const S t8 = S(9.81) * t7;
+    const S t9 = t6 + t8;
+    const S t10 = t1 * t3;
+    const S t11 = S(9.81) * t10;
+    const S t12 = t0 * t2;
+    const S t13 = S(-9.81) * t12;
+    const S t14 = t11 + t13;
+    const S t15 = t2 * t14;
+    const S t16 = S(1.5) * t15;
+    const S t17 = t3 * t9;
+    const S t18 = S(-9.81) * t5;
+    const S t19 = S(-9.81) * t7;
+    const S t20 = t18 + t19;
+    const S t21 = S(-0.6000000000000001) * t20;
+    const S t22 = t4 + t21;
+    const S t23 = t3 * t20;
+    const S t24 = S(1.5) * t23;
+    const S t25 = t16 + t24;
+    const S t26 = t25 - t22;
+    const S t27 = S(0.6000000000000001) * t20;
+    const S t28 = t15 + t17;
+    const S t29 = S(1.5) * t28;
+    const S t30 = t23 - t15;
+    const S t31 = S(1.5) * t30;
+    const S t32 = t29 + t31;
+    const S t33 = t32 - t21;
+    const S t34 = qd(0) * t26;
+    const S t35 = qd(1) * t33;
+    const S t36 = t34 + t35;
+    const S t37 = qd(0) * t20;
+    const S t38 = S(0.6000000000000001) * t37;
+    const S t39 = qd(1) * t20;
+    const S t40 = S(0.6000000000000001) * t39;
+    const S t41 = t38 + t40;
+    const S t42 = qd(1) * t2;
+    const S t43 = t0 * t42;
+    const S t44 = qd(0) * t1;
+    const S t45 = t3 * t44;
+    const S t46 = t45 - t43;
+    const S t47 = S(-9.81) * t46;
+    const S t48 = qd(1) * t3;
+    const S t49 = t1 * t48;
+    const S t50 = qd(0) * t0;
+    const S t51 = t2 * t50;
+    const S t52 = t49 - t51;
+    const S t53 = S(-9.81) * t52;
+    const S t54 = t47 + t53;
+    const S t55 = S(-0.6000000000000001) * t54;
+    const S t56 = t0 * t48;
+    const S t57 = t2 * t44;
+    const S t58 = t56 + t57;
+    const S t59 = S(-9.81) * t58;
+    const S t60 = t1 * t42;
+    const S t61 = t3 * t50;
+    const S t62 = t60 + t61;
+    const S t63 = S(-9.81) * t62;
+    const S t64 = t59 + t63;
+    const S t65 = t2 * t64;
+    const S t66 = t14 * t48;
+    const S t67 = t65 + t66;
+    const S t68 = t3 * t54;
+    const S t69 = t20 * t42;
+    const S t70 = t68 - t69;
+    const S t71 = t70 - t67;
+    const S t72 = S(1.5) * t71;
+    const S t73 = S(9.81) * t46;
+    const S t74 = S(9.81) * t52;
+    const S t75 = t73 + t74;
+    const S t76 = t3 * t75;
+    const S t77 = t9 * t42;
+    const S t78 = t76 - t77;
+    const S t79 = t67 + t78;
+    const S t80 = S(1.5) * t79;
+    const S t81 = t72 + t80;
+    const S t82 = t81 - t55;
+    const S t83 = qd(1) * t82;
+    const S t84 = S(9.81) * t44;
+    const S t85 = t55 + t84;
+    const S t86 = S(1.5) * t70;
+    const S t87 = S(1.5) * t67;
+    const S t88 = t86 + t87;
+    const S t89 = t88 - t85;
+    const S t90 = qd(0) * t89;
+    const S t91 = t83 + t90;
+    const S t92 = qd(1) * t54;
+    const S t93 = S(0.6000000000000001) * t92;
+    const S t94 = qd(0) * t54;
+    const S t95 = S(0.6000000000000001) * t94;
+    const S t96 = t93 + t95;
+    G(0, 0) = t26;
+    G(0, 1) = t33;
+    G(1, 0) = t27;
+    G(1, 1) = t27;
+    gdot(0) = t36;
+    gdot(1) = t41;
+    g2(0) = t91;
+    g2(1) = t96;
   }
 
   // qdd = M^-1 (tau - h) with the factors of cycle_terms(q, qd, w): equal to
