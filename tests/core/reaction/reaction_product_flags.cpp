@@ -2,7 +2,10 @@
 // float, built with the product flags plus the cross build's stricter warnings
 // (-Wconversion -Wsign-conversion -Wdouble-promotion -Wold-style-cast, no exceptions/RTTI).
 // It fails at compile time; the tests depend on it, so it is built with them.
+#include <momenta/identification/current_sign_retrieval.h>
 #include <momenta/reaction/elastic_gravity.h>
+#include <momenta/reaction/elastic_gravity_cancellation.h>
+#include <momenta/residuals/unsigned_current_residual.h>
 #include <momenta/reaction/reaction_manager.h>
 #include <momenta/reaction/strategies.h>
 #include <momenta/reaction/task_preservation.h>
@@ -26,6 +29,27 @@ int exercise() {
   V q_bar, g_bar;
   failures += gravity.link_position_and_gravity(q, q_bar, g_bar, faults) != momenta::Status::kOk;
   failures += gravity.motor_reference(q, q_bar, faults) != momenta::Status::kOk;
+
+  // Exact elastic gravity cancellation and the unknown-sign current tools (issue 15: they
+  // live in reaction/, residuals/, identification/ and are checked here with the same flags).
+  typename momenta::ElasticGravityCancellation<Robot, S>::Params cp;
+  cp.stiffness_Nm_per_rad = V::Constant(from_double<S>(1e4));
+  cp.motor_inertia_kgm2 = V::Constant(from_double<S>(0.1));
+  const momenta::ElasticGravityCancellation<Robot, S> exact(cp);
+  typename momenta::ElasticGravityCancellation<Robot, S>::Output eo;
+  failures += exact.compute(q, q, q, q, eo, faults) != momenta::Status::kOk;
+  failures += exact.compute_with_acceleration(q, q, q, q, q, eo, faults) != momenta::Status::kOk;
+  typename momenta::UnsignedCurrentResidual<Robot, S>::Params up;
+  up.residual = momenta::MomentumResidual<Robot, S>::Params::uniform(from_double<S>(50.0));
+  up.threshold_Nm = V::Ones();
+  momenta::UnsignedCurrentResidual<Robot, S> unsigned_residual(up);
+  failures += unsigned_residual.update(q, q, q, V::Zero(), dt, faults) != momenta::Status::kOk;
+  failures += unsigned_residual.isolated_body() < -1;
+  typename momenta::CurrentSignRetrieval<Robot, S, 8>::Params sp;
+  sp.zero_level_Nm = V::Ones();
+  sp.start_level_Nm = V::Constant(from_double<S>(2.0));
+  momenta::CurrentSignRetrieval<Robot, S, 8> retrieval(sp);
+  failures += retrieval.update(q, q, faults) != momenta::Status::kOk;
 
   momenta::Command<Robot, S> command;
   failures += momenta::reaction::reflex<Robot, S>(q, q, V::Ones(), command, faults) != momenta::Status::kOk;

@@ -335,7 +335,8 @@ momenta::ElasticReaction<planar2r, double>::Params elastic_params(double K) {
 }
 
 // Strategy 2: at an equilibrium (θ, q̄(θ)) ∈ Ω the floating torque keeps the arm at rest
-// (exact gravity cancellation); pushed, it floats to a new rest and stays there.
+// (ḡ(θ) = g(q) on Ω: the quasi-static cancellation is exact at rest only; in motion see
+// tests/sil_plant/test_exact_gravity.cpp); pushed, it floats to a new rest and stays there.
 TEST(Strategies, FloatingHoldsTheEquilibriumAndFloatsAfterAPush) {
   using V = planar2r::Vector<double>;
   const double K = 2000.0;

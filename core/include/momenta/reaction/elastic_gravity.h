@@ -1,6 +1,10 @@
-// Momenta — exact gravity handling for arms with elastic joints (seed: "Control of DLR
-// LWR-III robot, elastic joint case", "Exact gravity cancellation in robots with elastic
-// joints"; A. De Luca, F. Flacco, IEEE CDC 2010).
+// Momenta — QUASI-STATIC gravity handling for arms with elastic joints (seed: "Control of DLR
+// LWR-III robot, elastic joint case": the DLR "zero-gravity" condition "realized in a
+// (quasi-static) approximate way, using just motor position measures"). ḡ(θ) equals the
+// link gravity g(q) only on the static equilibrium set Ω below, i.e. at rest; in motion it
+// is NOT an exact gravity cancellation. The exact law (De Luca & Flacco, IEEE CDC 2010),
+// with full state feedback, is elastic_gravity_cancellation.h; tests/sil_plant
+// test_exact_gravity.cpp quantifies the difference.
 //
 // Model: M(q)q̈ + c + g(q) + K(q − θ) = τ_ext (link), B θ̈ + K(θ − q) = τ (motor), K diagonal.
 // Static equilibrium set  Ω = {(θ, q) | K(θ − q) = g(q)}.
