@@ -667,6 +667,8 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
     // closed architecture: the verdict comes from the motor currents (thresholds from the
     // desired motion of the previous cycle: the reference is evaluated below)
     count(closed.detect(meas.motor_current_A, q_d, qd_d, qdd_d, T, faults));
+    count(closed.unknown_sign_update(t, q_m, controller_velocity.velocity(), meas.motor_current_A, tau_m_prev,
+                                     plant.tau_external(), T, faults));
     closed.override_detection(d);
     // the pipeline's isolation when its detection stands (= the rule on d.contact_joints),
     // else the rule on the detection that replaced it (r_EJ, motor currents)

@@ -867,6 +867,24 @@ void read_closed_architecture(ObjectReader o, const RobotInfo& robot, ClosedArch
   per_joint(o, "contact_per_acceleration_A_s2_rad", c.contact_per_acceleration_A_s2_rad, false, n, 0.0, 1e4);
   o.number("collision_hold_s", c.collision_hold_s, false, 0.0, 1e3);
   o.choice("detect_on", c.detect_on, false, {"collision", "any"});
+  if (auto u = o.object("unknown_sign", false)) {
+    c.unknown_sign = true;
+    u->number("residual_gain_per_s", c.unknown_sign_gain_per_s, false, 0.0, 1e4, true);
+    per_joint(*u, "threshold_Nm", c.unknown_sign_threshold_Nm, true, n, 0.0, 1e5, true);
+    per_joint(*u, "sign_zero_level_Nm", c.sign_zero_level_Nm, true, n, 0.0, 1e5, true);
+    per_joint(*u, "sign_start_level_Nm", c.sign_start_level_Nm, true, n, 0.0, 1e5, true);
+    for (int j = 0; j < n && j < static_cast<int>(c.sign_zero_level_Nm.size()) &&
+                    j < static_cast<int>(c.sign_start_level_Nm.size());
+         ++j) {
+      const auto k = static_cast<std::size_t>(j);
+      if (c.sign_start_level_Nm[k] < c.sign_zero_level_Nm[k]) {
+        u->errors().add(u->key_path("sign_start_level_Nm") + "[" + std::to_string(j) + "]",
+                        "must be >= sign_zero_level_Nm (" + fmt(c.sign_zero_level_Nm[k]) + "), got " +
+                            fmt(c.sign_start_level_Nm[k]));
+      }
+    }
+    u->finish();
+  }
   o.finish();
 }
 
@@ -953,6 +971,17 @@ void read_expect_closed_arch(ObjectReader o, ClosedArchExpect& e) {
   o.number("settle_s", e.settle_s, false, 0.0, 1e3);
   std::string c;
   if (o.choice("classification", c, false, {"collision", "intentional_contact", "none"})) e.classification = c;
+  if (auto u = o.object("unknown_sign", false)) {
+    bool b = false;
+    int i = 0;
+    if (u->boolean("detected", b, false)) e.unknown_sign_detected = b;
+    if (u->number("max_delay_ms", v, false, 0.0, 1e6)) e.unknown_sign_max_delay_ms = v;
+    if (u->integer("isolated_body", i, false, -1, 63)) e.unknown_sign_isolated_body = i;
+    if (u->number("max_free_motion_ratio", v, false, 0.0, 1e6)) e.unknown_sign_max_free_ratio = v;
+    if (u->boolean("all_segment_signs_right", b, false)) e.all_segment_signs_right = b;
+    if (u->integer("min_segments", i, false, 0, 1000000)) e.min_segments = i;
+    u->finish();
+  }
   o.finish();
 }
 

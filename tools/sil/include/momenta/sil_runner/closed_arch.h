@@ -37,6 +37,13 @@ struct ClosedArchSpec {
   std::vector<double> contact_base_A, contact_per_velocity_A_s_rad, contact_per_acceleration_A_s2_rad;
   double collision_hold_s = 0.2;
   std::string detect_on = "collision";  // collision (high-pass channel) | any (collision or contact)
+  // closed_architecture.unknown_sign (optional; core unsigned_current_residual.h,
+  // current_sign_retrieval.h): the sign-free residual on |i| and the per-segment sign
+  // retrieval, run beside the current detector (reported, never replacing its verdict).
+  bool unknown_sign = false;
+  double unknown_sign_gain_per_s = 100.0;              // K_I of w and m
+  std::vector<double> unknown_sign_threshold_Nm;       // |r_u,j| above: contact on j
+  std::vector<double> sign_zero_level_Nm, sign_start_level_Nm;  // ε_off, ε_on per joint
 };
 
 // expect.closed_architecture
@@ -45,6 +52,13 @@ struct ClosedArchExpect {
   std::optional<double> max_reference_travel_after_stop_rad;  // max_j |q_ref,j − q_ref,j(before the stop)|
   double settle_s = 0.5;
   std::optional<std::string> classification;         // at the first detection: collision | intentional_contact
+  // expect.closed_architecture.unknown_sign
+  std::optional<bool> unknown_sign_detected;          // r_u over a threshold after the first contact
+  std::optional<double> unknown_sign_max_delay_ms;    // from the first τ_ext ≠ 0 to that detection
+  std::optional<int> unknown_sign_isolated_body;      // highest joint over threshold at the detection
+  std::optional<double> unknown_sign_max_free_ratio;  // max |r_u|/threshold before the contact (< 1: no false alarm)
+  std::optional<bool> all_segment_signs_right;        // the seed's criterion on the free-motion segments
+  std::optional<int> min_segments;                    // the criterion is not empty
 };
 
 struct ClosedArchResult {
@@ -58,6 +72,15 @@ struct ClosedArchResult {
   double max_high_pass_over_threshold = 0.0;  // max_i |h_i| / eps_collision,i over the run
   double max_low_pass_over_threshold = 0.0;   // max_i |l_i| / eps_contact,i
   double max_abs_current_A = 0.0;
+  // unknown_sign (when enabled)
+  bool unknown_sign = false;
+  double t_contact_s = -1.0;            // first τ_ext ≠ 0 (truth)
+  double unknown_sign_t_detect_s = -1.0;
+  int unknown_sign_isolated_body = -1;
+  double unknown_sign_max_free_ratio = 0.0;  // max_j |r_u,j|/threshold_j before t_contact (after 2/K_I)
+  int segments = 0, segments_right = 0;
+  double min_segment_confidence = 1.0;
+  int segment_overflow = 0;
 };
 
 void evaluate_closed_arch_expectations(const ClosedArchExpect& e, const ClosedArchResult& r,

@@ -6,6 +6,8 @@
 #include <momenta/control/joint_controllers.h>
 #include <momenta/detection/collision_detector.h>
 #include <momenta/detection/current_signal_detector.h>
+#include <momenta/identification/current_sign_retrieval.h>
+#include <momenta/residuals/unsigned_current_residual.h>
 #include <momenta/reaction/strategies.h>
 #include <momenta/sil_runner/closed_arch.h>
 #include <momenta/sil_runner/scenario.h>
@@ -14,6 +16,7 @@
 #include <momenta/sil/sensors.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -84,7 +87,62 @@ class ClosedArchitecture {
     }
     reference_.reset();
     detector_.reset();
+    result_.unknown_sign = spec_.unknown_sign;
+    if (spec_.unknown_sign) {
+      typename UnsignedCurrentResidual<Robot>::Params up;
+      up.residual = MomentumResidual<Robot>::Params::uniform(spec_.unknown_sign_gain_per_s);
+      up.threshold_Nm = vec(spec_.unknown_sign_threshold_Nm);
+      if (unsigned_.set_params(up) != Status::kOk) {
+        error = "closed_architecture.unknown_sign: UnsignedCurrentResidual rejected threshold_Nm / residual_gain_per_s";
+        return false;
+      }
+      unsigned_.reset();
+      typename Retrieval::Params sp;
+      sp.zero_level_Nm = vec(spec_.sign_zero_level_Nm);
+      sp.start_level_Nm = vec(spec_.sign_start_level_Nm);
+      if (retrieval_.set_params(sp, &faults) != Status::kOk) {
+        error = "closed_architecture.unknown_sign: CurrentSignRetrieval rejected the zero/start levels";
+        return false;
+      }
+      true_sum_.assign(static_cast<std::size_t>(N), std::array<double, kSegments>{});
+    }
     return true;
+  }
+
+  // The unknown-sign extra residual and the sign retrieval (closed_arch.h): |τ_m| = k_t gear |i|
+  // from the sensor, q and the encoder-only velocity (the controller's ND: a closed
+  // architecture has no torque to feed an observer). tau_true / tau_ext_true (plant truth)
+  // only score the result: the true sign per segment and the contact onset.
+  Status unknown_sign_update(double t, const V& q, const V& qd, const V& current_A, const V& tau_true,
+                             const V& tau_ext_true, double dt_s, FaultWord& faults) {
+    if (!enabled() || !spec_.unknown_sign) return Status::kOk;
+    V abs_tau;
+    for (int j = 0; j < N; ++j) {
+      const auto u = static_cast<std::size_t>(j);
+      abs_tau(j) = std::fabs(current_A(j)) * spec_.torque_constant_Nm_per_A[u] * Robot::kDrive[u].gear_ratio;
+    }
+    const Status st = unsigned_.update(q, qd, abs_tau, V::Zero(), dt_s, faults);
+    if (st != Status::kOk) return st;
+    if (result_.t_contact_s < 0.0 && tau_ext_true.cwiseAbs().maxCoeff() > 0.0) result_.t_contact_s = t;
+    const bool free = result_.t_contact_s < 0.0;
+    const V& thr = unsigned_.params().threshold_Nm;
+    if (free && t >= 2.0 / spec_.unknown_sign_gain_per_s) {
+      result_.unknown_sign_max_free_ratio =
+          std::max(result_.unknown_sign_max_free_ratio, unsigned_.residual().cwiseAbs().cwiseQuotient(thr).maxCoeff());
+    }
+    if (!free && result_.unknown_sign_t_detect_s < 0.0 && unsigned_.detected()) {
+      result_.unknown_sign_t_detect_s = t;
+      result_.unknown_sign_isolated_body = unsigned_.isolated_body();
+    }
+    if (free) {  // the retrieval needs free motion (a contact biases w by τ_ext)
+      const Status rs = retrieval_.update(abs_tau, unsigned_.total_torque(), faults);
+      if (rs != Status::kOk) return rs;
+      for (int j = 0; j < N; ++j)
+        if (retrieval_.signed_torque()(j) != 0.0)
+          true_sum_[static_cast<std::size_t>(j)][static_cast<std::size_t>(retrieval_.segment_count(j) - 1)] += tau_true(j);
+      score_segments();
+    }
+    return Status::kOk;
   }
 
   // Motor-current detection: i from the sensor, the desired velocity/acceleration of the
@@ -213,6 +271,23 @@ class ClosedArchitecture {
   const ClosedArchResult& result() const { return result_; }
 
  private:
+  static constexpr int kSegments = 256;
+  using Retrieval = CurrentSignRetrieval<Robot, double, kSegments>;
+
+  void score_segments() {
+    result_.segments = result_.segments_right = 0;
+    result_.min_segment_confidence = 1.0;
+    for (int j = 0; j < N; ++j)
+      for (int k = 0; k < retrieval_.segment_count(j); ++k) {
+        const auto& seg = retrieval_.segment(j, k);
+        const int truth = true_sum_[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)] < 0.0 ? -1 : 1;
+        ++result_.segments;
+        result_.segments_right += truth == seg.sign() ? 1 : 0;
+        result_.min_segment_confidence = std::min(result_.min_segment_confidence, seg.confidence());
+      }
+    result_.segment_overflow = retrieval_.overflow();
+  }
+
   static V vec(const std::vector<double>& v) {
     V out = V::Zero();
     for (int j = 0; j < N && j < static_cast<int>(v.size()); ++j) out(j) = v[static_cast<std::size_t>(j)];
@@ -225,6 +300,9 @@ class ClosedArchitecture {
   V last_free_reference_ = V::Zero();  // q_ref of the last cycle before the stop
   CurrentSignalDetector<Robot> detector_;
   PositionReference<Robot> reference_;
+  UnsignedCurrentResidual<Robot> unsigned_;
+  Retrieval retrieval_;
+  std::vector<std::array<double, kSegments>> true_sum_;  // Σ τ_true per segment (scoring only)
 };
 
 }  // namespace momenta::sil_runner
