@@ -131,6 +131,19 @@ void evaluate(const Scenario& s, const RunResult& r, std::vector<std::string>& f
                                                      : fmt(m.admittance_tracking_error)));
     }
   }
+  if (e.max_gravity_free_deviation_rad || e.min_gravity_free_deviation_rad) {
+    const double d = m.gravity_free_deviation_rad;
+    if (d < 0.0) {
+      f.push_back("elastic.*_gravity_free_deviation_rad: no gravity-free twin (needs controller.elastic_gravity "
+                  "quasi_static or exact)");
+    } else if (e.max_gravity_free_deviation_rad && d > *e.max_gravity_free_deviation_rad) {
+      f.push_back("elastic.max_gravity_free_deviation_rad: expected max |q - q0| <= " +
+                  fmt(*e.max_gravity_free_deviation_rad) + " rad, got " + fmt(d) + " rad");
+    } else if (e.min_gravity_free_deviation_rad && d < *e.min_gravity_free_deviation_rad) {
+      f.push_back("elastic.min_gravity_free_deviation_rad: expected max |q - q0| >= " +
+                  fmt(*e.min_gravity_free_deviation_rad) + " rad, got " + fmt(d) + " rad");
+    }
+  }
   if (!e.versus_reaction) return;
   if (!r.versus.ran) {
     f.push_back("elastic.versus: the comparison run did not run");
@@ -220,6 +233,7 @@ nlohmann::ordered_json metrics_json(const ElasticMetrics& m) {
     j["max_reverse_speed_rad_s"] = m.max_reverse_speed_rad_s;
     j["admittance_tracking_error"] = or_null(m.admittance_tracking_error);
   }
+  j["gravity_free_deviation_rad"] = or_null(m.gravity_free_deviation_rad);
   return j;
 }
 }  // namespace

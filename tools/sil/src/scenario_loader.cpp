@@ -576,6 +576,10 @@ void read_controller(ObjectReader o, const RobotInfo& robot, ControllerSpec& c) 
     per_joint(o, "kd", c.kd, true, n, 0.0, 1e6, true);
   }
   o.number("velocity_filter_rad_s", c.velocity_filter_rad_s, false, 0.0, 1e5, true);
+  if (o.choice("elastic_gravity", c.elastic_gravity, false, {"model", "quasi_static", "exact"}) &&
+      c.type != "elastic_pd" && c.elastic_gravity != "model") {
+    o.errors().add(o.key_path("elastic_gravity"), "only with type = elastic_pd (got '" + c.type + "')");
+  }
   o.number("friction_compensation_gain_per_s", c.friction_compensation_gain_per_s, false, 0.0, 1e4, false);
   o.finish();
 }
@@ -1165,6 +1169,8 @@ void read_expect_elastic(ObjectReader o, const RobotInfo& robot, ElasticExpect& 
   if (o.number("max_reversal_ms", x, false, 0.0, 1e7)) e.max_reversal_ms = x;
   if (o.number("min_reverse_speed_rad_s", x, false, 0.0, 1e3)) e.min_reverse_speed_rad_s = x;
   if (o.number("max_admittance_tracking_error", x, false, 0.0, 1e3)) e.max_admittance_tracking_error = x;
+  if (o.number("max_gravity_free_deviation_rad", x, false, 0.0, 1e3)) e.max_gravity_free_deviation_rad = x;
+  if (o.number("min_gravity_free_deviation_rad", x, false, 0.0, 1e3)) e.min_gravity_free_deviation_rad = x;
   o.number("tracking_start_s", e.tracking_start_s, false, 0.0, 1e4);
   o.number("tracking_window_s", e.tracking_window_s, false, 0.0, 1e4, true);
   if (auto v = o.object("versus", false)) {

@@ -19,12 +19,25 @@
 // held on the MOTOR side here, ElasticJointPd on q_h = q at detection with reaction.hold_kp/
 // hold_kd (0: the controller's gains): the manager's link-side PD + g would close a
 // non-collocated loop through the joint springs.
+// controller.elastic_gravity (issue 15 item 1) replaces elastic_pd's g(q_d) feedforward by a
+// gravity law around the GRAVITY-FREE motor PD τ₀ = K_P(q_d − θ₀) − K_D θ̇₀ (springs unloaded
+// at q_d without gravity, so θ_d = q_d):
+//   exact         τ = τ_g + τ₀, τ_g, θ₀ = θ − K⁻¹g(q), θ̇₀ = θ̇ − K⁻¹ġ from core
+//                 ElasticGravityCancellation (De Luca & Flacco 2010) on the measured q, θ, the
+//                 link velocity estimate and θ̇ (ND + low-pass), q̈ from K(θ − q);
+//   quasi_static  τ = ḡ(θ) + τ₀ with θ₀ = θ − K⁻¹ḡ(θ), θ̇₀ = θ̇ (ElasticGravity).
+// A gravity-free TWIN plant (the scenario's elastic parameters, nominal truth, gravity 0, no
+// contacts) starts at the true initial state and runs τ₀ on its own θ (θ̇ through the
+// controller's ND + low-pass, so that the filter's lag is common to both): its q₀(t) is
+// the motion the law must reproduce; metric gravity_free_deviation_rad = max_t |q − q₀|_∞.
 // Metrics (elastic_spec.h) are measured on the plant state.
 #pragma once
 
 #include <momenta/control/joint_controllers.h>
 #include <momenta/faults.h>
 #include <momenta/estimation/numerical_differentiation.h>
+#include <momenta/reaction/elastic_gravity.h>
+#include <momenta/reaction/elastic_gravity_cancellation.h>
 #include <momenta/reaction/strategies.h>
 #include <momenta/residuals/elastic_joint_residual.h>
 #include <momenta/sil/plant.h>
@@ -126,6 +139,35 @@ class ElasticArm {
       error = "detector: ElasticJointResidual rejected residual_gain_per_s";
       return false;
     }
+    gravity_law_ = elastic_pd_ ? s.controller.elastic_gravity : std::string("model");
+    if (gravity_law_ != "model") {
+      typename ElasticGravityCancellation<Robot>::Params cp;
+      cp.stiffness_Nm_per_rad = plant.stiffness_Nm_per_rad;
+      cp.motor_inertia_kgm2 = plant.motor_inertia_kgm2;
+      if (exact_.set_params(cp) != Status::kOk) {
+        error = "controller.elastic_gravity: ElasticGravityCancellation rejected K / B";
+        return false;
+      }
+      typename ElasticGravity<Robot>::Params gp;
+      gp.stiffness_Nm_per_rad = plant.stiffness_Nm_per_rad;
+      gp.iterations = 16;
+      if (quasi_.set_params(gp, &bits) != Status::kOk) return reject("controller.elastic_gravity: ElasticGravity", bits, error);
+      typename sil::Plant<Robot>::Options t = plant;
+      t.truth_model = sil::RigidBodyModel<N>::template from_robot<Robot>();
+      t.truth_model.gravity.setZero();
+      t.inertial_errors = sil::InertialErrors<N>{};
+      t.mass_scale = 1.0;
+      t.motor_errors = sil::MotorErrors<N>{};
+      std::string why;
+      if (!twin_.init(t, &why)) {
+        error = "controller.elastic_gravity: the gravity-free twin plant: " + why;
+        return false;
+      }
+      kp_ = to_v(s.controller.kp);
+      kd_ = to_v(s.controller.kd);
+      limit_ = limit_or_none(s, plant);
+      twin_started_ = false;
+    }
     typename NumericalDifferentiation<Robot>::Params np;
     np.low_pass = true;
     np.cutoff_rad_s = s.controller.velocity_filter_rad_s;
@@ -155,6 +197,7 @@ class ElasticArm {
                            double dt_s, long long& rejected, FaultWord& faults) {
     if (!first_cycle && elastic_pd_) rejected += motor_velocity_.update(m.theta, dt_s, faults) != Status::kOk;
     if (elastic_residual_) rejected += residual_.update(q, v, V(m.tau_joint + known), dt_s, faults) != Status::kOk;
+    link_velocity_ = v;
   }
   const V& residual() const { return residual_.residual(); }
 
@@ -182,6 +225,14 @@ class ElasticArm {
   void nominal(const Measurement& m, const V& q_d, Command<Robot>& nominal, long long& rejected, FaultWord& faults) {
     if (!elastic_pd_) return;
     nominal.kind = Command<Robot>::kMotorTorque;
+    q_d_ = q_d;
+    if (gravity_law_ != "model") {
+      if (gravity_command(m, q_d, nominal.value, faults) != Status::kOk) {
+        nominal.value.setZero();
+        ++rejected;
+      }
+      return;
+    }
     if (pd_.compute(m.theta, motor_velocity_.velocity(), q_d, nominal.value, faults) != Status::kOk) {
       nominal.value.setZero();  // counted as a rejected update; the motors go limp
       ++rejected;
@@ -243,6 +294,7 @@ class ElasticArm {
     metrics_.peak_head_acceleration_g = std::max(metrics_.peak_head_acceleration_g, head_acceleration_g_);
     if (contact_force_N > 0.0) metrics_.contact_time_s += dt_s;
     metrics_.contact_impulse_Ns += dt_s * contact_force_N;
+    if (gravity_law_ != "model") step_twin(plant, dt_s);
     if (record_ && joint_ >= 0 && joint_ < N) {
       samples_.t.push_back(t);
       samples_.qd.push_back(plant.qd()(joint_));
@@ -259,6 +311,46 @@ class ElasticArm {
 
  private:
   static constexpr double kStandardGravity = 9.80665;  // [m/s^2] per g
+
+  // controller.elastic_gravity's motor torque (header), clamped as ElasticJointPd clamps.
+  Status gravity_command(const Measurement& m, const V& q_d, V& tau, FaultWord& faults) const {
+    const V theta_dot = motor_velocity_.velocity();
+    if (gravity_law_ == "exact") {
+      typename ElasticGravityCancellation<Robot>::Output out;
+      const Status st = exact_.compute(m.q, link_velocity_, m.theta, theta_dot, out, faults);
+      if (st != Status::kOk) return st;
+      tau = out.tau_g + kp_.cwiseProduct(q_d - out.theta0) - kd_.cwiseProduct(out.theta0_dot);
+    } else {
+      V q_bar, g_bar;
+      const Status st = quasi_.link_position_and_gravity(m.theta, q_bar, g_bar, faults);
+      if (st != Status::kOk) return st;
+      const V theta0 = m.theta - g_bar.cwiseQuotient(exact_.params().stiffness_Nm_per_rad);
+      tau = g_bar + kp_.cwiseProduct(q_d - theta0) - kd_.cwiseProduct(theta_dot);
+    }
+    tau = tau.cwiseMax(-limit_).cwiseMin(limit_);
+    return Status::kOk;
+  }
+  // The gravity-free twin: starts at the plant's true state at the first call, then one
+  // period of τ₀ on its own state per call; the deviation is taken at equal times.
+  void step_twin(const sil::Plant<Robot>& plant, double dt_s) {
+    FaultWord ignored;
+    if (!twin_started_) {
+      twin_.reset(plant.q(), plant.qd());
+      twin_velocity_ = motor_velocity_;  // the controller's filter settings
+      twin_velocity_.reset(twin_.theta(), twin_.theta_dot(), ignored);
+      twin_started_ = true;
+      metrics_.gravity_free_deviation_rad = 0.0;
+    } else {
+      twin_velocity_.update(twin_.theta(), dt_s, ignored);
+    }
+    metrics_.gravity_free_deviation_rad =
+        std::max(metrics_.gravity_free_deviation_rad, (plant.q() - twin_.q()).cwiseAbs().maxCoeff());
+    // θ̇ through the same ND + low-pass as the controller's (its lag is not the law's error)
+    const V tau0 =
+        (kp_.cwiseProduct(q_d_ - twin_.theta()) - kd_.cwiseProduct(twin_velocity_.velocity())).cwiseMax(-limit_).cwiseMin(limit_);
+    twin_.set_command(tau0);
+    twin_.advance(dt_s);
+  }
 
   static V to_v(const std::vector<double>& v) {
     V out;
@@ -288,6 +380,14 @@ class ElasticArm {
   double head_acceleration_g_ = 0.0;
   ElasticMetrics metrics_;
   elastic::Samples samples_;
+  // controller.elastic_gravity
+  std::string gravity_law_ = "model";
+  ElasticGravityCancellation<Robot> exact_;
+  ElasticGravity<Robot> quasi_;
+  sil::Plant<Robot> twin_;
+  NumericalDifferentiation<Robot> twin_velocity_;
+  bool twin_started_ = false;
+  V kp_ = V::Zero(), kd_ = V::Zero(), limit_ = V::Zero(), q_d_ = V::Zero(), link_velocity_ = V::Zero();
 };
 
 }  // namespace momenta::sil_runner

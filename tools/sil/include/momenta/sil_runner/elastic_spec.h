@@ -34,6 +34,9 @@ struct ElasticExpect {
   std::optional<double> min_reversal_ms, max_reversal_ms;
   std::optional<double> min_reverse_speed_rad_s;
   std::optional<double> max_admittance_tracking_error;
+  // controller.elastic_gravity quasi_static | exact: max_t |q(t) − q₀(t)|_∞ against the
+  // gravity-free twin plant (elastic.h) — at most / at least
+  std::optional<double> max_gravity_free_deviation_rad, min_gravity_free_deviation_rad;
   double tracking_start_s = 0.02, tracking_window_s = 0.15;
   // comparison with the same scenario under another strategy
   std::optional<std::string> versus_reaction;
@@ -57,6 +60,7 @@ struct ElasticMetrics {
   double t_reversal_ms = -1.0;      // -1: never reversed
   double max_reverse_speed_rad_s = 0.0;
   double admittance_tracking_error = -1.0;  // -1: not an admittance run / nothing detected
+  double gravity_free_deviation_rad = -1.0;  // max_t |q − q₀|_∞ vs the gravity-free twin; -1: no twin
 };
 
 struct ElasticVersus {

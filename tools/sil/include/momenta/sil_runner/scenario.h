@@ -106,6 +106,9 @@ struct ControllerSpec {
   std::vector<double> kp, kd;   // per joint (pd_gravity: Nm/rad, Nms/rad; computed_torque: 1/s^2, 1/s)
   double bandwidth_rad_s = 0.0, damping_ratio = 1.0;  // decentralised: Kp = m w^2, Kd = 2 zeta m w
   double velocity_filter_rad_s = 150.0;  // controller's own velocity: ND + low-pass
+  // elastic_pd only: the gravity handling (elastic.h): model (g(q_d) feedforward, default) |
+  // quasi_static (ḡ(θ), elastic_gravity.h) | exact (De Luca & Flacco, elastic_gravity_cancellation.h)
+  std::string elastic_gravity = "model";
   // Model-less friction compensation (seed, "Other uses of residuals"): K_F [1/s] of the
   // friction residual r_F on the measured joint torques; 0 = off. Rigid torque-controlled
   // plants only (run.cpp).
