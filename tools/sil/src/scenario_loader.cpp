@@ -576,6 +576,10 @@ void read_controller(ObjectReader o, const RobotInfo& robot, ControllerSpec& c) 
     per_joint(o, "kd", c.kd, true, n, 0.0, 1e6, true);
   }
   o.number("velocity_filter_rad_s", c.velocity_filter_rad_s, false, 0.0, 1e5, true);
+  if (o.choice("elastic_gravity", c.elastic_gravity, false, {"model", "quasi_static", "exact"}) &&
+      c.type != "elastic_pd" && c.elastic_gravity != "model") {
+    o.errors().add(o.key_path("elastic_gravity"), "only with type = elastic_pd (got '" + c.type + "')");
+  }
   o.number("friction_compensation_gain_per_s", c.friction_compensation_gain_per_s, false, 0.0, 1e4, false);
   o.finish();
 }
@@ -867,6 +871,24 @@ void read_closed_architecture(ObjectReader o, const RobotInfo& robot, ClosedArch
   per_joint(o, "contact_per_acceleration_A_s2_rad", c.contact_per_acceleration_A_s2_rad, false, n, 0.0, 1e4);
   o.number("collision_hold_s", c.collision_hold_s, false, 0.0, 1e3);
   o.choice("detect_on", c.detect_on, false, {"collision", "any"});
+  if (auto u = o.object("unknown_sign", false)) {
+    c.unknown_sign = true;
+    u->number("residual_gain_per_s", c.unknown_sign_gain_per_s, false, 0.0, 1e4, true);
+    per_joint(*u, "threshold_Nm", c.unknown_sign_threshold_Nm, true, n, 0.0, 1e5, true);
+    per_joint(*u, "sign_zero_level_Nm", c.sign_zero_level_Nm, true, n, 0.0, 1e5, true);
+    per_joint(*u, "sign_start_level_Nm", c.sign_start_level_Nm, true, n, 0.0, 1e5, true);
+    for (int j = 0; j < n && j < static_cast<int>(c.sign_zero_level_Nm.size()) &&
+                    j < static_cast<int>(c.sign_start_level_Nm.size());
+         ++j) {
+      const auto k = static_cast<std::size_t>(j);
+      if (c.sign_start_level_Nm[k] < c.sign_zero_level_Nm[k]) {
+        u->errors().add(u->key_path("sign_start_level_Nm") + "[" + std::to_string(j) + "]",
+                        "must be >= sign_zero_level_Nm (" + fmt(c.sign_zero_level_Nm[k]) + "), got " +
+                            fmt(c.sign_start_level_Nm[k]));
+      }
+    }
+    u->finish();
+  }
   o.finish();
 }
 
@@ -953,6 +975,17 @@ void read_expect_closed_arch(ObjectReader o, ClosedArchExpect& e) {
   o.number("settle_s", e.settle_s, false, 0.0, 1e3);
   std::string c;
   if (o.choice("classification", c, false, {"collision", "intentional_contact", "none"})) e.classification = c;
+  if (auto u = o.object("unknown_sign", false)) {
+    bool b = false;
+    int i = 0;
+    if (u->boolean("detected", b, false)) e.unknown_sign_detected = b;
+    if (u->number("max_delay_ms", v, false, 0.0, 1e6)) e.unknown_sign_max_delay_ms = v;
+    if (u->integer("isolated_body", i, false, -1, 63)) e.unknown_sign_isolated_body = i;
+    if (u->number("max_free_motion_ratio", v, false, 0.0, 1e6)) e.unknown_sign_max_free_ratio = v;
+    if (u->boolean("all_segment_signs_right", b, false)) e.all_segment_signs_right = b;
+    if (u->integer("min_segments", i, false, 0, 1000000)) e.min_segments = i;
+    u->finish();
+  }
   o.finish();
 }
 
@@ -1136,6 +1169,8 @@ void read_expect_elastic(ObjectReader o, const RobotInfo& robot, ElasticExpect& 
   if (o.number("max_reversal_ms", x, false, 0.0, 1e7)) e.max_reversal_ms = x;
   if (o.number("min_reverse_speed_rad_s", x, false, 0.0, 1e3)) e.min_reverse_speed_rad_s = x;
   if (o.number("max_admittance_tracking_error", x, false, 0.0, 1e3)) e.max_admittance_tracking_error = x;
+  if (o.number("max_gravity_free_deviation_rad", x, false, 0.0, 1e3)) e.max_gravity_free_deviation_rad = x;
+  if (o.number("min_gravity_free_deviation_rad", x, false, 0.0, 1e3)) e.min_gravity_free_deviation_rad = x;
   o.number("tracking_start_s", e.tracking_start_s, false, 0.0, 1e4);
   o.number("tracking_window_s", e.tracking_window_s, false, 0.0, 1e4, true);
   if (auto v = o.object("versus", false)) {
