@@ -31,6 +31,7 @@ endif()
 # Cross builds with an emulator (aarch64 + qemu-aarch64): also the core/ CppUTest suites,
 # run by ctest through CMAKE_CROSSCOMPILING_EMULATOR; still no codegen/KDL/bench tools.
 option(MOMENTA_CROSS_UNIT_TESTS "Target-only build: also build and ctest tests/core" OFF)
+option(MOMENTA_SANITIZER_SUBSET "Host tests: only the ASan + UBSan subset (tests/sanitize; preset host-asan)" OFF)
 
 include(MomentaWarnings)
 include(GNUInstallDirs)

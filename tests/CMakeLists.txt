@@ -26,6 +26,9 @@ set(areas codegen reference closed_form dynamics kdl tools bench model_eval core
 if(MOMENTA_CROSS_UNIT_TESTS)
   set(areas core)  # cross build (toolchains/check_cross.sh aarch64): the core/ suites only
 endif()
+if(MOMENTA_SANITIZER_SUBSET)
+  set(areas sanitize)  # preset host-asan: the ASan + UBSan subset only (sanitize/README.md)
+endif()
 foreach(area ${areas})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})

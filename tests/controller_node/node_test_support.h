@@ -19,6 +19,10 @@ namespace can = momenta::can;
 namespace fault = momenta::fault;
 using momenta::platform::CanFrame;
 
+// For CHECK_EQUAL on event levels (one definition: the sanitizer build compiles these files as
+// one translation unit, tests/sanitize).
+inline int as_int(can::EventLevel l) { return static_cast<int>(l); }
+
 // The panda's "ready" pose (inside every joint range).
 inline Vec home_pose() {
   Vec q;

@@ -10,7 +10,6 @@ using momenta::drivers::FakeCanPort;
 
 namespace {
 int as_int(can::ConfigResult r) { return static_cast<int>(r); }
-int as_int(can::EventLevel l) { return static_cast<int>(l); }
 }  // namespace
 
 TEST_GROUP(NodeConfig) {

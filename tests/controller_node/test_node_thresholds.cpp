@@ -23,8 +23,6 @@ using momenta::drivers::FakeCanPort;
 
 namespace {
 
-int as_int(can::EventLevel l) { return static_cast<int>(l); }
-
 // A thresholds file as `./momenta calibrate` writes it (the fields the reader needs).
 std::string thresholds_json(const char* robot, const char* contact, const char* collision) {
   return std::string("{\"format\": \"momenta-thresholds/1\", \"robot\": \"") + robot + "\", \"contact_Nm\": " +

@@ -95,15 +95,20 @@ TEST_GROUP(Trajectory){};
 
 TEST(Trajectory, QuinticBoundaryAndDerivativesDouble) {
   check_quintic<planar2r, double>();
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
   check_quintic<ur5, double>();
+#endif
 }
 TEST(Trajectory, QuinticBoundaryAndDerivativesFloat) {
   check_quintic<planar2r, float>();
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
   check_quintic<ur5, float>();
+#endif
 }
 
 // Waypoints: passes through every waypoint at its time, at rest there (x′ = x″ = 0), and the
 // derivatives are consistent across a segment boundary (C² join).
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(Trajectory, WaypointsPassThroughAtRestAndJoinSmoothly) {
   using V = ur5::Vector<double>;
   momenta::JointWaypoints<ur5, double, 3> path;
@@ -138,8 +143,10 @@ TEST(Trajectory, WaypointsPassThroughAtRestAndJoinSmoothly) {
   }
   CHECK_FALSE(faults.any());
 }
+#endif
 
 // Line: the tip stays on the segment, at fraction σ(s); orientation constant.
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(Trajectory, CartesianLineStaysOnTheSegment) {
   using V3 = ur5::Vector3<double>;
   momenta::CartesianLine<ur5, double> line;
@@ -161,6 +168,7 @@ TEST(Trajectory, CartesianLineStaysOnTheSegment) {
     if (k > 0 && k < 10) CHECK(((c.position - b.position) / 2e-5 - a.d_ds).norm() < 1e-8);
   }
 }
+#endif
 
 // q̇_d = q′ṡ, q̈_d = q″ṡ² + q′s̈ is the chain rule: check against finite differences in t of
 // q(s(t)) for a smooth timing law s(t) = t + 0.1 sin(3t).

@@ -80,16 +80,21 @@ void check_fixed_point(double tolerance) {
 
 TEST(ElasticGravity, FixedPointLiesOnTheEquilibriumSetDouble) {
   check_fixed_point<planar2r, double>(1e-12);
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
   check_fixed_point<ur5, double>(1e-12);
+#endif
 }
 TEST(ElasticGravity, FixedPointLiesOnTheEquilibriumSetFloat) {
   // float: |θ − q̄| has ~1e-7 relative precision of θ; times K = 1e4 that is ~1e-3 Nm.
   check_fixed_point<planar2r, float>(2e-3);
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
   check_fixed_point<ur5, float>(2e-3);
+#endif
 }
 
 // Error after n iterations: e_{n+1} <= ρ e_n (sup norm), and e_n <= ρⁿ/(1 − ρ)‖q1 − q0‖.
 // A softer stiffness (larger ρ) makes the decrease visible over several iterations.
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(ElasticGravity, ErrorShrinksByTheContractionFactorPerIteration) {
   using V = ur5::Vector<double>;
   const double K = 1200.0;
@@ -119,6 +124,7 @@ TEST(ElasticGravity, ErrorShrinksByTheContractionFactorPerIteration) {
   LONGS_EQUAL(8, decreasing);
   CHECK_FALSE(faults.any());
 }
+#endif
 
 // The model bound G_i >= Σ_j |∂g_i/∂q_j| at many configurations (central differences).
 template <class Robot>
@@ -159,9 +165,12 @@ void check_gradient_bound() {
 
 TEST(ElasticGravity, ModelGradientBoundHoldsEverywhere) {
   check_gradient_bound<planar2r>();
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
   check_gradient_bound<ur5>();
+#endif
 }
 
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(ElasticGravity, MotorReferenceIsOnTheEquilibriumSet) {
   using V = ur5::Vector<double>;
   momenta::ElasticGravity<ur5, double> gravity(momenta::ElasticGravity<ur5, double>::Params::uniform(5000.0));
@@ -201,6 +210,7 @@ TEST(ElasticGravity, ContractionConditionAndBadParametersAreChecked) {
   CHECK(gravity.gravity_bar(theta, g_bar, faults) == Status::kInvalidInput);
   CHECK(faults.has(momenta::fault::kNonFiniteInput));
 }
+#endif
 
 // ---- rigid strategies ----------------------------------------------------------------
 
@@ -233,6 +243,7 @@ TEST(Strategies, ReflexIsGainTimesResidualPlusGravity) {
   check_reflex_law<float>();
 }
 
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(Strategies, ZeroGravityKeepsRestAndConvertsPushWorkIntoKineticEnergy) {
   using V = ur5::Vector<double>;
   const V q0 = test_pose<ur5>();
@@ -317,6 +328,7 @@ TEST(Strategies, StopHoldReturnsToTheFrozenPosition) {
   CHECK(out.value == q0);
   CHECK_FALSE(faults.any());
 }
+#endif
 
 // ---- elastic strategies --------------------------------------------------------------
 
@@ -496,6 +508,7 @@ TEST(TimeScaling, BadParametersAndSampleTimeAreRejected) {
   CHECK(ts.s() == s_before);
 }
 
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 // ---- reaction manager ----------------------------------------------------------------
 
 using Manager = momenta::ReactionManager<ur5, double>;
@@ -709,5 +722,6 @@ TEST(ReactionManager, ClosedArchitectureHoldsTheFrozenReference) {
   CHECK(out.value == test_pose<ur5>());
   CHECK_FALSE(faults.any());
 }
+#endif
 
 }  // namespace

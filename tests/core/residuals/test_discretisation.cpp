@@ -71,6 +71,7 @@ TEST(ResidualDiscretisation, RampLagIsSecondOrderInSampleTime) {
 // rounding of p and β: ε_f|p|/T ≈ 6e-8 · 3 Nms / 1 ms ≈ 2e-4 Nm per sample, which the filter
 // averages over ~1/(K T) = 25 samples (measured 3e-5 Nm, printed); bound 5e-4 Nm, against
 // a contact torque of 1.6 Nm here.
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(ResidualDiscretisation, FloatMomentumResidualTracksDouble_panda) {
   using V = panda::Vector<double>;
   const PointContact<panda> contact = setup_contact<panda>(15.0);
@@ -95,3 +96,4 @@ TEST(ResidualDiscretisation, FloatMomentumResidualTracksDouble_panda) {
   CHECK(first == 0.0);  // anchored without a kick in float too
   CHECK(diff <= 5e-4);
 }
+#endif

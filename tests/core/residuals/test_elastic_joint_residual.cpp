@@ -93,12 +93,14 @@ void elastic_joint_residual_isolates_link_contact() {
 
 TEST_GROUP(ElasticJointResidual){};
 
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(ElasticJointResidual, IsolatesLinkContactAndIgnoresMotorSide_panda) {
   elastic_joint_residual_isolates_link_contact<panda>();
 }
 TEST(ElasticJointResidual, IsolatesLinkContactAndIgnoresMotorSide_ur5) {
   elastic_joint_residual_isolates_link_contact<ur5>();
 }
+#endif
 TEST(ElasticJointResidual, IsolatesLinkContactAndIgnoresMotorSide_planar2r) {
   elastic_joint_residual_isolates_link_contact<planar2r>();
 }

@@ -206,21 +206,31 @@ void known_external_torque_is_excluded() {
 
 TEST_GROUP(EnergyResidual){};
 
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(EnergyResidual, KnownExternalTorqueIsExcluded_panda) { known_external_torque_is_excluded<panda>(); }
 TEST(EnergyResidual, KnownExternalTorqueIsExcluded_ur5) { known_external_torque_is_excluded<ur5>(); }
+#endif
 TEST(EnergyResidual, KnownExternalTorqueIsExcluded_planar2r) { known_external_torque_is_excluded<planar2r>(); }
 
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(EnergyResidual, DetectsForceAgainstMotion_panda) { detects_force_against_motion<panda>(); }
 TEST(EnergyResidual, DetectsForceAgainstMotion_ur5) { detects_force_against_motion<ur5>(); }
+#endif
 TEST(EnergyResidual, DetectsForceAgainstMotion_planar2r) { detects_force_against_motion<planar2r>(); }
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(EnergyResidual, BlindToForceOrthogonalToVelocity_panda) { blind_to_force_orthogonal_to_velocity<panda>(); }
 TEST(EnergyResidual, BlindToForceOrthogonalToVelocity_ur5) { blind_to_force_orthogonal_to_velocity<ur5>(); }
+#endif
 TEST(EnergyResidual, BlindToForceOrthogonalToVelocity_planar2r) { blind_to_force_orthogonal_to_velocity<planar2r>(); }
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(EnergyResidual, BlindWhileArmAtRest_panda) { blind_while_arm_at_rest<panda>(); }
 TEST(EnergyResidual, BlindWhileArmAtRest_ur5) { blind_while_arm_at_rest<ur5>(); }
+#endif
 TEST(EnergyResidual, BlindWhileArmAtRest_planar2r) { blind_while_arm_at_rest<planar2r>(); }
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(EnergyResidual, BlindToSlowlyIncreasingForceOnHeldArm_panda) { blind_to_slowly_increasing_force_on_held_arm<panda>(); }
 TEST(EnergyResidual, BlindToSlowlyIncreasingForceOnHeldArm_ur5) { blind_to_slowly_increasing_force_on_held_arm<ur5>(); }
+#endif
 TEST(EnergyResidual, BlindToSlowlyIncreasingForceOnHeldArm_planar2r) {
   blind_to_slowly_increasing_force_on_held_arm<planar2r>();
 }

@@ -118,9 +118,13 @@ void compensation_removes_friction() {
 
 TEST_GROUP(FrictionResidual){};
 
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(FrictionResidual, EstimatesMotorFriction_panda) { friction_residual_estimates_motor_friction<panda>(); }
 TEST(FrictionResidual, EstimatesMotorFriction_ur5) { friction_residual_estimates_motor_friction<ur5>(); }
+#endif
 TEST(FrictionResidual, EstimatesMotorFriction_planar2r) { friction_residual_estimates_motor_friction<planar2r>(); }
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(FrictionResidual, CompensationRemovesFriction_panda) { compensation_removes_friction<panda>(); }
 TEST(FrictionResidual, CompensationRemovesFriction_ur5) { compensation_removes_friction<ur5>(); }
+#endif
 TEST(FrictionResidual, CompensationRemovesFriction_planar2r) { compensation_removes_friction<planar2r>(); }

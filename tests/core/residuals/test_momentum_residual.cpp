@@ -254,18 +254,28 @@ void known_external_torque_is_excluded() {
 
 TEST_GROUP(MomentumResidual){};
 
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(MomentumResidual, StepOnClampedArmIsExactSampledStepResponse_panda) { step_on_clamped_arm<panda>(); }
 TEST(MomentumResidual, StepOnClampedArmIsExactSampledStepResponse_ur5) { step_on_clamped_arm<ur5>(); }
+#endif
 TEST(MomentumResidual, StepOnClampedArmIsExactSampledStepResponse_planar2r) { step_on_clamped_arm<planar2r>(); }
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(MomentumResidual, StepOnYieldingArmMatchesFirstOrderFilter_panda) { step_on_yielding_arm<panda>(); }
 TEST(MomentumResidual, StepOnYieldingArmMatchesFirstOrderFilter_ur5) { step_on_yielding_arm<ur5>(); }
+#endif
 TEST(MomentumResidual, StepOnYieldingArmMatchesFirstOrderFilter_planar2r) { step_on_yielding_arm<planar2r>(); }
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(MomentumResidual, IsolatesContactLinkWhileMovingAndReturnsToZero_panda) { isolation_while_moving<panda>(); }
 TEST(MomentumResidual, IsolatesContactLinkWhileMovingAndReturnsToZero_ur5) { isolation_while_moving<ur5>(); }
+#endif
 TEST(MomentumResidual, IsolatesContactLinkWhileMovingAndReturnsToZero_planar2r) { isolation_while_moving<planar2r>(); }
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(MomentumResidual, ResetHasNoKick_panda) { reset_has_no_kick<panda>(); }
 TEST(MomentumResidual, ResetHasNoKick_ur5) { reset_has_no_kick<ur5>(); }
+#endif
 TEST(MomentumResidual, ResetHasNoKick_planar2r) { reset_has_no_kick<planar2r>(); }
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 TEST(MomentumResidual, KnownExternalTorqueIsExcluded_panda) { known_external_torque_is_excluded<panda>(); }
 TEST(MomentumResidual, KnownExternalTorqueIsExcluded_ur5) { known_external_torque_is_excluded<ur5>(); }
+#endif
 TEST(MomentumResidual, KnownExternalTorqueIsExcluded_planar2r) { known_external_torque_is_excluded<planar2r>(); }

@@ -365,10 +365,18 @@ TEST_GROUP(ResidualBadInputs){};
   TEST(ResidualBadInputs, CASE##_OverflowRejected_##ROBOT) { overflowing_results_are_rejected<CASE<ROBOT>, ROBOT>(); }
 
 MOMENTA_BAD_INPUT_TESTS(MomentumCase, planar2r)
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 MOMENTA_BAD_INPUT_TESTS(MomentumCase, panda)
+#endif
 MOMENTA_BAD_INPUT_TESTS(EnergyCase, planar2r)
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 MOMENTA_BAD_INPUT_TESTS(EnergyCase, panda)
+#endif
 MOMENTA_BAD_INPUT_TESTS(ElasticCase, planar2r)
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 MOMENTA_BAD_INPUT_TESTS(ElasticCase, panda)
+#endif
 MOMENTA_BAD_INPUT_TESTS(FrictionCase, planar2r)
+#ifndef MOMENTA_SANITIZER_SUBSET  // 6/7-DoF cases: not in the sanitizer build (tests/sanitize/README.md)
 MOMENTA_BAD_INPUT_TESTS(FrictionCase, panda)
+#endif

@@ -71,6 +71,10 @@
 #include <momenta/pipeline/collision_pipeline.h>
 #ifdef MOMENTA_SIL_EXTRA_ROBOT  // a runner built for a URDF robot, and only for it (robots.cpp, robot_variant.h)
 #include MOMENTA_SIL_EXTRA_ROBOT_HEADER
+#elif defined(MOMENTA_SIL_PLANAR2R_ONLY)
+// The ASan + UBSan build's runner (tests/sanitize/README.md): the loop instantiated for
+// planar2r alone, since each 7-DoF instantiation costs minutes of sanitizer compile time.
+#include <momenta/robots/planar2r.h>
 #else
 #include <momenta/robots/panda.h>
 #include <momenta/robots/planar2r.h>
@@ -1099,6 +1103,10 @@ bool run_scenario(const Scenario& s, TraceSink* trace, RunResult& out, std::stri
   if (!s.robot_description.urdf.empty() && s.robot == robots::MOMENTA_SIL_EXTRA_ROBOT::kName) {
     ran = run_robot<robots::MOMENTA_SIL_EXTRA_ROBOT>(s, trace, out, error);
   } else {
+#elif defined(MOMENTA_SIL_PLANAR2R_ONLY)
+  if (s.robot == "planar2r") {
+    ran = run_robot<robots::planar2r>(s, trace, out, error);
+  } else {
 #else
   if (s.robot == "panda") {
     ran = run_robot<robots::panda>(s, trace, out, error);
@@ -1109,7 +1117,11 @@ bool run_scenario(const Scenario& s, TraceSink* trace, RunResult& out, std::stri
   } else {
 #endif
     std::string names;
+#ifdef MOMENTA_SIL_PLANAR2R_ONLY
+    names = "planar2r only, in the sanitizer build's runner";
+#else
     for (const auto& r : known_robots()) names += (names.empty() ? "" : ", ") + r.name;
+#endif
     error = "robot: unknown robot '" + s.robot + "' (known: " + names + ")";
     return false;
   }
