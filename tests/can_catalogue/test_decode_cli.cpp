@@ -188,6 +188,36 @@ TEST(DecodeCli, InvalidUtf8InTheLogNeitherThrowsNorLosesLines) {
   STRCMP_EQUAL("Status", r.lines[101]["name"].get<std::string>().c_str());
 }
 
+// issue 13: the same j.dump() threw on invalid UTF-8 in a VAL_ label of the DBC. A copy of
+// momenta.dbc whose CollisionEvent level 2 is named "coll\xff\xfeision": the event decodes,
+// the label comes out with U+FFFD for each bad byte, the following frame is not lost.
+TEST(DecodeCli, InvalidUtf8InAValueLabelNeitherThrowsNorLosesLines) {
+  std::string dbc = slurp(MOMENTA_CAN_DBC);
+  const std::string label = "2 \"collision\"";
+  const std::size_t at = dbc.find(label, dbc.find("VAL_ 256 level"));
+  CHECK(at != std::string::npos);
+  dbc.replace(at, label.size(), "2 \"coll\xff\xfeision\"");
+  const std::string path = "/tmp/momenta_dbc_cli_val_" + std::to_string(getpid()) + ".dbc";
+  {
+    std::ofstream out(path);
+    out << dbc;
+  }
+  momenta::can::CollisionEvent event;
+  event.detected = true;
+  event.level = momenta::can::EventLevel::kCollision;
+  event.severity = 3;
+  momenta::can::Status status;
+  CanFrame fe, fs;
+  CHECK(momenta::can::encode(event, fe).ok());
+  CHECK(momenta::can::encode(status, fs).ok());
+  const Run r = run_decoder(path, candump_line(1.0, fe) + "\n" + candump_line(1.1, fs) + "\n");
+  std::remove(path.c_str());
+  CHECK_EQUAL(0, r.status);
+  CHECK_EQUAL(2u, r.lines.size());
+  STRCMP_EQUAL("coll\xef\xbf\xbd\xef\xbf\xbd" "ision", text_at(r.lines[0], "labels", "level").c_str());
+  STRCMP_EQUAL("Status", r.lines[1]["name"].get<std::string>().c_str());
+}
+
 TEST(DecodeCli, OutOfRangeValuesAreFlagged) {
   // A JointState0 whose q count is the most negative code (-2^23): outside [min|max].
   const Run r = run_decoder(MOMENTA_CAN_DBC, "(1.0) vcan0 102#0000800000000000\n");
