@@ -7,6 +7,8 @@
 
 #ifdef MOMENTA_SIL_EXTRA_ROBOT  // a runner built for a URDF robot, and only for it (robots.cpp, robot_variant.h)
 #include MOMENTA_SIL_EXTRA_ROBOT_HEADER
+#elif defined(MOMENTA_SIL_PLANAR2R_ONLY)  // the sanitizer build's runner (run.cpp, tests/sanitize)
+#include <momenta/robots/planar2r.h>
 #else
 #include <momenta/robots/panda.h>
 #include <momenta/robots/planar2r.h>
@@ -231,6 +233,8 @@ bool make_draw_any(const Scenario& base, int k, unsigned long long master, Quali
 #ifdef MOMENTA_SIL_EXTRA_ROBOT
   if (!base.robot_description.urdf.empty() && base.robot == robots::MOMENTA_SIL_EXTRA_ROBOT::kName)
     return make_draw<robots::MOMENTA_SIL_EXTRA_ROBOT>(base, k, master, d, error);
+#elif defined(MOMENTA_SIL_PLANAR2R_ONLY)
+  if (base.robot == "planar2r") return make_draw<robots::planar2r>(base, k, master, d, error);
 #else
   if (base.robot == "panda") return make_draw<robots::panda>(base, k, master, d, error);
   if (base.robot == "ur5") return make_draw<robots::ur5>(base, k, master, d, error);
