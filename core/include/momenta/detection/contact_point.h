@@ -208,7 +208,18 @@ class ContactPointEstimator {
     if (body + 1 < kMinJoints) return refuse(res, ContactPointOutcome::kChainTooShort, fault::kIllConditioned, faults);
     if (ws == Status::kIllConditioned)
       return refuse(res, ContactPointOutcome::kIllConditioned, fault::kIllConditioned, faults);
+    if constexpr (kDof < kMinJoints) {
+      return Status::kIllConditioned;  // unreachable: refused above (body + 1 <= kDof < 6)
+    } else {
+      return locate(res, body, q, faults);
+    }
+  }
 
+  const Result& result() const { return result_; }
+
+ private:
+  // (2) and the entry into the body's primitives, after the wrench of (1) is accepted.
+  Status locate(Result& res, int body, const Vector& q, FaultWord& faults) {
     typename Robot::template BodyPoses<S> poses;
     Robot::forward_kinematics(q, poses);
     const Eigen::Matrix<S, 3, 3>& Rk = poses[static_cast<std::size_t>(body)].R;
@@ -252,9 +263,6 @@ class ContactPointEstimator {
     return Status::kOk;
   }
 
-  const Result& result() const { return result_; }
-
- private:
   Status refuse(Result& res, ContactPointOutcome why, std::uint32_t bit, FaultWord& faults) {
     res.outcome = why;
     res.point_in_body = result_.point_in_body;  // held
