@@ -291,6 +291,9 @@ std::string summary_json(const Scenario& s, const RunResult& r, const std::strin
     x["false_isolation_vs_true_link"] = e.false_isolation_vs_true_link;
     x["false_isolation_vs_isolable_link"] = e.false_isolation_vs_isolable_link;
     x["peak_force_N"] = e.peak_force_N;
+    x["contact_point_error_m"] = e.contact_point_error_m < 0.0 ? json(nullptr) : json(e.contact_point_error_m);
+    x["contact_point_outcome"] = e.contact_point_outcome;
+    x["contact_point_t_s"] = time_or_null(e.contact_point_t_s);
     if (!e.body_region.empty()) {
       const sil::BodyRegionVerdict& v = e.iso;
       x["body_region"] = {{"region", e.body_region},

@@ -66,6 +66,7 @@
 
 #include <momenta/control/trajectory.h>
 #include <momenta/detection/collision_detector.h>
+#include <momenta/detection/contact_point.h>
 #include <momenta/detection/isolation.h>
 #include <momenta/estimation/numerical_differentiation.h>
 #include <momenta/pipeline/collision_pipeline.h>
@@ -604,6 +605,7 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
     sil::BodyRegionMonitor iso;    // human body region contacts only
     bool open = true;
     double last_force_s = 0.0;
+    V r_before = V::Zero();  // residual of the cycle before the contact (the tare)
   };
   // The ideal residual on the plant's true external torque (header comment "analytic
   // minimum delay"): exact ZOH of r' = K_I (tau_ext - r) at T, a = exp(-K_I T), the input of
@@ -631,6 +633,36 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   const double a_F = K_F > 0.0 ? std::exp(-K_F * T) : 1.0;
   V r_F = V::Zero(), tau_m_prev = V::Zero();
 
+  // Contact point on the isolated link (core detection/contact_point.h), momentum residual
+  // only (rigid joints, not the closed architecture: there r is not J_pᵀ F).
+  ContactPointEstimator<Robot> contact_point;
+  V r_previous_cycle = V::Zero();
+  auto estimate_contact_point = [&](ContactEvent& ev, const sil::ContactReport& rep, const V& r_tared, int body,
+                                    bool momentum_residual, double t_s) {
+    ev.contact_point_t_s = t_s;
+    ev.contact_point_error_m = -1.0;
+    if (!momentum_residual) {
+      ev.contact_point_outcome = "not_momentum_residual";
+      return;
+    }
+    FaultWord own;  // its refusals are reported in the event, not in the run's fault word
+    contact_point.estimate(r_tared, body, q_m, own);
+    const ContactPointOutcome o = contact_point.result().outcome;
+    static constexpr const char* kNames[] = {"ok", "chain_too_short", "ill_conditioned", "no_force",
+                                             "no_geometry", "misses_geometry", "invalid_input"};
+    ev.contact_point_outcome = kNames[static_cast<int>(o)];
+    if (o != ContactPointOutcome::kOk) return;
+    if (body != rep.body) {
+      ev.contact_point_outcome = "other_link";
+      return;
+    }
+    // the true point in the true body frame (plant's kinematics at its true q)
+    typename Robot::template BodyPoses<double> poses;
+    Robot::forward_kinematics(plant.q(), poses);
+    const auto& pose = poses[static_cast<std::size_t>(rep.body)];
+    const Eigen::Vector3d truth = pose.R.transpose() * (rep.point_root_m - pose.p);
+    ev.contact_point_error_m = (contact_point.result().point_in_body - truth).norm();
+  };
   V tau_prev = V::Zero();
   bool was_detected = false;
   bool reaction_active = false;
@@ -690,6 +722,7 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
         e.event.true_link = Robot::kBodyLinkNames[static_cast<std::size_t>(rep.body)];
         e.event.t_contact_s = t;
         e.event.t_release_s = s.duration_s;
+        e.r_before = r_previous_cycle;
         if (rep.body_region >= 0) {
           const auto region = static_cast<sil::BodyRegion>(rep.body_region);
           e.event.body_region = sil::body_region_data(region).name;
@@ -707,6 +740,8 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
           e.event.iso = e.iso.verdict();
           e.event.peak_pressure_N_per_cm2 = std::max(e.event.peak_pressure_N_per_cm2, rep.pressure_N_per_cm2);
         }
+        if (rep.active && e.event.detected && rep.force_N >= e.event.peak_force_N)
+          estimate_contact_point(e.event, rep, V(r - e.r_before), iso.body, rigid && !closed.enabled(), t);
         if (rep.active) {
           e.last_force_s = t;
           e.event.t_release_s = s.duration_s;
@@ -719,6 +754,7 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
         }
       }
     }
+    r_previous_cycle = r;
     // the ideal residual at t_k (its input: the true tau_ext over (t_{k-1}, t_k])
     const V tau_ext = plant.tau_external();
     if (k > 0) {
@@ -988,6 +1024,18 @@ void evaluate_event_expectations(const std::vector<EventExpect>& expected, RunRe
         code.push_back(at + "max_delay_over_min_ms: expected <= " + fmt(*x.max_delay_over_min_ms) + " ms, got " +
                        fmt(ev.delay_ms - ev.min_delay_ms) + " ms (delay " + fmt(ev.delay_ms) + " ms, minimum " +
                        fmt(ev.min_delay_ms) + " ms)");
+      }
+    }
+    if (x.max_contact_point_error_m) {
+      if (ev.contact_point_error_m < 0.0) {
+        // too few joints up to the link, or a link without geometry: no code can estimate it
+        const bool impossible = ev.contact_point_outcome == "chain_too_short" || ev.contact_point_outcome == "no_geometry";
+        (impossible ? physics : code)
+            .push_back(at + "max_contact_point_error_m: expected a contact point estimate, got none (" +
+                       ev.contact_point_outcome + ")");
+      } else if (ev.contact_point_error_m > *x.max_contact_point_error_m) {
+        code.push_back(at + "max_contact_point_error_m: expected <= " + fmt(1e3 * *x.max_contact_point_error_m) +
+                       " mm, got " + fmt(1e3 * ev.contact_point_error_m) + " mm");
       }
     }
     if (x.within_iso_limits) {

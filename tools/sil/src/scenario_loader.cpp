@@ -1009,18 +1009,20 @@ void read_expect_events(ObjectReader& o, const RobotInfo& robot, std::vector<Eve
     if (ev.number("max_delay_ms", d, false, 0.0, 1e7)) x.max_delay_ms = d;
     if (ev.number("max_delay_over_min_ms", d, false, 0.0, 1e7)) x.max_delay_over_min_ms = d;
     if (ev.boolean("within_iso_limits", b, false)) x.within_iso_limits = b;
+    if (ev.number("max_contact_point_error_m", d, false, 0.0, 10.0)) x.max_contact_point_error_m = d;
     if (ev.string("known_miss", x.known_miss, false) && x.known_miss.empty()) {
       ev.errors().add(ev.key_path("known_miss"), "give the reason (a non-empty string)");
     }
     const bool iso_named = x.isolated_link && *x.isolated_link != "none";
-    if (x.detected && !*x.detected && (iso_named || x.false_isolation || x.max_delay_ms || x.max_delay_over_min_ms)) {
+    if (x.detected && !*x.detected && (iso_named || x.false_isolation || x.max_delay_ms || x.max_delay_over_min_ms ||
+                                         x.max_contact_point_error_m)) {
       ev.errors().add(where, "detected is false: isolation and delay keys cannot apply");
     }
     if (x.isolated_link && x.false_isolation && *x.isolated_link == "isolable" && *x.false_isolation) {
       ev.errors().add(ev.key_path("false_isolation"), "contradicts isolated_link: no run can pass");
     }
     if (!x.known_miss.empty() && !x.detected && !x.isolated_link && !x.false_isolation && !x.max_delay_ms &&
-        !x.max_delay_over_min_ms && !x.within_iso_limits) {
+        !x.max_delay_over_min_ms && !x.within_iso_limits && !x.max_contact_point_error_m) {
       ev.errors().add(ev.key_path("known_miss"), "names no expectation that is missed");
     }
     ev.finish();

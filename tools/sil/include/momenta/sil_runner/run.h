@@ -49,6 +49,15 @@ struct ContactEvent {
   bool false_isolation_vs_true_link = false;      // detected, isolated_link != true_link
   bool false_isolation_vs_isolable_link = false;  // detected, isolable != none, isolated_link != isolable_link
   double peak_force_N = 0.0;
+  // Contact point estimate (core detection/contact_point.h) on the isolated link from the
+  // residual change since the sample before the contact (the tare removes the model-error
+  // bias of a resting arm), taken at the last sample of the episode's peak force while
+  // detected. contact_point_error_m: |estimate - true point| in the true body's frame, -1
+  // when there is no estimate (outcome says why: not_detected, chain_too_short,
+  // ill_conditioned, no_force, no_geometry, misses_geometry, other_link, invalid_input).
+  double contact_point_error_m = -1.0;
+  std::string contact_point_outcome = "not_detected";
+  double contact_point_t_s = -1.0;
   // Human body region contacts (platform/sil body_regions.h): the region, its peak force and
   // pressure in the transient (first 0.5 s of the event) and quasi-static phases against the
   // ISO/TS 15066 Table A.2 limits. body_region empty: not a human contact, nothing judged.

@@ -225,6 +225,8 @@ struct EventExpect {
   // human body region events: peak force and pressure within the region's ISO/TS 15066
   // limits (true) or beyond them (false: e.g. the case without a reaction)
   std::optional<bool> within_iso_limits;
+  // the contact point estimate exists and is within this distance of the true point [m]
+  std::optional<double> max_contact_point_error_m;
   // Non-empty: the keys above are the seed's result and the code is known not to reproduce
   // it (the reason). Their failures are reported as a known miss, not a failure; if they
   // all hold the run fails ("remove known_miss"), so a fixed miss cannot go unnoticed.
