@@ -9,6 +9,6 @@ target_compile_options(test_core_detection PRIVATE -Wconversion -Wshadow)
 # Contact point estimation (its own executable: a small translation unit to rebuild).
 momenta_add_cpputest(test_core_contact_point
   SOURCES test_contact_point.cpp
-  LIBS momenta_core momenta_robot_panda
+  LIBS momenta_core momenta_robot_panda momenta_robot_planar2r
   LABELS core)
 target_compile_options(test_core_contact_point PRIVATE -Wconversion -Wshadow)

@@ -5,6 +5,7 @@
 // cases that cannot be solved are refused with their reason.
 #include <momenta/detection/contact_point.h>
 #include <momenta/robots/panda.h>
+#include <momenta/robots/planar2r.h>
 
 #include <rigid_arm_sim.h>
 
@@ -219,4 +220,13 @@ TEST(ContactPoint, RefusesWhatCannotBeSolved) {
   f = FaultWord{};
   CHECK(est.estimate(V::Zero(), 7, ready_pose(), f) == Status::kInvalidInput);
   CHECK(est.result().point_in_body == held);
+
+  // A two-joint arm: the chain is too short on every link (and compiles without the
+  // six-joint path).
+  using P2 = momenta::robots::planar2r;
+  ContactPointEstimator<P2, double> planar;
+  f = FaultWord{};
+  CHECK(planar.estimate(P2::Vector<double>(1.0, 0.5), 1, P2::Vector<double>(0.2, 0.3), f) == Status::kIllConditioned);
+  CHECK(planar.result().outcome == ContactPointOutcome::kChainTooShort);
+  CHECK(f.has(fault::kIllConditioned));
 }
