@@ -309,6 +309,11 @@ TEST(CollisionDetector, BadParametersAreRejectedWithBadThreshold) {
   p = base_params();
   p.accelerating_qdd_norm = -1.0;
   check_bad(p);
+  p = base_params();
+  // not one of the four combinations (e.g. a corrupted configuration word): the update
+  // indexes its ratio by the combination, so an unknown value must never reach it
+  p.combination = static_cast<ResidualCombination>(4);
+  check_bad(p);
   check_bad(Detector::Params{});  // default: all zero
 }
 

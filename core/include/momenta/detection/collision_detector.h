@@ -77,6 +77,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 namespace momenta {
@@ -139,7 +140,8 @@ class CollisionDetector {
     // kOk, or kInvalidParameter with fault::kBadThreshold (set in *faults if given) when a
     // threshold is not finite or <= 0, a collision threshold is not above its contact
     // threshold, the hysteresis ratio is outside (0, 1], a debounce count < 1, the hold < 0,
-    // the severity edges are not strictly increasing and > 0, or the q̈_d norm < 0.
+    // the severity edges are not strictly increasing and > 0, the q̈_d norm < 0, or the
+    // combination is not one of the four ResidualCombination values.
     Status validate(FaultWord* faults = nullptr) const {
       bool ok = thresholds_ok(cruising) && thresholds_ok(accelerating);
       ok = ok && scalar::isfinite(hysteresis_ratio) && S(0) < hysteresis_ratio && hysteresis_ratio <= S(1);
@@ -150,6 +152,7 @@ class CollisionDetector {
         previous = e;
       }
       ok = ok && scalar::isfinite(accelerating_qdd_norm) && S(0) <= accelerating_qdd_norm;
+      ok = ok && static_cast<unsigned>(combination) <= static_cast<unsigned>(ResidualCombination::kBoth);
       if (!ok && faults != nullptr) faults->set(fault::kBadThreshold);
       return ok ? Status::kOk : Status::kInvalidParameter;
     }
@@ -208,7 +211,31 @@ class CollisionDetector {
         inv_collision_[phase](j) = status == Status::kOk ? S(1) / t.collision(j) : S(0);
       }
       inv_sigma_collision_[phase] = status == Status::kOk ? S(1) / t.sigma_collision : S(0);
+      // Per joint, everything update() compares |r_j| with, in one row (one base address,
+      // fixed offsets: the compiler keeps the unrolled loop in registers); the hysteresis
+      // levels hysteresis_ratio·γ precomputed (the same products as a per-sample multiply).
+      for (int j = 0; j < kDof; ++j) {
+        JointRow& row = rows_[phase][static_cast<std::size_t>(j)];
+        row.contact = t.contact(j);
+        row.collision = t.collision(j);
+        row.held_contact = params.hysteresis_ratio * t.contact(j);
+        row.held_collision = params.hysteresis_ratio * t.collision(j);
+        for (int e = 0; e < kMaxSeverity - 1; ++e) row.edge[e] = edge_r_[phase][e](j);
+        row.inv_collision = inv_collision_[phase](j);
+      }
+      held_sigma_[phase][0] = params.hysteresis_ratio * t.sigma_contact;
+      held_sigma_[phase][1] = params.hysteresis_ratio * t.sigma_collision;
     }
+    // The combination as 0/1 masks (header "Dual residual"), so that update() combines the
+    // channel flags with & and | instead of a switch:
+    //   raw = (r & s & both) | (r & only_r) | (s & only_s)
+    // kMomentumOnly: only_r; kEnergyOnly: only_s; kEither: only_r, only_s; kBoth: both.
+    const ResidualCombination c = params.combination;
+    both_ = c == ResidualCombination::kBoth ? 1u : 0u;
+    only_r_ = c == ResidualCombination::kMomentumOnly || c == ResidualCombination::kEither ? 1u : 0u;
+    only_s_ = c == ResidualCombination::kEnergyOnly || c == ResidualCombination::kEither ? 1u : 0u;
+    use_r_ = c != ResidualCombination::kEnergyOnly ? 1u : 0u;
+    use_s_ = c != ResidualCombination::kMomentumOnly ? 1u : 0u;
     reset();
     return status;
   }
@@ -301,120 +328,120 @@ class CollisionDetector {
     }
     if (status != Status::kOk) return status;
 
-    const int p = phase == MotionPhase::kAccelerating ? 1 : 0;
-    const Thresholds& t = p == 1 ? params_.accelerating : params_.cruising;
+    // From here on the same instructions run whatever the residual, the level state and the
+    // phase (constant time, issue 10 item 5): flags are 0/1 words combined with & and |,
+    // and every choice is an array index or a mask (select() below), not a branch.
+    const std::size_t p = static_cast<std::size_t>(phase == MotionPhase::kAccelerating);
+    const Thresholds* const sets[2] = {&params_.cruising, &params_.accelerating};
+    const Thresholds& t = *sets[p];
     const S abs_sigma = scalar::abs(sigma);
+    const std::array<JointRow, kJoints>& rows = rows_[p];
 
     // Per-joint flags against the plain thresholds (reported, and the "significant residual"
-    // mask isolation can use) and channel flags against the hysteresis-adjusted ones.
-    std::uint32_t contact_mask = 0, collision_mask = 0;
-    bool r_raw[2] = {false, false};
-    std::array<bool, kMaxSeverity - 1> r_edge_over{};
+    // mask isolation can use), against the held (hysteresis) levels and the severity edges,
+    // (masks for the plain ones, "any joint" flags for the rest); the level in force (γ while
+    // released, hysteresis_ratio·γ while asserted) is chosen after the loop by its state.
+    std::uint32_t contact_mask = 0u, collision_mask = 0u, held_contact = 0u, held_collision = 0u;
+    std::uint32_t r_edge_over[kMaxSeverity - 1] = {};
     S ratio = S(0);
-    // Every comparison is made on every joint (`|`, not `||`; masks from the comparison's
-    // 0/1): the same instructions whatever the residual and the level (constant time).
-    const S scale[2] = {threshold_scale(0), threshold_scale(1)};
+#pragma GCC unroll 32  // straight-line per joint (GCC and Clang): no loop counter, no spills
     for (int j = 0; j < kDof; ++j) {
+      const JointRow& row = rows[static_cast<std::size_t>(j)];
       const S a = scalar::abs(r(j));
       const auto shift = static_cast<std::uint32_t>(j);
-      contact_mask |= static_cast<std::uint32_t>(t.contact(j) <= a) << shift;
-      collision_mask |= static_cast<std::uint32_t>(t.collision(j) <= a) << shift;
-      r_raw[0] = r_raw[0] | (scale[0] * t.contact(j) <= a);
-      r_raw[1] = r_raw[1] | (scale[1] * t.collision(j) <= a);
-      for (int e = 0; e < kMaxSeverity - 1; ++e) {
-        r_edge_over[static_cast<std::size_t>(e)] = r_edge_over[static_cast<std::size_t>(e)] | (edge_r_[p][e](j) <= a);
-      }
-      const S rj = a * inv_collision_[p](j);
+      contact_mask |= static_cast<std::uint32_t>(row.contact <= a) << shift;
+      collision_mask |= static_cast<std::uint32_t>(row.collision <= a) << shift;
+      held_contact |= static_cast<std::uint32_t>(row.held_contact <= a);  // any joint: 0/1
+      held_collision |= static_cast<std::uint32_t>(row.held_collision <= a);
+      for (int e = 0; e < kMaxSeverity - 1; ++e) r_edge_over[e] |= static_cast<std::uint32_t>(row.edge[e] <= a);
+      const S rj = a * row.inv_collision;
       ratio = ratio < rj ? rj : ratio;
     }
-    const bool sigma_contact_plain = t.sigma_contact <= abs_sigma;
-    const bool sigma_collision_plain = t.sigma_collision <= abs_sigma;
-    const bool s_raw[2] = {scale[0] * t.sigma_contact <= abs_sigma, scale[1] * t.sigma_collision <= abs_sigma};
-
-    const ResidualCombination c = params_.combination;
-    const bool use_r = c != ResidualCombination::kEnergyOnly;
-    const bool use_s = c != ResidualCombination::kMomentumOnly;
-    bool raw[2];
-    for (int level = 0; level < 2; ++level) {
-      switch (c) {
-        case ResidualCombination::kMomentumOnly: raw[level] = r_raw[level]; break;
-        case ResidualCombination::kEnergyOnly: raw[level] = s_raw[level]; break;
-        case ResidualCombination::kEither: raw[level] = r_raw[level] || s_raw[level]; break;
-        case ResidualCombination::kBoth: default: raw[level] = r_raw[level] && s_raw[level]; break;
-      }
-    }
+    const std::uint32_t held0 = static_cast<std::uint32_t>(level_state_[0].asserted);
+    const std::uint32_t held1 = static_cast<std::uint32_t>(level_state_[1].asserted);
+    const std::uint32_t r_raw[2] = {select(held0, held_contact, static_cast<std::uint32_t>(contact_mask != 0u)),
+                                    select(held1, held_collision, static_cast<std::uint32_t>(collision_mask != 0u))};
+    const std::uint32_t sigma_contact_plain = static_cast<std::uint32_t>(t.sigma_contact <= abs_sigma);
+    const std::uint32_t sigma_collision_plain = static_cast<std::uint32_t>(t.sigma_collision <= abs_sigma);
+    const std::uint32_t s_raw[2] = {
+        select(held0, static_cast<std::uint32_t>(held_sigma_[p][0] <= abs_sigma), sigma_contact_plain),
+        select(held1, static_cast<std::uint32_t>(held_sigma_[p][1] <= abs_sigma), sigma_collision_plain)};
+    std::uint32_t raw[2];
+    for (int level = 0; level < 2; ++level) raw[level] = combine(r_raw[level], s_raw[level]);
     // ρ and the severity edges over the channels in use (for kBoth: the smaller of the two,
     // consistent with "both must agree").
     const S sigma_ratio = abs_sigma * inv_sigma_collision_[p];
-    std::array<bool, kMaxSeverity - 1> edge_over{};
+    std::uint32_t edges_over = 0u;  // how many severity edges ρ reaches
     for (int e = 0; e < kMaxSeverity - 1; ++e) {
-      const bool so = edge_sigma_[p][e] <= abs_sigma;
-      const bool ro = r_edge_over[static_cast<std::size_t>(e)];
-      bool over = ro;
-      switch (c) {
-        case ResidualCombination::kMomentumOnly: over = ro; break;
-        case ResidualCombination::kEnergyOnly: over = so; break;
-        case ResidualCombination::kEither: over = ro || so; break;
-        case ResidualCombination::kBoth: default: over = ro && so; break;
-      }
-      edge_over[static_cast<std::size_t>(e)] = over;
+      edges_over += combine(r_edge_over[e], static_cast<std::uint32_t>(edge_sigma_[p][e] <= abs_sigma));
     }
-    if (!use_r) ratio = sigma_ratio;
-    if (use_r && use_s) {
-      if (c == ResidualCombination::kEither) {
-        ratio = ratio < sigma_ratio ? sigma_ratio : ratio;
-      } else {
-        ratio = sigma_ratio < ratio ? sigma_ratio : ratio;
-      }
+    {
+      // indexed by the ResidualCombination value (validated: 0..3)
+      const S larger = ratio < sigma_ratio ? sigma_ratio : ratio;
+      const S smaller = sigma_ratio < ratio ? sigma_ratio : ratio;
+      const S by_combination[4] = {ratio, sigma_ratio, larger, smaller};
+      ratio = by_combination[static_cast<std::size_t>(params_.combination) & 3u];
     }
 
-    const bool was_detected = out_.detected;
+    const std::uint32_t was_detected = static_cast<std::uint32_t>(out_.detected);
     for (int level = 0; level < 2; ++level) advance(level, raw[level], k);
 
     Output o = out_;
-    o.level = level_state_[1].asserted   ? ContactLevel::kCollision
-              : level_state_[0].asserted ? ContactLevel::kContact
-                                         : ContactLevel::kNone;
-    o.detected = o.level != ContactLevel::kNone;
+    const std::uint32_t collision_on = static_cast<std::uint32_t>(level_state_[1].asserted);
+    const std::uint32_t contact_on = static_cast<std::uint32_t>(level_state_[0].asserted);
+    const std::uint32_t detected = collision_on | contact_on;
+    // collision if asserted, else contact if asserted, else none (enum values 2, 1, 0)
+    o.level = static_cast<ContactLevel>((collision_on << 1u) | (contact_on & (collision_on ^ 1u)));
+    o.detected = detected != 0u;
     o.phase = phase;
     o.ratio = ratio;
-    o.contact_joints = use_r ? contact_mask : 0u;
-    o.collision_joints = use_r ? collision_mask : 0u;
-    o.sigma_over_contact = use_s && sigma_contact_plain;
-    o.sigma_over_collision = use_s && sigma_collision_plain;
+    o.contact_joints = contact_mask & (0u - use_r_);
+    o.collision_joints = collision_mask & (0u - use_r_);
+    o.sigma_over_contact = (sigma_contact_plain & use_s_) != 0u;
+    o.sigma_over_collision = (sigma_collision_plain & use_s_) != 0u;
     // Severity counted always, then zeroed when nothing is detected (no branch on the level).
-    int severity = 1;
-    for (int e = 0; e < kMaxSeverity - 1; ++e) severity += static_cast<int>(edge_over[static_cast<std::size_t>(e)]);
-    severity *= static_cast<int>(o.detected);
+    const int severity = (1 + static_cast<int>(edges_over)) * static_cast<int>(detected);
     o.severity = severity;
-    const bool rose = o.detected && !was_detected;
-    o.first_detection_sample = rose ? k : o.first_detection_sample;
-    o.onset_sample = rose ? last_raw_start_[0] : o.onset_sample;  // contact is asserted no later than collision
+    const std::uint32_t rose = detected & (was_detected ^ 1u);
+    o.first_detection_sample = select(rose, k, o.first_detection_sample);
+    // contact is asserted no later than collision
+    o.onset_sample = select(rose, last_raw_start_[0], o.onset_sample);
     const int peak = o.peak_severity < severity ? severity : o.peak_severity;
-    o.peak_severity = rose ? severity : (o.detected ? peak : o.peak_severity);
+    o.peak_severity = select(rose, severity, select(detected, peak, o.peak_severity));
     out_ = o;
     faults.set(fixed_point::take_saturation_fault_for<S>());
     return Status::kOk;
   }
 
-  // The factor on γ: 1 while level L is released, hysteresis_ratio while it is asserted.
-  // hysteresis_ratio·γ, as before, since 1·γ = γ exactly.
-  S threshold_scale(int level) const {
-    return level_state_[static_cast<std::size_t>(level)].asserted ? params_.hysteresis_ratio : S(1);
+  // The channel flags of one level (or one severity edge) combined as Params::combination
+  // says, with the masks set_params derived from it.
+  std::uint32_t combine(std::uint32_t r_over, std::uint32_t s_over) const {
+    return (r_over & s_over & both_) | (r_over & only_r_) | (s_over & only_s_);
   }
 
-  // Debounce of one level (header comment), as selects rather than branches.
-  void advance(int level, bool raw, std::int64_t k) {
+  // cond (0 or 1) ? a : b as a mask, not a branch.
+  template <class I>
+  static I select(std::uint32_t cond, I a, I b) {
+    const I mask = static_cast<I>(I(0) - static_cast<I>(cond));
+    return static_cast<I>(b ^ ((a ^ b) & mask));
+  }
+
+  // Debounce of one level (header comment), branch-free: counts saturate at the debounce
+  // lengths by adding the comparison's 0/1, and reset by multiplying with raw's 0/1.
+  void advance(int level, std::uint32_t raw, std::int64_t k) {
     LevelState& s = level_state_[static_cast<std::size_t>(level)];
-    const int over = s.over_run < params_.debounce_on_samples ? s.over_run + 1 : s.over_run;
-    const int under = s.under_run < params_.debounce_off_samples ? s.under_run + 1 : s.under_run;
+    const int on = params_.debounce_on_samples;
+    const int off = params_.debounce_off_samples;
+    const int over = s.over_run + static_cast<int>(s.over_run < on);
+    const int under = s.under_run + static_cast<int>(s.under_run < off);
     std::int64_t& start = last_raw_start_[static_cast<std::size_t>(level)];
-    start = raw && s.over_run == 0 ? k : start;
-    s.over_run = raw ? over : 0;
-    s.under_run = raw ? 0 : under;
-    const bool assert_now = !s.asserted && raw && over >= params_.debounce_on_samples;
-    const bool release_now = s.asserted && !raw && under >= params_.debounce_off_samples;
-    s.asserted = (s.asserted || assert_now) && !release_now;
+    start = select(raw & static_cast<std::uint32_t>(s.over_run == 0), k, start);
+    s.over_run = over * static_cast<int>(raw);
+    s.under_run = under * static_cast<int>(raw ^ 1u);
+    const std::uint32_t asserted = static_cast<std::uint32_t>(s.asserted);
+    const std::uint32_t assert_now = (asserted ^ 1u) & raw & static_cast<std::uint32_t>(over >= on);
+    const std::uint32_t release_now = asserted & (raw ^ 1u) & static_cast<std::uint32_t>(under >= off);
+    s.asserted = ((asserted | assert_now) & (release_now ^ 1u)) != 0u;
   }
 
   Params params_;
@@ -423,6 +450,17 @@ class CollisionDetector {
   S edge_sigma_[2][kMaxSeverity - 1];
   Vector inv_collision_[2];
   S inv_sigma_collision_[2];
+  static constexpr std::size_t kJoints = static_cast<std::size_t>(kDof);
+  struct JointRow {  // one joint's comparison values for one phase (set_params)
+    S contact = S(0), collision = S(0);            // γ_contact,j, γ_collision,j
+    S held_contact = S(0), held_collision = S(0);  // hysteresis_ratio·γ (release levels)
+    S edge[kMaxSeverity - 1] = {};                 // severity edges · γ_collision,j
+    S inv_collision = S(0);                        // 1/γ_collision,j
+  };
+  std::array<JointRow, kJoints> rows_[2];  // [phase]
+  S held_sigma_[2][2];                  // [phase][level]: hysteresis_ratio·σ thresholds
+  std::uint32_t both_ = 0u, only_r_ = 1u, only_s_ = 0u;  // combination masks (set_params)
+  std::uint32_t use_r_ = 1u, use_s_ = 0u;
   std::array<LevelState, 2> level_state_{};
   std::array<std::int64_t, 2> last_raw_start_{{-1, -1}};
   Output out_;

@@ -23,6 +23,8 @@
 #include <momenta/fixed_point.h>
 #include <momenta/scalar.h>
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 
 namespace momenta {
@@ -95,16 +97,28 @@ class CollisionIsolator {
   static IsolationResult isolate_from_mask(std::uint32_t mask) {
     IsolationResult out;
     out.joint_mask = mask & kAllJoints;
+    // Constant time: a mask select per joint and a table index for the name, no branch.
+    int body = -1;
     for (int j = 0; j < kDof; ++j) {
-      out.body = ((out.joint_mask >> static_cast<std::uint32_t>(j)) & 1u) != 0u ? j : out.body;
+      const int set = static_cast<int>((out.joint_mask >> static_cast<std::uint32_t>(j)) & 1u);
+      body ^= (j ^ body) & -set;  // set ? j : body
     }
-    out.link_name = out.body >= 0 ? Robot::kBodyLinkNames[static_cast<std::size_t>(out.body)] : nullptr;
+    out.body = body;
+    out.link_name = kNamesOrNone[static_cast<std::size_t>(body + 1)];
     return out;
   }
 
  private:
   static constexpr std::uint32_t kAllJoints =
       kDof == 32 ? 0xFFFFFFFFu : ((1u << static_cast<std::uint32_t>(kDof)) - 1u);
+  // nullptr (body -1), then Robot::kBodyLinkNames: indexed by body + 1.
+  static constexpr std::size_t kNamesSize = static_cast<std::size_t>(kDof) + 1u;
+  static constexpr std::array<const char*, kNamesSize> names_or_none() {
+    std::array<const char*, kNamesSize> n{};
+    for (std::size_t j = 0; j < static_cast<std::size_t>(kDof); ++j) n[j + 1] = Robot::kBodyLinkNames[j];
+    return n;
+  }
+  static constexpr std::array<const char*, kNamesSize> kNamesOrNone = names_or_none();
   Params params_;
   std::uint32_t params_faults_ = 0;
   IsolationResult result_;
