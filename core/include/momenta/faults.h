@@ -59,6 +59,13 @@ constexpr std::uint32_t kEstimateRejected = 1u << 10;   // e.g. payload estimate
 // watchdog, dropped reports (see platform/ and drivers/ when they exist).
 }  // namespace fault
 
+// Configuration-time code (set_params, validate, default parameters, constructors that
+// install parameters): runs once at start-up or on a configuration write, never in the
+// control cycle, so it is compiled for size (GCC/Clang `cold`: optimised for size, kept
+// out of line). On the Cortex-M7 image at -O3 this took the pipeline's set_params from
+// 9,040 B of unrolled checks to a fraction of it (issue 10: flash <= 48 KiB).
+#define MOMENTA_CONFIGURATION [[gnu::cold]]
+
 // A fault word with a raw view for reporting.
 struct FaultWord {
   std::uint32_t raw = 0;

@@ -32,6 +32,8 @@
 #include <cstdint>
 #include <cstring>
 
+#define MOMENTA_RECORD_OUTPUT [[gnu::cold]]
+
 namespace momenta {
 namespace firmware {
 
@@ -121,14 +123,17 @@ class Cycle {
 // ---- Output records (one text line each; tools/firmware/README.md "Record format") ----
 // Numbers: decimal integers; scalars as the hex digits of their IEEE-754 bits (16 digits
 // for double, 8 for float), so the host can compare bit for bit and decode exactly.
+// The formatting runs after momenta_fw_cycle_end (outside the counted cycle) and is the
+// image's test output, not the product: compiled for size (`cold`, as the configuration
+// path in faults.h), where -O3 had unrolled format_record to 3.4 KB of the M7 flash.
 class LineWriter {
  public:
   static constexpr std::size_t kCapacity = 512;
-  void clear() { length_ = 0; text_[0] = '\0'; }
-  void put(const char* s) {
+  MOMENTA_RECORD_OUTPUT void clear() { length_ = 0; text_[0] = '\0'; }
+  MOMENTA_RECORD_OUTPUT void put(const char* s) {
     while (*s != '\0') put_char(*s++);
   }
-  void put_char(char c) {
+  MOMENTA_RECORD_OUTPUT void put_char(char c) {
     if (length_ + 1 < kCapacity) {
       text_[length_++] = c;
       text_[length_] = '\0';
@@ -136,7 +141,7 @@ class LineWriter {
       overflow_ = true;  // reported by the caller (a truncated line would not parse)
     }
   }
-  void put_int(std::int64_t value) {
+  MOMENTA_RECORD_OUTPUT void put_int(std::int64_t value) {
     char digits[24];
     int n = 0;
     const bool negative = value < 0;
@@ -148,16 +153,16 @@ class LineWriter {
     if (negative) put_char('-');
     while (n > 0) put_char(digits[--n]);
   }
-  void put_hex(std::uint64_t value, int digits) {
+  MOMENTA_RECORD_OUTPUT void put_hex(std::uint64_t value, int digits) {
     static const char kDigits[] = "0123456789abcdef";
     for (int i = digits - 1; i >= 0; --i) put_char(kDigits[(value >> (4 * i)) & 0xFu]);
   }
-  void put_bits(double x) {
+  MOMENTA_RECORD_OUTPUT void put_bits(double x) {
     std::uint64_t bits;
     std::memcpy(&bits, &x, sizeof bits);
     put_hex(bits, 16);
   }
-  void put_bits(float x) {
+  MOMENTA_RECORD_OUTPUT void put_bits(float x) {
     std::uint32_t bits;
     std::memcpy(&bits, &x, sizeof bits);
     put_hex(bits, 8);
@@ -173,7 +178,7 @@ class LineWriter {
 
 // "M <robot> <scalar> <dof> <samples> <contact sample> <contact body>\n": which inputs the run
 // used, so the comparer refuses records of another robot or script (tools/firmware/compare.cpp).
-inline void format_run_header(const char* robot, const char* scalar, int dof, int samples, int contact_sample,
+MOMENTA_RECORD_OUTPUT inline void format_run_header(const char* robot, const char* scalar, int dof, int samples, int contact_sample,
                               int contact_body, LineWriter& line) {
   line.clear();
   line.put("M ");
@@ -191,7 +196,7 @@ inline void format_run_header(const char* robot, const char* scalar, int dof, in
 // "X <bits_0 .. bits_N-1>\n": the generator's contact torque over the last interval, its IEEE
 // bits copied (no arithmetic on the target).
 template <std::size_t N>
-void format_contact_torque_end(const unsigned long long (&bits)[N], LineWriter& line) {
+MOMENTA_RECORD_OUTPUT void format_contact_torque_end(const unsigned long long (&bits)[N], LineWriter& line) {
   line.clear();
   line.put("X");
   for (unsigned long long b : bits) {
@@ -204,7 +209,7 @@ void format_contact_torque_end(const unsigned long long (&bits)[N], LineWriter& 
 // "C <k> <obs> <res> <det> <iso> <faults hex> <level> <severity> <body> <contact mask hex>
 //  r <r_0 .. r_N-1> v <qd_hat_0 .. qd_hat_N-1>\n"
 template <class Robot, class S>
-void format_record(const CycleRecord<Robot, S>& rec, LineWriter& line) {
+MOMENTA_RECORD_OUTPUT void format_record(const CycleRecord<Robot, S>& rec, LineWriter& line) {
   line.clear();
   line.put("C ");
   line.put_int(rec.sample);

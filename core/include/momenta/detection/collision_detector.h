@@ -142,7 +142,7 @@ class CollisionDetector {
     // threshold, the hysteresis ratio is outside (0, 1], a debounce count < 1, the hold < 0,
     // the severity edges are not strictly increasing and > 0, the q̈_d norm < 0, or the
     // combination is not one of the four ResidualCombination values.
-    Status validate(FaultWord* faults = nullptr) const {
+    MOMENTA_CONFIGURATION Status validate(FaultWord* faults = nullptr) const {
       bool ok = thresholds_ok(cruising) && thresholds_ok(accelerating);
       ok = ok && scalar::isfinite(hysteresis_ratio) && S(0) < hysteresis_ratio && hysteresis_ratio <= S(1);
       ok = ok && debounce_on_samples >= 1 && debounce_off_samples >= 1 && phase_hold_samples >= 0;
@@ -187,12 +187,12 @@ class CollisionDetector {
   };
 
   // Default: invalid parameters (every update reports kInvalidParameter).
-  CollisionDetector() { set_params(Params{}); }
-  explicit CollisionDetector(const Params& params) { set_params(params); }
+  MOMENTA_CONFIGURATION CollisionDetector() { set_params(Params{}); }
+  MOMENTA_CONFIGURATION explicit CollisionDetector(const Params& params) { set_params(params); }
 
   // Validates and stores (invalid ones too: then updates fail until valid ones are set),
   // precomputes the severity products; resets the decision state.
-  Status set_params(const Params& params) {
+  MOMENTA_CONFIGURATION Status set_params(const Params& params) {
     params_ = params;
     FaultWord bits;
     const Status status = params.validate(&bits);

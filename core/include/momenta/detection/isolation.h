@@ -46,7 +46,7 @@ class CollisionIsolator {
   struct Params {
     Vector significance_threshold = Vector::Zero();  // per joint, > 0 [Nm|N]
     // kOk or kInvalidParameter (+ fault::kBadThreshold in *faults).
-    Status validate(FaultWord* faults = nullptr) const {
+    MOMENTA_CONFIGURATION Status validate(FaultWord* faults = nullptr) const {
       bool ok = true;
       for (int j = 0; j < kDof; ++j) {
         ok = ok && scalar::isfinite(significance_threshold(j)) && S(0) < significance_threshold(j);
@@ -56,10 +56,10 @@ class CollisionIsolator {
     }
   };
 
-  CollisionIsolator() { set_params(Params{}); }
-  explicit CollisionIsolator(const Params& params) { set_params(params); }
+  MOMENTA_CONFIGURATION CollisionIsolator() { set_params(Params{}); }
+  MOMENTA_CONFIGURATION explicit CollisionIsolator(const Params& params) { set_params(params); }
 
-  Status set_params(const Params& params) {
+  MOMENTA_CONFIGURATION Status set_params(const Params& params) {
     params_ = params;
     FaultWord bits;
     const Status status = params.validate(&bits);

@@ -117,7 +117,7 @@ class ReducedOrderVelocityObserver {
 
     // kOk, or kInvalidParameter with kBadGain (gains, ratio, levels, friction data) and/or
     // kBadThreshold (speeds, windows, thresholds) set in `faults`.
-    Status validate(FaultWord& faults) const {
+    MOMENTA_CONFIGURATION Status validate(FaultWord& faults) const {
       using estimation::detail::non_negative_finite;
       using estimation::detail::positive_finite;
       std::uint32_t bits = 0u;
@@ -157,13 +157,13 @@ class ReducedOrderVelocityObserver {
   };
 
   // Default: the default Params (fixed gain 50/s).
-  ReducedOrderVelocityObserver() { set_params(Params{}); }
-  explicit ReducedOrderVelocityObserver(const Params& params) { set_params(params); }
+  MOMENTA_CONFIGURATION ReducedOrderVelocityObserver() { set_params(Params{}); }
+  MOMENTA_CONFIGURATION explicit ReducedOrderVelocityObserver(const Params& params) { set_params(params); }
 
   // Validates and stores the parameters. Invalid ones make every update fail with
   // kInvalidParameter and their fault bits until valid ones are set. A valid change
   // needs a reset() before the next update (kNotInitialised until then).
-  Status set_params(const Params& params) {
+  MOMENTA_CONFIGURATION Status set_params(const Params& params) {
     initialised_ = false;
     FaultWord bits;
     const Status st = params.validate(bits);

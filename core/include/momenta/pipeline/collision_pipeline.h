@@ -91,7 +91,7 @@ struct CollisionPipelineParams {
 
   // kOk, or kInvalidParameter with every stage's reasons set in `faults`
   // (kBadSampleTime for T, the stages' own bits for theirs).
-  Status validate(FaultWord& faults) const {
+  MOMENTA_CONFIGURATION Status validate(FaultWord& faults) const {
     std::uint32_t bits = 0u;
     if (!checks::positive_finite(period_s)) bits |= fault::kBadSampleTime;
     FaultWord stage;
@@ -156,7 +156,7 @@ class CollisionPipeline {
   // Validates and installs the parameters of every stage, resets every stage (decision
   // state included); the next step() is the initial sample. Invalid parameters are
   // stored too: every step() then fails with kInvalidParameter and their bits.
-  Status set_params(const Params& params, FaultWord& faults) {
+  MOMENTA_CONFIGURATION Status set_params(const Params& params, FaultWord& faults) {
     params_ = params;
     FaultWord bits;
     const Status st = params.validate(bits);
@@ -174,7 +174,7 @@ class CollisionPipeline {
   // Runtime retuning (e.g. a configuration write) of one stage, keeping the others' state:
   // the residual keeps r and re-anchors; the detector restarts its decision state. The
   // stage refuses invalid parameters (kInvalidParameter, its bits) and keeps the old ones.
-  Status set_residual_params(const typename Residual::Params& p, FaultWord& faults) {
+  MOMENTA_CONFIGURATION Status set_residual_params(const typename Residual::Params& p, FaultWord& faults) {
     const typename Residual::Params installed = params_.with_period(p);
     const Status st = installed.validate(&faults);
     if (st != Status::kOk) return st;
@@ -182,14 +182,14 @@ class CollisionPipeline {
     params_.residual = p;
     return Status::kOk;
   }
-  Status set_detector_params(const typename Detector::Params& p, FaultWord& faults) {
+  MOMENTA_CONFIGURATION Status set_detector_params(const typename Detector::Params& p, FaultWord& faults) {
     const Status st = p.validate(&faults);
     if (st != Status::kOk) return st;
     detector_.set_params(p);
     params_.detector = p;
     return Status::kOk;
   }
-  Status set_isolator_params(const typename Isolator::Params& p, FaultWord& faults) {
+  MOMENTA_CONFIGURATION Status set_isolator_params(const typename Isolator::Params& p, FaultWord& faults) {
     const Status st = p.validate(&faults);
     if (st != Status::kOk) return st;
     isolator_.set_params(p);
@@ -343,7 +343,7 @@ class CollisionPipeline {
 //     the cost is encoder noise: the increment term weighs (1 - exp(-k0 T)) = 0.18 at 1 kHz.
 // σ thresholds (unused: momentum only) are any valid pair (1 W, 2 W).
 template <class Robot, class S = double>
-CollisionPipelineParams<Robot, S> default_params(S period_s = scalar::from_double<S>(1e-3)) {
+MOMENTA_CONFIGURATION CollisionPipelineParams<Robot, S> default_params(S period_s = scalar::from_double<S>(1e-3)) {
   using P = CollisionPipeline<Robot, S>;
   typename P::Params p;
   p.period_s = period_s;

@@ -154,7 +154,7 @@ class MomentumResidual {
     }
     // kOk, or kInvalidParameter with the reasons in `faults` (if given): kBadGain for a gain
     // <= 0 or not finite, kBadThreshold for a jump or velocity limit <= 0 or not finite.
-    Status validate(FaultWord* faults = nullptr) const {
+    MOMENTA_CONFIGURATION Status validate(FaultWord* faults = nullptr) const {
       std::uint32_t bits = 0;
       if (!residual_detail::all_positive_finite(gain_per_s)) bits |= fault::kBadGain;
       if (!residual_detail::all_positive_finite(max_position_step)) bits |= fault::kBadThreshold;
@@ -166,13 +166,13 @@ class MomentumResidual {
   };
 
   // Default: no valid parameters (every update reports kInvalidParameter + kBadGain).
-  MomentumResidual() { set_params(Params{}); }
-  explicit MomentumResidual(const Params& params) { set_params(params); }
+  MOMENTA_CONFIGURATION MomentumResidual() { set_params(Params{}); }
+  MOMENTA_CONFIGURATION explicit MomentumResidual(const Params& params) { set_params(params); }
 
   // Validates and stores the parameters (also invalid ones: then every update fails with
   // kInvalidParameter and their fault bits until valid ones are set). Keeps r; the next
   // accepted update re-anchors (so a change of torque_sampling is safe).
-  Status set_params(const Params& params) {
+  MOMENTA_CONFIGURATION Status set_params(const Params& params) {
     params_ = params;
     FaultWord bits;
     const Status status = params.validate(&bits);
