@@ -343,7 +343,7 @@ class CollisionPipeline {
 //     the cost is encoder noise: the increment term weighs (1 - exp(-k0 T)) = 0.18 at 1 kHz.
 // σ thresholds (unused: momentum only) are any valid pair (1 W, 2 W).
 template <class Robot, class S = double>
-MOMENTA_CONFIGURATION CollisionPipelineParams<Robot, S> default_params(S period_s = scalar::from_double<S>(1e-3)) {
+CollisionPipelineParams<Robot, S> default_params(S period_s = scalar::from_double<S>(1e-3)) {
   using P = CollisionPipeline<Robot, S>;
   typename P::Params p;
   p.period_s = period_s;
