@@ -199,17 +199,13 @@ class CollisionDetector {
     params_faults_ = bits.raw;
     for (int phase = 0; phase < 2; ++phase) {
       const Thresholds& t = phase == 0 ? params.cruising : params.accelerating;
+      // Severity edges · γ: only meaningful once validated; products of valid values cannot
+      // overflow the caller's range by more than the edge factor.
       for (int e = 0; e < kMaxSeverity - 1; ++e) {
-        // only meaningful once validated; products of valid values cannot overflow the
-        // caller's range by more than the edge factor
-        edge_r_[phase][e] = t.collision * params.severity_ratio_edges[static_cast<std::size_t>(e)];
         edge_sigma_[phase][e] = t.sigma_collision * params.severity_ratio_edges[static_cast<std::size_t>(e)];
       }
-      // 1/γ_collision for ρ: multiplications per sample, no division (Fixed division is
-      // the slow operation); only computed for valid thresholds (> 0).
-      for (int j = 0; j < kDof; ++j) {
-        inv_collision_[phase](j) = status == Status::kOk ? S(1) / t.collision(j) : S(0);
-      }
+      // 1/γ_collision for ρ (in the rows below): multiplications per sample, no division
+      // (Fixed division is the slow operation); only computed for valid thresholds (> 0).
       inv_sigma_collision_[phase] = status == Status::kOk ? S(1) / t.sigma_collision : S(0);
       // Per joint, everything update() compares |r_j| with, in one row (one base address,
       // fixed offsets: the compiler keeps the unrolled loop in registers); the hysteresis
@@ -220,8 +216,10 @@ class CollisionDetector {
         row.collision = t.collision(j);
         row.held_contact = params.hysteresis_ratio * t.contact(j);
         row.held_collision = params.hysteresis_ratio * t.collision(j);
-        for (int e = 0; e < kMaxSeverity - 1; ++e) row.edge[e] = edge_r_[phase][e](j);
-        row.inv_collision = inv_collision_[phase](j);
+        for (int e = 0; e < kMaxSeverity - 1; ++e) {
+          row.edge[e] = t.collision(j) * params.severity_ratio_edges[static_cast<std::size_t>(e)];
+        }
+        row.inv_collision = status == Status::kOk ? S(1) / t.collision(j) : S(0);
       }
       held_sigma_[phase][0] = params.hysteresis_ratio * t.sigma_contact;
       held_sigma_[phase][1] = params.hysteresis_ratio * t.sigma_collision;
@@ -446,9 +444,7 @@ class CollisionDetector {
 
   Params params_;
   std::uint32_t params_faults_ = 0;
-  Vector edge_r_[2][kMaxSeverity - 1];
   S edge_sigma_[2][kMaxSeverity - 1];
-  Vector inv_collision_[2];
   S inv_sigma_collision_[2];
   static constexpr std::size_t kJoints = static_cast<std::size_t>(kDof);
   struct JointRow {  // one joint's comparison values for one phase (set_params)
