@@ -3,7 +3,10 @@
 // so a new scalar type only has to provide them.
 #pragma once
 
+#include <array>
 #include <cmath>
+#include <cstddef>
+#include <type_traits>
 
 namespace momenta {
 namespace scalar {
@@ -21,6 +24,24 @@ template <class S> S min(S a, S b) { return b < a ? b : a; }
 
 // Convert a double parameter (gain, threshold, sample time) into the scalar type.
 template <class S> S from_double(double x) { return static_cast<S>(x); }
+
+// A robot's constexpr parameter table (double) as S, converted at compile time: for float
+// and double, code that reads model parameters uses `static constexpr auto t =
+// converted<S, N>(Robot::kTable, entry)` (entry: the element's double, e.g. one field), other
+// scalars (Fixed) from_double at run time. Why: a run-time double -> float conversion links
+// software double on a single-precision FPU (the M4F/M33 target checks refuse it), and
+// whether the compiler folds a loop over the table away depends on its unrolling, which it
+// does not do in code compiled for size (MOMENTA_CONFIGURATION, faults.h).
+template <class S, std::size_t N>
+struct ConstantTable {
+  std::array<S, N> v{};
+};
+template <class S, std::size_t N, class Table, class Entry>
+constexpr ConstantTable<S, N> converted(const Table& table, Entry entry) {
+  ConstantTable<S, N> t;
+  for (std::size_t j = 0; j < N; ++j) t.v[j] = static_cast<S>(entry(table[j]));
+  return t;
+}
 
 }  // namespace scalar
 }  // namespace momenta

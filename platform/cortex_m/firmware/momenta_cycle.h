@@ -15,9 +15,10 @@
 // scripted exact velocity replaces the observer (step_with_velocity), the residual stage is
 // one Robot::residual_terms instead of the observer's solve plus one Robot::cycle_terms.
 //
-// Determinism: the dynamics (cycle_terms / residual_terms and the solve) are branch-free, so the
-// instruction count per cycle depends only on the detector's state (which level is
-// asserted) and on rejected samples (none in the scripted run): tools/firmware/README.md.
+// Determinism: the dynamics (cycle_terms / residual_terms and the solve), the detector and the
+// isolator are branch-free, so the instruction count is the same every cycle; what can still
+// change it is a joint's sin/cos quadrant and a rejected sample (none in the scripted run):
+// tools/firmware/README.md.
 // No heap, no I/O: formatting into a caller's buffer (format_record) is the only output.
 #pragma once
 

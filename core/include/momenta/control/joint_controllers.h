@@ -42,8 +42,14 @@ namespace control_detail {
 template <class Robot, class S>
 typename Robot::template Vector<S> model_torque_limit() {
   typename Robot::template Vector<S> limit;
-  for (int j = 0; j < Robot::kDof; ++j)
-    limit(j) = scalar::from_double<S>(Robot::kDrive[static_cast<std::size_t>(j)].torque_limit_Nm);
+  if constexpr (std::is_floating_point<S>::value) {  // converted at compile time (scalar.h)
+    static constexpr auto kLimit = scalar::converted<S, static_cast<std::size_t>(Robot::kDof)>(
+        Robot::kDrive, [](const JointDriveParameters& d) { return d.torque_limit_Nm; });
+    for (int j = 0; j < Robot::kDof; ++j) limit(j) = kLimit.v[static_cast<std::size_t>(j)];
+  } else {
+    for (int j = 0; j < Robot::kDof; ++j)
+      limit(j) = scalar::from_double<S>(Robot::kDrive[static_cast<std::size_t>(j)].torque_limit_Nm);
+  }
   return limit;
 }
 
@@ -261,8 +267,14 @@ class PositionReference {
     Vector max_velocity = Vector::Zero();  // [rad/s] > 0
     static Params from_model() {
       Params p;
-      for (int j = 0; j < Robot::kDof; ++j)
-        p.max_velocity(j) = scalar::from_double<S>(Robot::kVelocityLimit[static_cast<std::size_t>(j)]);
+      if constexpr (std::is_floating_point<S>::value) {  // converted at compile time (scalar.h)
+        static constexpr auto kLimit = scalar::converted<S, static_cast<std::size_t>(Robot::kDof)>(
+            Robot::kVelocityLimit, [](double v) { return v; });
+        for (int j = 0; j < Robot::kDof; ++j) p.max_velocity(j) = kLimit.v[static_cast<std::size_t>(j)];
+      } else {
+        for (int j = 0; j < Robot::kDof; ++j)
+          p.max_velocity(j) = scalar::from_double<S>(Robot::kVelocityLimit[static_cast<std::size_t>(j)]);
+      }
       return p;
     }
     Status validate(FaultWord* faults = nullptr) const {

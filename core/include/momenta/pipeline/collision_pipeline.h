@@ -343,16 +343,20 @@ class CollisionPipeline {
 //     the cost is encoder noise: the increment term weighs (1 - exp(-k0 T)) = 0.18 at 1 kHz.
 // σ thresholds (unused: momentum only) are any valid pair (1 W, 2 W).
 template <class Robot, class S = double>
-CollisionPipelineParams<Robot, S> default_params(S period_s = scalar::from_double<S>(1e-3)) {
+MOMENTA_CONFIGURATION CollisionPipelineParams<Robot, S> default_params(S period_s = scalar::from_double<S>(1e-3)) {
   using P = CollisionPipeline<Robot, S>;
   typename P::Params p;
   p.period_s = period_s;
   p.observer.gain_per_s = scalar::from_double<S>(200.0);
   p.residual = P::Residual::Params::uniform(scalar::from_double<S>(25.0));
   typename P::Vector rated;
-  for (int j = 0; j < Robot::kDof; ++j) {
-    const double e = Robot::kEffortLimit[static_cast<std::size_t>(j)];
-    rated(j) = scalar::from_double<S>(e > 0.0 ? e : 100.0);
+  constexpr auto rated_of = [](double e) { return e > 0.0 ? e : 100.0; };
+  if constexpr (std::is_floating_point<S>::value) {  // converted at compile time (scalar.h)
+    static constexpr auto kRated =
+        scalar::converted<S, static_cast<std::size_t>(Robot::kDof)>(Robot::kEffortLimit, rated_of);
+    for (int j = 0; j < Robot::kDof; ++j) rated(j) = kRated.v[static_cast<std::size_t>(j)];
+  } else {
+    for (int j = 0; j < Robot::kDof; ++j) rated(j) = scalar::from_double<S>(rated_of(Robot::kEffortLimit[static_cast<std::size_t>(j)]));
   }
   p.detector = P::Detector::Params::from_rated_torque(rated, scalar::from_double<S>(0.05), scalar::from_double<S>(0.10),
                                                        scalar::from_double<S>(1.0), scalar::from_double<S>(2.0));

@@ -61,8 +61,14 @@ class ElasticGravity {
     // The generated model's kDrive[j].stiffness (0 for the shipped rigid robots: invalid).
     static Params from_model(int iterations = 8) {
       Params p;
-      for (int j = 0; j < kDof; ++j)
-        p.stiffness_Nm_per_rad(j) = scalar::from_double<S>(Robot::kDrive[static_cast<std::size_t>(j)].stiffness);
+      if constexpr (std::is_floating_point<S>::value) {  // converted at compile time (scalar.h)
+        static constexpr auto kStiffness = scalar::converted<S, static_cast<std::size_t>(kDof)>(
+            Robot::kDrive, [](const JointDriveParameters& d) { return d.stiffness; });
+        for (int j = 0; j < kDof; ++j) p.stiffness_Nm_per_rad(j) = kStiffness.v[static_cast<std::size_t>(j)];
+      } else {
+        for (int j = 0; j < kDof; ++j)
+          p.stiffness_Nm_per_rad(j) = scalar::from_double<S>(Robot::kDrive[static_cast<std::size_t>(j)].stiffness);
+      }
       p.iterations = iterations;
       return p;
     }
