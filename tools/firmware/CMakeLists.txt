@@ -31,8 +31,13 @@ add_custom_target(momenta_firmware_inputs ALL DEPENDS ${inputs})
 # builds have none; vectorised reductions would sum in another order).
 # momenta-firmware-host-<scalar>[-velocity]: -velocity is the velocity-given image's
 # reference (MOMENTA_FIRMWARE_VELOCITY_GIVEN=1, platform/cortex_m/firmware/momenta_cycle.h).
-foreach(variant double float double-velocity float-velocity)
+# q31_32: the Cortex-M3 image's cycle in Q31.32 (momenta::Q31_32): integer arithmetic, so the
+# target must equal it bit for bit.
+foreach(variant double float q31_32 double-velocity float-velocity)
   string(REPLACE "-velocity" "" scalar ${variant})
+  if(scalar STREQUAL "q31_32")
+    set(scalar momenta::Q31_32)
+  endif()
   if(variant MATCHES "-velocity$")
     set(velocity_given 1)
   else()
@@ -54,6 +59,13 @@ endforeach()
 add_executable(momenta-firmware-compare compare.cpp ${inputs})
 target_include_directories(momenta-firmware-compare PRIVATE ${inputs_dir})
 momenta_tool_flags(momenta-firmware-compare)
+
+# The Q31.32 image's error budget against the double run (fixed_point_budget.cpp): the
+# generator's expression graph rebuilt from the URDF, a running error analysis per cycle.
+add_executable(momenta-firmware-budget fixed_point_budget.cpp ${inputs})
+target_include_directories(momenta-firmware-budget PRIVATE ${inputs_dir})
+target_link_libraries(momenta-firmware-budget PRIVATE momenta_codegen_lib)
+momenta_tool_flags(momenta-firmware-budget)
 
 # QEMU TCG plugin (C, no QEMU or glib headers needed).
 add_library(momenta-qemu-insn MODULE insn_count_plugin.c)

@@ -3,7 +3,7 @@
 # checks its output against the host build of the same source on the same inputs, and
 # prints its footprint and the instructions executed per control cycle (README.md).
 #
-#   tools/firmware/run_firmware.sh --target cortex-m7|cortex-m4f [--host-build DIR]
+#   tools/firmware/run_firmware.sh --target cortex-m7|cortex-m4f|cortex-m3 [--host-build DIR]
 #                                  [--cross-build DIR] [--no-host-build] [--timeout SECONDS]
 #                                  [--velocity-given]
 #                                  [--urdf FILE --root LINK --tip LINK [--config FILE]
@@ -22,12 +22,16 @@
 #   --no-host-build    do not build them (ctest: the host tree is already built)
 #   --cross-build DIR  cross build tree of the image (default <host build>/firmware-<target>)
 #   --timeout S        wall-clock limit of each QEMU run (default 30)
+#   --once             one run of the image instead of two (no run-to-run determinism check;
+#                      ctest's cortex-m3 test, to keep ./momenta test short)
 #   --velocity-given   the velocity-given image (no observer: the scripted exact velocity is
 #                      given to the pipeline; default cross build <host build>/firmware-<target>-velocity)
 #
 # cortex-m7  (qemu -M mps2-an500, double): bit for bit against the host double build.
 # cortex-m4f (qemu -M mps2-an386, float):  bit for bit against the host float build, and
 #            within R_TOL_FLOAT / V_TOL_FLOAT of the host double build.
+# cortex-m3  (qemu -M mps2-an385, no FPU, Q31.32): bit for bit against the host Q31.32 build,
+#            and within the stated error budget of the host double build (momenta-firmware-budget).
 # The image runs twice (with the instruction-counting plugin): the per-cycle counts of the
 # two runs must be identical. Exit 0 when every check passes, 1 on a failed check, 2 on a
 # usage or environment error (named).
@@ -47,7 +51,7 @@ ICOUNT_SHIFT=5
 log() { printf '\033[1m[firmware]\033[0m %s\n' "$*" >&2; }
 die() { printf '[firmware] error: %s\n' "$*" >&2; exit 2; }
 
-target="" host_build="$ROOT/build/host" cross_build="" build_host=1 timeout_s=30 velocity_given=0
+target="" host_build="$ROOT/build/host" cross_build="" build_host=1 timeout_s=30 velocity_given=0 once=0
 urdf="" urdf_root="" urdf_tip="" urdf_config="" urdf_name="" urdf_locks=()
 while (($#)); do
   case "$1" in
@@ -64,6 +68,7 @@ while (($#)); do
     --no-host-build) build_host=0; shift ;;
     --timeout) timeout_s="${2:-}"; shift 2 ;;
     --velocity-given) velocity_given=1; shift ;;
+    --once) once=1; shift ;;
     -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) die "unknown argument '$1' (try --help)" ;;
   esac
@@ -71,8 +76,12 @@ done
 case "$target" in
   cortex-m7) machine=mps2-an500 scalar=double ;;
   cortex-m4f) machine=mps2-an386 scalar=float ;;
-  *) die "--target must be cortex-m7 or cortex-m4f (got '${target}')" ;;
+  cortex-m3) machine=mps2-an385 scalar=q31_32 ;;
+  *) die "--target must be cortex-m7, cortex-m4f or cortex-m3 (got '${target}')" ;;
 esac
+if [[ "$target" == cortex-m3 ]] && ((velocity_given)); then
+  die "--velocity-given: there is no velocity-given Q31.32 image (cortex-m3 runs the full cycle only)"
+fi
 [[ "$timeout_s" =~ ^[0-9]+$ ]] || die "--timeout: not a number of seconds: '$timeout_s'"
 # absolute: the cross tree reads the generated inputs from the host tree
 if ((build_host)); then mkdir -p "$host_build"; fi
@@ -120,6 +129,8 @@ if [[ -n "$urdf$urdf_root$urdf_tip$urdf_config$urdf_name" || ${#urdf_locks[@]} -
   gen_args=(--urdf "$urdf" --root "$urdf_root" --tip "$urdf_tip" --name "$urdf_name" --out "$entry/.gen")
   [[ -n "$urdf_config" ]] && gen_args+=(--config "$urdf_config")
   for l in "${urdf_locks[@]+"${urdf_locks[@]}"}"; do gen_args+=(--lock "$l"); done
+  # the Q31.32 image: refuse at generation a robot whose cycle cannot be proven to fit
+  [[ "$target" == cortex-m3 ]] && gen_args+=(--fixed-point q31_32)
   rm -rf "$entry/.gen"
   rc=0
   "$codegen" "${gen_args[@]}" 2>"$entry/codegen.log" || rc=$?
@@ -150,9 +161,11 @@ if ((build_host)); then
   fi
   log "building the host tools (inputs, reference, comparer, plugin)"
   cmake --build "$host_build" -j "$JOBS" --target momenta_firmware_inputs momenta-firmware-host-double$variant \
-    momenta-firmware-host-float$variant momenta-firmware-compare momenta-qemu-insn >&2 || die "host build failed"
+    momenta-firmware-host-$scalar$variant momenta-firmware-compare momenta-qemu-insn \
+    $([[ "$scalar" == q31_32 ]] && echo momenta-firmware-budget) >&2 || die "host build failed"
 fi
-for f in "$inputs" "$fw/momenta-firmware-host-$scalar$variant" "$fw/momenta-firmware-compare" "$fw/libmomenta-qemu-insn.so"; do
+for f in "$inputs" "$fw/momenta-firmware-host-$scalar$variant" "$fw/momenta-firmware-compare" "$fw/libmomenta-qemu-insn.so" \
+         $([[ "$scalar" == q31_32 ]] && echo "$fw/momenta-firmware-budget"); do
   [[ -e "$f" ]] || die "$f is missing: build the host tree first (without --no-host-build)"
 done
 
@@ -168,7 +181,9 @@ if [[ ! -f "$cross_build/build.ninja" ]] ||
     { cat "$cross_build.configure.log" >&2; die "$target: configure failed"; }
 fi
 log "$target: building the image"
-cmake --build "$cross_build" -j "$JOBS" --target momenta_firmware_check fault_canary exit_canary >&2 ||
+extra_targets=()
+[[ "$target" == cortex-m3 ]] && extra_targets=(soft_float_canary_check)
+cmake --build "$cross_build" -j "$JOBS" --target momenta_firmware_check fault_canary exit_canary "${extra_targets[@]+"${extra_targets[@]}"}" >&2 ||
   die "$target: image build or target check failed"
 elf="$cross_build/platform/cortex_m/momenta_firmware.elf"
 
@@ -224,7 +239,12 @@ run_qemu() {  # run_qemu N: one run, output run/target.N.txt, counts run/insn.N.
   fi
 }
 run_qemu 1
-run_qemu 2
+if ((once)); then
+  cp "$run/target.1.txt" "$run/target.2.txt"; cp "$run/insn.1.txt" "$run/insn.2.txt" 2>/dev/null || true
+  log "$target: --once: one run, the run-to-run checks below compare it with itself"
+else
+  run_qemu 2
+fi
 
 log "$target: host reference ($scalar$variant)"
 "$fw/momenta-firmware-host-$scalar$variant" >"$run/host-$scalar.txt" || { log "host reference exited non-zero"; status=1; }
@@ -238,6 +258,29 @@ if [[ "$scalar" == float ]]; then
   log "$target: comparing (float target vs host double: |dr| <= $R_TOL_FLOAT Nm, |dv| <= $V_TOL_FLOAT rad/s)"
   "$fw/momenta-firmware-compare" --reference "$run/host-double.txt" --target "$run/target.1.txt" \
     --r-tol "$R_TOL_FLOAT" --v-tol "$V_TOL_FLOAT" "${compare_mode[@]}" >&2 || status=1
+elif [[ "$scalar" == q31_32 ]]; then
+  # The stated worst-case error of the Q31.32 cycle per cycle and joint (momenta-firmware-budget,
+  # fixed_point_budget.cpp: input quantisation, 0.5 LSB per operation through the generator's
+  # expression graph and the stages, the observer's and the residual's growth over the run,
+  # along the double run's trajectory), not a measured figure.
+  "$fw/momenta-firmware-host-double" >"$run/host-double.txt" || { log "host double reference exited non-zero"; status=1; }
+  budget_robot=()
+  if [[ -n "$urdf" ]]; then
+    budget_robot=(--urdf "$urdf" --root "$urdf_root" --tip "$urdf_tip")
+    [[ -n "$urdf_config" ]] && budget_robot+=(--config "$urdf_config")
+    for l in "${urdf_locks[@]+"${urdf_locks[@]}"}"; do budget_robot+=(--lock "$l"); done
+  else
+    default_robot="$(sed -n 's/^MOMENTA_DEFAULT_ROBOT:[A-Z]*=//p' "$host_build/CMakeCache.txt")"
+    read -r _ b_urdf b_root b_tip b_config _ < <(awk -v id="$default_robot" '$1 == id' "$ROOT/robots/shipped.txt")
+    [[ -n "${b_urdf:-}" ]] || die "robots/shipped.txt has no row for the default robot '$default_robot'"
+    budget_robot=(--urdf "$ROOT/robots/$b_urdf" --root "$b_root" --tip "$b_tip")
+    [[ "$b_config" != "-" ]] && budget_robot+=(--config "$ROOT/robots/$b_config")
+  fi
+  log "$target: error budget of the Q31.32 cycle against the double run (momenta-firmware-budget)"
+  "$fw/momenta-firmware-budget" "${budget_robot[@]}" --reference "$run/host-double.txt" --out "$run/bounds.txt" >&2 || status=1
+  log "$target: comparing (Q31.32 target vs host double within the stated error budget, per cycle and joint)"
+  "$fw/momenta-firmware-compare" --reference "$run/host-double.txt" --target "$run/target.1.txt" \
+    --bounds "$run/bounds.txt" >&2 || status=1
 fi
 if ! cmp -s "$run/target.1.txt" "$run/target.2.txt"; then
   log "$target: FAIL: the two runs printed different records"; status=1
@@ -263,7 +306,7 @@ else
     log "$target: FAIL: instruction counts differ between two runs of the same image"; status=1
   fi
   stats() { sort -n | awk '{v[NR] = $1} END {if (NR) printf "min %d / median %d / max %d over %d cycles", v[1], v[int((NR + 1) / 2)], v[NR], NR}'; }
-  log "$target: instructions per control cycle: $(awk '$1 != "total" {print $2}' "$run/insn.1.txt" | stats) (identical in both runs)"
+  log "$target: instructions per control cycle: $(awk '$1 != "total" {print $2}' "$run/insn.1.txt" | stats) ($( ((once)) && echo "one run: --once" || echo "identical in both runs"))"
   log "$target:   distinct counts (cycles x instructions): $(awk '$1 != "total" {print $2}' "$run/insn.1.txt" | sort -n | uniq -c | awk '{printf "%s%dx%d", (NR > 1 ? ", " : ""), $1, $2}')"
   # By detector state (level of the C record): the pipeline's arithmetic is the same every
   # cycle; what differs is the detector's state-dependent logic (README.md "Determinism").
