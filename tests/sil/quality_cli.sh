@@ -39,6 +39,37 @@ for r in q["records"]:
     for run in r["runs"]:
         # the runner's contact episode is on the drawn link (Panda: primitives are on body links)
         assert run["true_link"] == r["draw"]["link"], (r["draw"]["index"], run["true_link"])
+# body regions: every draw names one; the impact force is recomputed here from the record's
+# v and m_R with ISO/TS 15066 Tables A.2/A.3 (m_H kg, K_H N/mm, quasi-static F N, p N/cm^2,
+# transient factor; typed from the standard, not read from the code) and the pass rate per
+# region and overall recounted from the records
+iso = {"skull_forehead": (4.4, 150, 130, 110, 0), "face": (4.4, 75, 65, 110, 0), "neck": (1.2, 50, 150, 140, 2),
+       "back_shoulders": (40, 35, 210, 160, 2), "chest": (40, 25, 140, 120, 2), "abdomen": (40, 10, 110, 140, 2),
+       "pelvis": (40, 25, 180, 210, 2), "upper_arm_elbow": (3, 30, 150, 190, 2),
+       "lower_arm_wrist": (2, 40, 160, 180, 2), "hand_finger": (0.6, 75, 140, 190, 2),
+       "thigh_knee": (75, 50, 220, 220, 2), "lower_leg": (75, 60, 130, 210, 2)}
+count = {}
+for r in q["records"]:
+    d = r["draw"]
+    mH, K, F, P, fac = iso[d["region"]]
+    v, mR = d["impact_speed_m_s"], d["robot_effective_mass_kg"]
+    assert v >= 0 and mR >= 0, d["index"]
+    # m_R = 0 is written when J_p^T d = 0 (the joints cannot move the point along d: then v = 0)
+    f = v * (K * 1e3 / (1 / mR + 1 / mH)) ** 0.5 if mR > 0 else 0.0
+    assert abs(f - d["impact_force_N"]) <= 1e-9 * max(1, f), (d["index"], f, d["impact_force_N"])
+    ok = v == 0 or (fac > 0 and f <= fac * F and f <= fac * P)  # 1 cm^2
+    assert ok == d["impact_within_limits"], d["index"]
+    for key in (d["region"], "all"):
+        c = count.setdefault(key, [0, 0, 0])
+        c[0] += 1; c[1] += v > 0; c[2] += v > 0 and ok
+regs = {g["region"]: g for g in q["body_regions"]}
+assert set(regs) == set(count), (sorted(regs), sorted(count))
+for key, (n, imp, within) in count.items():
+    g = regs[key]
+    assert (g["draws"], g["impacts"], g["impacts_within_limits"]) == (n, imp, within), key
+    assert abs(g["iso_pass_rate"] - (n - imp + within) / n) < 1e-12, key
+md = open(f"{w}/report/quality.md").read()
+assert "| **all** | 8 |" in md, "quality.md: no ISO pass-rate row"
 print("quality outputs well-formed")
 PY
 # bad input: exit 2, nothing written

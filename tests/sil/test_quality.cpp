@@ -181,7 +181,7 @@ TEST(QualityMerge, RefusesDuplicatesAndForeignShards) {
   QualityShard bad;
   CHECK_FALSE(parse_quality_shard("{\"format\": \"something else\"}", "x.json", bad, error));
   CHECK(error.find("x.json") != std::string::npos);
-  CHECK_FALSE(parse_quality_shard("{\"format\": \"momenta-quality-shard/2\"}", "y.json", bad, error));
+  CHECK_FALSE(parse_quality_shard("{\"format\": \"momenta-quality-shard/3\"}", "y.json", bad, error));
   CHECK(error.find("runs_total") != std::string::npos);
 }
 
@@ -196,4 +196,111 @@ TEST(QualityMerge, PoissonUpperBoundMatchesClosedForms) {
   const double l1000 = poisson_upper95(1000, 1.0);
   CHECK(l1000 > 1000.0 + 1.645 * std::sqrt(1000.0));
   CHECK(l1000 < 1000.0 + 1.645 * std::sqrt(1000.0) + 2.0);
+}
+
+// ISO/TS 15066 Annex A transient impact. Expected values worked out by hand from the
+// standard's figures (Table A.3: hand/fingers m_H = 0.6 kg; Table A.2: K_H = 75 N/mm,
+// quasi-static 140 N and 190 N/cm^2 for the back of the hand, transient = 2x; face: no
+// transient contact permitted) and the energy balance 1/2 mu v^2 = 1/2 F^2 / K_H.
+TEST(QualityMerge, AnnexAImpactFollowsTheEnergyBalanceAndTheTransientLimits) {
+  RegionImpact i;
+  std::string error;
+  // m_R = 2 kg, v = 0.5 m/s: mu = 1/(1/2 + 1/0.6) = 6/13 kg, F = 0.5 sqrt(6/13 * 75000) = 93.026 N
+  CHECK_TEXT(annex_a_impact("hand_finger", 2.0, 0.5, 1.0, i, error), error.c_str());
+  const double mu = 1.0 / (1.0 / 2.0 + 1.0 / 0.6);
+  DOUBLES_EQUAL(0.5 * mu * 0.25, 0.5 * i.force_N * i.force_N / 75000.0, 1e-9);  // energy stored = kinetic
+  DOUBLES_EQUAL(93.026, i.force_N, 1e-3);
+  DOUBLES_EQUAL(280.0, i.limit_force_N, 1e-12);            // 2 x 140 N
+  DOUBLES_EQUAL(380.0, i.limit_pressure_N_per_cm2, 1e-12);  // 2 x 190 N/cm^2
+  CHECK(i.within_limits);
+  // v = 2 m/s: F = 372.1 N > 280 N
+  CHECK(annex_a_impact("hand_finger", 2.0, 2.0, 1.0, i, error));
+  CHECK_FALSE(i.within_limits);
+  // pressure alone: v = 0.52 m/s on 0.25 cm^2: F = 96.75 N (< 280) but 387 N/cm^2 > 380
+  CHECK(annex_a_impact("hand_finger", 2.0, 0.52, 0.25, i, error));
+  CHECK(i.force_N < 280.0);
+  CHECK(i.pressure_N_per_cm2 > 380.0);
+  CHECK_FALSE(i.within_limits);
+  // face: any transient contact fails; no motion towards it: no impact, passes
+  CHECK(annex_a_impact("face", 2.0, 0.01, 1.0, i, error));
+  CHECK_FALSE(i.within_limits);
+  CHECK(annex_a_impact("face", 2.0, 0.0, 1.0, i, error));
+  CHECK(i.within_limits);
+  DOUBLES_EQUAL(0.0, i.force_N, 0.0);
+  // bad input: a clear error, no verdict
+  CHECK_FALSE(annex_a_impact("elbow_of_nowhere", 2.0, 0.5, 1.0, i, error));
+  CHECK(error.find("elbow_of_nowhere") != std::string::npos);
+  CHECK_FALSE(annex_a_impact("chest", -1.0, 0.5, 1.0, i, error));
+}
+
+namespace {
+QualityRecord region_record(int index, const char* region, double v, bool within, bool scripted_within) {
+  QualityRecord r = record(index, 20.0, 2.0, 10.0, false, run(O, true, 10, false, 0, 3600, true, 20, 0),
+                           run(N, true, 12, false, 0, 3600, true, 22, 0));
+  r.draw.region = region;
+  r.draw.impact.speed_m_s = v;
+  r.draw.impact.force_N = v * 100.0;  // any positive figure for an impact; the verdict is the flag
+  r.draw.impact.limit_force_N = std::string(region) == "face" ? 0.0 : 280.0;
+  r.draw.impact.within_limits = within;
+  r.runs[0].scripted_within_region_limits = scripted_within;
+  r.runs[1].scripted_within_region_limits = !scripted_within;  // the ND run must not be counted
+  return r;
+}
+}  // namespace
+
+// Hand-made runs with known ISO verdicts, as two shards through the file format:
+//   draw region       impact  within | scripted (observer) within
+//   0    hand_finger  yes     yes    | yes
+//   1    hand_finger  yes     no     | no
+//   2    face         yes     no     | no
+//   3    chest        no (v=0) -     | yes
+//   4    chest        yes     yes    | yes
+// per region: face 1 draw, 1 impact, 0 within -> 0 %; chest 2, 1, 1 -> 100 % (no impact
+// passes); hand 2, 2, 1 -> 50 %; all: 5 draws, 4 impacts, 2 within -> (5 - 4 + 2)/5 = 60 %.
+TEST(QualityMerge, IsoPassRatePerRegionFromHandMadeRuns) {
+  std::vector<QualityShard> pair = {
+      shard(0, {region_record(0, "hand_finger", 0.5, true, true), region_record(2, "face", 0.2, false, false),
+                region_record(4, "chest", 0.3, true, true)}),
+      shard(1, {region_record(1, "hand_finger", 2.0, false, false), region_record(3, "chest", 0.0, true, true)})};
+  for (QualityShard& s : pair) s.runs_total = 5;
+  QualityShard merged;
+  std::string error;
+  CHECK_TEXT(merge_quality_shards(through_files(pair), merged, error), error.c_str());
+  const QualityAggregate a = aggregate_quality(merged);
+  LONGS_EQUAL(4, a.regions.size());  // body_regions.h order, drawn regions only, then "all"
+  STRCMP_EQUAL("face", a.regions[0].region.c_str());
+  STRCMP_EQUAL("chest", a.regions[1].region.c_str());
+  STRCMP_EQUAL("hand_finger", a.regions[2].region.c_str());
+  STRCMP_EQUAL("all", a.regions[3].region.c_str());
+  const RegionAggregate &face = a.regions[0], &chest = a.regions[1], &hand = a.regions[2], &all = a.regions[3];
+  LONGS_EQUAL(1, face.draws);
+  LONGS_EQUAL(1, face.impacts);
+  LONGS_EQUAL(0, face.impacts_within);
+  DOUBLES_EQUAL(0.0, face.pass_rate(), 1e-12);
+  CHECK(std::isinf(face.max_impact_ratio));  // transient contact with the face is not permitted
+  LONGS_EQUAL(2, chest.draws);
+  LONGS_EQUAL(1, chest.impacts);
+  DOUBLES_EQUAL(1.0, chest.pass_rate(), 1e-12);
+  LONGS_EQUAL(2, chest.scripted_within);
+  LONGS_EQUAL(2, hand.draws);
+  LONGS_EQUAL(1, hand.impacts_within);
+  DOUBLES_EQUAL(0.5, hand.pass_rate(), 1e-12);
+  LONGS_EQUAL(1, hand.scripted_within);  // observer runs only
+  DOUBLES_EQUAL(200.0 / 280.0, hand.max_impact_ratio, 1e-12);
+  LONGS_EQUAL(5, all.draws);
+  LONGS_EQUAL(4, all.impacts);
+  LONGS_EQUAL(2, all.impacts_within);
+  DOUBLES_EQUAL(0.6, all.pass_rate(), 1e-12);
+  LONGS_EQUAL(3, all.scripted_within);
+  // the markdown table carries the overall rate
+  CHECK(quality_markdown(merged, a).find("| **all** | 5 | 4 | 2/4 | 60.0 % | 3/5 |") != std::string::npos);
+  // a shard naming a region that does not exist is refused with where and why
+  std::string text = quality_shard_json(pair[0]);
+  const std::size_t at = text.find("\"hand_finger\"");
+  CHECK(at != std::string::npos);
+  text.replace(at, 13, "\"tentacle\"");
+  QualityShard bad;
+  CHECK_FALSE(parse_quality_shard(text, "z.json", bad, error));
+  CHECK(error.find("z.json") != std::string::npos);
+  CHECK(error.find("tentacle") != std::string::npos);
 }

@@ -23,6 +23,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -186,6 +187,37 @@ bool make_draw(const Scenario& base, int k, unsigned long long master, QualityDr
   typename Robot::template Jacobian<double> J;
   Robot::point_jacobian(body, x_body, q, J);
   const V tau = J.template topRows<3>().transpose() * (d.magnitude_N * d_root);
+  // body-region family: its own stream, so the draws above do not change with it
+  {
+    Rng rr(d.seed ^ 0xC2B2AE3D27D4EB4FULL);
+    d.region = sil::kBodyRegions[static_cast<std::size_t>(rr.index(sil::kBodyRegionCount))].name;
+    // reference joint velocity at t0 (d/dt of sinusoid_at; periods already / speed factor);
+    // other paths: taken at rest (no impact)
+    V qd = V::Zero();
+    if (t.type == "joint_sinusoid") {
+      for (int j = 0; j < Robot::kDof; ++j) {
+        const auto jj = static_cast<std::size_t>(j);
+        const double w = 2.0 * kPi / t.period_s[jj];
+        qd(j) = t.amplitude_rad[jj] * w * std::cos(w * d.t0_s + t.phase_rad[jj]);
+      }
+    }
+    const Eigen::Vector3d v_point = J.template topRows<3>() * qd;
+    // d_root pushes into the robot's surface: the region lies on the outside, at -d_root;
+    // the robot approaches it with the velocity component along -d_root
+    const double v_n = std::max(0.0, -v_point.dot(d_root));
+    // effective mass of the robot at the point along d (Khatib): 1 / (u^T J_p M^-1 J_p^T u)
+    typename Robot::template Matrix<double> M;
+    Robot::mass_matrix(q, M);
+    const Eigen::Matrix<double, Robot::kDof, 1> Ju = J.template topRows<3>().transpose() * d_root;
+    const double inv_m = Ju.dot(M.ldlt().solve(Ju));
+    // J_p^T d = 0: the joints cannot move the point along d (then v_n = 0 too); written as 0
+    const double m_R = inv_m > 0.0 ? 1.0 / inv_m : 0.0;
+    std::string why;
+    if (!annex_a_impact(d.region, m_R, v_n, 1.0, d.impact, why)) {
+      error = "draw " + std::to_string(k) + ": " + why;
+      return false;
+    }
+  }
   const double K = base.detector.residual_gain_per_s;
   const double reach = 1.0 - std::exp(-K * d.duration_s);
   d.visibility = 0.0;
@@ -203,6 +235,37 @@ bool make_draw(const Scenario& base, int k, unsigned long long master, QualityDr
 }
 
 }  // namespace
+
+bool annex_a_impact(const std::string& region, double robot_effective_mass_kg, double speed_m_s,
+                    double contact_area_cm2, RegionImpact& out, std::string& error) {
+  out = RegionImpact{};
+  sil::BodyRegion r = sil::BodyRegion::kHandFinger;
+  if (!sil::body_region_from_name(region.c_str(), r)) {
+    error = "body region '" + region + "' is not one of body_regions.h";
+    return false;
+  }
+  if (!std::isfinite(robot_effective_mass_kg) || robot_effective_mass_kg < 0.0 || !std::isfinite(speed_m_s) ||
+      speed_m_s < 0.0 || !(contact_area_cm2 > 0.0)) {
+    error = "body region impact: effective mass and speed must be finite and >= 0, area > 0";
+    return false;
+  }
+  const sil::BodyRegionData& b = sil::body_region_data(r);
+  out.speed_m_s = speed_m_s;
+  out.robot_effective_mass_kg = robot_effective_mass_kg;
+  // mu = (1/m_R + 1/m_H)^-1 (m_R = 0: a massless part stores no energy)
+  const double mu = robot_effective_mass_kg > 0.0
+                        ? 1.0 / (1.0 / robot_effective_mass_kg + 1.0 / b.effective_mass_kg)
+                        : 0.0;
+  out.force_N = speed_m_s * std::sqrt(mu * b.spring_N_per_mm * 1e3);  // K_H in N/m
+  out.pressure_N_per_cm2 = out.force_N / contact_area_cm2;
+  sil::BodyRegionMonitor mon;
+  mon.reset(r, contact_area_cm2);
+  mon.sample(0.0, out.force_N);  // the peak, at the start of the event: transient phase
+  out.limit_force_N = mon.verdict().limit_force_transient_N;
+  out.limit_pressure_N_per_cm2 = mon.verdict().limit_pressure_transient_N_per_cm2;
+  out.within_limits = mon.verdict().within_limits;
+  return true;
+}
 
 PlantDraw draw_plant(unsigned long long seed, bool sinusoid) {
   Rng rng(seed);
@@ -332,7 +395,15 @@ json draw_json(const QualityDraw& d) {
               {"noise_counts", d.noise_counts},
               {"sensor_seed", d.sensor_seed},
               {"visibility", d.visibility},
-              {"min_delay_ms", d.min_delay_ms}};
+              {"min_delay_ms", d.min_delay_ms},
+              {"region", d.region},
+              {"impact_speed_m_s", d.impact.speed_m_s},
+              {"robot_effective_mass_kg", d.impact.robot_effective_mass_kg},
+              {"impact_force_N", d.impact.force_N},
+              {"impact_pressure_N_per_cm2", d.impact.pressure_N_per_cm2},
+              {"impact_limit_force_N", d.impact.limit_force_N},
+              {"impact_limit_pressure_N_per_cm2", d.impact.limit_pressure_N_per_cm2},
+              {"impact_within_limits", d.impact.within_limits}};
 }
 
 json run_json(const QualityRun& r) {
@@ -349,7 +420,8 @@ json run_json(const QualityRun& r) {
               {"sigma_detected", r.sigma_detected},
               {"sigma_delay_ms", r.sigma_delay_ms},
               {"sigma_false_positives", r.sigma_false_positives},
-              {"wall_time_s", r.wall_time_s}};
+              {"wall_time_s", r.wall_time_s},
+              {"scripted_within_region_limits", r.scripted_within_region_limits}};
 }
 
 // JSON readers for the shard file: every key required, a clear error naming it.
@@ -466,6 +538,17 @@ bool run_quality_shard(const QualityOptions& o, QualityShard& out, std::string& 
         q.false_isolation = e.false_isolation;
         q.peak_force_N = e.peak_force_N;
       }
+      {
+        sil::BodyRegion br = sil::BodyRegion::kHandFinger;
+        if (!sil::body_region_from_name(rec.draw.region.c_str(), br)) {
+          error = "draw " + std::to_string(k) + ": body region " + rec.draw.region + " unknown";
+          return false;
+        }
+        sil::BodyRegionMonitor mon;
+        mon.reset(br, 1.0);
+        mon.sample(0.0, q.peak_force_N);
+        q.scripted_within_region_limits = mon.verdict().within_limits;
+      }
       q.false_positives = r.false_positives;
       q.collision_free_s = r.collision_free_s;
       q.sigma_detected = sigma.detected();
@@ -486,7 +569,7 @@ bool run_quality_shard(const QualityOptions& o, QualityShard& out, std::string& 
 
 std::string quality_shard_json(const QualityShard& s) {
   json j;
-  j["format"] = "momenta-quality-shard/2";
+  j["format"] = "momenta-quality-shard/3";
   j["runs_total"] = s.runs_total;
   j["shard_index"] = s.shard_index;
   j["shard_count"] = s.shard_count;
@@ -511,7 +594,7 @@ bool parse_quality_shard(const std::string& text, const std::string& where, Qual
   out = QualityShard{};
   try {
     const nlohmann::json j = nlohmann::json::parse(text);
-    if (need<std::string>(j, "format", where) != "momenta-quality-shard/2") {
+    if (need<std::string>(j, "format", where) != "momenta-quality-shard/3") {
       error = where + ": not a quality shard file (format)";
       return false;
     }
@@ -543,6 +626,19 @@ bool parse_quality_shard(const std::string& text, const std::string& where, Qual
       r.draw.sensor_seed = need<unsigned>(d, "sensor_seed", w);
       r.draw.visibility = need<double>(d, "visibility", w);
       r.draw.min_delay_ms = need<double>(d, "min_delay_ms", w);
+      r.draw.region = need<std::string>(d, "region", w);
+      {
+        sil::BodyRegion br = sil::BodyRegion::kHandFinger;
+        if (!sil::body_region_from_name(r.draw.region.c_str(), br))
+          throw std::runtime_error(w + ": 'region' " + r.draw.region + " is not a body region");
+      }
+      r.draw.impact.speed_m_s = need<double>(d, "impact_speed_m_s", w);
+      r.draw.impact.robot_effective_mass_kg = need<double>(d, "robot_effective_mass_kg", w);
+      r.draw.impact.force_N = need<double>(d, "impact_force_N", w);
+      r.draw.impact.pressure_N_per_cm2 = need<double>(d, "impact_pressure_N_per_cm2", w);
+      r.draw.impact.limit_force_N = need<double>(d, "impact_limit_force_N", w);
+      r.draw.impact.limit_pressure_N_per_cm2 = need<double>(d, "impact_limit_pressure_N_per_cm2", w);
+      r.draw.impact.within_limits = need<bool>(d, "impact_within_limits", w);
       for (const nlohmann::json& x : recs[i].at("runs")) {
         QualityRun q;
         q.estimator = need<std::string>(x, "estimator", w);
@@ -559,6 +655,7 @@ bool parse_quality_shard(const std::string& text, const std::string& where, Qual
         q.sigma_delay_ms = need<double>(x, "sigma_delay_ms", w);
         q.sigma_false_positives = need<int>(x, "sigma_false_positives", w);
         q.wall_time_s = need<double>(x, "wall_time_s", w);
+        q.scripted_within_region_limits = need<bool>(x, "scripted_within_region_limits", w);
         r.runs.push_back(q);
       }
       out.records.push_back(r);
@@ -682,6 +779,32 @@ QualityAggregate aggregate_quality(const QualityShard& s) {
       a.detectors.push_back(d);
     }
   }
+  // ISO/TS 15066 pass rate per body region (the Annex A impact of each draw) and overall
+  RegionAggregate all;
+  all.region = "all";
+  for (const auto& b : sil::kBodyRegions) {
+    RegionAggregate g;
+    g.region = b.name;
+    for (const QualityRecord& r : s.records) {
+      if (r.draw.region != g.region) continue;
+      for (RegionAggregate* x : {&g, &all}) {
+        ++x->draws;
+        const bool impact = r.draw.impact.speed_m_s > 0.0 && r.draw.impact.force_N > 0.0;
+        x->impacts += impact ? 1 : 0;
+        x->impacts_within += impact && r.draw.impact.within_limits ? 1 : 0;
+        for (const QualityRun& q : r.runs) {
+          if (q.estimator == "observer") x->scripted_within += q.scripted_within_region_limits ? 1 : 0;
+        }
+        x->max_impact_force_N = std::max(x->max_impact_force_N, r.draw.impact.force_N);
+        const double ratio = r.draw.impact.limit_force_N > 0.0
+                                 ? r.draw.impact.force_N / r.draw.impact.limit_force_N
+                                 : (impact ? std::numeric_limits<double>::infinity() : 0.0);
+        x->max_impact_ratio = std::max(x->max_impact_ratio, ratio);
+      }
+    }
+    if (g.draws > 0) a.regions.push_back(g);
+  }
+  a.regions.push_back(all);
   return a;
 }
 
@@ -730,6 +853,19 @@ std::string quality_json(const QualityShard& s, const QualityAggregate& a) {
   }
   j["detectors"] = dets;
   j["missed_visible_draws_momentum_observer"] = a.missed_visible;
+  json regs = json::array();
+  for (const RegionAggregate& g : a.regions) {
+    regs.push_back(json{{"region", g.region},
+                        {"draws", g.draws},
+                        {"impacts", g.impacts},
+                        {"impacts_within_limits", g.impacts_within},
+                        {"iso_pass_rate", g.draws > 0 ? json(g.pass_rate()) : json(nullptr)},
+                        {"scripted_within_limits_observer", g.scripted_within},
+                        {"max_impact_force_N", g.max_impact_force_N},
+                        {"max_impact_over_transient_limit",
+                         std::isfinite(g.max_impact_ratio) ? json(g.max_impact_ratio) : json("not permitted")}});
+  }
+  j["body_regions"] = regs;
   json recs = json::parse(quality_shard_json(s))["records"];
   j["records"] = recs;
   return j.dump(1) + "\n";
@@ -760,6 +896,24 @@ std::string quality_markdown(const QualityShard& s, const QualityAggregate& a) {
        "threshold over the isolation window; a force on link k loads no joint beyond k); 'false isolations' is the "
        "runner's (isolated != the isolable link, != the touched link when nothing is isolable), the next column "
        "counts isolated != isolable link over the detections that have one.\n\n";
+  m << "ISO/TS 15066 body regions (an extra family next to the scripted pulses, which the columns above keep): "
+       "each draw also strikes a body region (uniform over body_regions.h's 12, own seed stream) at its point and "
+       "direction with the reference motion at t0; the peak is the Annex A free-impact model F = v sqrt(mu K_H), "
+       "mu = (1/m_R + 1/m_H)^-1 (m_R: robot effective mass at the point along the direction, m_H, K_H: Tables A.3 / "
+       "A.2), pressure F / 1 cm^2 (sharp-edge worst case), against the region's transient limits (2x the "
+       "quasi-static values of Table A.2; skull/forehead and face: no transient contact permitted). A draw whose "
+       "point moves away from the region has no impact and passes. The quasi-static (clamping) phase is not "
+       "drawn. 'scripted pulse within': the observer run's scripted peak force against the same limits.\n\n";
+  m << "| region | draws | impacts | impacts within limits | ISO pass rate | scripted pulse within | max impact [N] | "
+       "max impact / transient limit |\n|---|---|---|---|---|---|---|---|\n";
+  for (const RegionAggregate& g : a.regions) {
+    m << "| " << (g.region == "all" ? std::string("**all**") : g.region) << " | " << g.draws << " | " << g.impacts
+      << " | " << g.impacts_within << "/" << g.impacts << " | "
+      << (g.draws > 0 ? fmt(100.0 * g.pass_rate(), "%.1f") + " %" : std::string("-")) << " | " << g.scripted_within
+      << "/" << g.draws << " | " << fmt(g.max_impact_force_N) << " | "
+      << (std::isfinite(g.max_impact_ratio) ? fmt(g.max_impact_ratio) : std::string("not permitted")) << " |\n";
+  }
+  m << "\n";
   m << "Detection rate vs force magnitude:\n\n| force [N] |";
   for (const DetectorAggregate& d : a.detectors) m << " " << d.name << " |";
   m << "\n|---|";

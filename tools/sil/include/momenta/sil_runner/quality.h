@@ -40,6 +40,26 @@ PlantDraw draw_plant(unsigned long long seed, bool sinusoid);
 // Applies it to a scenario (plant block, sensors, motion speed). The truth block goes here.
 void apply_plant_draw(Scenario& s, const PlantDraw& p);
 
+// ISO/TS 15066 Annex A transient impact of a robot part of effective mass m_R moving at
+// speed v (>= 0, towards the region) into a free body region of effective mass m_H behind
+// the tissue spring K_H (Table A.2/A.3 values in body_regions.h): the kinetic energy of the
+// relative motion 1/2 mu v^2, mu = (1/m_R + 1/m_H)^-1, is stored in the spring at the peak,
+// 1/2 F^2 / K_H, so F = v sqrt(mu K_H) (Annex A, eq. A.1-A.3 in form). Pressure = F / area
+// (1 cm^2: the sharp-edge worst case, body_regions.h). The verdict is the region's transient
+// limits (2x quasi-static; transient contact with skull/forehead/face not permitted) through
+// sil::BodyRegionMonitor. v = 0: no impact, nothing to judge (passes, counted apart).
+struct RegionImpact {
+  double speed_m_s = 0.0;
+  double robot_effective_mass_kg = 0.0;
+  double force_N = 0.0;
+  double pressure_N_per_cm2 = 0.0;
+  double limit_force_N = 0.0, limit_pressure_N_per_cm2 = 0.0;  // transient limits
+  bool within_limits = true;
+};
+// false + error when the region name is unknown or m_R / v are not finite and >= 0.
+bool annex_a_impact(const std::string& region, double robot_effective_mass_kg, double speed_m_s,
+                    double contact_area_cm2, RegionImpact& out, std::string& error);
+
 struct QualityDraw {
   int index = 0;
   unsigned long long seed = 0;
@@ -55,6 +75,14 @@ struct QualityDraw {
   // threshold), and the step's minimum delay (-1: no joint over its threshold)
   double visibility = 0.0;
   double min_delay_ms = -1.0;
+  // Body-region family (drawn on a stream of its own, seed ^ kRegionStream, so the draws
+  // above are those of the report without regions): an ISO/TS 15066 body region
+  // (platform/sil body_regions.h, uniform over the 12 regions) struck at the drawn point and
+  // direction by the reference motion at t0. The contact is the Annex A model (a free region:
+  // transient impact, see annex_a_impact): robot effective mass at the point along the
+  // direction, relative speed = the point's reference velocity towards the region.
+  std::string region = "hand_finger";
+  RegionImpact impact;
 };
 
 struct QualityRun {  // one estimator on one draw
@@ -73,6 +101,10 @@ struct QualityRun {  // one estimator on one draw
   double sigma_delay_ms = -1.0;
   int sigma_false_positives = 0;
   double wall_time_s = 0.0;
+  // The run's scripted pulse (peak_force_N, all of it inside the 0.5 s transient window:
+  // pulses are <= 0.4 s) against the draw's region limits, 1 cm^2 (the scripted force is not
+  // a human; this is the stated comparison next to the Annex A impact of the draw).
+  bool scripted_within_region_limits = true;
 };
 
 struct QualityRecord {
@@ -125,7 +157,17 @@ struct DetectorAggregate {
   int fp_friction = 0, fp_no_friction = 0;
   double free_h_friction = 0.0, free_h_no_friction = 0.0;
 };
+// Per body region (and "all"): draws, of them impacts (v > 0), impacts within the transient
+// limits (ISO pass rate = (draws - impacts + impacts_within) / draws: a draw without impact
+// passes), the scripted pulses of the observer run within the same limits, worst impact force.
+struct RegionAggregate {
+  std::string region;
+  int draws = 0, impacts = 0, impacts_within = 0, scripted_within = 0;
+  double max_impact_force_N = 0.0, max_impact_ratio = 0.0;  // max F / transient force limit (0 limit: inf)
+  double pass_rate() const { return draws > 0 ? static_cast<double>(draws - impacts + impacts_within) / draws : -1.0; }
+};
 struct QualityAggregate {
+  std::vector<RegionAggregate> regions;  // body_regions.h order, only regions drawn; "all" last
   int draws = 0, runs_total = 0;
   std::vector<double> force_bin_edges_N, delay_bin_edges_ms;
   std::vector<DetectorAggregate> detectors;
