@@ -10,7 +10,8 @@ rm -rf "$work"
 mkdir -p "$work"
 "$sil" quality --runs 8 --shard 0/2 --base "$base" --out "$work/shards" >/dev/null
 "$sil" quality --runs 8 --shard 1/2 --base "$base" --out "$work/shards" >/dev/null
-"$sil" quality --merge "$work/shards" --out "$work/report" >/dev/null
+"$sil" quality --merge "$work/shards" --out "$work/report" >"$work/merge.out"
+grep -q "^| \*\*all\*\* | 8 |" "$work/merge.out" || { echo "merge output: no ISO pass-rate headline row"; exit 1; }
 for f in quality.json quality.md detection_rate_vs_force.png delay_histogram.png; do
   [[ -s "$work/report/$f" ]] || { echo "missing or empty: $work/report/$f"; exit 1; }
 done

@@ -1178,8 +1178,16 @@ int quality_main(int argc, char** argv) {
   std::string md = quality_markdown(report, a);
   // the headline table: the first table of the report
   const std::size_t end = md.find("\nvisible:");
-  std::printf("%s\nreport: %s/quality.md, %s/quality.json, plots %s/*.png\n", md.substr(0, end).c_str(),
-              o.out_dir.c_str(), o.out_dir.c_str(), o.out_dir.c_str());
+  // and the ISO/TS 15066 headline: the region table's header and its "all" row
+  std::string iso;
+  const std::size_t h = md.find("| region |"), all = md.find("| **all** |");
+  if (h != std::string::npos && all != std::string::npos) {
+    const std::size_t h_end = md.find('\n', md.find('\n', h) + 1), all_end = md.find('\n', all);
+    iso = "\nISO/TS 15066 body-region family (Annex A impacts; per region in quality.md):\n" +
+          md.substr(h, h_end + 1 - h) + md.substr(all, all_end + 1 - all);
+  }
+  std::printf("%s%s\nreport: %s/quality.md, %s/quality.json, plots %s/*.png\n", md.substr(0, end).c_str(),
+              iso.c_str(), o.out_dir.c_str(), o.out_dir.c_str(), o.out_dir.c_str());
   return 0;
 }
 
