@@ -63,16 +63,16 @@ inline MessageCase<can::JointState> joint_state_case(int joint) {
   c.dbc_name = "JointState" + std::to_string(joint);
   c.prototype.joint = joint;
   c.fields = {
-      {"q_rad", layout::kJointStateQ, [](can::JointState& m, double v) { m.q_rad = v; },
+      {"q_rad", layout::JointState::q_rad, [](can::JointState& m, double v) { m.q_rad = v; },
        [](const can::JointState& m) { return m.q_rad; }},
-      {"qd_rad_s", layout::kJointStateQd, [](can::JointState& m, double v) { m.qd_rad_s = v; },
+      {"qd_rad_s", layout::JointState::qd_rad_s, [](can::JointState& m, double v) { m.qd_rad_s = v; },
        [](const can::JointState& m) { return m.qd_rad_s; }},
-      {"effort", layout::kJointStateEffort, [](can::JointState& m, double v) { m.effort = v; },
+      {"effort", layout::JointState::effort, [](can::JointState& m, double v) { m.effort = v; },
        [](const can::JointState& m) { return m.effort; }},
-      {"effort_kind", layout::kJointStateEffortKind,
+      {"effort_kind", layout::JointState::effort_kind,
        [](can::JointState& m, double v) { m.effort_kind = static_cast<can::EffortKind>(to_int<int>(v)); },
        [](const can::JointState& m) { return static_cast<double>(m.effort_kind); }},
-      {"sequence", layout::kJointStateSequence,
+      {"sequence", layout::JointState::sequence,
        [](can::JointState& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
        [](const can::JointState& m) { return static_cast<double>(m.sequence); }},
   };
@@ -84,14 +84,14 @@ inline MessageCase<can::JointCommand> joint_command_case(int joint) {
   c.dbc_name = "JointCommand" + std::to_string(joint);
   c.prototype.joint = joint;
   c.fields = {
-      {"tau_Nm", layout::kJointCommandTau, [](can::JointCommand& m, double v) { m.tau_Nm = v; },
+      {"tau_Nm", layout::JointCommand::tau_Nm, [](can::JointCommand& m, double v) { m.tau_Nm = v; },
        [](const can::JointCommand& m) { return m.tau_Nm; }},
-      {"q_ref_rad", layout::kJointCommandQRef, [](can::JointCommand& m, double v) { m.q_ref_rad = v; },
+      {"q_ref_rad", layout::JointCommand::q_ref_rad, [](can::JointCommand& m, double v) { m.q_ref_rad = v; },
        [](const can::JointCommand& m) { return m.q_ref_rad; }},
-      {"mode", layout::kJointCommandMode,
+      {"mode", layout::JointCommand::mode,
        [](can::JointCommand& m, double v) { m.mode = static_cast<can::DriveMode>(to_int<int>(v)); },
        [](const can::JointCommand& m) { return static_cast<double>(m.mode); }},
-      {"sequence", layout::kJointCommandSequence,
+      {"sequence", layout::JointCommand::sequence,
        [](can::JointCommand& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
        [](const can::JointCommand& m) { return static_cast<double>(m.sequence); }},
   };
@@ -104,25 +104,24 @@ inline MessageCase<can::JointStatesFd> joint_states_fd_case() {
   MessageCase<M> c;
   c.dbc_name = "JointStatesFd";
   c.fields = {
-      {"sequence", layout::kJointStatesSequence, [](M& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
+      {"sequence", layout::JointStatesFd::sequence, [](M& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
        [](const M& m) { return static_cast<double>(m.sequence); }},
-      {"joint_count", layout::kJointStatesCount, [](M& m, double v) { m.joint_count = to_int<int>(v); },
+      {"joint_count", layout::JointStatesFd::joint_count, [](M& m, double v) { m.joint_count = to_int<int>(v); },
        [](const M& m) { return static_cast<double>(m.joint_count); }, true},
-      {"effort_kind", layout::kJointStatesEffortKind,
+      {"effort_kind", layout::JointStatesFd::effort_kind,
        [](M& m, double v) { m.effort_kind = static_cast<can::EffortKind>(to_int<int>(v)); },
        [](const M& m) { return static_cast<double>(m.effort_kind); }},
-      {"timestamp_us", layout::kJointStatesTimestamp,
+      {"timestamp_us", layout::JointStatesFd::timestamp_us,
        [](M& m, double v) { m.timestamp_us = to_int<std::uint64_t>(v); },
        [](const M& m) { return static_cast<double>(m.timestamp_us); }},
   };
   for (int j = 0; j < can::kMaxJoints; ++j) {
     const auto u = static_cast<std::size_t>(j);
-    const auto slot = static_cast<std::uint16_t>(layout::kJointStatesSlot0 + j * layout::kJointStatesSlotBits);
-    c.fields.push_back({joint_prefix(j) + "q_rad", layout::kJointStatesQ.shifted(slot),
+    c.fields.push_back({joint_prefix(j) + "q_rad", layout::JointStatesFd::q_rad[u],
                         [u](M& m, double v) { m.q_rad[u] = v; }, [u](const M& m) { return m.q_rad[u]; }});
-    c.fields.push_back({joint_prefix(j) + "qd_rad_s", layout::kJointStatesQd.shifted(slot),
+    c.fields.push_back({joint_prefix(j) + "qd_rad_s", layout::JointStatesFd::qd_rad_s[u],
                         [u](M& m, double v) { m.qd_rad_s[u] = v; }, [u](const M& m) { return m.qd_rad_s[u]; }});
-    c.fields.push_back({joint_prefix(j) + "effort", layout::kJointStatesEffort.shifted(slot),
+    c.fields.push_back({joint_prefix(j) + "effort", layout::JointStatesFd::effort[u],
                         [u](M& m, double v) { m.effort[u] = v; }, [u](const M& m) { return m.effort[u]; }});
   }
   return c;
@@ -133,19 +132,18 @@ inline MessageCase<can::JointCommandsFd> joint_commands_fd_case() {
   MessageCase<M> c;
   c.dbc_name = "JointCommandsFd";
   c.fields = {
-      {"sequence", layout::kJointCommandsSequence, [](M& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
+      {"sequence", layout::JointCommandsFd::sequence, [](M& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
        [](const M& m) { return static_cast<double>(m.sequence); }},
-      {"joint_count", layout::kJointCommandsCount, [](M& m, double v) { m.joint_count = to_int<int>(v); },
+      {"joint_count", layout::JointCommandsFd::joint_count, [](M& m, double v) { m.joint_count = to_int<int>(v); },
        [](const M& m) { return static_cast<double>(m.joint_count); }, true},
   };
   for (int j = 0; j < can::kMaxJoints; ++j) {
     const auto u = static_cast<std::size_t>(j);
-    const auto slot = static_cast<std::uint16_t>(layout::kJointCommandsSlot0 + j * layout::kJointCommandsSlotBits);
-    c.fields.push_back({joint_prefix(j) + "tau_Nm", layout::kJointCommandsTau.shifted(slot),
+    c.fields.push_back({joint_prefix(j) + "tau_Nm", layout::JointCommandsFd::tau_Nm[u],
                         [u](M& m, double v) { m.tau_Nm[u] = v; }, [u](const M& m) { return m.tau_Nm[u]; }});
-    c.fields.push_back({joint_prefix(j) + "q_ref_rad", layout::kJointCommandsQRef.shifted(slot),
+    c.fields.push_back({joint_prefix(j) + "q_ref_rad", layout::JointCommandsFd::q_ref_rad[u],
                         [u](M& m, double v) { m.q_ref_rad[u] = v; }, [u](const M& m) { return m.q_ref_rad[u]; }});
-    c.fields.push_back({joint_prefix(j) + "mode", layout::kJointCommandsMode.shifted(slot),
+    c.fields.push_back({joint_prefix(j) + "mode", layout::JointCommandsFd::mode[u],
                         [u](M& m, double v) { m.mode[u] = static_cast<can::DriveMode>(to_int<int>(v)); },
                         [u](const M& m) { return static_cast<double>(m.mode[u]); }});
   }
@@ -161,10 +159,10 @@ inline MessageCase<can::ResidualBlock> residual_block_case(bool high) {
   for (int i = 0; i < 4; ++i) {
     const auto u = static_cast<std::size_t>(i);
     c.fields.push_back({"r" + std::to_string(i),
-                        layout::kResidualBlockR.shifted(static_cast<std::uint16_t>(i * layout::kResidualBlockStride)),
+                        layout::ResidualBlock::r_Nm[u],
                         [u](M& m, double v) { m.r_Nm[u] = v; }, [u](const M& m) { return m.r_Nm[u]; }});
   }
-  c.fields.push_back({"sequence", layout::kResidualBlockSequence,
+  c.fields.push_back({"sequence", layout::ResidualBlock::sequence,
                       [](M& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
                       [](const M& m) { return static_cast<double>(m.sequence); }});
   return c;
@@ -175,20 +173,20 @@ inline MessageCase<can::ResidualStreamFd> residual_stream_fd_case() {
   MessageCase<M> c;
   c.dbc_name = "ResidualStreamFd";
   c.fields = {
-      {"sequence", layout::kResidualStreamSequence, [](M& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
+      {"sequence", layout::ResidualStreamFd::sequence, [](M& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
        [](const M& m) { return static_cast<double>(m.sequence); }},
-      {"joint_count", layout::kResidualStreamCount, [](M& m, double v) { m.joint_count = to_int<int>(v); },
+      {"joint_count", layout::ResidualStreamFd::joint_count, [](M& m, double v) { m.joint_count = to_int<int>(v); },
        [](const M& m) { return static_cast<double>(m.joint_count); }, true},
-      {"timestamp_us", layout::kResidualStreamTimestamp,
+      {"timestamp_us", layout::ResidualStreamFd::timestamp_us,
        [](M& m, double v) { m.timestamp_us = to_int<std::uint64_t>(v); },
        [](const M& m) { return static_cast<double>(m.timestamp_us); }},
-      {"sigma_W", layout::kResidualStreamSigma, [](M& m, double v) { m.sigma_W = v; },
+      {"sigma_W", layout::ResidualStreamFd::sigma_W, [](M& m, double v) { m.sigma_W = v; },
        [](const M& m) { return m.sigma_W; }},
   };
   for (int j = 0; j < can::kMaxJoints; ++j) {
     const auto u = static_cast<std::size_t>(j);
     c.fields.push_back({joint_prefix(j) + "r_Nm",
-                        layout::kResidualStreamR.shifted(static_cast<std::uint16_t>(j * layout::kResidualStreamStride)),
+                        layout::ResidualStreamFd::r_Nm[u],
                         [u](M& m, double v) { m.r_Nm[u] = v; }, [u](const M& m) { return m.r_Nm[u]; }});
   }
   return c;
@@ -199,8 +197,8 @@ inline MessageCase<can::EnergyResidual> energy_residual_case() {
   MessageCase<M> c;
   c.dbc_name = "EnergyResidual";
   c.fields = {
-      {"sigma_W", layout::kEnergySigma, [](M& m, double v) { m.sigma_W = v; }, [](const M& m) { return m.sigma_W; }},
-      {"sequence", layout::kEnergySequence, [](M& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
+      {"sigma_W", layout::EnergyResidual::sigma_W, [](M& m, double v) { m.sigma_W = v; }, [](const M& m) { return m.sigma_W; }},
+      {"sequence", layout::EnergyResidual::sequence, [](M& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
        [](const M& m) { return static_cast<double>(m.sequence); }},
   };
   return c;
@@ -211,19 +209,19 @@ inline MessageCase<can::CollisionEvent> collision_event_case() {
   MessageCase<M> c;
   c.dbc_name = "CollisionEvent";
   c.fields = {
-      {"detected", layout::kEventDetected, [](M& m, double v) { m.detected = v != 0.0; },
+      {"detected", layout::CollisionEvent::detected, [](M& m, double v) { m.detected = v != 0.0; },
        [](const M& m) { return m.detected ? 1.0 : 0.0; }, true},
-      {"level", layout::kEventLevel, [](M& m, double v) { m.level = static_cast<can::EventLevel>(to_int<int>(v)); },
+      {"level", layout::CollisionEvent::level, [](M& m, double v) { m.level = static_cast<can::EventLevel>(to_int<int>(v)); },
        [](const M& m) { return static_cast<double>(m.level); }, true},
-      {"severity", layout::kEventSeverity, [](M& m, double v) { m.severity = to_int<std::uint8_t>(v); },
+      {"severity", layout::CollisionEvent::severity, [](M& m, double v) { m.severity = to_int<std::uint8_t>(v); },
        [](const M& m) { return static_cast<double>(m.severity); }, true},
-      {"reaction", layout::kEventReaction, [](M& m, double v) { m.reaction = to_int<std::uint8_t>(v); },
+      {"reaction", layout::CollisionEvent::reaction, [](M& m, double v) { m.reaction = to_int<std::uint8_t>(v); },
        [](const M& m) { return static_cast<double>(m.reaction); }},
-      {"isolated_body", layout::kEventIsolatedBody, [](M& m, double v) { m.isolated_body = to_int<int>(v); },
+      {"isolated_body", layout::CollisionEvent::isolated_body, [](M& m, double v) { m.isolated_body = to_int<int>(v); },
        [](const M& m) { return static_cast<double>(m.isolated_body); }},
-      {"sequence", layout::kEventSequence, [](M& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
+      {"sequence", layout::CollisionEvent::sequence, [](M& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
        [](const M& m) { return static_cast<double>(m.sequence); }},
-      {"timestamp_us", layout::kEventTimestamp, [](M& m, double v) { m.timestamp_us = to_int<std::uint64_t>(v); },
+      {"timestamp_us", layout::CollisionEvent::timestamp_us, [](M& m, double v) { m.timestamp_us = to_int<std::uint64_t>(v); },
        [](const M& m) { return static_cast<double>(m.timestamp_us); }},
   };
   // detected and severity follow the level (catalogue.h: detected = level != none,
@@ -241,15 +239,15 @@ inline MessageCase<can::Status> status_case() {
   MessageCase<M> c;
   c.dbc_name = "Status";
   c.fields = {
-      {"fault_word", layout::kStatusFaultWord, [](M& m, double v) { m.faults.raw = to_int<std::uint32_t>(v); },
+      {"fault_word", layout::Status::fault_word, [](M& m, double v) { m.faults.raw = to_int<std::uint32_t>(v); },
        [](const M& m) { return static_cast<double>(m.faults.raw); }},
-      {"mode", layout::kStatusMode, [](M& m, double v) { m.mode = static_cast<can::ControllerMode>(to_int<int>(v)); },
+      {"mode", layout::Status::mode, [](M& m, double v) { m.mode = static_cast<can::ControllerMode>(to_int<int>(v)); },
        [](const M& m) { return static_cast<double>(m.mode); }},
-      {"reaction", layout::kStatusReaction, [](M& m, double v) { m.reaction = to_int<std::uint8_t>(v); },
+      {"reaction", layout::Status::reaction, [](M& m, double v) { m.reaction = to_int<std::uint8_t>(v); },
        [](const M& m) { return static_cast<double>(m.reaction); }},
-      {"dropped_reports", layout::kStatusDropped, [](M& m, double v) { m.dropped_reports = to_int<std::uint16_t>(v); },
+      {"dropped_reports", layout::Status::dropped_reports, [](M& m, double v) { m.dropped_reports = to_int<std::uint16_t>(v); },
        [](const M& m) { return static_cast<double>(m.dropped_reports); }},
-      {"sequence", layout::kStatusSequence, [](M& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
+      {"sequence", layout::Status::sequence, [](M& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
        [](const M& m) { return static_cast<double>(m.sequence); }},
   };
   return c;
@@ -260,18 +258,18 @@ inline MessageCase<can::BusBudget> bus_budget_case() {
   MessageCase<M> c;
   c.dbc_name = "BusBudget";
   c.fields = {
-      {"worst_load_permille", layout::kBudgetWorstLoad,
+      {"worst_load_permille", layout::BusBudget::worst_load_permille,
        [](M& m, double v) { m.worst_load_permille = to_int<std::uint16_t>(v); },
        [](const M& m) { return static_cast<double>(m.worst_load_permille); }},
-      {"nominal_load_permille", layout::kBudgetNominalLoad,
+      {"nominal_load_permille", layout::BusBudget::nominal_load_permille,
        [](M& m, double v) { m.nominal_load_permille = to_int<std::uint16_t>(v); },
        [](const M& m) { return static_cast<double>(m.nominal_load_permille); }},
-      {"event_response_us", layout::kBudgetEventResponse,
+      {"event_response_us", layout::BusBudget::event_response_us,
        [](M& m, double v) { m.event_response_us = to_int<std::uint16_t>(v); },
        [](const M& m) { return static_cast<double>(m.event_response_us); }},
-      {"bus", layout::kBudgetBus, [](M& m, double v) { m.bus = static_cast<can::BusKind>(to_int<int>(v)); },
+      {"bus", layout::BusBudget::bus, [](M& m, double v) { m.bus = static_cast<can::BusKind>(to_int<int>(v)); },
        [](const M& m) { return static_cast<double>(m.bus); }},
-      {"sequence", layout::kBudgetSequence, [](M& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
+      {"sequence", layout::BusBudget::sequence, [](M& m, double v) { m.sequence = to_int<std::uint8_t>(v); },
        [](const M& m) { return static_cast<double>(m.sequence); }},
   };
   return c;
@@ -280,13 +278,13 @@ inline MessageCase<can::BusBudget> bus_budget_case() {
 template <class M>
 std::vector<Field<M>> config_common_fields() {
   return {
-      {"parameter", layout::kConfigParameter, [](M& m, double v) { m.parameter = to_int<std::uint8_t>(v); },
+      {"parameter", layout::ConfigWrite::parameter, [](M& m, double v) { m.parameter = to_int<std::uint8_t>(v); },
        [](const M& m) { return static_cast<double>(m.parameter); }},
-      {"joint", layout::kConfigJoint, [](M& m, double v) { m.joint = to_int<std::uint8_t>(v); },
+      {"joint", layout::ConfigWrite::joint, [](M& m, double v) { m.joint = to_int<std::uint8_t>(v); },
        [](const M& m) { return static_cast<double>(m.joint); }},
-      {"transaction", layout::kConfigTransaction, [](M& m, double v) { m.transaction = to_int<std::uint8_t>(v); },
+      {"transaction", layout::ConfigWrite::transaction, [](M& m, double v) { m.transaction = to_int<std::uint8_t>(v); },
        [](const M& m) { return static_cast<double>(m.transaction); }},
-      {"value", layout::kConfigValue, [](M& m, double v) { m.value = v; }, [](const M& m) { return m.value; }},
+      {"value", layout::ConfigWrite::value, [](M& m, double v) { m.value = v; }, [](const M& m) { return m.value; }},
   };
 }
 
@@ -301,7 +299,7 @@ inline MessageCase<can::ConfigAck> config_ack_case() {
   MessageCase<can::ConfigAck> c;
   c.dbc_name = "ConfigAck";
   c.fields = config_common_fields<can::ConfigAck>();
-  c.fields.push_back({"result", layout::kConfigResult,
+  c.fields.push_back({"result", layout::ConfigAck::result,
                       [](can::ConfigAck& m, double v) { m.result = static_cast<can::ConfigResult>(to_int<int>(v)); },
                       [](const can::ConfigAck& m) { return static_cast<double>(m.result); }});
   return c;

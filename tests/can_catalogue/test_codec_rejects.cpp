@@ -174,7 +174,7 @@ TEST(CatalogueRejects, InconsistentCollisionEventIsMalformed) {
   const auto r = decode_expect(c, g, CodecStatus::kMalformed);
   STRCMP_EQUAL("detected", r.signal);
   g = f;
-  momenta::can::detail::put_bits(g.data, momenta::can::layout::kEventSeverity.start, 3, 0);  // severity 0
+  momenta::can::detail::put_bits(g.data, momenta::can::layout::CollisionEvent::severity.start, 3, 0);  // severity 0
   STRCMP_EQUAL("severity", decode_expect(c, g, CodecStatus::kMalformed).signal);
 }
 

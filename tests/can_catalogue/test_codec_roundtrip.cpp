@@ -206,8 +206,11 @@ TEST(CatalogueRoundTrip, FdMessagesWithFewerJointsLeaveUnusedSlotsZero) {
     }
     CanFrame frame;
     CHECK(momenta::can::encode(m, frame).ok());
-    const unsigned first_unused_bit = momenta::can::layout::kJointStatesSlot0 +
-                                      static_cast<unsigned>(n) * momenta::can::layout::kJointStatesSlotBits;
+    // Slot n starts where J<n>_q_rad would: J0_q_rad's start plus n slot strides (the DBC's
+    // 56-bit slots); past the last slot, the frame's unused last byte.
+    namespace fd = momenta::can::layout::JointStatesFd;
+    const unsigned slot_bits = fd::q_rad[1].start - fd::q_rad[0].start;
+    const unsigned first_unused_bit = fd::q_rad[0].start + static_cast<unsigned>(n) * slot_bits;
     for (unsigned b = first_unused_bit; b < 8u * frame.length; ++b) {
       CHECK_EQUAL(0, (frame.data[b / 8] >> (b % 8)) & 1);
     }

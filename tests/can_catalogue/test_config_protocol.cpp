@@ -98,7 +98,7 @@ TEST(ConfigProtocol, RangeTableJointsAndIntegersAreChecked) {
     const std::uint8_t joint = p.per_joint ? 0 : can::kAllJoints;
     CHECK(can::check_config_write(write(p.id, joint, p.min), 7) == can::ConfigResult::kApplied);
     CHECK(can::check_config_write(write(p.id, joint, p.max), 7) == can::ConfigResult::kApplied);
-    const double lsb = can::layout::kConfigScale;
+    const double lsb = can::layout::ConfigWrite::value.scale;
     CHECK(can::check_config_write(write(p.id, joint, p.min - lsb), 7) == can::ConfigResult::kOutOfRange);
     CHECK(can::check_config_write(write(p.id, joint, p.max + lsb), 7) == can::ConfigResult::kOutOfRange);
     CHECK(can::check_config_write(write(p.id, joint, std::numeric_limits<double>::quiet_NaN()), 7) ==

@@ -338,7 +338,33 @@ void parse_attribute(Scanner& sc, Database& db, const ParseIndex& index, const s
   const std::string attr = sc.quoted("attribute name");
   if (sc.peek() == '"' || sc.peek() == '-' || std::isdigit(static_cast<unsigned char>(sc.peek()))) return;  // network
   const std::string object = sc.identifier("attribute object");
-  if (attr != "VFrameFormat" || object != "BO_") return;
+  if (attr != "VFrameFormat") {
+    // String and integer attributes of a message or a signal are kept (the codec generator reads its
+    // Momenta* hints from them); any other value type or object is skipped, as before.
+    if (object != "BO_" && object != "SG_") return;
+    if (!std::isdigit(static_cast<unsigned char>(sc.peek()))) return;
+    Message* m = message_by_dbc_id(db, index, sc.unsigned_integer("message id"));
+    std::string signal_name;
+    if (object == "SG_") signal_name = sc.identifier("signal name");
+    if (m == nullptr) return;
+    std::string value;
+    if (sc.peek() == '"') {
+      value = sc.quoted("attribute value");
+    } else if (sc.peek() == '-' || std::isdigit(static_cast<unsigned char>(sc.peek()))) {
+      value = std::to_string(sc.signed_integer("attribute value"));  // INT / HEX attributes
+    } else {
+      return;
+    }
+    if (object == "BO_") {
+      m->attributes[attr] = value;
+      return;
+    }
+    for (Signal& s : m->signals) {
+      if (s.name == signal_name) s.attributes[attr] = value;
+    }
+    return;
+  }
+  if (object != "BO_") return;
   const std::uint64_t id = sc.unsigned_integer("message id");
   Message* m = message_by_dbc_id(db, index, id);
   if (m == nullptr) sc.error("attribute for unknown message id " + std::to_string(id));

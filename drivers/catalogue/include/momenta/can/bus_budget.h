@@ -145,42 +145,42 @@ constexpr Budget list_messages(const Traffic& t) {
   using budget_detail::add;
   const std::int64_t T = t.period_ps, J = t.jitter_ps;
   const std::int64_t event_D = t.event_deadline_ps > 0 ? t.event_deadline_ps : T;
-  add(b, "CollisionEvent", offset::kCollisionEvent, layout::kEventLength, false, T, event_D, 0, false, t.ids);
+  add(b, "CollisionEvent", offset::kCollisionEvent, layout::CollisionEvent::kLength, false, T, event_D, 0, false, t.ids);
   b.event_entry = 0;
   if (t.fd_joint_states) {
-    add(b, "JointStatesFd", offset::kJointStatesFd, layout::kJointStatesLength, true, T, T, J, true, t.ids);
+    add(b, "JointStatesFd", offset::kJointStatesFd, layout::JointStatesFd::kLength, true, T, T, J, true, t.ids);
   } else {
     for (int j = 0; j < t.dof; ++j)
       add(b, budget_detail::kJointStateNames[j], offset::kJointState0 + static_cast<std::uint32_t>(j),
-          layout::kJointStateLength, false, T, T, J, true, t.ids);
+          layout::JointState::kLength, false, T, T, J, true, t.ids);
   }
   if (t.fd_commands) {
-    add(b, "JointCommandsFd", offset::kJointCommandsFd, layout::kJointCommandsLength, true, T, T, J, true, t.ids);
+    add(b, "JointCommandsFd", offset::kJointCommandsFd, layout::JointCommandsFd::kLength, true, T, T, J, true, t.ids);
   } else {
     for (int j = 0; j < t.dof; ++j)
       add(b, budget_detail::kJointCommandNames[j], offset::kJointCommand0 + static_cast<std::uint32_t>(j),
-          layout::kJointCommandLength, false, T, T, J, true, t.ids);
+          layout::JointCommand::kLength, false, T, T, J, true, t.ids);
   }
   if (t.residual_period_cycles > 0) {
     const std::int64_t TR = T * t.residual_period_cycles;
     if (t.fd_reports) {
-      add(b, "ResidualStreamFd", offset::kResidualStreamFd, layout::kResidualStreamLength, true, TR, TR, J, true,
+      add(b, "ResidualStreamFd", offset::kResidualStreamFd, layout::ResidualStreamFd::kLength, true, TR, TR, J, true,
           t.ids);
     } else {
-      add(b, "ResidualLo", offset::kResidualLo, layout::kResidualBlockLength, false, TR, TR, J, true, t.ids);
-      if (t.dof > 4) add(b, "ResidualHi", offset::kResidualHi, layout::kResidualBlockLength, false, TR, TR, J, true, t.ids);
+      add(b, "ResidualLo", offset::kResidualLo, layout::ResidualBlock::kLength, false, TR, TR, J, true, t.ids);
+      if (t.dof > 4) add(b, "ResidualHi", offset::kResidualHi, layout::ResidualBlock::kLength, false, TR, TR, J, true, t.ids);
       if (t.energy_residual)
-        add(b, "EnergyResidual", offset::kEnergyResidual, layout::kEnergyLength, false, TR, TR, J, true, t.ids);
+        add(b, "EnergyResidual", offset::kEnergyResidual, layout::EnergyResidual::kLength, false, TR, TR, J, true, t.ids);
     }
   }
   const std::int64_t TH = T * t.heartbeat_period_cycles;
-  add(b, "Status", offset::kStatus, layout::kStatusLength, false, TH, TH, J, true, t.ids);
+  add(b, "Status", offset::kStatus, layout::Status::kLength, false, TH, TH, J, true, t.ids);
   if (t.bus_budget_report)
-    add(b, "BusBudget", offset::kBusBudget, layout::kBusBudgetLength, false, TH, TH, J, true, t.ids);
+    add(b, "BusBudget", offset::kBusBudget, layout::BusBudget::kLength, false, TH, TH, J, true, t.ids);
   if (t.config_period_ps > 0) {
-    add(b, "ConfigWrite", offset::kConfigWrite, layout::kConfigLength, false, t.config_period_ps, t.config_period_ps,
+    add(b, "ConfigWrite", offset::kConfigWrite, layout::ConfigWrite::kLength, false, t.config_period_ps, t.config_period_ps,
         0, false, t.ids);
-    add(b, "ConfigAck", offset::kConfigAck, layout::kConfigLength, false, t.config_period_ps, t.config_period_ps, 0,
+    add(b, "ConfigAck", offset::kConfigAck, layout::ConfigWrite::kLength, false, t.config_period_ps, t.config_period_ps, 0,
         false, t.ids);
   }
   return b;

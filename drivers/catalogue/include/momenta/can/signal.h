@@ -1,7 +1,8 @@
 // Momenta — one CAN signal: where its bits are and how raw integers map to SI values.
 //
-// The catalogue (catalogue.h) is built from these descriptors; momenta.dbc describes the same
-// signals for tools, and tests/can_catalogue checks the two agree signal by signal.
+// The generated codec (generated_codec.h, from momenta.dbc by momenta-can-codegen) is built
+// from these descriptors; tests/can_catalogue checks them against the DBC through tools/dbc's
+// reader, signal by signal.
 //
 // Conventions (the DBC's, so the file and the code say the same thing):
 //   - little-endian ("Intel", DBC `@1`): bit b of the raw value is frame bit start + b, where
@@ -16,6 +17,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 
 namespace momenta {
 namespace can {
@@ -131,6 +133,10 @@ inline std::int64_t to_signed(std::uint64_t raw, unsigned bits) {
 // NaN fails v == v (a quiet comparison); the ordered comparisons run only on non-NaN values,
 // so no FE_INVALID is raised (and no libm is needed).
 constexpr bool is_finite(double v) { return v == v && v <= 1.7976931348623157e308 && v >= -1.7976931348623157e308; }
+template <class S>
+constexpr bool is_finite_in(S v) {
+  return v == v && v <= std::numeric_limits<S>::max() && v >= -std::numeric_limits<S>::max();
+}
 
 constexpr CodecResult fail(CodecStatus s, const char* message, const char* signal, const char* reason) {
   return CodecResult{s, message, signal, reason};
@@ -147,20 +153,30 @@ inline CodecResult put_raw(const SignalSpec& s, std::int64_t raw, std::uint8_t* 
   return CodecResult{CodecStatus::kOk, message, nullptr, "ok"};
 }
 
-// Encodes a physical value: finite, rounded to the nearest count, range-checked.
-inline CodecResult put_physical(const SignalSpec& s, double value, std::uint8_t* data, const char* message) {
-  if (!detail::is_finite(value)) {
+// Encodes a physical value in the scalar S (double on the host, float on a single-precision
+// MCU: the generated codec passes scale and offset as S constants, so no double is touched):
+// finite, rounded to the nearest count (half away from zero), range-checked.
+template <class S>
+inline CodecResult put_scaled(const SignalSpec& s, S value, S scale, S offset, std::uint8_t* data,
+                              const char* message) {
+  if (!detail::is_finite_in(value)) {
     return detail::fail(CodecStatus::kNotFinite, message, s.name, "value is NaN or Inf");
   }
-  const double counts = (value - s.offset) / s.scale;
+  const S counts = (value - offset) / scale;
   // Guard before the integer conversion (out-of-range float-to-int is undefined behaviour).
-  const double limit = 4.0e18;
+  const S limit = static_cast<S>(4.0e18);
   if (counts > limit || counts < -limit) {
     return detail::fail(CodecStatus::kOutOfRange, message, s.name, "value outside the signal's range");
   }
-  const std::int64_t raw = counts >= 0.0 ? static_cast<std::int64_t>(counts + 0.5)
-                                         : -static_cast<std::int64_t>(-counts + 0.5);
+  const S half = static_cast<S>(0.5);
+  const std::int64_t raw = counts >= S(0) ? static_cast<std::int64_t>(counts + half)
+                                          : -static_cast<std::int64_t>(-counts + half);
   return put_raw(s, raw, data, message);
+}
+
+// The double path with the descriptor's own scale and offset.
+inline CodecResult put_physical(const SignalSpec& s, double value, std::uint8_t* data, const char* message) {
+  return put_scaled(s, value, s.scale, s.offset, data, message);
 }
 
 // Reads a raw count and checks it against the valid range.
@@ -174,12 +190,18 @@ inline CodecResult get_raw(const SignalSpec& s, const std::uint8_t* data, std::i
   return CodecResult{CodecStatus::kOk, message, nullptr, "ok"};
 }
 
-inline CodecResult get_physical(const SignalSpec& s, const std::uint8_t* data, double& value,
-                                const char* message) {
+template <class S>
+inline CodecResult get_scaled(const SignalSpec& s, const std::uint8_t* data, S scale, S offset, S& value,
+                              const char* message) {
   std::int64_t raw = 0;
   const CodecResult r = get_raw(s, data, raw, message);
-  if (r.ok()) value = static_cast<double>(raw) * s.scale + s.offset;
+  if (r.ok()) value = static_cast<S>(raw) * scale + offset;
   return r;
+}
+
+inline CodecResult get_physical(const SignalSpec& s, const std::uint8_t* data, double& value,
+                                const char* message) {
+  return get_scaled(s, data, s.scale, s.offset, value, message);
 }
 
 }  // namespace can

@@ -623,7 +623,7 @@ class ControllerNode {
     if (config_.fd_reports && port_.fd_enabled()) {
       can::ResidualStreamFd m;
       m.joint_count = kDof;
-      m.timestamp_us = now_us_ & static_cast<std::uint64_t>(can::layout::kTimestamp40Max);
+      m.timestamp_us = now_us_ & static_cast<std::uint64_t>(can::layout::ResidualStreamFd::timestamp_us.raw_max);
       for (int j = 0; j < kDof; ++j) m.r_Nm[static_cast<std::size_t>(j)] = clip(static_cast<double>(r(j)), 327.0);
       m.sequence = residual_sequence_.next_value;
       if (can::encode(m, f, config_.ids).ok() && send_report(f)) residual_sequence_.next();

@@ -50,6 +50,7 @@ struct Signal {
   ValueType value_type = ValueType::kInteger;
   std::map<std::int64_t, std::string> value_names;  // VAL_
   std::string comment;                              // CM_ SG_
+  std::map<std::string, std::string> attributes;    // BA_ "name" SG_ id signal value (strings, integers as text)
 
   bool has_range() const { return !(minimum == 0.0 && maximum == 0.0); }
   // Frame bit positions occupied, in order from the raw value's LSB to its MSB; empty when
@@ -66,6 +67,7 @@ struct Message {
   bool fd = false;       // BA_ "VFrameFormat" ... *_FD, or size > 8
   std::vector<Signal> signals;
   std::string comment;
+  std::map<std::string, std::string> attributes;  // BA_ "name" BO_ id value (strings, integers as text)
   int source_line = 0;
 
   const Signal* signal(const std::string& signal_name) const;
