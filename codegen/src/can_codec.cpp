@@ -214,6 +214,8 @@ Struct build_struct(const std::string& name, std::vector<const Message*> members
         if (!type.empty()) fail(where(m0, s), "a scaled signal is always the scalar S; drop MomentaType");
         f.kind = Kind::kScalar;
         f.type = "S";
+        // signal.h rounds a float codec's counts through int32.
+        if (s.length > 32) fail(where(m0, s), "a scaled signal holds at most 32 bits");
       } else if (type.empty()) {
         f.kind = Kind::kUnsigned;
         if (s.is_signed || s.offset != 0.0) fail(where(m0, s), "a signed or offset integer needs MomentaType \"int\"");

@@ -239,7 +239,7 @@ inline MessageCase<can::Status> status_case() {
   MessageCase<M> c;
   c.dbc_name = "Status";
   c.fields = {
-      {"fault_word", layout::Status::fault_word, [](M& m, double v) { m.faults.raw = to_int<std::uint32_t>(v); },
+      {"fault_word", layout::Status::faults, [](M& m, double v) { m.faults.raw = to_int<std::uint32_t>(v); },
        [](const M& m) { return static_cast<double>(m.faults.raw); }},
       {"mode", layout::Status::mode, [](M& m, double v) { m.mode = static_cast<can::ControllerMode>(to_int<int>(v)); },
        [](const M& m) { return static_cast<double>(m.mode); }},

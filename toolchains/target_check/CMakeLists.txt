@@ -123,3 +123,11 @@ target_compile_definitions(target_check_core PRIVATE
 momenta_product_flags(target_check_core)
 target_compile_options(target_check_core PRIVATE -Wconversion -Wsign-conversion
                        -Wdouble-promotion -Wold-style-cast -fstack-usage)
+
+# drivers/catalogue: the generated CAN codec, every message in the target's scalar
+# (exercise_can_codec.cpp), same flags and heap / soft-double checks as the models.
+momenta_target_program(target_check_can_codec SOURCES exercise_can_codec.cpp LIBS momenta_can_catalogue)
+target_compile_definitions(target_check_can_codec PRIVATE MOMENTA_SCALAR=${MOMENTA_TARGET_SCALAR})
+momenta_product_flags(target_check_can_codec)
+target_compile_options(target_check_can_codec PRIVATE -Wconversion -Wsign-conversion
+                       -Wdouble-promotion -Wold-style-cast -fstack-usage)

@@ -163,15 +163,29 @@ inline CodecResult put_scaled(const SignalSpec& s, S value, S scale, S offset, s
     return detail::fail(CodecStatus::kNotFinite, message, s.name, "value is NaN or Inf");
   }
   const S counts = (value - offset) / scale;
-  // Guard before the integer conversion (out-of-range float-to-int is undefined behaviour).
-  const S limit = static_cast<S>(4.0e18);
-  if (counts > limit || counts < -limit) {
-    return detail::fail(CodecStatus::kOutOfRange, message, s.name, "value outside the signal's range");
-  }
   const S half = static_cast<S>(0.5);
-  const std::int64_t raw = counts >= S(0) ? static_cast<std::int64_t>(counts + half)
-                                          : -static_cast<std::int64_t>(-counts + half);
-  return put_raw(s, raw, data, message);
+  if constexpr (sizeof(S) < sizeof(double)) {
+    // Narrow scalar: round through int32. libgcc's float -> int64 conversion is written with
+    // double arithmetic (soft double on a single-precision FPU); every scaled signal of the
+    // catalogue has at most 32 bits (momenta-can-codegen refuses more), so a count beyond the
+    // largest float below 2^31 is outside every range anyway.
+    const S limit = static_cast<S>(2147483520.0);
+    if (counts > limit || counts < -limit) {
+      return detail::fail(CodecStatus::kOutOfRange, message, s.name, "value outside the signal's range");
+    }
+    const std::int32_t r32 = counts >= S(0) ? static_cast<std::int32_t>(counts + half)
+                                            : -static_cast<std::int32_t>(-counts + half);
+    return put_raw(s, std::int64_t{r32}, data, message);
+  } else {
+    // Guard before the integer conversion (out-of-range float-to-int is undefined behaviour).
+    const S limit = static_cast<S>(4.0e18);
+    if (counts > limit || counts < -limit) {
+      return detail::fail(CodecStatus::kOutOfRange, message, s.name, "value outside the signal's range");
+    }
+    const std::int64_t raw = counts >= S(0) ? static_cast<std::int64_t>(counts + half)
+                                            : -static_cast<std::int64_t>(-counts + half);
+    return put_raw(s, raw, data, message);
+  }
 }
 
 // The double path with the descriptor's own scale and offset.
@@ -195,7 +209,13 @@ inline CodecResult get_scaled(const SignalSpec& s, const std::uint8_t* data, S s
                               const char* message) {
   std::int64_t raw = 0;
   const CodecResult r = get_raw(s, data, raw, message);
-  if (r.ok()) value = static_cast<S>(raw) * scale + offset;
+  if (!r.ok()) return r;
+  if constexpr (sizeof(S) < sizeof(double)) {
+    // Narrow scalar: from int32 (see put_scaled; a scaled signal's counts fit 32 bits).
+    value = static_cast<S>(static_cast<std::int32_t>(raw)) * scale + offset;
+  } else {
+    value = static_cast<S>(raw) * scale + offset;
+  }
   return r;
 }
 
