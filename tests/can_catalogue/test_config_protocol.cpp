@@ -178,6 +178,41 @@ TEST(ConfigProtocol, SequenceMonitorCountsGapsAcrossTheWrap) {
   CHECK_EQUAL(2u, monitor.missing_total);
 }
 
+// A gap of 256 or more frames: the 8-bit counter comes back to the value it would have had, so
+// the counter alone (no clock, due = 0: the old monitor) calls it in order; with the receiver's
+// clock (frames due = lost + 1, sequence.h) the whole gap is counted. Expected losses are the
+// frames dropped here by construction, not the monitor's output.
+TEST(ConfigProtocol, SequenceMonitorSeesGapsOf256AndMoreWithTheClock) {
+  for (std::uint32_t lost : {256u, 257u, 300u, 511u, 512u, 1000u}) {
+    can::SequenceCounter counter;
+    counter.next_value = 200;
+    can::SequenceMonitor with_clock;
+    can::SequenceMonitor counter_only;
+    const std::uint8_t first = counter.next();
+    CHECK(with_clock.accept(first, 1) == can::SequenceCheck::kFirst);
+    CHECK(counter_only.accept(first) == can::SequenceCheck::kFirst);
+    for (std::uint32_t i = 0; i < lost; ++i) counter.next();  // frames lost on the bus
+    const std::uint8_t after = counter.next();
+    // The bare counter misses exactly the multiples of 256 (and calls 255 + 256 k a repeat).
+    const can::SequenceCheck bare = counter_only.accept(after);
+    if (lost % 256u == 0u) CHECK(bare == can::SequenceCheck::kInOrder);
+    if (lost % 256u == 255u) CHECK(bare == can::SequenceCheck::kRepeated);
+    CHECK(with_clock.accept(after, lost + 1u) == can::SequenceCheck::kGap);
+    CHECK_EQUAL(lost, with_clock.last_missing);
+    CHECK_EQUAL(lost, with_clock.missing_total);
+  }
+  // Clock jitter of up to ±127 periods does not change a short gap's count.
+  CHECK_EQUAL(3u, can::sequence_missing(10, 14, 4));
+  CHECK_EQUAL(3u, can::sequence_missing(10, 14, 4 + 127));
+  CHECK_EQUAL(259u, can::sequence_missing(10, 14, 4 + 256));
+  CHECK_EQUAL(3u, can::sequence_missing(10, 14, 1));  // clock says fewer: the counter wins
+  // On time, one per due frame: in order, never a repeat.
+  can::SequenceMonitor m;
+  can::SequenceCounter c;
+  for (int i = 0; i < 600; ++i) CHECK(m.accept(c.next(), 1) != can::SequenceCheck::kGap);
+  CHECK_EQUAL(0u, m.missing_total);
+}
+
 TEST(ConfigProtocol, CodesMatchCoreAndPlatformFaultsUseTheUpperHalf) {
   CHECK_EQUAL(static_cast<int>(momenta::ContactLevel::kNone), static_cast<int>(can::EventLevel::kNone));
   CHECK_EQUAL(static_cast<int>(momenta::ContactLevel::kContact), static_cast<int>(can::EventLevel::kContact));

@@ -426,7 +426,10 @@ class ControllerNode {
   // ---------------------------------------------------------------------------- pipeline
   // Returns true when computed_ holds a fresh command.
   bool process_sample(bool& new_sample) {
-    const can::SequenceCheck check = sequence_.accept(incoming_.sequence);
+    // Samples are due one per cycle: the cycles since the last one used are the clock that
+    // tells a gap of 256 or more from a short one (sequence.h, explicit wrap handling).
+    const std::uint32_t due = 1u + static_cast<std::uint32_t>(cycles_without_sample_);
+    const can::SequenceCheck check = sequence_.accept(incoming_.sequence, due);
     if (check == can::SequenceCheck::kRepeated) {
       ++counters_.samples_stale;  // a late duplicate: the newer data was already used
       return false;
@@ -436,7 +439,7 @@ class ControllerNode {
     if (check == can::SequenceCheck::kGap) {
       ++counters_.sequence_gaps;
       active_ |= fault::kSequenceGap;
-      steps = 1u + can::sequence_missing(previous_sequence_, incoming_.sequence);
+      steps = 1u + sequence_.last_missing;
       if (last_gap_cycle_ != 0 && cycle_ - last_gap_cycle_ <= static_cast<std::uint64_t>(config_.gap_window_cycles)) {
         raise_stop(stop_reason::kRepeatedGaps);
       }
