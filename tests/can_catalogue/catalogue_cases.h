@@ -305,6 +305,17 @@ inline MessageCase<can::ConfigAck> config_ack_case() {
   return c;
 }
 
+inline MessageCase<can::OperatorAck> operator_ack_case() {
+  MessageCase<can::OperatorAck> c;
+  c.dbc_name = "OperatorAck";
+  c.fields = {
+      {"acknowledge", layout::OperatorAck::acknowledge,
+       [](can::OperatorAck& m, double v) { m.acknowledge = to_int<std::uint8_t>(v); },
+       [](const can::OperatorAck& m) { return static_cast<double>(m.acknowledge); }},
+  };
+  return c;
+}
+
 // Calls f(case) for every message of the catalogue (all joints of the per-joint messages).
 template <class F>
 void for_each_case(F&& f) {
@@ -321,6 +332,7 @@ void for_each_case(F&& f) {
   f(bus_budget_case());
   f(config_write_case());
   f(config_ack_case());
+  f(operator_ack_case());
 }
 
 // A random consistent message: every field on its grid.

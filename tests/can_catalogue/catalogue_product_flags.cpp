@@ -20,7 +20,7 @@ bool momenta_can_catalogue_flags_instantiate() {
   bool ok = round_trip(JointState{}) && round_trip(JointStatesFd{}) && round_trip(JointCommand{}) &&
             round_trip(JointCommandsFd{}) && round_trip(ResidualBlock{}) && round_trip(ResidualStreamFd{}) &&
             round_trip(EnergyResidual{}) && round_trip(CollisionEvent{}) && round_trip(Status{}) && round_trip(BusBudget{}) &&
-            round_trip(ConfigWrite{}) && round_trip(ConfigAck{});
+            round_trip(ConfigWrite{}) && round_trip(ConfigAck{}) && round_trip(OperatorAck{});
   ConfigWrite w;
   ok = ok && check_config_write(w, 7) != ConfigResult::kApplied;
   const ConfigAck a = make_config_ack(w, ConfigResult::kOutOfRange, 0.0);

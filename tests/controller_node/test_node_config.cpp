@@ -161,6 +161,60 @@ TEST(NodeConfig, DefaultCollisionReactionIsStopAndHold) {
   CHECK_EQUAL(static_cast<int>(can::ControllerMode::kStopped), static_cast<int>(seen.statuses.back().mode));
 }
 
+// Operator acknowledge (catalogue OperatorAck): the default stop + hold stays latched until an
+// operator acknowledges (reaction_manager.h: stop strategies never release by themselves); an
+// ack while the external torque still acts is refused (a safe node does not resume into the
+// obstacle); after the contact has ended the ack releases it and the node runs again.
+TEST(NodeConfig, OperatorAckReleasesALatchedReactionOnlyAfterTheCollisionEnded) {
+  auto send_operator_ack = [this] {
+    can::OperatorAck a;
+    CanFrame f;
+    CHECK_TRUE(can::encode(a, f).ok());
+    port.inject_rx(f);
+  };
+  cycle();
+  drive.tau(1) -= 30.0;  // external torque on joint 1, well above the collision threshold
+  TxLog seen;
+  run(300, seen);
+  CHECK_TRUE(node.reaction_state().latched);
+  CHECK_TRUE(node.detection().detected);
+  CHECK_EQUAL(static_cast<int>(can::ControllerMode::kStopped), static_cast<int>(node.mode()));
+
+  send_operator_ack();  // the collision persists: refused
+  run(1, seen);
+  CHECK_TRUE(node.reaction_state().latched);
+  CHECK_EQUAL(static_cast<int>(can::ControllerMode::kStopped), static_cast<int>(node.mode()));
+  CHECK_EQUAL(1u, node.counters().acks_refused);
+  CHECK_EQUAL(0u, node.counters().acks_applied);
+
+  drive.tau(1) += 30.0;  // the contact ends: the residual decays and the detector clears ...
+  int cycles = 0;
+  while (node.detection().detected && cycles < 5000) {
+    run(1, seen);
+    ++cycles;
+  }
+  CHECK_FALSE(node.detection().detected);
+  run(50, seen);  // ... but the reaction does not release by itself
+  CHECK_TRUE(node.reaction_state().latched);
+  CHECK_EQUAL(static_cast<int>(can::ControllerMode::kStopped), static_cast<int>(node.mode()));
+
+  send_operator_ack();
+  TxLog after;
+  run(200, after);  // covers at least one heartbeat
+  CHECK_FALSE(node.reaction_state().latched);
+  CHECK_EQUAL(1u, node.counters().acks_applied);
+  CHECK_EQUAL(static_cast<int>(can::ControllerMode::kRunning), static_cast<int>(node.mode()));
+  CHECK_FALSE(after.statuses.empty());
+  CHECK_EQUAL(static_cast<int>(can::ControllerMode::kRunning), static_cast<int>(after.statuses.back().mode));
+  CHECK_EQUAL(0, after.statuses.back().reaction);
+  CHECK_EQUAL(0, after.undecodable);
+
+  send_operator_ack();  // nothing latched: ignored
+  run(1, after);
+  CHECK_EQUAL(1u, node.counters().acks_ignored);
+  CHECK_EQUAL(1u, node.counters().acks_applied);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Bus budget (drivers/catalogue bus_budget.h). Frame times by hand (tests/can_catalogue/
 // test_bus_timing.cpp): on CAN FD 1 Mbit/s / 5 Mbit/s JointStatesFd and JointCommandsFd 168.8 µs,

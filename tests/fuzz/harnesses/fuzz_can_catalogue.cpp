@@ -83,6 +83,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   round_trip<can::EnergyResidual>(f, ids);
   round_trip<can::CollisionEvent>(f, ids);
   round_trip<can::Status>(f, ids);
+  round_trip<can::OperatorAck>(f, ids);
   round_trip<can::ConfigWrite>(f, ids);
   round_trip<can::ConfigAck>(f, ids);
   return 0;

@@ -34,7 +34,8 @@ constexpr std::uint32_t kStatus = 0x17;
 constexpr std::uint32_t kConfigWrite = 0x18;
 constexpr std::uint32_t kConfigAck = 0x19;
 constexpr std::uint32_t kBusBudget = 0x1A;
-constexpr std::uint32_t kLast = kBusBudget;  // 0x1B..0x1F free for later messages
+constexpr std::uint32_t kOperatorAck = 0x1B;
+constexpr std::uint32_t kLast = kOperatorAck;  // 0x1C..0x1F free for later messages
 }  // namespace offset
 static_assert(offset::kLast < kNodeStride, "a node's messages stay inside its id block");
 
@@ -70,6 +71,7 @@ enum class MessageKind : std::uint8_t {
   kConfigWrite,
   kConfigAck,
   kBusBudget,
+  kOperatorAck,
 };
 
 struct Identified {
@@ -102,6 +104,7 @@ constexpr Identified identify(const CanFrame& f, const IdMap& ids = IdMap{}) {
   if (o == offset::kConfigWrite) return Identified{MessageKind::kConfigWrite, -1};
   if (o == offset::kConfigAck) return Identified{MessageKind::kConfigAck, -1};
   if (o == offset::kBusBudget) return Identified{MessageKind::kBusBudget, -1};
+  if (o == offset::kOperatorAck) return Identified{MessageKind::kOperatorAck, -1};
   return Identified{};
 }
 

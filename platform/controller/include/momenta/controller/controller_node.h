@@ -75,6 +75,9 @@ struct NodeCounters {
   std::uint32_t config_writes = 0;       // ConfigWrite frames answered
   std::uint32_t config_refused = 0;      // ... of them answered with anything but kApplied
   std::uint32_t bus_restarts = 0;        // restart() attempts while bus-off
+  std::uint32_t acks_applied = 0;        // OperatorAck frames that released a latched reaction
+  std::uint32_t acks_refused = 0;        // ... refused: the detector still asserted
+  std::uint32_t acks_ignored = 0;        // ... with no reaction latched
 };
 
 template <class Robot, class S = double>
@@ -375,6 +378,15 @@ class ControllerNode {
         fresh_ = true;
         return;
       }
+      case can::MessageKind::kOperatorAck: {
+        can::OperatorAck m;
+        if (!can::decode(f, m, config_.ids).ok()) {
+          reject_frame();
+          return;
+        }
+        on_operator_ack();
+        return;
+      }
       case can::MessageKind::kConfigWrite: {
         can::ConfigWrite w;
         if (!can::decode(f, w, config_.ids).ok()) {
@@ -392,6 +404,24 @@ class ControllerNode {
         break;
     }
     ++counters_.frames_ignored;
+  }
+
+  // Operator acknowledge: releases a latched reaction (ReactionManager::acknowledge; the
+  // robot does not resume by itself after a collision, seed "Robot reaction strategies") once
+  // the detector no longer asserts. While it still does, the ack is refused and the reaction
+  // stays latched: acknowledging must not drive the arm back into the obstacle.
+  void on_operator_ack() {
+    if (!manager_.state().latched) {
+      ++counters_.acks_ignored;
+      return;
+    }
+    if (pipeline_.detection().detected) {
+      ++counters_.acks_refused;
+      return;
+    }
+    manager_.acknowledge();
+    q_home_ = sample_.q_rad;  // resume by holding where the arm stopped, not where it started
+    ++counters_.acks_applied;
   }
 
   void reject_frame() {
