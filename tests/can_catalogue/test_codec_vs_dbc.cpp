@@ -146,7 +146,7 @@ TEST(CatalogueVsDbc, EveryMessageAndSignalHasTheSameLayout) {
   for (const momenta::dbc::Message& m : db.messages) {
     CHECK_TEXT(seen.count(m.name) == 1, ("DBC message " + m.name + " is not in the C++ catalogue").c_str());
   }
-  CHECK_EQUAL(27u, seen.size());  // 8 JointState + 8 JointCommand + 11 others: ids 0x100..0x11A
+  CHECK_EQUAL(28u, seen.size());  // 8 JointState + 8 JointCommand + 12 others: ids 0x100..0x11B
 }
 
 TEST(CatalogueVsDbc, FramesEncodedInCppDecodeWithTheDbc) {
