@@ -61,6 +61,7 @@ struct TxLog {
   std::vector<can::ResidualBlock> residuals;
   std::vector<can::ConfigAck> acks;
   std::vector<can::BusBudget> budgets;
+  std::vector<can::EnergyResidual> energies;
   int undecodable = 0;
 
   void take_all(momenta::drivers::FakeCanPort& port) {
@@ -106,6 +107,12 @@ struct TxLog {
         can::BusBudget m;
         ok = can::decode(f, m).ok();
         if (ok) budgets.push_back(m);
+        break;
+      }
+      case can::MessageKind::kEnergyResidual: {
+        can::EnergyResidual m;
+        ok = can::decode(f, m).ok();
+        if (ok) energies.push_back(m);
         break;
       }
       default:

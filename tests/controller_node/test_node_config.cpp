@@ -5,6 +5,8 @@
 
 #include <CppUTest/TestHarness.h>
 
+#include <cmath>
+
 using namespace node_test;
 using momenta::drivers::FakeCanPort;
 
@@ -213,6 +215,42 @@ TEST(NodeConfig, OperatorAckReleasesALatchedReactionOnlyAfterTheCollisionEnded) 
   run(1, after);
   CHECK_EQUAL(1u, node.counters().acks_ignored);
   CHECK_EQUAL(1u, node.counters().acks_applied);
+}
+
+// The energy residual σ in the node (Config::energy_residual): off by default (no frame, the
+// gain write refused); on, one EnergyResidual frame per residual sample with consecutive
+// sequence values, the gain writable like K_I. Physics check: the drive is at rest, so the
+// external power q̇ᵀτ_K is 0 and σ stays ~0 under a 30 Nm external torque the momentum residual
+// sees in full (seed: the energy residual is blind when the robot does not move). Bound 0.01 W:
+// 1/300 of the 3 W that 30 Nm would give at 0.1 rad/s.
+TEST(NodeConfig, EnergyResidualIsReportedWhenOnAndBlindAtRest) {
+  cycle();
+  TxLog off;
+  run(20, off);
+  CHECK_TRUE(off.energies.empty());
+  CHECK_EQUAL(as_int(can::ConfigResult::kRejected),
+              as_int(write(can::ConfigParameter::kEnergyGain, can::kAllJoints, 50.0).result));
+
+  Node::Config c = Node::default_config();
+  c.energy_residual = true;
+  CHECK_TRUE(node.configure(c) == momenta::Status::kOk);
+  cycle();
+  drive.tau(1) -= 30.0;
+  TxLog seen;
+  run(300, seen);
+  DOUBLES_EQUAL(30.0, node.residual()(1), 0.5);  // r ≈ τ_K (K_I = 25/s: settled after 0.3 s)
+  CHECK_TRUE(node.detection().detected);
+  CHECK_TRUE(std::abs(node.energy_residual()) < 0.01);
+  CHECK_EQUAL(300u, seen.energies.size());
+  for (std::size_t i = 1; i < seen.energies.size(); ++i) {
+    CHECK_EQUAL(static_cast<std::uint8_t>(seen.energies[i - 1].sequence + 1u), seen.energies[i].sequence);
+  }
+  DOUBLES_EQUAL(node.energy_residual(), seen.energies.back().sigma_W, 0.0005);  // 1e-3 W per count
+  CHECK_EQUAL(0, seen.undecodable);
+
+  const can::ConfigAck a = write(can::ConfigParameter::kEnergyGain, can::kAllJoints, 50.0);
+  CHECK_EQUAL(as_int(can::ConfigResult::kApplied), as_int(a.result));
+  DOUBLES_EQUAL(50.0, a.value, 1e-4);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -40,6 +40,7 @@
 #include <momenta/platform/can_port.h>
 #include <momenta/reaction/reaction_manager.h>
 #include <momenta/pipeline/collision_pipeline.h>
+#include <momenta/residuals/energy_residual.h>
 #include <momenta/residuals/momentum_residual.h>
 
 #include <atomic>
@@ -88,6 +89,7 @@ class ControllerNode {
   using Vector = typename Robot::template Vector<S>;
   using Observer = ReducedOrderVelocityObserver<Robot, S>;
   using Residual = MomentumResidual<Robot, S>;
+  using Energy = EnergyResidual<Robot, S>;
   using Detector = CollisionDetector<Robot, S>;
   using Isolator = CollisionIsolator<Robot, S>;
   using Pipeline = CollisionPipeline<Robot, S>;
@@ -120,6 +122,12 @@ class ControllerNode {
     S isolation_fraction = S(0.5);       // isolation significance = fraction · γ_contact
     typename Observer::Params observer;
     typename Residual::Params residual;
+    // The energy residual σ (seed: energy-based scalar residual, σ̇ = −k_D σ + k_D q̇ᵀτ_K) on the
+    // same samples and velocity estimate as the momentum residual; when on, σ is reported with
+    // the residual stream (EnergyResidual frame, or sigma_W of ResidualStreamFd) and its gain is
+    // set by ConfigWrite energy_gain. Detection stays on the momentum residual.
+    bool energy_residual = false;
+    typename Energy::Params energy;
     typename Detector::Params detector;
     typename Manager::Params reaction;
     JointGains<Robot, S> hold_gains;     // nominal controller: PD + g(q) about the first pose
@@ -136,6 +144,7 @@ class ControllerNode {
     const typename Pipeline::Params pipeline = default_params<Robot, S>(c.period_s);
     c.observer = pipeline.observer;
     c.residual = pipeline.residual;
+    c.energy = Energy::Params::uniform(S(25));  // k_D = K_I of default_params: the same 40 ms filter
     c.detector = pipeline.detector;
     Vector rated;
     for (int j = 0; j < kDof; ++j) {
@@ -203,6 +212,12 @@ class ControllerNode {
     FaultWord pipeline_bits;  // not reported: the word carries kBadThreshold for any bad config
     if (pipeline_.set_params(pipeline_params(config), pipeline_bits) != Status::kOk) st = Status::kInvalidParameter;
     if (manager_.set_params(config.reaction, &bits) != Status::kOk) st = Status::kInvalidParameter;
+    if (config.energy_residual && energy_.set_params(config.energy) != Status::kOk) {
+      config.energy.validate(&bits);
+      st = Status::kInvalidParameter;
+    }
+    energy_.reset();
+    sigma_W_ = S(0);
     if (hold_.set_params(config.hold_gains, &bits) != Status::kOk) st = Status::kInvalidParameter;
     if (!(config.period_s > S(0)) || !scalar::isfinite(config.period_s)) {
       bits.set(fault::kBadSampleTime);
@@ -302,6 +317,7 @@ class ControllerNode {
   const CommandType& command() const { return command_; }
   const Vector& residual() const { return pipeline_.residual(); }
   const Vector& velocity_estimate() const { return pipeline_.velocity(); }
+  S energy_residual() const { return sigma_W_; }  // σ [W]; 0 while Config::energy_residual is off
   const typename Detector::Output& detection() const { return pipeline_.detection(); }
   int isolated_body() const { return event_body_; }
   const typename Manager::State& reaction_state() const { return manager_.state(); }
@@ -496,6 +512,7 @@ class ControllerNode {
     // anchors there (r = 0, no kick); the nominal pose is the first measured one.
     const bool first = !pipeline_ready_;
     if (first) pipeline_.reset(sample_.qd_rad_s);
+    if (first) energy_.reset();
     FaultWord f;
     pipeline_.step(sample_.q_rad, sample_.tau_Nm, out_, f, steps);
     core_.set(f.raw);
@@ -509,6 +526,15 @@ class ControllerNode {
       home_set_ = true;
     }
     pipeline_ready_ = true;
+    if (config_.energy_residual) {
+      // σ on the observer's velocity, the same q̇ the momentum residual's Sᵀq̇ uses; its input
+      // gate (position jump, velocity plausibility) reports through the fault word.
+      FaultWord fe;
+      if (energy_.update(sample_.q_rad, pipeline_.velocity(), sample_.tau_Nm, dt, fe) == Status::kOk) {
+        sigma_W_ = energy_.residual();
+      }
+      core_.set(fe.raw);
+    }
     if (out_.detector != Status::kOk) {
       raise_stop(stop_reason::kPipeline);
       return false;
@@ -658,6 +684,7 @@ class ControllerNode {
       m.joint_count = kDof;
       m.timestamp_us = now_us_ & static_cast<std::uint64_t>(can::layout::ResidualStreamFd::timestamp_us.raw_max);
       for (int j = 0; j < kDof; ++j) m.r_Nm[static_cast<std::size_t>(j)] = clip(static_cast<double>(r(j)), 327.0);
+      m.sigma_W = config_.energy_residual ? clip(static_cast<double>(sigma_W_), 2147483.0) : 0.0;
       m.sequence = residual_sequence_.next_value;
       if (can::encode(m, f, config_.ids).ok() && send_report(f)) residual_sequence_.next();
       return;
@@ -675,6 +702,11 @@ class ControllerNode {
       if (can::encode(m, f, config_.ids).ok() && send_report(f)) sent = true;
     }
     if (sent) residual_sequence_.next();
+    if (!config_.energy_residual) return;
+    can::EnergyResidual e;
+    e.sigma_W = clip(static_cast<double>(sigma_W_), 2147483.0);
+    e.sequence = energy_sequence_.next_value;
+    if (can::encode(e, f, config_.ids).ok() && send_report(f)) energy_sequence_.next();
   }
 
   void send_event() {
@@ -774,7 +806,7 @@ class ControllerNode {
     t.fd_commands = c.fd_commands && port_.fd_enabled();
     t.fd_reports = c.fd_reports && port_.fd_enabled();
     t.residual_period_cycles = c.residual_period_cycles;
-    t.energy_residual = false;  // this node runs no energy residual
+    t.energy_residual = c.energy_residual;
     t.heartbeat_period_cycles = heartbeat_cycles;
     t.bus_budget_report = true;
     t.event_deadline_ps = static_cast<std::int64_t>(c.bus.event_deadline_us) * 1000000;
@@ -831,7 +863,8 @@ class ControllerNode {
       case can::ConfigParameter::kReflexGain: return static_cast<double>(config_.reaction.reflex_gain(0));
       case can::ConfigParameter::kHeartbeatPeriod:
         return static_cast<double>(config_.heartbeat_period_cycles) * static_cast<double>(config_.period_s) * 1e3;
-      default: return 0.0;  // energy parameters: this node runs no energy residual
+      case can::ConfigParameter::kEnergyGain: return static_cast<double>(config_.energy.gain_per_s);
+      default: return 0.0;  // σ thresholds: this node detects on the momentum residual only
     }
   }
 
@@ -929,8 +962,17 @@ class ControllerNode {
         budget_ = with_new;
         return can::ConfigResult::kApplied;
       }
+      case can::ConfigParameter::kEnergyGain: {
+        if (!config_.energy_residual) return can::ConfigResult::kRejected;  // σ is off in this node
+        typename Energy::Params p = config_.energy;
+        p.gain_per_s = static_cast<S>(w.value);
+        if (p.validate() != Status::kOk) return can::ConfigResult::kRejected;
+        config_.energy = p;
+        energy_.set_params(p);  // keeps σ, re-anchors at the next sample
+        return can::ConfigResult::kApplied;
+      }
       default:
-        return can::ConfigResult::kRejected;  // energy residual parameters: not used by this node
+        return can::ConfigResult::kRejected;  // σ thresholds: this node detects on the momentum residual only
     }
   }
 
@@ -940,6 +982,8 @@ class ControllerNode {
   std::uint32_t budget_bits_ = 0;  // fault::kBusOverBudget while the configuration does not fit
   BudgetSummary budget_;
   Pipeline pipeline_;
+  Energy energy_;
+  S sigma_W_ = S(0);
   typename Pipeline::Output out_;
   Manager manager_;
   JointPdGravity<Robot, S> hold_;
@@ -984,6 +1028,7 @@ class ControllerNode {
   can::SequenceCounter command_sequence_[can::kMaxJoints];
   can::SequenceCounter command_fd_sequence_;
   can::SequenceCounter residual_sequence_;
+  can::SequenceCounter energy_sequence_;
   can::SequenceCounter event_sequence_;
   can::SequenceCounter status_sequence_;
   can::SequenceCounter budget_sequence_;
