@@ -219,7 +219,7 @@ TEST(NodeConfig, OperatorAckReleasesALatchedReactionOnlyAfterTheCollisionEnded) 
 
 // The energy residual σ in the node (Config::energy_residual): off by default (no frame, the
 // gain write refused); on, one EnergyResidual frame per residual sample with consecutive
-// sequence values, the gain writable like K_I. Physics check: the drive is at rest, so the
+// sequence values, the gain k_D writable like K_I. Physics check: the drive is at rest, so the
 // external power q̇ᵀτ_K is 0 and σ stays ~0 under a 30 Nm external torque the momentum residual
 // sees in full (seed: the energy residual is blind when the robot does not move). Bound 0.01 W:
 // 1/300 of the 3 W that 30 Nm would give at 0.1 rad/s.
@@ -234,7 +234,13 @@ TEST(NodeConfig, EnergyResidualIsReportedWhenOnAndBlindAtRest) {
   Node::Config c = Node::default_config();
   c.energy_residual = true;
   CHECK_TRUE(node.configure(c) == momenta::Status::kOk);
-  cycle();
+  TxLog first;
+  run(1, first);
+  CHECK_EQUAL(1u, first.energies.size());
+  // k_D is written like K_I (before the collision: writes are refused while a reaction holds).
+  const can::ConfigAck a = write(can::ConfigParameter::kEnergyGain, can::kAllJoints, 50.0);
+  CHECK_EQUAL(as_int(can::ConfigResult::kApplied), as_int(a.result));
+  DOUBLES_EQUAL(50.0, a.value, 1e-4);
   drive.tau(1) -= 30.0;
   TxLog seen;
   run(300, seen);
@@ -247,10 +253,6 @@ TEST(NodeConfig, EnergyResidualIsReportedWhenOnAndBlindAtRest) {
   }
   DOUBLES_EQUAL(node.energy_residual(), seen.energies.back().sigma_W, 0.0005);  // 1e-3 W per count
   CHECK_EQUAL(0, seen.undecodable);
-
-  const can::ConfigAck a = write(can::ConfigParameter::kEnergyGain, can::kAllJoints, 50.0);
-  CHECK_EQUAL(as_int(can::ConfigResult::kApplied), as_int(a.result));
-  DOUBLES_EQUAL(50.0, a.value, 1e-4);
 }
 
 // ---------------------------------------------------------------------------------------------
