@@ -308,22 +308,25 @@ const Slot& slot_of(const Field& f, const Signal* s) {
   throw std::logic_error("slot not found");
 }
 
-std::string spec_ref(const Struct& st, const Field& f, const Slot& sl) {
+// Array element index: the slot's number, or the loop variable of a per-joint loop.
+std::string index_of(const Slot& sl, const std::string& loop) { return loop.empty() ? std::to_string(sl.index) : loop; }
+
+std::string spec_ref(const Struct& st, const Field& f, const Slot& sl, const std::string& loop) {
   std::string r = "layout::" + st.name + "::" + f.name;
-  if (f.array) r += "[" + std::to_string(sl.index) + "]";
+  if (f.array) r += "[" + index_of(sl, loop) + "]";
   return r;
 }
 
-std::string element(const Field& f, const Slot& sl) {
+std::string element(const Field& f, const Slot& sl, const std::string& loop) {
   std::string e = "m." + f.name;
-  if (f.array) e += "[" + std::to_string(sl.index) + "]";
+  if (f.array) e += "[" + index_of(sl, loop) + "]";
   return e;
 }
 
-std::string write_call(const Struct& st, const Field& f, const Slot& sl) {
+std::string write_call(const Struct& st, const Field& f, const Slot& sl, const std::string& loop = "") {
   const Signal& s = *sl.signal;
-  const std::string spec = spec_ref(st, f, sl);
-  const std::string v = element(f, sl);
+  const std::string spec = spec_ref(st, f, sl, loop);
+  const std::string v = element(f, sl, loop);
   switch (f.kind) {
     case Kind::kScalar:
       return "w.physical(" + spec + ", static_cast<S>(" + number(s.factor) + "), static_cast<S>(" + number(s.offset) +
@@ -342,10 +345,10 @@ std::string write_call(const Struct& st, const Field& f, const Slot& sl) {
   return "";
 }
 
-std::string read_call(const Struct& st, const Field& f, const Slot& sl) {
+std::string read_call(const Struct& st, const Field& f, const Slot& sl, const std::string& loop = "") {
   const Signal& s = *sl.signal;
-  const std::string spec = spec_ref(st, f, sl);
-  const std::string v = element(f, sl);
+  const std::string spec = spec_ref(st, f, sl, loop);
+  const std::string v = element(f, sl, loop);
   switch (f.kind) {
     case Kind::kScalar:
       return v + " = rd.physical(" + spec + ", static_cast<S>(" + number(s.factor) + "), static_cast<S>(" +
@@ -368,6 +371,51 @@ std::string member_name_expr(const Struct& st) {
            cpp_string_literal(st.members[0]->name);
   }
   return cpp_string_literal(st.name);
+}
+
+// The wire order as statements: a run of per-joint slots (J0_a, J0_b, J1_a, J1_b, ...: the
+// same fields in every slot, slots 0..n-1 in order) becomes one loop up to joint_count, which
+// keeps the frame's order and the code small; anything else is one statement per signal.
+template <class Call>
+void emit_wire(std::ostringstream& os, const Struct& st, Call call) {
+  std::size_t i = 0;
+  while (i < st.wire.size()) {
+    const Field& f0 = st.fields[st.wire[i].second];
+    if (!f0.per_joint) {
+      os << "  " << call(st, f0, slot_of(f0, st.wire[i].first), std::string()) << "\n";
+      ++i;
+      continue;
+    }
+    std::size_t end = i;
+    while (end < st.wire.size() && st.fields[st.wire[end].second].per_joint) ++end;
+    std::vector<std::size_t> per_slot;  // field indices of slot 0, in wire order
+    for (std::size_t k = i; k < end && slot_of(st.fields[st.wire[k].second], st.wire[k].first).index == 0; ++k) {
+      per_slot.push_back(st.wire[k].second);
+    }
+    const std::size_t n = per_slot.empty() ? 0 : (end - i) / per_slot.size();
+    bool regular = !per_slot.empty() && n * per_slot.size() == end - i;
+    for (std::size_t k = i; regular && k < end; ++k) {
+      const std::size_t rel = k - i;
+      const Field& f = st.fields[st.wire[k].second];
+      regular = st.wire[k].second == per_slot[rel % per_slot.size()] && f.slots.size() == n &&
+                slot_of(f, st.wire[k].first).index == static_cast<int>(rel / per_slot.size());
+    }
+    if (!regular) {
+      for (std::size_t k = i; k < end; ++k) {
+        const Field& f = st.fields[st.wire[k].second];
+        const Slot& sl = slot_of(f, st.wire[k].first);
+        os << "  if (m.joint_count > " << sl.index << ") " << call(st, f, sl, std::string()) << "\n";
+      }
+    } else {
+      os << "  for (std::size_t k = 0; k < static_cast<std::size_t>(m.joint_count) && k < " << n << "u; ++k) {\n";
+      for (std::size_t fi : per_slot) {
+        const Field& f = st.fields[fi];
+        os << "    " << call(st, f, f.slots[0], std::string("k")) << "\n";
+      }
+      os << "  }\n";
+    }
+    i = end;
+  }
 }
 
 void emit_struct(std::ostringstream& os, const Struct& st) {
@@ -432,13 +480,9 @@ void emit_struct(std::ostringstream& os, const Struct& st) {
   os << "  CanFrame f;\n  r = detail::begin_frame(f, ids, " << member_offset << ", layout::" << st.name
      << "::kLength, layout::" << st.name << "::kFd, name);\n  if (!r.ok()) return r;\n";
   os << "  detail::FrameWriter w{f.data, name};\n";
-  for (const auto& w : st.wire) {
-    const Field& f = st.fields[w.second];
-    const Slot& sl = slot_of(f, w.first);
-    os << "  ";
-    if (f.per_joint) os << "if (m.joint_count > " << sl.index << ") ";
-    os << write_call(st, f, sl) << "\n";
-  }
+  emit_wire(os, st, [](const Struct& s, const Field& f, const Slot& sl, const std::string& loop) {
+    return write_call(s, f, sl, loop);
+  });
   os << "  if (w.result.ok()) frame = f;\n  return w.result;\n}\n\n";
 
   // ---- decode
@@ -462,13 +506,9 @@ void emit_struct(std::ostringstream& os, const Struct& st) {
   os << "  CodecResult r = detail::check_frame(f, ids, " << check_offset << ", layout::" << st.name
      << "::kLength, layout::" << st.name << "::kFd, name);\n  if (!r.ok()) return r;\n";
   os << "  detail::FrameReader rd{f.data, name};\n";
-  for (const auto& w : st.wire) {
-    const Field& f = st.fields[w.second];
-    const Slot& sl = slot_of(f, w.first);
-    os << "  ";
-    if (f.per_joint) os << "if (m.joint_count > " << sl.index << ") ";
-    os << read_call(st, f, sl) << "\n";
-  }
+  emit_wire(os, st, [](const Struct& s, const Field& f, const Slot& sl, const std::string& loop) {
+    return read_call(s, f, sl, loop);
+  });
   os << "  if (!rd.result.ok()) return rd.result;\n  return detail::finish_decode(f, m, out, ids, name);\n}\n\n";
 }
 

@@ -221,30 +221,11 @@ EncodeResult encode(const JointStatesFdT<S>& m, CanFrame& frame, const IdMap& id
   w.raw(layout::JointStatesFd::joint_count, static_cast<std::int64_t>(m.joint_count));
   w.raw(layout::JointStatesFd::effort_kind, static_cast<std::int64_t>(m.effort_kind));
   w.raw(layout::JointStatesFd::timestamp_us, detail::clamp_u64(m.timestamp_us, layout::JointStatesFd::timestamp_us));
-  if (m.joint_count > 0) w.physical(layout::JointStatesFd::q_rad[0], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_rad[0]);
-  if (m.joint_count > 0) w.physical(layout::JointStatesFd::qd_rad_s[0], static_cast<S>(0.0005), static_cast<S>(0.0), m.qd_rad_s[0]);
-  if (m.joint_count > 0) w.physical(layout::JointStatesFd::effort[0], static_cast<S>(0.01), static_cast<S>(0.0), m.effort[0]);
-  if (m.joint_count > 1) w.physical(layout::JointStatesFd::q_rad[1], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_rad[1]);
-  if (m.joint_count > 1) w.physical(layout::JointStatesFd::qd_rad_s[1], static_cast<S>(0.0005), static_cast<S>(0.0), m.qd_rad_s[1]);
-  if (m.joint_count > 1) w.physical(layout::JointStatesFd::effort[1], static_cast<S>(0.01), static_cast<S>(0.0), m.effort[1]);
-  if (m.joint_count > 2) w.physical(layout::JointStatesFd::q_rad[2], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_rad[2]);
-  if (m.joint_count > 2) w.physical(layout::JointStatesFd::qd_rad_s[2], static_cast<S>(0.0005), static_cast<S>(0.0), m.qd_rad_s[2]);
-  if (m.joint_count > 2) w.physical(layout::JointStatesFd::effort[2], static_cast<S>(0.01), static_cast<S>(0.0), m.effort[2]);
-  if (m.joint_count > 3) w.physical(layout::JointStatesFd::q_rad[3], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_rad[3]);
-  if (m.joint_count > 3) w.physical(layout::JointStatesFd::qd_rad_s[3], static_cast<S>(0.0005), static_cast<S>(0.0), m.qd_rad_s[3]);
-  if (m.joint_count > 3) w.physical(layout::JointStatesFd::effort[3], static_cast<S>(0.01), static_cast<S>(0.0), m.effort[3]);
-  if (m.joint_count > 4) w.physical(layout::JointStatesFd::q_rad[4], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_rad[4]);
-  if (m.joint_count > 4) w.physical(layout::JointStatesFd::qd_rad_s[4], static_cast<S>(0.0005), static_cast<S>(0.0), m.qd_rad_s[4]);
-  if (m.joint_count > 4) w.physical(layout::JointStatesFd::effort[4], static_cast<S>(0.01), static_cast<S>(0.0), m.effort[4]);
-  if (m.joint_count > 5) w.physical(layout::JointStatesFd::q_rad[5], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_rad[5]);
-  if (m.joint_count > 5) w.physical(layout::JointStatesFd::qd_rad_s[5], static_cast<S>(0.0005), static_cast<S>(0.0), m.qd_rad_s[5]);
-  if (m.joint_count > 5) w.physical(layout::JointStatesFd::effort[5], static_cast<S>(0.01), static_cast<S>(0.0), m.effort[5]);
-  if (m.joint_count > 6) w.physical(layout::JointStatesFd::q_rad[6], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_rad[6]);
-  if (m.joint_count > 6) w.physical(layout::JointStatesFd::qd_rad_s[6], static_cast<S>(0.0005), static_cast<S>(0.0), m.qd_rad_s[6]);
-  if (m.joint_count > 6) w.physical(layout::JointStatesFd::effort[6], static_cast<S>(0.01), static_cast<S>(0.0), m.effort[6]);
-  if (m.joint_count > 7) w.physical(layout::JointStatesFd::q_rad[7], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_rad[7]);
-  if (m.joint_count > 7) w.physical(layout::JointStatesFd::qd_rad_s[7], static_cast<S>(0.0005), static_cast<S>(0.0), m.qd_rad_s[7]);
-  if (m.joint_count > 7) w.physical(layout::JointStatesFd::effort[7], static_cast<S>(0.01), static_cast<S>(0.0), m.effort[7]);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(m.joint_count) && k < 8u; ++k) {
+    w.physical(layout::JointStatesFd::q_rad[k], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_rad[k]);
+    w.physical(layout::JointStatesFd::qd_rad_s[k], static_cast<S>(0.0005), static_cast<S>(0.0), m.qd_rad_s[k]);
+    w.physical(layout::JointStatesFd::effort[k], static_cast<S>(0.01), static_cast<S>(0.0), m.effort[k]);
+  }
   if (w.result.ok()) frame = f;
   return w.result;
 }
@@ -261,30 +242,11 @@ DecodeResult decode(const CanFrame& f, JointStatesFdT<S>& out, const IdMap& ids 
   m.joint_count = static_cast<int>(rd.raw(layout::JointStatesFd::joint_count));
   m.effort_kind = static_cast<EffortKind>(rd.raw(layout::JointStatesFd::effort_kind));
   m.timestamp_us = static_cast<std::uint64_t>(rd.raw(layout::JointStatesFd::timestamp_us));
-  if (m.joint_count > 0) m.q_rad[0] = rd.physical(layout::JointStatesFd::q_rad[0], static_cast<S>(1e-06), static_cast<S>(0.0));
-  if (m.joint_count > 0) m.qd_rad_s[0] = rd.physical(layout::JointStatesFd::qd_rad_s[0], static_cast<S>(0.0005), static_cast<S>(0.0));
-  if (m.joint_count > 0) m.effort[0] = rd.physical(layout::JointStatesFd::effort[0], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 1) m.q_rad[1] = rd.physical(layout::JointStatesFd::q_rad[1], static_cast<S>(1e-06), static_cast<S>(0.0));
-  if (m.joint_count > 1) m.qd_rad_s[1] = rd.physical(layout::JointStatesFd::qd_rad_s[1], static_cast<S>(0.0005), static_cast<S>(0.0));
-  if (m.joint_count > 1) m.effort[1] = rd.physical(layout::JointStatesFd::effort[1], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 2) m.q_rad[2] = rd.physical(layout::JointStatesFd::q_rad[2], static_cast<S>(1e-06), static_cast<S>(0.0));
-  if (m.joint_count > 2) m.qd_rad_s[2] = rd.physical(layout::JointStatesFd::qd_rad_s[2], static_cast<S>(0.0005), static_cast<S>(0.0));
-  if (m.joint_count > 2) m.effort[2] = rd.physical(layout::JointStatesFd::effort[2], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 3) m.q_rad[3] = rd.physical(layout::JointStatesFd::q_rad[3], static_cast<S>(1e-06), static_cast<S>(0.0));
-  if (m.joint_count > 3) m.qd_rad_s[3] = rd.physical(layout::JointStatesFd::qd_rad_s[3], static_cast<S>(0.0005), static_cast<S>(0.0));
-  if (m.joint_count > 3) m.effort[3] = rd.physical(layout::JointStatesFd::effort[3], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 4) m.q_rad[4] = rd.physical(layout::JointStatesFd::q_rad[4], static_cast<S>(1e-06), static_cast<S>(0.0));
-  if (m.joint_count > 4) m.qd_rad_s[4] = rd.physical(layout::JointStatesFd::qd_rad_s[4], static_cast<S>(0.0005), static_cast<S>(0.0));
-  if (m.joint_count > 4) m.effort[4] = rd.physical(layout::JointStatesFd::effort[4], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 5) m.q_rad[5] = rd.physical(layout::JointStatesFd::q_rad[5], static_cast<S>(1e-06), static_cast<S>(0.0));
-  if (m.joint_count > 5) m.qd_rad_s[5] = rd.physical(layout::JointStatesFd::qd_rad_s[5], static_cast<S>(0.0005), static_cast<S>(0.0));
-  if (m.joint_count > 5) m.effort[5] = rd.physical(layout::JointStatesFd::effort[5], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 6) m.q_rad[6] = rd.physical(layout::JointStatesFd::q_rad[6], static_cast<S>(1e-06), static_cast<S>(0.0));
-  if (m.joint_count > 6) m.qd_rad_s[6] = rd.physical(layout::JointStatesFd::qd_rad_s[6], static_cast<S>(0.0005), static_cast<S>(0.0));
-  if (m.joint_count > 6) m.effort[6] = rd.physical(layout::JointStatesFd::effort[6], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 7) m.q_rad[7] = rd.physical(layout::JointStatesFd::q_rad[7], static_cast<S>(1e-06), static_cast<S>(0.0));
-  if (m.joint_count > 7) m.qd_rad_s[7] = rd.physical(layout::JointStatesFd::qd_rad_s[7], static_cast<S>(0.0005), static_cast<S>(0.0));
-  if (m.joint_count > 7) m.effort[7] = rd.physical(layout::JointStatesFd::effort[7], static_cast<S>(0.01), static_cast<S>(0.0));
+  for (std::size_t k = 0; k < static_cast<std::size_t>(m.joint_count) && k < 8u; ++k) {
+    m.q_rad[k] = rd.physical(layout::JointStatesFd::q_rad[k], static_cast<S>(1e-06), static_cast<S>(0.0));
+    m.qd_rad_s[k] = rd.physical(layout::JointStatesFd::qd_rad_s[k], static_cast<S>(0.0005), static_cast<S>(0.0));
+    m.effort[k] = rd.physical(layout::JointStatesFd::effort[k], static_cast<S>(0.01), static_cast<S>(0.0));
+  }
   if (!rd.result.ok()) return rd.result;
   return detail::finish_decode(f, m, out, ids, name);
 }
@@ -425,30 +387,11 @@ EncodeResult encode(const JointCommandsFdT<S>& m, CanFrame& frame, const IdMap& 
   detail::FrameWriter w{f.data, name};
   w.raw(layout::JointCommandsFd::sequence, static_cast<std::int64_t>(m.sequence));
   w.raw(layout::JointCommandsFd::joint_count, static_cast<std::int64_t>(m.joint_count));
-  if (m.joint_count > 0) w.physical(layout::JointCommandsFd::tau_Nm[0], static_cast<S>(0.01), static_cast<S>(0.0), m.tau_Nm[0]);
-  if (m.joint_count > 0) w.physical(layout::JointCommandsFd::q_ref_rad[0], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_ref_rad[0]);
-  if (m.joint_count > 0) w.raw(layout::JointCommandsFd::mode[0], static_cast<std::int64_t>(m.mode[0]));
-  if (m.joint_count > 1) w.physical(layout::JointCommandsFd::tau_Nm[1], static_cast<S>(0.01), static_cast<S>(0.0), m.tau_Nm[1]);
-  if (m.joint_count > 1) w.physical(layout::JointCommandsFd::q_ref_rad[1], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_ref_rad[1]);
-  if (m.joint_count > 1) w.raw(layout::JointCommandsFd::mode[1], static_cast<std::int64_t>(m.mode[1]));
-  if (m.joint_count > 2) w.physical(layout::JointCommandsFd::tau_Nm[2], static_cast<S>(0.01), static_cast<S>(0.0), m.tau_Nm[2]);
-  if (m.joint_count > 2) w.physical(layout::JointCommandsFd::q_ref_rad[2], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_ref_rad[2]);
-  if (m.joint_count > 2) w.raw(layout::JointCommandsFd::mode[2], static_cast<std::int64_t>(m.mode[2]));
-  if (m.joint_count > 3) w.physical(layout::JointCommandsFd::tau_Nm[3], static_cast<S>(0.01), static_cast<S>(0.0), m.tau_Nm[3]);
-  if (m.joint_count > 3) w.physical(layout::JointCommandsFd::q_ref_rad[3], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_ref_rad[3]);
-  if (m.joint_count > 3) w.raw(layout::JointCommandsFd::mode[3], static_cast<std::int64_t>(m.mode[3]));
-  if (m.joint_count > 4) w.physical(layout::JointCommandsFd::tau_Nm[4], static_cast<S>(0.01), static_cast<S>(0.0), m.tau_Nm[4]);
-  if (m.joint_count > 4) w.physical(layout::JointCommandsFd::q_ref_rad[4], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_ref_rad[4]);
-  if (m.joint_count > 4) w.raw(layout::JointCommandsFd::mode[4], static_cast<std::int64_t>(m.mode[4]));
-  if (m.joint_count > 5) w.physical(layout::JointCommandsFd::tau_Nm[5], static_cast<S>(0.01), static_cast<S>(0.0), m.tau_Nm[5]);
-  if (m.joint_count > 5) w.physical(layout::JointCommandsFd::q_ref_rad[5], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_ref_rad[5]);
-  if (m.joint_count > 5) w.raw(layout::JointCommandsFd::mode[5], static_cast<std::int64_t>(m.mode[5]));
-  if (m.joint_count > 6) w.physical(layout::JointCommandsFd::tau_Nm[6], static_cast<S>(0.01), static_cast<S>(0.0), m.tau_Nm[6]);
-  if (m.joint_count > 6) w.physical(layout::JointCommandsFd::q_ref_rad[6], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_ref_rad[6]);
-  if (m.joint_count > 6) w.raw(layout::JointCommandsFd::mode[6], static_cast<std::int64_t>(m.mode[6]));
-  if (m.joint_count > 7) w.physical(layout::JointCommandsFd::tau_Nm[7], static_cast<S>(0.01), static_cast<S>(0.0), m.tau_Nm[7]);
-  if (m.joint_count > 7) w.physical(layout::JointCommandsFd::q_ref_rad[7], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_ref_rad[7]);
-  if (m.joint_count > 7) w.raw(layout::JointCommandsFd::mode[7], static_cast<std::int64_t>(m.mode[7]));
+  for (std::size_t k = 0; k < static_cast<std::size_t>(m.joint_count) && k < 8u; ++k) {
+    w.physical(layout::JointCommandsFd::tau_Nm[k], static_cast<S>(0.01), static_cast<S>(0.0), m.tau_Nm[k]);
+    w.physical(layout::JointCommandsFd::q_ref_rad[k], static_cast<S>(1e-06), static_cast<S>(0.0), m.q_ref_rad[k]);
+    w.raw(layout::JointCommandsFd::mode[k], static_cast<std::int64_t>(m.mode[k]));
+  }
   if (w.result.ok()) frame = f;
   return w.result;
 }
@@ -463,30 +406,11 @@ DecodeResult decode(const CanFrame& f, JointCommandsFdT<S>& out, const IdMap& id
   detail::FrameReader rd{f.data, name};
   m.sequence = static_cast<std::uint8_t>(rd.raw(layout::JointCommandsFd::sequence));
   m.joint_count = static_cast<int>(rd.raw(layout::JointCommandsFd::joint_count));
-  if (m.joint_count > 0) m.tau_Nm[0] = rd.physical(layout::JointCommandsFd::tau_Nm[0], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 0) m.q_ref_rad[0] = rd.physical(layout::JointCommandsFd::q_ref_rad[0], static_cast<S>(1e-06), static_cast<S>(0.0));
-  if (m.joint_count > 0) m.mode[0] = static_cast<DriveMode>(rd.raw(layout::JointCommandsFd::mode[0]));
-  if (m.joint_count > 1) m.tau_Nm[1] = rd.physical(layout::JointCommandsFd::tau_Nm[1], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 1) m.q_ref_rad[1] = rd.physical(layout::JointCommandsFd::q_ref_rad[1], static_cast<S>(1e-06), static_cast<S>(0.0));
-  if (m.joint_count > 1) m.mode[1] = static_cast<DriveMode>(rd.raw(layout::JointCommandsFd::mode[1]));
-  if (m.joint_count > 2) m.tau_Nm[2] = rd.physical(layout::JointCommandsFd::tau_Nm[2], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 2) m.q_ref_rad[2] = rd.physical(layout::JointCommandsFd::q_ref_rad[2], static_cast<S>(1e-06), static_cast<S>(0.0));
-  if (m.joint_count > 2) m.mode[2] = static_cast<DriveMode>(rd.raw(layout::JointCommandsFd::mode[2]));
-  if (m.joint_count > 3) m.tau_Nm[3] = rd.physical(layout::JointCommandsFd::tau_Nm[3], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 3) m.q_ref_rad[3] = rd.physical(layout::JointCommandsFd::q_ref_rad[3], static_cast<S>(1e-06), static_cast<S>(0.0));
-  if (m.joint_count > 3) m.mode[3] = static_cast<DriveMode>(rd.raw(layout::JointCommandsFd::mode[3]));
-  if (m.joint_count > 4) m.tau_Nm[4] = rd.physical(layout::JointCommandsFd::tau_Nm[4], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 4) m.q_ref_rad[4] = rd.physical(layout::JointCommandsFd::q_ref_rad[4], static_cast<S>(1e-06), static_cast<S>(0.0));
-  if (m.joint_count > 4) m.mode[4] = static_cast<DriveMode>(rd.raw(layout::JointCommandsFd::mode[4]));
-  if (m.joint_count > 5) m.tau_Nm[5] = rd.physical(layout::JointCommandsFd::tau_Nm[5], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 5) m.q_ref_rad[5] = rd.physical(layout::JointCommandsFd::q_ref_rad[5], static_cast<S>(1e-06), static_cast<S>(0.0));
-  if (m.joint_count > 5) m.mode[5] = static_cast<DriveMode>(rd.raw(layout::JointCommandsFd::mode[5]));
-  if (m.joint_count > 6) m.tau_Nm[6] = rd.physical(layout::JointCommandsFd::tau_Nm[6], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 6) m.q_ref_rad[6] = rd.physical(layout::JointCommandsFd::q_ref_rad[6], static_cast<S>(1e-06), static_cast<S>(0.0));
-  if (m.joint_count > 6) m.mode[6] = static_cast<DriveMode>(rd.raw(layout::JointCommandsFd::mode[6]));
-  if (m.joint_count > 7) m.tau_Nm[7] = rd.physical(layout::JointCommandsFd::tau_Nm[7], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 7) m.q_ref_rad[7] = rd.physical(layout::JointCommandsFd::q_ref_rad[7], static_cast<S>(1e-06), static_cast<S>(0.0));
-  if (m.joint_count > 7) m.mode[7] = static_cast<DriveMode>(rd.raw(layout::JointCommandsFd::mode[7]));
+  for (std::size_t k = 0; k < static_cast<std::size_t>(m.joint_count) && k < 8u; ++k) {
+    m.tau_Nm[k] = rd.physical(layout::JointCommandsFd::tau_Nm[k], static_cast<S>(0.01), static_cast<S>(0.0));
+    m.q_ref_rad[k] = rd.physical(layout::JointCommandsFd::q_ref_rad[k], static_cast<S>(1e-06), static_cast<S>(0.0));
+    m.mode[k] = static_cast<DriveMode>(rd.raw(layout::JointCommandsFd::mode[k]));
+  }
   if (!rd.result.ok()) return rd.result;
   return detail::finish_decode(f, m, out, ids, name);
 }
@@ -670,14 +594,9 @@ EncodeResult encode(const ResidualStreamFdT<S>& m, CanFrame& frame, const IdMap&
   w.raw(layout::ResidualStreamFd::joint_count, static_cast<std::int64_t>(m.joint_count));
   w.raw(layout::ResidualStreamFd::timestamp_us, detail::clamp_u64(m.timestamp_us, layout::ResidualStreamFd::timestamp_us));
   w.physical(layout::ResidualStreamFd::sigma_W, static_cast<S>(0.001), static_cast<S>(0.0), m.sigma_W);
-  if (m.joint_count > 0) w.physical(layout::ResidualStreamFd::r_Nm[0], static_cast<S>(0.01), static_cast<S>(0.0), m.r_Nm[0]);
-  if (m.joint_count > 1) w.physical(layout::ResidualStreamFd::r_Nm[1], static_cast<S>(0.01), static_cast<S>(0.0), m.r_Nm[1]);
-  if (m.joint_count > 2) w.physical(layout::ResidualStreamFd::r_Nm[2], static_cast<S>(0.01), static_cast<S>(0.0), m.r_Nm[2]);
-  if (m.joint_count > 3) w.physical(layout::ResidualStreamFd::r_Nm[3], static_cast<S>(0.01), static_cast<S>(0.0), m.r_Nm[3]);
-  if (m.joint_count > 4) w.physical(layout::ResidualStreamFd::r_Nm[4], static_cast<S>(0.01), static_cast<S>(0.0), m.r_Nm[4]);
-  if (m.joint_count > 5) w.physical(layout::ResidualStreamFd::r_Nm[5], static_cast<S>(0.01), static_cast<S>(0.0), m.r_Nm[5]);
-  if (m.joint_count > 6) w.physical(layout::ResidualStreamFd::r_Nm[6], static_cast<S>(0.01), static_cast<S>(0.0), m.r_Nm[6]);
-  if (m.joint_count > 7) w.physical(layout::ResidualStreamFd::r_Nm[7], static_cast<S>(0.01), static_cast<S>(0.0), m.r_Nm[7]);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(m.joint_count) && k < 8u; ++k) {
+    w.physical(layout::ResidualStreamFd::r_Nm[k], static_cast<S>(0.01), static_cast<S>(0.0), m.r_Nm[k]);
+  }
   if (w.result.ok()) frame = f;
   return w.result;
 }
@@ -694,14 +613,9 @@ DecodeResult decode(const CanFrame& f, ResidualStreamFdT<S>& out, const IdMap& i
   m.joint_count = static_cast<int>(rd.raw(layout::ResidualStreamFd::joint_count));
   m.timestamp_us = static_cast<std::uint64_t>(rd.raw(layout::ResidualStreamFd::timestamp_us));
   m.sigma_W = rd.physical(layout::ResidualStreamFd::sigma_W, static_cast<S>(0.001), static_cast<S>(0.0));
-  if (m.joint_count > 0) m.r_Nm[0] = rd.physical(layout::ResidualStreamFd::r_Nm[0], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 1) m.r_Nm[1] = rd.physical(layout::ResidualStreamFd::r_Nm[1], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 2) m.r_Nm[2] = rd.physical(layout::ResidualStreamFd::r_Nm[2], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 3) m.r_Nm[3] = rd.physical(layout::ResidualStreamFd::r_Nm[3], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 4) m.r_Nm[4] = rd.physical(layout::ResidualStreamFd::r_Nm[4], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 5) m.r_Nm[5] = rd.physical(layout::ResidualStreamFd::r_Nm[5], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 6) m.r_Nm[6] = rd.physical(layout::ResidualStreamFd::r_Nm[6], static_cast<S>(0.01), static_cast<S>(0.0));
-  if (m.joint_count > 7) m.r_Nm[7] = rd.physical(layout::ResidualStreamFd::r_Nm[7], static_cast<S>(0.01), static_cast<S>(0.0));
+  for (std::size_t k = 0; k < static_cast<std::size_t>(m.joint_count) && k < 8u; ++k) {
+    m.r_Nm[k] = rd.physical(layout::ResidualStreamFd::r_Nm[k], static_cast<S>(0.01), static_cast<S>(0.0));
+  }
   if (!rd.result.ok()) return rd.result;
   return detail::finish_decode(f, m, out, ids, name);
 }
