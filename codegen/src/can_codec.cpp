@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "emit_header.h"
 #include "text_safety.h"
 
 namespace momenta::codegen {
@@ -39,17 +40,7 @@ std::string attribute(const std::map<std::string, std::string>& a, const std::st
   return it == a.end() ? std::string() : it->second;
 }
 
-// Shortest text that reads back as the same double; always a floating literal.
-std::string number(double v) {
-  char buf[64];
-  for (int precision = 1; precision <= 17; ++precision) {
-    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  std::string s = buf;
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
+std::string number(double v) { return double_literal(v); }
 
 std::string hex(std::uint32_t v) {
   char buf[16];
@@ -147,7 +138,7 @@ void field_of(const Message& m, const Signal& s, std::string& name, int& index, 
     if (d < s.name.size() && s.name.size() - d <= 2) index = std::atoi(s.name.c_str() + d);
   }
   if (!renamed.empty()) name = renamed;
-  if (!is_identifier(name)) fail(where(m, s), "field name '" + display_name(name) + "' is not a C++ identifier");
+  if (!is_identifier(name)) fail(where(m, s), "field name " + display_name(name) + " is not a C++ identifier");
 }
 
 bool same_layout(const Signal& a, const Signal& b) {
@@ -233,7 +224,7 @@ Struct build_struct(const std::string& name, std::vector<const Message*> members
         f.type = "FaultWord";
         if (s.length != 32 || s.is_signed) fail(where(m0, s), "the fault word is 32 unsigned bits");
       } else {
-        if (!is_identifier(type)) fail(where(m0, s), "MomentaType '" + display_name(type) + "' is not a C++ identifier");
+        if (!is_identifier(type)) fail(where(m0, s), "MomentaType " + display_name(type) + " is not a C++ identifier");
         f.kind = Kind::kEnum;
         f.type = type;
       }
@@ -524,7 +515,7 @@ std::string generate_can_codec(const Database& db, const CodecOptions& options) 
   for (const Message* m : by_id) {
     std::string name = attribute(m->attributes, "MomentaStruct");
     if (name.empty()) name = m->name;
-    if (!is_identifier(name)) fail(where(*m), "struct name '" + display_name(name) + "' is not a C++ identifier");
+    if (!is_identifier(name)) fail(where(*m), "struct name " + display_name(name) + " is not a C++ identifier");
     if (groups.find(name) == groups.end()) order.push_back(name);
     groups[name].push_back(m);
   }
@@ -572,7 +563,7 @@ std::string generate_can_codec(const Database& db, const CodecOptions& options) 
       enums_done.insert(f.type);
       for (const auto& [value, text] : s.value_names) {
         const std::string e = enumerator(text);
-        if (!is_identifier(e)) fail(where(*st.members[0], s), "value name '" + display_name(text) + "' is not an identifier");
+        if (!is_identifier(e)) fail(where(*st.members[0], s), "value name " + display_name(text) + " is not an identifier");
         os << "static_assert(static_cast<int>(" << f.type << "::" << e << ") == " << value << ", "
            << cpp_string_literal("codes.h: " + f.type + "::" + e + " differs from the DBC's VAL_") << ");\n";
       }

@@ -32,10 +32,7 @@ std::string fnv1a64_hex(const std::string& bytes) {
   return buf;
 }
 
-namespace {
-
-// Shortest text that reads back as exactly the same double; always a floating literal.
-std::string number(double v) {
+std::string double_literal(double v) {
   char buf[64];
   for (int precision = 1; precision <= 17; ++precision) {
     std::snprintf(buf, sizeof buf, "%.*g", precision, v);
@@ -45,6 +42,10 @@ std::string number(double v) {
   if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
   return s;
 }
+
+namespace {
+
+std::string number(double v) { return double_literal(v); }
 
 // Every string in the header is written by one of text_safety.h's escapers.
 std::string quoted(const std::string& s) { return cpp_string_literal(s); }

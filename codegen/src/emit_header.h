@@ -20,6 +20,9 @@ struct HeaderOptions {
 std::string generate_robot_header(const Chain& chain, const RobotConfig& config,
                                   const HeaderOptions& options);
 
+// Shortest C++ floating literal that reads back as exactly `v` (also the CAN codec's).
+std::string double_literal(double v);
+
 // 64-bit FNV-1a of a byte string, printed as "fnv1a64:%016x".
 std::string fnv1a64_hex(const std::string& bytes);
 
