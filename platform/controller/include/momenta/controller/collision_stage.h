@@ -6,6 +6,8 @@
 //     -> MomentumResidual (ṙ = −K_I r + K_I τ_K)              seed: momentum residual
 //     -> CollisionDetector (contact/collision, hysteresis, debounce)
 //     -> CollisionIsolator (last significant joint)          seed: momentum-based isolation
+//   (+ EnergyResidual σ on the observer velocity when Config::energy_residual: reported, not
+//    used for detection; seed: energy-based scalar residual)
 //   -> isolation OR-ed over the event (below)
 //   -> nominal command (joint PD + g(q) holding the first measured pose)
 //   -> ReactionManager (portfolio, latch)                      seed: reaction strategies
@@ -20,6 +22,7 @@
 #include <momenta/faults.h>
 #include <momenta/pipeline/collision_pipeline.h>
 #include <momenta/reaction/reaction_manager.h>
+#include <momenta/residuals/energy_residual.h>
 
 #include <cstdint>
 
@@ -37,6 +40,10 @@ class CollisionStage {
   using Isolator = CollisionIsolator<Robot, S>;
   using Manager = ReactionManager<Robot, S>;
   using CommandType = Command<Robot, S>;
+  using Energy = EnergyResidual<Robot, S>;
+
+  // What an operator acknowledge did (the node counts it).
+  enum class Ack : std::uint8_t { kApplied, kRefused, kIgnored };
 
   // Installs the parameters of every part; kInvalidParameter with the refusing parts' bits
   // in bits (the pipeline's own bits are not reported: the node reports kBadThreshold for
@@ -47,6 +54,13 @@ class CollisionStage {
     if (pipeline_.set_params(c.pipeline_params(), pipeline_bits) != Status::kOk) st = Status::kInvalidParameter;
     if (manager_.set_params(c.reaction, &bits) != Status::kOk) st = Status::kInvalidParameter;
     if (hold_.set_params(c.hold_gains, &bits) != Status::kOk) st = Status::kInvalidParameter;
+    energy_on_ = c.energy_residual;
+    if (energy_on_ && energy_.set_params(c.energy) != Status::kOk) {
+      c.energy.validate(&bits);
+      st = Status::kInvalidParameter;
+    }
+    energy_.reset();
+    sigma_W_ = S(0);
     ready_ = false;
     return st;
   }
@@ -58,6 +72,7 @@ class CollisionStage {
     sample_ = s;
     const bool first = !ready_;
     if (first) pipeline_.reset(s.qd_rad_s);
+    if (first) energy_.reset();
     pipeline_.step(s.q_rad, s.tau_Nm, out_, faults, steps);
     if (out_.observer != Status::kOk || out_.residual != Status::kOk) {
       ready_ = false;
@@ -68,6 +83,13 @@ class CollisionStage {
       home_set_ = true;
     }
     ready_ = true;
+    if (energy_on_) {
+      // σ on the observer's velocity, the same q̇ the momentum residual's Sᵀq̇ uses; its input
+      // gate (position jump, velocity plausibility) reports through the fault word.
+      if (energy_.update(s.q_rad, pipeline_.velocity(), s.tau_Nm, dt_s, faults) == Status::kOk) {
+        sigma_W_ = energy_.residual();
+      }
+    }
     if (out_.detector != Status::kOk) return false;
     const Vector& r = pipeline_.residual();
     const typename Detector::Output& d = pipeline_.detection();
@@ -116,10 +138,25 @@ class CollisionStage {
     return st;
   }
   Status set_reaction_params(const typename Manager::Params& p) { return manager_.set_params(p); }
+  // Keeps σ, re-anchors at the next sample (EnergyResidual::set_params).
+  Status set_energy_params(const typename Energy::Params& p) { return energy_.set_params(p); }
+
+  // Operator acknowledge: releases a latched reaction (ReactionManager::acknowledge; the
+  // robot does not resume by itself after a collision, seed "Robot reaction strategies") once
+  // the detector no longer asserts. While it still does, the ack is refused and the reaction
+  // stays latched: acknowledging must not drive the arm back into the obstacle.
+  Ack operator_ack() {
+    if (!manager_.state().latched) return Ack::kIgnored;
+    if (pipeline_.detection().detected) return Ack::kRefused;
+    manager_.acknowledge();
+    q_home_ = sample_.q_rad;  // resume by holding where the arm stopped, not where it started
+    return Ack::kApplied;
+  }
 
   const CommandType& command() const { return computed_; }
   const Vector& residual() const { return pipeline_.residual(); }
   const Vector& velocity() const { return pipeline_.velocity(); }
+  S energy_residual() const { return sigma_W_; }  // σ [W]; 0 while Config::energy_residual is off
   const typename Detector::Output& detection() const { return pipeline_.detection(); }
   int isolated_body() const { return event_body_; }
   const typename Manager::State& reaction_state() const { return manager_.state(); }
@@ -127,6 +164,9 @@ class CollisionStage {
  private:
   Pipeline pipeline_;
   typename Pipeline::Output out_;
+  Energy energy_;
+  S sigma_W_ = S(0);
+  bool energy_on_ = false;
   Manager manager_;
   JointPdGravity<Robot, S> hold_;
   Sample sample_;  // the last valid sample

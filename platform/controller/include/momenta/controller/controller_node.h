@@ -175,6 +175,7 @@ class ControllerNode {
   const CommandType& command() const { return command_; }
   const Vector& residual() const { return stage_.residual(); }
   const Vector& velocity_estimate() const { return stage_.velocity(); }
+  S energy_residual() const { return stage_.energy_residual(); }  // σ [W]; 0 while Config::energy_residual is off
   const typename Detector::Output& detection() const { return stage_.detection(); }
   int isolated_body() const { return stage_.isolated_body(); }
   const typename Manager::State& reaction_state() const { return stage_.reaction_state(); }
@@ -209,6 +210,9 @@ class ControllerNode {
           faults_.set_active(fault::kFrameRejected);
         }
         if (in != Assembly::Intake::kSpare) continue;
+      } else if (which.kind == can::MessageKind::kOperatorAck) {
+        on_operator_ack(f);
+        continue;
       } else if (which.kind == can::MessageKind::kConfigWrite) {
         configs_.receive(f);
         continue;
@@ -216,6 +220,22 @@ class ControllerNode {
       ++counters_.frames_ignored;
     }
     assembly_.assemble();
+  }
+
+  // An OperatorAck frame (collision_stage.h operator_ack() says when it releases); one that
+  // does not decode is rejected like any malformed frame.
+  void on_operator_ack(const platform::CanFrame& f) {
+    can::OperatorAck m;
+    if (!can::decode(f, m, config_.ids).ok()) {
+      ++counters_.samples_rejected;
+      faults_.set_active(fault::kFrameRejected);
+      return;
+    }
+    switch (stage_.operator_ack()) {
+      case Stage::Ack::kApplied: ++counters_.acks_applied; break;
+      case Stage::Ack::kRefused: ++counters_.acks_refused; break;
+      case Stage::Ack::kIgnored: ++counters_.acks_ignored; break;
+    }
   }
 
   // The sample assembled this cycle (if any) through range check and collision stage.
@@ -248,7 +268,7 @@ class ControllerNode {
       faults_.stop(stop_reason::kPipeline);
       return false;
     }
-    reports_.send_residuals(stage_.residual(), now_us_);
+    reports_.send_residuals(stage_.residual(), stage_.energy_residual(), now_us_);
     return true;
   }
 

@@ -12,6 +12,7 @@
 #include <momenta/faults.h>
 #include <momenta/pipeline/collision_pipeline.h>
 #include <momenta/reaction/reaction_manager.h>
+#include <momenta/residuals/energy_residual.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -45,6 +46,9 @@ struct NodeCounters {
   std::uint32_t config_writes = 0;       // ConfigWrite frames answered
   std::uint32_t config_refused = 0;      // ... of them answered with anything but kApplied
   std::uint32_t bus_restarts = 0;        // restart() attempts while bus-off
+  std::uint32_t acks_applied = 0;        // OperatorAck frames that released a latched reaction
+  std::uint32_t acks_refused = 0;        // ... refused: the detector still asserted
+  std::uint32_t acks_ignored = 0;        // ... with no reaction latched
 };
 
 // A validated joint-state sample (SI units).
@@ -85,6 +89,12 @@ struct NodeConfig {
   S isolation_fraction = S(0.5);       // isolation significance = fraction · γ_contact
   typename ReducedOrderVelocityObserver<Robot, S>::Params observer;
   typename MomentumResidual<Robot, S>::Params residual;
+  // The energy residual σ (seed: energy-based scalar residual, σ̇ = −k_D σ + k_D q̇ᵀτ_K) on the
+  // same samples and velocity estimate as the momentum residual; when on, σ is reported with
+  // the residual stream (EnergyResidual frame, or sigma_W of ResidualStreamFd) and its gain is
+  // set by ConfigWrite energy_gain. Detection stays on the momentum residual.
+  bool energy_residual = false;
+  typename EnergyResidual<Robot, S>::Params energy;
   typename CollisionDetector<Robot, S>::Params detector;
   typename Manager::Params reaction;
   JointGains<Robot, S> hold_gains;     // nominal controller: PD + g(q) about the first pose
@@ -100,6 +110,7 @@ struct NodeConfig {
     const typename Pipeline::Params pipeline = default_params<Robot, S>(c.period_s);
     c.observer = pipeline.observer;
     c.residual = pipeline.residual;
+    c.energy = EnergyResidual<Robot, S>::Params::uniform(S(25));  // k_D = K_I of default_params: the same 40 ms filter
     c.detector = pipeline.detector;
     Vector rated;
     for (int j = 0; j < Robot::kDof; ++j) {
@@ -170,7 +181,7 @@ bool evaluate_budget(const NodeConfig<Robot, S>& c, int heartbeat_cycles, bool p
   t.fd_commands = c.fd_commands && port_fd;
   t.fd_reports = c.fd_reports && port_fd;
   t.residual_period_cycles = c.residual_period_cycles;
-  t.energy_residual = false;  // this node runs no energy residual
+  t.energy_residual = c.energy_residual;
   t.heartbeat_period_cycles = heartbeat_cycles;
   t.bus_budget_report = true;
   t.event_deadline_ps = static_cast<std::int64_t>(c.bus.event_deadline_us) * 1000000;

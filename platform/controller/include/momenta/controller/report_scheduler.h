@@ -77,8 +77,9 @@ class ReportScheduler {
     }
   }
 
-  // Called once per sample that went through the pipeline.
-  void send_residuals(const Vector& r, std::uint64_t now_us) {
+  // Called once per sample that went through the pipeline. sigma_W: the energy residual σ
+  // (sent only when Config::energy_residual is on).
+  void send_residuals(const Vector& r, S sigma_W, std::uint64_t now_us) {
     if (config_.residual_period_cycles == 0) return;
     if (++residual_cycles_ < config_.residual_period_cycles) return;
     residual_cycles_ = 0;
@@ -86,8 +87,9 @@ class ReportScheduler {
     if (config_.fd_reports && port_.fd_enabled()) {
       can::ResidualStreamFd m;
       m.joint_count = kDof;
-      m.timestamp_us = now_us & static_cast<std::uint64_t>(can::layout::kTimestamp40Max);
+      m.timestamp_us = now_us & static_cast<std::uint64_t>(can::layout::ResidualStreamFd::timestamp_us.raw_max);
       for (int j = 0; j < kDof; ++j) m.r_Nm[static_cast<std::size_t>(j)] = clip(static_cast<double>(r(j)), 327.0);
+      m.sigma_W = config_.energy_residual ? clip(static_cast<double>(sigma_W), 2147483.0) : 0.0;
       m.sequence = residual_sequence_.next_value;
       if (can::encode(m, f, config_.ids).ok() && send_report(f)) residual_sequence_.next();
       return;
@@ -105,6 +107,11 @@ class ReportScheduler {
       if (can::encode(m, f, config_.ids).ok() && send_report(f)) sent = true;
     }
     if (sent) residual_sequence_.next();
+    if (!config_.energy_residual) return;
+    can::EnergyResidual e;
+    e.sigma_W = clip(static_cast<double>(sigma_W), 2147483.0);
+    e.sequence = energy_sequence_.next_value;
+    if (can::encode(e, f, config_.ids).ok() && send_report(f)) energy_sequence_.next();
   }
 
   // Returns true when a detection could not be sent within the heartbeat period (the caller
@@ -235,6 +242,7 @@ class ReportScheduler {
   can::SequenceCounter command_sequence_[can::kMaxJoints];
   can::SequenceCounter command_fd_sequence_;
   can::SequenceCounter residual_sequence_;
+  can::SequenceCounter energy_sequence_;
   can::SequenceCounter event_sequence_;
   can::SequenceCounter status_sequence_;
   can::SequenceCounter budget_sequence_;

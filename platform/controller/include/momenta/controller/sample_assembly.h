@@ -105,16 +105,18 @@ class SampleAssembly {
     if (!fresh_) return t;
     fresh_ = false;
     t.fresh = true;
-    const can::SequenceCheck check = sequence_.accept(incoming_.sequence);
+    // Samples are due one per cycle: the cycles since the last one used are the clock that
+    // tells a gap of 256 or more from a short one (sequence.h, explicit wrap handling).
+    const std::uint32_t due = 1u + static_cast<std::uint32_t>(cycles_without_sample_);
+    const can::SequenceCheck check = sequence_.accept(incoming_.sequence, due);
     if (check == can::SequenceCheck::kRepeated) {
       t.stale = true;  // a late duplicate: the newer data was already used
       return t;
     }
     if (check == can::SequenceCheck::kGap) {
       t.gap = true;
-      t.steps = 1u + can::sequence_missing(previous_sequence_, incoming_.sequence);
+      t.steps = 1u + sequence_.last_missing;
     }
-    previous_sequence_ = incoming_.sequence;
     seen_ = true;
     cycles_without_sample_ = 0;
     return t;
@@ -167,7 +169,6 @@ class SampleAssembly {
   bool seen_ = false;
   int cycles_without_sample_ = 0;
   can::SequenceMonitor sequence_;
-  std::uint8_t previous_sequence_ = 0;
 };
 
 }  // namespace controller
