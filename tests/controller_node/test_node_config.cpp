@@ -5,6 +5,8 @@
 
 #include <CppUTest/TestHarness.h>
 
+#include <cmath>
+
 using namespace node_test;
 using momenta::drivers::FakeCanPort;
 
@@ -158,6 +160,98 @@ TEST(NodeConfig, DefaultCollisionReactionIsStopAndHold) {
   CHECK_FALSE(seen.events.empty());
   CHECK_EQUAL(2, seen.events.back().reaction);
   CHECK_EQUAL(static_cast<int>(can::ControllerMode::kStopped), static_cast<int>(seen.statuses.back().mode));
+}
+
+// Operator acknowledge (catalogue OperatorAck): the default stop + hold stays latched until an
+// operator acknowledges (reaction_manager.h: stop strategies never release by themselves); an
+// ack while the external torque still acts is refused (a safe node does not resume into the
+// obstacle); after the contact has ended the ack releases it and the node runs again.
+TEST(NodeConfig, OperatorAckReleasesALatchedReactionOnlyAfterTheCollisionEnded) {
+  auto send_operator_ack = [this] {
+    can::OperatorAck a;
+    CanFrame f;
+    CHECK_TRUE(can::encode(a, f).ok());
+    port.inject_rx(f);
+  };
+  cycle();
+  drive.tau(1) -= 30.0;  // external torque on joint 1, well above the collision threshold
+  TxLog seen;
+  run(300, seen);
+  CHECK_TRUE(node.reaction_state().latched);
+  CHECK_TRUE(node.detection().detected);
+  CHECK_EQUAL(static_cast<int>(can::ControllerMode::kStopped), static_cast<int>(node.mode()));
+
+  send_operator_ack();  // the collision persists: refused
+  run(1, seen);
+  CHECK_TRUE(node.reaction_state().latched);
+  CHECK_EQUAL(static_cast<int>(can::ControllerMode::kStopped), static_cast<int>(node.mode()));
+  CHECK_EQUAL(1u, node.counters().acks_refused);
+  CHECK_EQUAL(0u, node.counters().acks_applied);
+
+  drive.tau(1) += 30.0;  // the contact ends: the residual decays and the detector clears ...
+  int cycles = 0;
+  while (node.detection().detected && cycles < 5000) {
+    run(1, seen);
+    ++cycles;
+  }
+  CHECK_FALSE(node.detection().detected);
+  run(50, seen);  // ... but the reaction does not release by itself
+  CHECK_TRUE(node.reaction_state().latched);
+  CHECK_EQUAL(static_cast<int>(can::ControllerMode::kStopped), static_cast<int>(node.mode()));
+
+  send_operator_ack();
+  TxLog after;
+  run(200, after);  // covers at least one heartbeat
+  CHECK_FALSE(node.reaction_state().latched);
+  CHECK_EQUAL(1u, node.counters().acks_applied);
+  CHECK_EQUAL(static_cast<int>(can::ControllerMode::kRunning), static_cast<int>(node.mode()));
+  CHECK_FALSE(after.statuses.empty());
+  CHECK_EQUAL(static_cast<int>(can::ControllerMode::kRunning), static_cast<int>(after.statuses.back().mode));
+  CHECK_EQUAL(0, after.statuses.back().reaction);
+  CHECK_EQUAL(0, after.undecodable);
+
+  send_operator_ack();  // nothing latched: ignored
+  run(1, after);
+  CHECK_EQUAL(1u, node.counters().acks_ignored);
+  CHECK_EQUAL(1u, node.counters().acks_applied);
+}
+
+// The energy residual σ in the node (Config::energy_residual): off by default (no frame, the
+// gain write refused); on, one EnergyResidual frame per residual sample with consecutive
+// sequence values, the gain k_D writable like K_I. Physics check: the drive is at rest, so the
+// external power q̇ᵀτ_K is 0 and σ stays ~0 under a 30 Nm external torque the momentum residual
+// sees in full (seed: the energy residual is blind when the robot does not move). Bound 0.01 W:
+// 1/300 of the 3 W that 30 Nm would give at 0.1 rad/s.
+TEST(NodeConfig, EnergyResidualIsReportedWhenOnAndBlindAtRest) {
+  cycle();
+  TxLog off;
+  run(20, off);
+  CHECK_TRUE(off.energies.empty());
+  CHECK_EQUAL(as_int(can::ConfigResult::kRejected),
+              as_int(write(can::ConfigParameter::kEnergyGain, can::kAllJoints, 50.0).result));
+
+  Node::Config c = Node::default_config();
+  c.energy_residual = true;
+  CHECK_TRUE(node.configure(c) == momenta::Status::kOk);
+  TxLog first;
+  run(1, first);
+  CHECK_EQUAL(1u, first.energies.size());
+  // k_D is written like K_I (before the collision: writes are refused while a reaction holds).
+  const can::ConfigAck a = write(can::ConfigParameter::kEnergyGain, can::kAllJoints, 50.0);
+  CHECK_EQUAL(as_int(can::ConfigResult::kApplied), as_int(a.result));
+  DOUBLES_EQUAL(50.0, a.value, 1e-4);
+  drive.tau(1) -= 30.0;
+  TxLog seen;
+  run(300, seen);
+  DOUBLES_EQUAL(30.0, node.residual()(1), 0.5);  // r ≈ τ_K (K_I = 25/s: settled after 0.3 s)
+  CHECK_TRUE(node.detection().detected);
+  CHECK_TRUE(std::abs(node.energy_residual()) < 0.01);
+  CHECK_EQUAL(300u, seen.energies.size());
+  for (std::size_t i = 1; i < seen.energies.size(); ++i) {
+    CHECK_EQUAL(static_cast<std::uint8_t>(seen.energies[i - 1].sequence + 1u), seen.energies[i].sequence);
+  }
+  DOUBLES_EQUAL(node.energy_residual(), seen.energies.back().sigma_W, 0.0005);  // 1e-3 W per count
+  CHECK_EQUAL(0, seen.undecodable);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -108,6 +108,26 @@ TEST(SampleAssembly, LateDuplicateIsStaleAndAGapCountsTheLostPeriods) {
   CHECK_EQUAL(242u, a.take().steps);
 }
 
+// Explicit wrap handling (sequence.h): the counter gives the loss modulo 256, the cycles
+// without a sample (count_missing) the multiple of 256. 259 cycles without a sample after 10,
+// then 14 in the 260th: the counter alone says 3 lost; the clock says 260 were due, so 259 lost
+// (3 + 256), and the sample bridges 260 periods (the residual must integrate over all of them).
+TEST(SampleAssembly, ALongOutageIsCountedByTheCyclesWithoutASampleNotModulo256) {
+  burst(a, 10);
+  a.take();
+  for (int i = 0; i < 259; ++i) CHECK_FALSE(a.count_missing(false, 1000));  // timeout not reached
+  burst(a, 14);
+  const Assembly::Taken t = a.take();
+  CHECK_TRUE(t.gap);
+  CHECK_EQUAL(260u, t.steps);
+  // The same counter value after >= 128 due cycles is a gap of 255 + 256 k, not a duplicate.
+  for (int i = 0; i < 255; ++i) a.count_missing(false, 1000);
+  burst(a, 14);
+  const Assembly::Taken w = a.take();
+  CHECK_FALSE(w.stale);
+  CHECK_EQUAL(256u, w.steps);
+}
+
 TEST(SampleAssembly, UnusableFramesAreRejectedAndSpareSlotsSaidSo) {
   const CanFrame current = joint_state_frame(0, 0.0, 1.0, 0, can::EffortKind::kMotorCurrent);
   CHECK_TRUE(a.intake(current, can::identify(current), can::IdMap{}) == Assembly::Intake::kRejected);
@@ -310,8 +330,9 @@ TEST(ReportScheduler, ResidualsEveryPeriodBothHalvesOneSequenceClippedToTheFrame
   Vec r = Vec::Zero();
   r(0) = 1.5;
   r(5) = 500.0;  // beyond the classic frame's ±163 Nm
-  for (int k = 0; k < 6; ++k) reports.send_residuals(r, 0);
+  for (int k = 0; k < 6; ++k) reports.send_residuals(r, 12.5, 0);
   log.take_all(port);
+  CHECK_EQUAL(0u, log.energies.size());   // σ is off by default: no EnergyResidual frame
   CHECK_EQUAL(6u, log.residuals.size());  // 3 samples x (Lo + Hi)
   for (std::size_t i = 0; i < log.residuals.size(); i += 2) {
     CHECK_EQUAL(log.residuals[i].sequence, log.residuals[i + 1].sequence);
@@ -319,6 +340,21 @@ TEST(ReportScheduler, ResidualsEveryPeriodBothHalvesOneSequenceClippedToTheFrame
   }
   DOUBLES_EQUAL(1.5, log.residuals[0].r_Nm[0], 0.005);
   DOUBLES_EQUAL(163.0, log.residuals[1].r_Nm[1], 0.005);  // joint 5 = Hi slot 1
+}
+
+// With Config::energy_residual on, σ follows each residual sample in its own EnergyResidual
+// frame with its own sequence counter (catalogue: one counter per message).
+TEST(ReportScheduler, EnergyResidualFollowsEachResidualSampleWithItsOwnSequence) {
+  c.energy_residual = true;
+  const Vec r = Vec::Zero();
+  for (int k = 0; k < 3; ++k) reports.send_residuals(r, -2.5 * k, 0);
+  log.take_all(port);
+  CHECK_EQUAL(6u, log.residuals.size());
+  CHECK_EQUAL(3u, log.energies.size());
+  for (std::size_t k = 0; k < log.energies.size(); ++k) {
+    CHECK_EQUAL(k, log.energies[k].sequence);
+    DOUBLES_EQUAL(-2.5 * static_cast<double>(k), log.energies[k].sigma_W, 0.0005);  // 1e-3 W per count
+  }
 }
 
 TEST(ReportScheduler, CommandsCarryTheValuesAndTheKind) {

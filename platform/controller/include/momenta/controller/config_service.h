@@ -5,7 +5,7 @@
 // kNotAllowed at once) and applied at the end of the cycle, so they take effect from the next
 // cycle. Each is checked first against the catalogue's table (can::check_config_write: id,
 // joint, range, integer), then against this node's rules (no change but the heartbeat while
-// a reaction holds the arm; no energy residual here); the component then validates the new
+// a reaction holds the arm; the energy gain only while the energy residual is on); the component then validates the new
 // parameters itself and a refusal leaves the old ones in place (kRejected), so the node never
 // runs with a half-applied configuration. Every write is answered with the value in effect
 // after it. No heap, no exceptions, no RTTI.
@@ -63,7 +63,7 @@ class ConfigService {
   }
 
   // The value a ConfigAck reports for w's parameter (joint 0 for kAllJoints and for a joint
-  // this robot has not got; 0 for the energy parameters: this node runs no energy residual).
+  // this robot has not got; 0 for the σ thresholds: this node detects on the momentum residual only).
   static double current_value(const Config& c, const can::ConfigWrite& w) {
     const int j = w.joint == can::kAllJoints ? 0 : (w.joint < kDof ? w.joint : 0);
     switch (static_cast<can::ConfigParameter>(w.parameter)) {
@@ -78,7 +78,8 @@ class ConfigService {
       case can::ConfigParameter::kReflexGain: return static_cast<double>(c.reaction.reflex_gain(0));
       case can::ConfigParameter::kHeartbeatPeriod:
         return static_cast<double>(c.heartbeat_period_cycles) * static_cast<double>(c.period_s) * 1e3;
-      default: return 0.0;
+      case can::ConfigParameter::kEnergyGain: return static_cast<double>(c.energy.gain_per_s);
+      default: return 0.0;  // σ thresholds: this node detects on the momentum residual only
     }
   }
 
@@ -101,7 +102,8 @@ class ConfigService {
       case can::ConfigParameter::kReactionStrategy:
       case can::ConfigParameter::kReflexGain: return apply_reaction(w, param);
       case can::ConfigParameter::kHeartbeatPeriod: return apply_heartbeat(w, port_fd);
-      default: return can::ConfigResult::kRejected;  // energy residual parameters: not used by this node
+      case can::ConfigParameter::kEnergyGain: return apply_energy_gain(w);
+      default: return can::ConfigResult::kRejected;  // σ thresholds: this node detects on the momentum residual only
     }
   }
 
@@ -162,6 +164,16 @@ class ConfigService {
       return can::ConfigResult::kRejected;
     }
     config_.reaction = p;
+    return can::ConfigResult::kApplied;
+  }
+
+  can::ConfigResult apply_energy_gain(const can::ConfigWrite& w) {
+    if (!config_.energy_residual) return can::ConfigResult::kRejected;  // σ is off in this node
+    typename EnergyResidual<Robot, S>::Params p = config_.energy;
+    p.gain_per_s = static_cast<S>(w.value);
+    if (p.validate() != Status::kOk) return can::ConfigResult::kRejected;
+    config_.energy = p;
+    stage_.set_energy_params(p);  // keeps σ, re-anchors at the next sample
     return can::ConfigResult::kApplied;
   }
 
