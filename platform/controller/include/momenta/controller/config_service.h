@@ -139,7 +139,8 @@ class ConfigService {
     } else if (param == can::ConfigParameter::kDebounceOffSamples) {
       p.debounce_off_samples = static_cast<int>(w.value);
     } else {
-      // Only "momentum only": this node runs no energy residual (README).
+      // Only "momentum only": σ (Config::energy_residual) is computed and reported but the
+      // detector combines no energy residual, so another combination is refused (README).
       if (static_cast<int>(w.value) != 0) return can::ConfigResult::kRejected;
       p.combination = ResidualCombination::kMomentumOnly;
     }
