@@ -122,6 +122,19 @@ MOMENTA_CHECK_FN check_gravity_torque(const Inputs& in) {
   Robot::gravity_torque(in.q, g);
   sink(g);
 }
+MOMENTA_CHECK_FN check_gravity_jacobian(const Inputs& in) {
+  Matrix G;
+  Robot::gravity_jacobian(in.q, G);
+  sink(G);
+}
+MOMENTA_CHECK_FN check_gravity_rate_terms(const Inputs& in) {
+  Matrix G;
+  Vector gdot, g2;
+  Robot::gravity_rate_terms(in.q, in.qd, G, gdot, g2);
+  sink(G);
+  sink(gdot);
+  sink(g2);
+}
 MOMENTA_CHECK_FN check_coriolis_torque(const Inputs& in) {
   Vector c;
   Robot::coriolis_torque(in.q, in.qd, c);
@@ -237,6 +250,8 @@ int main() {
   check_point_jacobian_dot_qd(in);
   check_mass_matrix(in);
   check_gravity_torque(in);
+  check_gravity_jacobian(in);
+  check_gravity_rate_terms(in);
   check_coriolis_torque(in);
   check_christoffel_matrix(in);
   check_christoffel_transpose_qd(in);
