@@ -103,7 +103,8 @@ set(sil ${PROJECT_SOURCE_DIR}/tools/sil/src)
 add_library(momenta_sil_runner_planar2r STATIC
   ${sil}/scenario_loader.cpp ${sil}/robots.cpp ${sil}/run.cpp ${sil}/outputs.cpp ${sil}/elastic.cpp
   ${sil}/energy_phases.cpp ${sil}/closed_arch.cpp ${sil}/payload_id.cpp ${sil}/robot_variant.cpp
-  ${sil}/staging_cleanup.cpp ${sil}/suite.cpp ${sil}/calibrate.cpp ${sil}/quality.cpp)
+  ${sil}/staging_cleanup.cpp ${sil}/suite.cpp ${sil}/calibrate.cpp ${sil}/quality.cpp
+  ${sil}/can_path.cpp)
 target_include_directories(momenta_sil_runner_planar2r PUBLIC ${PROJECT_SOURCE_DIR}/tools/sil/include)
 target_link_libraries(momenta_sil_runner_planar2r PUBLIC momenta_core momenta_robot_panda momenta_robot_ur5
   momenta_robot_planar2r nlohmann_json::nlohmann_json momenta_strict_json momenta_thresholds_file
