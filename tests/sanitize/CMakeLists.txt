@@ -100,11 +100,8 @@ target_compile_definitions(asan_codegen_frontend PRIVATE
 # tools/sil: the scenario loader, expectations, outputs and the loop, with the runner's sources
 # compiled for planar2r only (MOMENTA_SIL_PLANAR2R_ONLY in run.cpp) and at the preset's -O1.
 set(sil ${PROJECT_SOURCE_DIR}/tools/sil/src)
-add_library(momenta_sil_runner_planar2r STATIC
-  ${sil}/scenario_loader.cpp ${sil}/robots.cpp ${sil}/run.cpp ${sil}/outputs.cpp ${sil}/elastic.cpp
-  ${sil}/energy_phases.cpp ${sil}/closed_arch.cpp ${sil}/payload_id.cpp ${sil}/robot_variant.cpp
-  ${sil}/staging_cleanup.cpp ${sil}/suite.cpp ${sil}/calibrate.cpp ${sil}/quality.cpp
-  ${sil}/can_path.cpp)
+include(${PROJECT_SOURCE_DIR}/tools/sil/runner_sources.cmake)
+add_library(momenta_sil_runner_planar2r STATIC ${MOMENTA_SIL_RUNNER_SOURCES})
 target_include_directories(momenta_sil_runner_planar2r PUBLIC ${PROJECT_SOURCE_DIR}/tools/sil/include)
 target_link_libraries(momenta_sil_runner_planar2r PUBLIC momenta_core momenta_robot_panda momenta_robot_ur5
   momenta_robot_planar2r nlohmann_json::nlohmann_json momenta_strict_json momenta_thresholds_file

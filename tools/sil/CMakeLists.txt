@@ -11,19 +11,8 @@ target_include_directories(momenta_thresholds_file PUBLIC include)
 target_link_libraries(momenta_thresholds_file PUBLIC nlohmann_json::nlohmann_json momenta_strict_json)
 momenta_tool_flags(momenta_thresholds_file)
 
-add_library(momenta_sil_runner STATIC
-  src/scenario_loader.cpp
-  src/robots.cpp
-  src/run.cpp
-  src/outputs.cpp
-  src/suite.cpp
-  src/elastic.cpp
-  src/energy_phases.cpp
-  src/closed_arch.cpp
-  src/payload_id.cpp
-  src/calibrate.cpp
-  src/quality.cpp
-  src/robot_variant.cpp src/staging_cleanup.cpp src/can_path.cpp)
+include(runner_sources.cmake)
+add_library(momenta_sil_runner STATIC ${MOMENTA_SIL_RUNNER_SOURCES})
 target_include_directories(momenta_sil_runner PUBLIC include)
 target_link_libraries(momenta_sil_runner PUBLIC momenta_core momenta_robot_panda momenta_robot_ur5
                       momenta_robot_planar2r nlohmann_json::nlohmann_json momenta_strict_json
