@@ -21,7 +21,7 @@
 #include <cstdio>
 #include <string>
 
-#include <momenta/reaction/elastic_gravity.h>
+#include <momenta/control/elastic_gravity.h>
 #include <momenta/reaction/elastic_gravity_cancellation.h>
 #include <momenta/robots/panda.h>
 #include <momenta/sil/plant.h>

@@ -3,7 +3,7 @@
 // (-Wconversion -Wsign-conversion -Wdouble-promotion -Wold-style-cast, no exceptions/RTTI).
 // It fails at compile time; the tests depend on it, so it is built with them.
 #include <momenta/identification/current_sign_retrieval.h>
-#include <momenta/reaction/elastic_gravity.h>
+#include <momenta/control/elastic_gravity.h>
 #include <momenta/reaction/elastic_gravity_cancellation.h>
 #include <momenta/residuals/unsigned_current_residual.h>
 #include <momenta/reaction/reaction_manager.h>

@@ -1,4 +1,4 @@
-// reaction/elastic_gravity.h, strategies.h, time_scaling.h, reaction_manager.h.
+// control/elastic_gravity.h, reaction/strategies.h, time_scaling.h, reaction_manager.h.
 //
 // Tolerances (why):
 //  - ḡ(θ): with K = 1e4 Nm/rad the contraction factor ρ is a few 1e-2, so 12 iterations
@@ -12,7 +12,7 @@
 //  - time scaling: |s̈| <= a_max exactly (it is clamped), stop within ⌈ṡ/(a T)⌉ samples.
 #include <Eigen/Dense>
 
-#include <momenta/reaction/elastic_gravity.h>
+#include <momenta/control/elastic_gravity.h>
 #include <momenta/reaction/reaction_manager.h>
 #include <momenta/reaction/strategies.h>
 #include <momenta/reaction/time_scaling.h>

@@ -11,7 +11,7 @@
 //                      ë + K_D ė + K_P e = 0 per joint (decoupled, linear).
 //   ElasticJointPd     motor side of an elastic joint (seed: "Control of DLR LWR-III"):
 //                      τ_m = K_P(θ_d − θ) − K_D θ̇ + g(q_d),  θ_d = q_d + K⁻¹g(q_d)
-//                      (reaction/elastic_gravity.h): the equilibrium of the motor loop is
+//                      (control/elastic_gravity.h): the equilibrium of the motor loop is
 //                      (θ_d, q_d) ∈ Ω, i.e. the link sits at q_d under gravity.
 //   PositionReference  closed architecture (industrial controller: only joint position
 //                      references in, motor currents out): the output is q_ref, following
@@ -28,7 +28,7 @@
 
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
-#include <momenta/reaction/elastic_gravity.h>
+#include <momenta/control/elastic_gravity.h>
 #include <momenta/scalar.h>
 
 #include <Eigen/Core>

@@ -26,13 +26,13 @@
 //   kTaskPreserving  τ = τ_task + N K_R r (reaction/task_preservation.h)
 //   kCollaboration   manual guidance after an intentional contact: τ = g(q) − D_c q̇
 //
-// The ḡ(θ) of the elastic strategies comes from reaction/elastic_gravity.h.
+// The ḡ(θ) of the elastic strategies comes from control/elastic_gravity.h.
 #pragma once
 
 #include <momenta/control/joint_controllers.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
-#include <momenta/reaction/elastic_gravity.h>
+#include <momenta/control/elastic_gravity.h>
 #include <momenta/scalar.h>
 
 #include <Eigen/Core>

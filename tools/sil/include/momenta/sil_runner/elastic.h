@@ -36,7 +36,7 @@
 #include <momenta/control/joint_controllers.h>
 #include <momenta/faults.h>
 #include <momenta/estimation/numerical_differentiation.h>
-#include <momenta/reaction/elastic_gravity.h>
+#include <momenta/control/elastic_gravity.h>
 #include <momenta/reaction/elastic_gravity_cancellation.h>
 #include <momenta/reaction/strategies.h>
 #include <momenta/residuals/elastic_joint_residual.h>

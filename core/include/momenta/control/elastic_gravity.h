@@ -15,7 +15,7 @@
 // T is a contraction when ρ := ‖K⁻¹ ∂g/∂q‖ < 1 for all q, i.e. (the seed's condition)
 // the joint stiffness dominates the gravity gradient: K_i > Σ_j |∂g_i/∂q_j| for every row.
 // Then ‖q_n − q̄‖ ≤ ρⁿ/(1 − ρ) ‖q_1 − q_0‖ (Banach): a FIXED iteration count gives a known
-// accuracy. The strategies 2/3/4 use τ_J,d = ḡ(θ) with K_P = 0 (strategies.h).
+// accuracy. The strategies 2/3/4 use τ_J,d = ḡ(θ) with K_P = 0 (reaction/strategies.h).
 //
 // Gravity-gradient bound (set_params), revolute chains: the body frame k has its origin
 // o_k on joint axis k (generated models: body frame = child link frame of joint k). With
