@@ -38,10 +38,14 @@ include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
+# Layers (README.md "Layout"; tools/check_layers.sh checks the include arrows):
+# core, hal -> protocol -> drivers, platform (incl. the controller node) -> sim (host only).
 add_subdirectory(core)
 add_subdirectory(robots)
+add_subdirectory(hal)
 add_subdirectory(platform)
 add_subdirectory(drivers)
+include(toolchains/target_check/hal_check.cmake)
 
 if(MOMENTA_HOST_TOOLS)
   include(MomentaRobot)

@@ -1,7 +1,7 @@
 # `cmake --install` (host builds): headers, the code generator, the CAN catalogue (DBC) and
 # the CMake package (momentaConfig.cmake + version file, momenta_add_robot) under a prefix:
 #
-#   <prefix>/include/momenta/...                  core/, platform HAL, CAN catalogue codec, fake and loopback drivers
+#   <prefix>/include/momenta/...                  core/, hal/, the CAN protocol (codec), fake and loopback drivers
 #   <prefix>/bin/momenta-codegen                   URDF + config -> robot header
 #   <prefix>/lib/cmake/momenta/                    momentaConfig.cmake, momentaConfigVersion.cmake,
 #                                                  momentaTargets*.cmake, MomentaRobot.cmake
@@ -16,7 +16,7 @@ include(CMakePackageConfigHelpers)
 
 set(MOMENTA_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/momenta)
 
-foreach(dir core/include platform/include drivers/catalogue/include drivers/fake/include drivers/loopback/include)
+foreach(dir core/include hal/include drivers/catalogue/include drivers/fake/include drivers/loopback/include)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()
 

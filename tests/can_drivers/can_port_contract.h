@@ -17,7 +17,7 @@
 #include <initializer_list>
 #include <cstring>
 
-#include "momenta/platform/can_port.h"
+#include "momenta/hal/can_port.h"
 
 #include <CppUTest/TestHarness.h>
 

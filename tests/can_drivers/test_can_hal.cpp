@@ -1,6 +1,6 @@
 // The shared HAL helpers every backend relies on (can_port.h, can_error.h).
-#include "momenta/platform/can_error.h"
-#include "momenta/platform/can_port.h"
+#include "momenta/hal/can_error.h"
+#include "momenta/hal/can_port.h"
 
 #include <CppUTest/TestHarness.h>
 

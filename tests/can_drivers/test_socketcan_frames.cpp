@@ -2,7 +2,7 @@
 // built with linux/can.h's own flags, so the error-frame and bus-off decoding of the real
 // driver is checked here, where vcan cannot produce them.
 #include "momenta/drivers/socketcan_frames.h"
-#include "momenta/platform/can_error.h"
+#include "momenta/hal/can_error.h"
 
 #include <linux/can/error.h>
 

@@ -4,7 +4,7 @@
 // cadence, the repeated-gap window, the watchdog hand-over, the error-frame classes.
 #include <momenta/can/platform_faults.h>
 #include <momenta/controller/fault_supervisor.h>
-#include <momenta/platform/can_error.h>
+#include <momenta/hal/can_error.h>
 
 #include <CppUTest/TestHarness.h>
 

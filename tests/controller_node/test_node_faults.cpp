@@ -4,9 +4,9 @@
 // zero, so every reaction seen here comes from the injected condition.
 #include "node_test_support.h"
 
-#include <momenta/platform/loop_runner.h>
-#include <momenta/platform/loop_timer.h>
-#include <momenta/platform/watchdog.h>
+#include <momenta/hal/loop_runner.h>
+#include <momenta/hal/loop_timer.h>
+#include <momenta/hal/watchdog.h>
 
 #include <cmath>
 #include <limits>

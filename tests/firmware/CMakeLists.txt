@@ -68,7 +68,7 @@ momenta_add_cpputest(momenta_firmware_unit_tests
   LABELS firmware)
 target_include_directories(momenta_firmware_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/platform/cortex_m/firmware)
 
-# The two cores' mailbox (platform/include/momenta/platform/spsc_mailbox.h): sequence
+# The two cores' mailbox (hal/include/momenta/hal/spsc_mailbox.h): sequence
 # numbers, a forced torn read, and two threads (test_spsc_mailbox.cpp).
 find_package(Threads REQUIRED)
 momenta_add_cpputest(momenta_spsc_mailbox_tests

@@ -1,9 +1,9 @@
-// The cores' mailbox (platform/include/momenta/platform/spsc_mailbox.h) on the host:
+// The cores' mailbox (hal/include/momenta/hal/spsc_mailbox.h) on the host:
 // sequence numbers and latest-value semantics, a torn read forced deterministically (a
 // publish from inside the read), and two threads hammering it: every message the reader
 // accepts must be one the writer wrote, whole (each word is a function of the message
 // number and the word index, so a mix of two messages cannot pass), with increasing numbers.
-#include "momenta/platform/spsc_mailbox.h"
+#include "momenta/hal/spsc_mailbox.h"
 
 #include <atomic>
 #include <cstdint>

@@ -3,8 +3,8 @@
 
 #include <cstdint>
 
-#include "momenta/platform/clock.h"
-#include "momenta/platform/loop_timer.h"
+#include "momenta/hal/clock.h"
+#include "momenta/hal/loop_timer.h"
 
 namespace momenta_test {
 

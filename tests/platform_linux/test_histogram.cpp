@@ -1,7 +1,7 @@
 // DurationHistogram percentiles against an independent reference: the nearest-rank
 // percentile of the sorted samples. The histogram may round up by less than one bin,
 // never down, and never above the exact maximum.
-#include "momenta/platform/duration_histogram.h"
+#include "momenta/hal/duration_histogram.h"
 
 #include <algorithm>
 #include <cmath>

@@ -3,7 +3,7 @@
 #include "momenta/platform/linux/linux_clock.h"
 #include "momenta/platform/linux/realtime.h"
 #include "momenta/platform/linux/threads.h"
-#include "momenta/platform/loop_runner.h"
+#include "momenta/hal/loop_runner.h"
 
 #include <errno.h>
 #include <sched.h>

@@ -1,7 +1,7 @@
 // DeadlineLoopTimer and LoopRunner on a fake clock: the deadline grid, overrun and skip
 // counting, latency and compute-time samples are checked exactly, so nothing can flake.
-#include "momenta/platform/loop_runner.h"
-#include "momenta/platform/loop_timer.h"
+#include "momenta/hal/loop_runner.h"
+#include "momenta/hal/loop_timer.h"
 
 #include "fake_time.h"
 

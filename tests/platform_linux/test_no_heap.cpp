@@ -4,8 +4,8 @@
 #include "momenta/drivers/fake_can_port.h"
 #include "momenta/drivers/loopback_can_bus.h"
 #include "momenta/platform/linux/linux_clock.h"
-#include "momenta/platform/loop_runner.h"
-#include "momenta/platform/report_sink.h"
+#include "momenta/hal/loop_runner.h"
+#include "momenta/hal/report_sink.h"
 
 #include <atomic>
 #include <cstddef>

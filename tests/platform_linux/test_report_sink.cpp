@@ -1,5 +1,5 @@
 // RingReportSink: bounded, FIFO, and every refused report is counted.
-#include "momenta/platform/report_sink.h"
+#include "momenta/hal/report_sink.h"
 
 #include <atomic>
 #include <cstring>

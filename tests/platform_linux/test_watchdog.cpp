@@ -1,7 +1,7 @@
 // Stuck-loop detection: the decision logic with injected times (exact), then the Linux
 // supervisor thread against a loop that really stops kicking (only "it trips eventually"
 // is asserted on wall time, with a generous bound, so a loaded machine cannot flake it).
-#include "momenta/platform/watchdog.h"
+#include "momenta/hal/watchdog.h"
 
 #include "momenta/platform/linux/linux_clock.h"
 #include "momenta/platform/linux/threads.h"

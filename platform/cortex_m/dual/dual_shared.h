@@ -8,8 +8,8 @@
 
 #include MOMENTA_ROBOT_HEADER
 
-#include <momenta/platform/spsc_mailbox.h>
-#include <momenta/platform/watchdog.h>
+#include <momenta/hal/spsc_mailbox.h>
+#include <momenta/hal/watchdog.h>
 
 #include <atomic>
 #include <cstdint>

@@ -4,7 +4,7 @@
 #pragma once
 
 #include <momenta/can/catalogue.h>
-#include <momenta/platform/can_port.h>
+#include <momenta/hal/can_port.h>
 
 #include <cstddef>
 #include <cstdint>

@@ -31,7 +31,7 @@
 #include <momenta/drivers/socketcan_port.h>
 #include <momenta/platform/linux/linux_clock.h>
 #include <momenta/platform/linux/threads.h>
-#include <momenta/platform/loop_runner.h>
+#include <momenta/hal/loop_runner.h>
 #include <momenta/robots/panda.h>
 
 #include <poll.h>

@@ -16,7 +16,7 @@
 #include <momenta/drivers/loopback_can_bus.h>
 #include <momenta/platform/linux/linux_clock.h>
 #include <momenta/platform/linux/threads.h>
-#include <momenta/platform/loop_runner.h>
+#include <momenta/hal/loop_runner.h>
 #include <momenta/robots/panda.h>
 
 #include <atomic>

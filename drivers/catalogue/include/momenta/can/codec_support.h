@@ -6,7 +6,7 @@
 
 #include <momenta/can/ids.h>
 #include <momenta/can/signal.h>
-#include <momenta/platform/can_frame.h>
+#include <momenta/hal/can_frame.h>
 
 #include <cstdint>
 

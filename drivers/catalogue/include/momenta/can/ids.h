@@ -3,7 +3,7 @@
 // generated_codec.h static_asserts every offset against the DBC.
 #pragma once
 
-#include <momenta/platform/can_frame.h>
+#include <momenta/hal/can_frame.h>
 
 #include <cstdint>
 

@@ -7,7 +7,7 @@
 
 #include <cstddef>
 
-#include "momenta/platform/can_frame.h"
+#include "momenta/hal/can_frame.h"
 
 namespace momenta {
 namespace drivers {

@@ -20,7 +20,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "momenta/platform/can_port.h"
+#include "momenta/hal/can_port.h"
 
 namespace momenta {
 namespace drivers {

@@ -36,7 +36,7 @@
 #include <momenta/controller/report_scheduler.h>
 #include <momenta/controller/sample_assembly.h>
 #include <momenta/faults.h>
-#include <momenta/platform/can_port.h>
+#include <momenta/hal/can_port.h>
 #include <momenta/reaction/strategies.h>
 
 #include <cstdint>

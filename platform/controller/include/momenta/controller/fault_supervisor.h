@@ -13,9 +13,9 @@
 #include <momenta/can/platform_faults.h>
 #include <momenta/controller/node_config.h>
 #include <momenta/faults.h>
-#include <momenta/platform/can_error.h>
-#include <momenta/platform/can_frame.h>
-#include <momenta/platform/can_port.h>
+#include <momenta/hal/can_error.h>
+#include <momenta/hal/can_frame.h>
+#include <momenta/hal/can_port.h>
 
 #include <atomic>
 #include <cstdint>

@@ -21,7 +21,7 @@
 #include <momenta/can/platform_faults.h>
 #include <momenta/controller/fault_supervisor.h>
 #include <momenta/controller/node_config.h>
-#include <momenta/platform/can_port.h>
+#include <momenta/hal/can_port.h>
 #include <momenta/reaction/reaction_manager.h>
 
 #include <cstddef>

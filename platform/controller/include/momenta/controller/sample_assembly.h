@@ -19,7 +19,7 @@
 #include <momenta/can/catalogue.h>
 #include <momenta/controller/node_config.h>
 #include <momenta/faults.h>
-#include <momenta/platform/can_frame.h>
+#include <momenta/hal/can_frame.h>
 #include <momenta/scalar.h>
 
 #include <cstddef>

@@ -18,7 +18,7 @@
 #pragma once
 
 #include <momenta/can/catalogue.h>
-#include <momenta/platform/can_port.h>
+#include <momenta/hal/can_port.h>
 #include <momenta/sil/contacts.h>
 #include <momenta/sil/plant.h>
 #include <momenta/sil/sensors.h>

@@ -4,8 +4,8 @@
 
 #include <cstdint>
 
-#include "momenta/platform/clock.h"
-#include "momenta/platform/loop_timer.h"
+#include "momenta/hal/clock.h"
+#include "momenta/hal/loop_timer.h"
 
 namespace momenta {
 namespace platform {

@@ -13,7 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "momenta/platform/report_sink.h"
+#include "momenta/hal/report_sink.h"
 
 namespace momenta {
 namespace platform {

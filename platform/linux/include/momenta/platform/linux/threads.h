@@ -19,7 +19,7 @@
 #include <cstdint>
 
 #include "momenta/platform/linux/realtime.h"
-#include "momenta/platform/watchdog.h"
+#include "momenta/hal/watchdog.h"
 
 namespace momenta {
 namespace platform {

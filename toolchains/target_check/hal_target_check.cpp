@@ -4,14 +4,14 @@
 // or a narrowing conversion breaks the build where it matters. Not linked into anything.
 #include "momenta/drivers/fake_can_port.h"
 #include "momenta/drivers/loopback_can_bus.h"
-#include "momenta/platform/can_error.h"
-#include "momenta/platform/can_port.h"
-#include "momenta/platform/clock.h"
-#include "momenta/platform/duration_histogram.h"
-#include "momenta/platform/loop_runner.h"
-#include "momenta/platform/loop_timer.h"
-#include "momenta/platform/report_sink.h"
-#include "momenta/platform/watchdog.h"
+#include "momenta/hal/can_error.h"
+#include "momenta/hal/can_port.h"
+#include "momenta/hal/clock.h"
+#include "momenta/hal/duration_histogram.h"
+#include "momenta/hal/loop_runner.h"
+#include "momenta/hal/loop_timer.h"
+#include "momenta/hal/report_sink.h"
+#include "momenta/hal/watchdog.h"
 
 namespace momenta {
 namespace drivers {

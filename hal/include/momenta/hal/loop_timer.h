@@ -16,7 +16,7 @@
 
 #include <cstdint>
 
-#include "momenta/platform/clock.h"
+#include "momenta/hal/clock.h"
 
 namespace momenta {
 namespace platform {

@@ -10,8 +10,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "momenta/platform/can_error.h"
-#include "momenta/platform/can_frame.h"
+#include "momenta/hal/can_error.h"
+#include "momenta/hal/can_frame.h"
 
 namespace momenta {
 namespace platform {

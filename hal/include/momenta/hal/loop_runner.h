@@ -12,10 +12,10 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "momenta/platform/clock.h"
-#include "momenta/platform/duration_histogram.h"
-#include "momenta/platform/loop_timer.h"
-#include "momenta/platform/watchdog.h"
+#include "momenta/hal/clock.h"
+#include "momenta/hal/duration_histogram.h"
+#include "momenta/hal/loop_timer.h"
+#include "momenta/hal/watchdog.h"
 
 namespace momenta {
 namespace platform {

@@ -12,7 +12,7 @@
 
 #include <cstdint>
 
-#include "momenta/platform/can_frame.h"
+#include "momenta/hal/can_frame.h"
 
 namespace momenta {
 namespace platform {
