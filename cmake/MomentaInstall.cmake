@@ -16,7 +16,7 @@ include(CMakePackageConfigHelpers)
 
 set(MOMENTA_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/momenta)
 
-foreach(dir core/include hal/include drivers/catalogue/include drivers/fake/include drivers/loopback/include)
+foreach(dir core/include hal/include protocol/include drivers/fake/include drivers/loopback/include)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()
 
@@ -47,7 +47,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/momentaConfigVersio
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/momentaConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/momentaConfigVersion.cmake
               ${PROJECT_SOURCE_DIR}/cmake/MomentaRobot.cmake
         DESTINATION ${MOMENTA_INSTALL_CMAKEDIR})
-install(FILES ${PROJECT_SOURCE_DIR}/drivers/catalogue/momenta.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/momenta)
+install(FILES ${PROJECT_SOURCE_DIR}/protocol/momenta.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/momenta)
 install(FILES ${PROJECT_SOURCE_DIR}/toolchains/arm-none-eabi.cmake ${PROJECT_SOURCE_DIR}/toolchains/cortex-m7.cmake
               ${PROJECT_SOURCE_DIR}/toolchains/cortex-m4f.cmake
         DESTINATION ${CMAKE_INSTALL_DATADIR}/momenta/toolchains)

@@ -29,7 +29,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   momenta_tool_flags(momenta-codegen)
 endif()
 
-# momenta.dbc -> drivers/catalogue/include/momenta/can/generated_codec.h (the CAN codec);
+# momenta.dbc -> protocol/include/momenta/protocol/generated_codec.h (the CAN codec);
 # reuses tools/dbc's reader (momenta_dbc), so only with the tools.
 if(MOMENTA_BUILD_TOOLS AND EXISTS ${PROJECT_SOURCE_DIR}/tools/dbc/CMakeLists.txt)
   add_executable(momenta-can-codegen src/can_codec_main.cpp src/can_codec.cpp)

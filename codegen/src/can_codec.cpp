@@ -537,9 +537,9 @@ std::string generate_can_codec(const Database& db, const CodecOptions& options) 
      << "// format or length and any reserved bit set (codec_support.h). Consistency rules that are\n"
      << "// not layout (CollisionEvent: detected == level != none) are codec_rules.h's check_rules().\n"
      << "#pragma once\n\n"
-     << "#include <momenta/can/codec_support.h>\n"
-     << "#include <momenta/can/codes.h>\n"
-     << "#include <momenta/can/ids.h>\n"
+     << "#include <momenta/protocol/codec_support.h>\n"
+     << "#include <momenta/protocol/codes.h>\n"
+     << "#include <momenta/protocol/ids.h>\n"
      << "#include <momenta/faults.h>\n\n"
      << "#include <array>\n#include <cstdint>\n\n"
      << "namespace momenta {\nnamespace can {\n\n";

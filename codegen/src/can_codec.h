@@ -1,8 +1,8 @@
-// codegen: momenta.dbc -> the text of momenta/can/generated_codec.h (the CAN codec).
+// codegen: momenta.dbc -> the text of momenta/protocol/generated_codec.h (the CAN codec).
 //
 // Layouts (start bit, length, sign, factor, offset, [min|max], frame length, CAN FD, id) come
 // from the DBC as read by tools/dbc's reader; how they become C++ comes from the DBC's own
-// string attributes (drivers/catalogue/README.md "Generated codec"):
+// string attributes (protocol/README.md "Generated codec"):
 //   BA_ "MomentaStruct" BO_ id "Name"   messages sharing a name are one struct (a family:
 //                                       same signals, consecutive ids), e.g. JointState0..7
 //   BA_ "MomentaIndex"  BO_ id "int joint" / "bool high"   the family member's index field

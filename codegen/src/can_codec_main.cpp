@@ -1,4 +1,4 @@
-// momenta-can-codegen: momenta.dbc -> momenta/can/generated_codec.h (can_codec.h).
+// momenta-can-codegen: momenta.dbc -> momenta/protocol/generated_codec.h (can_codec.h).
 //
 //   momenta-can-codegen --dbc FILE --out HEADER
 //
@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
     momenta::codegen::CodecOptions o;
     o.dbc_name = base_name(dbc_path);
     o.dbc_hash = momenta::codegen::fnv1a64_hex(bytes.str());
-    o.command = "drivers/catalogue/regenerate.sh";
+    o.command = "protocol/regenerate.sh";
     text = momenta::codegen::generate_can_codec(db, o);
   } catch (const std::exception& e) {
     std::cerr << "momenta-can-codegen: " << e.what() << "\n";

@@ -8,7 +8,7 @@
 #                         [--budget BIN]
 # With --budget (momenta-can-budget), the bus load canbusload measured in the VM (nominal
 # 1 Mbit/s; without stuff bits and with its worst-case estimate) is compared with the
-# frame-time model's bits for the same frames (drivers/catalogue bus_timing.h).
+# frame-time model's bits for the same frames (protocol bus_timing.h).
 #
 # Exit: 0 all checks passed; 1 a check failed (each failure named on stderr); 2 usage or a
 # missing file; otherwise the VM harness's code (tools/vm/README.md: 3 host package, 4 no

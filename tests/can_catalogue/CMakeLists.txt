@@ -1,4 +1,4 @@
-# tests/can_catalogue/: proof of the CAN message catalogue (drivers/catalogue) and the DBC
+# tests/can_catalogue/: proof of the CAN message catalogue (protocol) and the DBC
 # tools (tools/dbc).
 #   momenta_can_catalogue_tests   CppUTest: codec round trips, boundaries, one LSB, rejection
 #                                 with reasons; C++ codec vs momenta.dbc through the generic
@@ -37,13 +37,13 @@ add_test(NAME can_budget_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_can_budge
 set_tests_properties(can_budget_cli PROPERTIES LABELS "can;catalogue")
 
 # The checked-in generated codec is what momenta-can-codegen makes of momenta.dbc, byte for byte
-# (drivers/catalogue/regenerate.sh refreshes it).
+# (protocol/regenerate.sh refreshes it).
 if(TARGET momenta-can-codegen)
   add_test(NAME regen_diff_can_codec
     COMMAND ${CMAKE_COMMAND} -DCODEGEN=$<TARGET_FILE:momenta-can-codegen> -DDBC=${MOMENTA_CAN_DBC}
-            -DCHECKED_IN=${PROJECT_SOURCE_DIR}/drivers/catalogue/include/momenta/can/generated_codec.h
+            -DCHECKED_IN=${PROJECT_SOURCE_DIR}/protocol/include/momenta/protocol/generated_codec.h
             -DWORK_DIR=${CMAKE_BINARY_DIR}/regen_diff/can_codec
-            -P ${PROJECT_SOURCE_DIR}/drivers/catalogue/regen_diff.cmake)
+            -P ${PROJECT_SOURCE_DIR}/protocol/regen_diff.cmake)
   set_tests_properties(regen_diff_can_codec PROPERTIES LABELS "regen;can")
   add_dependencies(momenta_can_catalogue_tests momenta-can-codegen)
 endif()

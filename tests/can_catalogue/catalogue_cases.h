@@ -4,7 +4,7 @@
 // covered; test_codec_vs_dbc also checks that the tables name every signal the DBC has.
 #pragma once
 
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/catalogue.h>
 
 #include <cmath>
 #include <cstdint>

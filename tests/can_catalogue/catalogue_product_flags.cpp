@@ -1,8 +1,8 @@
 // Compile-only: every encode/decode of the catalogue under product flags (no exceptions, no
 // RTTI) and -Wconversion -Wsign-conversion -Wdouble-promotion -Wold-style-cast -Wpedantic, as
 // the cross builds use them. Not linked into anything.
-#include <momenta/can/bus_budget.h>
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/bus_budget.h>
+#include <momenta/protocol/catalogue.h>
 
 namespace {
 

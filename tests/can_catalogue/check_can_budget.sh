@@ -1,5 +1,5 @@
 #!/bin/sh
-# ctest can_budget_cli: momenta-can-budget's verdicts and exit codes (drivers/catalogue/README.md).
+# ctest can_budget_cli: momenta-can-budget's verdicts and exit codes (protocol/README.md).
 # The figures are the hand counts of test_bus_timing.cpp (Panda, 1 kHz): classical 1 Mbit/s
 # 233.14 % worst-case load -> exit 1; FD 1M/5M 57.88 % and event R = 303.8 us -> exit 0;
 # bad input -> exit 2 with a message naming the option.

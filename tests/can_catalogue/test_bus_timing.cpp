@@ -1,8 +1,8 @@
-// Frame times, bus load and worst-case response times (drivers/catalogue bus_timing.h,
+// Frame times, bus load and worst-case response times (protocol bus_timing.h,
 // bus_budget.h) against frames counted by hand from the ISO 11898-1:2015 layouts and against
 // the worked example of Davis, Burns, Bril & Lukkien 2007.
-#include <momenta/can/bus_budget.h>
-#include <momenta/can/bus_timing.h>
+#include <momenta/protocol/bus_budget.h>
+#include <momenta/protocol/bus_timing.h>
 
 #include <CppUTest/TestHarness.h>
 

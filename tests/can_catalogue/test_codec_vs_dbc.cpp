@@ -1,4 +1,4 @@
-// The C++ codec and drivers/catalogue/momenta.dbc say the same thing, checked through the
+// The C++ codec and protocol/momenta.dbc say the same thing, checked through the
 // generic DBC reader (tools/dbc, separate bit-walking code written from the DBC definition):
 //   - every catalogue message is in the DBC with the codec's id, length and CAN/CAN FD kind,
 //     and the DBC has no message and no signal the codec does not know;

@@ -3,7 +3,7 @@
 // CollisionDetector::Params and is acknowledged with the value in effect (or kRejected when
 // core's validate() refuses it); SequenceMonitor gaps across the 255 -> 0 wrap; EventLevel
 // = core ContactLevel; platform fault bits in 16..31 and disjoint from core's.
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/catalogue.h>
 #include <momenta/detection/collision_detector.h>
 #include <momenta/robots/panda.h>
 

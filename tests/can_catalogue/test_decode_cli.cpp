@@ -1,7 +1,7 @@
 // momenta-dbc-decode end to end: frames encoded by the C++ codec are written as a candump -L
 // log, decoded by the CLI with momenta.dbc, and the JSON lines are compared with the messages;
 // bad log lines give "file:line: reason" on stderr and exit status 1, a bad DBC exit status 2.
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/catalogue.h>
 
 #include <nlohmann/json.hpp>
 

@@ -30,7 +30,7 @@ command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 step install cmake --install "$build" --prefix "$prefix"
 for f in bin/momenta-codegen lib/cmake/momenta/momentaConfig.cmake lib/cmake/momenta/momentaConfigVersion.cmake \
          lib/cmake/momenta/MomentaRobot.cmake share/momenta/momenta.dbc include/momenta/trig.h \
-         include/momenta/hal/can_port.h include/momenta/can/catalogue.h share/momenta/toolchains/cortex-m7.cmake; do
+         include/momenta/hal/can_port.h include/momenta/protocol/catalogue.h share/momenta/toolchains/cortex-m7.cmake; do
   [[ -e "$prefix/$f" ]] || { echo "consumer: install: $prefix/$f is missing"; exit 1; }
 done
 echo "consumer: installed prefix has the generator, headers, package files, DBC and toolchains"

@@ -2,7 +2,7 @@
 // decoded view of what the node transmitted. Test-only (std library allowed).
 #pragma once
 
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/catalogue.h>
 #include <momenta/controller/controller_node.h>
 #include <momenta/drivers/fake_can_port.h>
 #include <momenta/robots/panda.h>

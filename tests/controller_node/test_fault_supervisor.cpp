@@ -2,7 +2,7 @@
 // platform/controller/README.md's fault table — bits sticky until one Status carried them,
 // stops released only after fault_clear_cycles consecutive clean cycles, bus-off restart
 // cadence, the repeated-gap window, the watchdog hand-over, the error-frame classes.
-#include <momenta/can/platform_faults.h>
+#include <momenta/protocol/platform_faults.h>
 #include <momenta/controller/fault_supervisor.h>
 #include <momenta/hal/can_error.h>
 

@@ -255,7 +255,7 @@ TEST(NodeConfig, EnergyResidualIsReportedWhenOnAndBlindAtRest) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Bus budget (drivers/catalogue bus_budget.h). Frame times by hand (tests/can_catalogue/
+// Bus budget (protocol bus_budget.h). Frame times by hand (tests/can_catalogue/
 // test_bus_timing.cpp): on CAN FD 1 Mbit/s / 5 Mbit/s JointStatesFd and JointCommandsFd 168.8 µs,
 // ResidualStreamFd 104.8 µs, classic 8-byte frames (CollisionEvent, Status, BusBudget) 135 µs
 // worst case; nominal 139.8, 139.8, 88.6 and 111 µs.

@@ -30,7 +30,7 @@ function(momenta_fuzzer name)
   target_compile_options(${name} PRIVATE ${FUZZ_FLAGS})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_include_directories(${name} PRIVATE
-    ${ROOT}/core/include ${ROOT}/hal/include ${ROOT}/drivers/catalogue/include
+    ${ROOT}/core/include ${ROOT}/hal/include ${ROOT}/protocol/include
     ${ROOT}/drivers/fake/include ${ROOT}/platform/controller/include
     ${ROOT}/robots/panda/generated ${ROOT}/robots/ur5/generated ${ROOT}/robots/planar2r/generated
     ${ROOT}/codegen/src ${ROOT}/codegen/include ${ROOT}/tools/dbc/include ${ROOT}/tools/sil/include
@@ -71,7 +71,7 @@ target_compile_options(fuzz_sil_rest PRIVATE -O1)
 target_include_directories(fuzz_sil_rest PRIVATE
   ${ROOT}/core/include ${ROOT}/hal/include ${ROOT}/robots/panda/generated
   ${ROOT}/robots/ur5/generated ${ROOT}/robots/planar2r/generated ${ROOT}/tools/sil/include
-  ${ROOT}/platform/sil/include ${ROOT}/codegen/include ${ROOT}/drivers/catalogue/include)
+  ${ROOT}/platform/sil/include ${ROOT}/codegen/include ${ROOT}/protocol/include)
 target_link_libraries(fuzz_sil_rest PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_link_libraries(fuzz_scenario_loader PRIVATE fuzz_sil_rest)
 momenta_fuzzer(fuzz_can_catalogue)
@@ -88,4 +88,4 @@ file(WRITE ${CMAKE_BINARY_DIR}/fuzzers.txt "${_list}\n")
 # Seed generator for the frame-based corpora (not a fuzzer; tools/make_seeds.cpp).
 add_executable(make_seeds tools/make_seeds.cpp)
 target_include_directories(make_seeds PRIVATE ${ROOT}/core/include ${ROOT}/hal/include
-                           ${ROOT}/drivers/catalogue/include)
+                           ${ROOT}/protocol/include)

@@ -2,9 +2,9 @@
 // frame per cycle to the drives over the loopback bus; at cycle 50 the body hangs. The
 // WatchdogThread (its own CanPort on the same bus) must then take the documented safe
 // reaction: send the drives a hold frame and set fault::kWatchdog (bit 20 of the status
-// frame's fault word, drivers/catalogue platform_faults.h). Wall time is only bounded
+// frame's fault word, protocol platform_faults.h). Wall time is only bounded
 // generously (5 s), never asserted tightly.
-#include "momenta/can/platform_faults.h"
+#include "momenta/protocol/platform_faults.h"
 #include "momenta/drivers/loopback_can_bus.h"
 #include "momenta/platform/linux/linux_clock.h"
 #include "momenta/platform/linux/threads.h"

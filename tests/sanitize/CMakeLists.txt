@@ -49,7 +49,7 @@ momenta_sanitize_test(asan_core_reaction SOURCES ${T}/core/reaction/test_reactio
 momenta_sanitize_test(asan_core_detection SOURCES ${T}/core/detection/test_collision_detector.cpp
   LIBS momenta_core momenta_robot_panda momenta_robot_planar2r)
 
-# drivers/catalogue: codec, rejects, DBC reader, the decoder CLI (itself built with the
+# protocol: codec, rejects, DBC reader, the decoder CLI (itself built with the
 # sanitizers), configuration protocol, bus timing.
 momenta_sanitize_test(asan_can_catalogue
   SOURCES ${T}/can_catalogue/test_codec_roundtrip.cpp ${T}/can_catalogue/test_codec_rejects.cpp

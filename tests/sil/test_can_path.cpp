@@ -5,7 +5,7 @@
 //   - a value outside its signal's DBC range, or NaN, is refused with the signal's name, and
 //     the sample handed in is left as it was (no clamp);
 //   (the loader's refusals of `true` and of sensors the catalogue does not carry: tests/sil/bad.)
-// The steps and ranges below are typed in from drivers/catalogue/momenta.dbc (SG_ ... (factor,0)
+// The steps and ranges below are typed in from protocol/momenta.dbc (SG_ ... (factor,0)
 // [min|max]), not taken from the catalogue's constants, so they check the code against the DBC.
 #include <momenta/sil_runner/can_path.h>
 #include <momenta/sil_runner/scenario.h>

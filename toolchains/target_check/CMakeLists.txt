@@ -124,7 +124,7 @@ momenta_product_flags(target_check_core)
 target_compile_options(target_check_core PRIVATE -Wconversion -Wsign-conversion
                        -Wdouble-promotion -Wold-style-cast -fstack-usage)
 
-# drivers/catalogue: the generated CAN codec, every message in the target's scalar
+# protocol: the generated CAN codec, every message in the target's scalar
 # (exercise_can_codec.cpp), same flags and heap / soft-double checks as the models.
 momenta_target_program(target_check_can_codec SOURCES exercise_can_codec.cpp LIBS momenta_can_catalogue)
 target_compile_definitions(target_check_can_codec PRIVATE MOMENTA_SCALAR=${MOMENTA_TARGET_SCALAR})

@@ -1,10 +1,10 @@
-// Target check for the generated CAN codec (drivers/catalogue generated_codec.h): every
+// Target check for the generated CAN codec (protocol generated_codec.h): every
 // message struct instantiated in the target's scalar (MOMENTA_SCALAR: float on cortex-m4f),
 // filled from volatile inputs, encoded, decoded back and read out to a volatile sink. The
 // build proves the codec compiles with product flags and, on cortex-m4f, links no software
 // double arithmetic (check_elf.cmake): scales and offsets are S constants, rounding and range
 // checks run in S and int64.
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/catalogue.h>
 
 namespace {
 

@@ -11,7 +11,7 @@ target_link_libraries(momenta-dbc-decode PRIVATE momenta_dbc nlohmann_json::nloh
 momenta_tool_flags(momenta-dbc-decode)
 
 # ./momenta can-budget: frame times, bus load and worst-case response times of a configuration
-# (drivers/catalogue bus_budget.h) with the frame sizes of the DBC.
+# (protocol bus_budget.h) with the frame sizes of the DBC.
 add_executable(momenta-can-budget src/can_budget_main.cpp)
 target_link_libraries(momenta-can-budget PRIVATE momenta_dbc momenta_can_catalogue)
 target_compile_definitions(momenta-can-budget PRIVATE MOMENTA_CAN_DBC="${MOMENTA_CAN_DBC}")

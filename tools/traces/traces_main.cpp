@@ -25,7 +25,7 @@
 // Host tool: exceptions and the standard library allowed. Exit 0 written, 2 bad usage or a
 // scenario that does not load, 3 a run or a file write failed (no file is left half-written:
 // each is written to NAME.tmp and renamed).
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/catalogue.h>
 #include <momenta/controller/controller_node.h>
 #include <momenta/controller/sil_drives_node.h>
 #include <momenta/drivers/loopback_can_bus.h>

@@ -9,7 +9,7 @@
 #include "momenta_cycle.h"
 #include "momenta_firmware_inputs.h"
 
-#include <momenta/can/platform_faults.h>
+#include <momenta/protocol/platform_faults.h>
 #include <momenta/platform/cortex_m/semihosting.h>
 #include <momenta/platform/cortex_m/stack.h>
 

@@ -20,7 +20,7 @@ endforeach()
 function(momenta_dual_image name ld)
   set_target_properties(${name} PROPERTIES SUFFIX .elf)
   target_include_directories(${name} PRIVATE ${dual_dir} ${fw_dir} ${inputs_dir}
-                             ${PROJECT_SOURCE_DIR}/drivers/catalogue/include)
+                             ${PROJECT_SOURCE_DIR}/protocol/include)
   target_link_libraries(${name} PRIVATE momenta_core momenta_robot_${MOMENTA_DEFAULT_ROBOT} momenta_platform_hal)
   target_compile_definitions(${name} PRIVATE MOMENTA_ROBOT=${MOMENTA_DEFAULT_ROBOT}
     "MOMENTA_ROBOT_HEADER=<momenta/robots/${MOMENTA_DEFAULT_ROBOT}.h>")

@@ -1,4 +1,4 @@
-// Every CAN catalogue decoder (drivers/catalogue/include/momenta/can/catalogue.h).
+// Every CAN catalogue decoder (protocol/include/momenta/protocol/catalogue.h).
 // Input layout: [0..3] IdMap base id (LE), [4] node, [5] flags (bit0 extended ids, bit1 FD
 // BRS; frame: bit2 extended, bit3 fd, bit4 brs, bit5 error), [6..9] frame id (LE),
 // [10] length, then the payload. When a decode succeeds:
@@ -8,7 +8,7 @@
 // And with any IdMap, a successful encode gives a valid CAN id inside the map's block.
 #include "fuzz_support.h"
 
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/catalogue.h>
 
 #include <cstring>
 

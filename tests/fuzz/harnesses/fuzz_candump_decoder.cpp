@@ -34,7 +34,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } catch (const momenta::dbc::DbcError&) {
     }
   }
-  std::string prog = "momenta-dbc-decode", opt = "--dbc", dbc = MOMENTA_ROOT "/drivers/catalogue/momenta.dbc";
+  std::string prog = "momenta-dbc-decode", opt = "--dbc", dbc = MOMENTA_ROOT "/protocol/momenta.dbc";
   std::string log = file.write(data, size);
   char* argv[] = {prog.data(), opt.data(), dbc.data(), log.data(), nullptr};
   const int rc = momenta_dbc_decode_main(4, argv);

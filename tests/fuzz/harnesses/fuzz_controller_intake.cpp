@@ -11,7 +11,7 @@
 // the catalogue (the node never puts a frame on the bus its peers cannot read).
 #include "fuzz_support.h"
 
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/catalogue.h>
 #include <momenta/controller/controller_node.h>
 #include <momenta/drivers/fake_can_port.h>
 #include <momenta/robots/panda.h>

@@ -2,7 +2,7 @@
 // them, controller-node scripts) into tests/fuzz/corpus/. Run once after a catalogue change:
 //   build/fuzz/make_seeds tests/fuzz/corpus
 // (file seeds — URDFs, configs, scenarios, the DBC — are copies of shipped files.)
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/catalogue.h>
 
 #include <cstdio>
 #include <cstring>

@@ -3,7 +3,7 @@
 // runs a cycle (the node itself never blocks and never peeks). Host tool code.
 #pragma once
 
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/catalogue.h>
 #include <momenta/hal/can_port.h>
 
 #include <cstddef>

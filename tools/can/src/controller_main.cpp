@@ -5,7 +5,7 @@
 //                      [--thresholds FILE]
 //
 // --bitrate (and --data-bitrate for CAN FD) name the physical bus: the node then refuses a
-// configuration whose frames do not fit it (drivers/catalogue bus_budget.h) and the program
+// configuration whose frames do not fit it (protocol bus_budget.h) and the program
 // exits 1 with the budget; without them the bus is untimed (vcan).
 //
 // --thresholds FILE: the detector's per-joint contact / collision thresholds from a calibrated

@@ -8,11 +8,11 @@
 //   momenta-can-budget --log CANDUMP --bitrate B [--data-bitrate D]   model bits of a log
 //
 // Frame sizes, formats and ids come from the DBC (default: the shipped momenta.dbc); which
-// frames are sent per cycle from the catalogue's traffic rules (drivers/catalogue/include/
-// momenta/can/bus_budget.h); frame times and worst-case response times from bus_timing.h
+// frames are sent per cycle from the catalogue's traffic rules (protocol/include/
+// momenta/protocol/bus_budget.h); frame times and worst-case response times from bus_timing.h
 // (ISO 11898-1 frame layouts; Davis, Burns, Bril & Lukkien 2007 analysis).
 // Exit: 0 fits; 1 over budget (a deadline miss or load above --max-load); 2 bad input.
-#include <momenta/can/bus_budget.h>
+#include <momenta/protocol/bus_budget.h>
 #include <momenta/dbc/dbc.h>
 
 #include <cmath>
@@ -23,7 +23,7 @@
 #include <vector>
 
 #ifndef MOMENTA_CAN_DBC
-#define MOMENTA_CAN_DBC "drivers/catalogue/momenta.dbc"
+#define MOMENTA_CAN_DBC "protocol/momenta.dbc"
 #endif
 
 namespace {

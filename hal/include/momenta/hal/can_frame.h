@@ -1,7 +1,7 @@
 // Momenta — one CAN frame, classic or FD, as plain data.
 //
 // The one frame type shared by the HAL (platform/can_port.h), every driver (drivers/) and
-// the message catalogue codec (drivers/catalogue/). No heap, no exceptions: usable on the
+// the message catalogue codec (protocol/). No heap, no exceptions: usable on the
 // MCU. Layout follows SocketCAN's struct canfd_frame so the Linux driver copies, never
 // converts field meanings.
 #pragma once

@@ -1,5 +1,5 @@
 // Momenta — the controller node's config service: ConfigWrite frames in, ConfigAck out
-// (controller_node.h; the parameters and their units in drivers/catalogue/README.md).
+// (controller_node.h; the parameters and their units in protocol/README.md).
 //
 // Writes received during a cycle are queued (at most kMaxPending; one more is answered
 // kNotAllowed at once) and applied at the end of the cycle, so they take effect from the next
@@ -11,7 +11,7 @@
 // after it. No heap, no exceptions, no RTTI.
 #pragma once
 
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/catalogue.h>
 #include <momenta/controller/collision_stage.h>
 #include <momenta/controller/node_config.h>
 #include <momenta/controller/report_scheduler.h>

@@ -27,8 +27,8 @@
 // doing what they did, brakes ready); "stop" = DriveMode::kBrake on every joint (strategy 1).
 #pragma once
 
-#include <momenta/can/catalogue.h>
-#include <momenta/can/platform_faults.h>
+#include <momenta/protocol/catalogue.h>
+#include <momenta/protocol/platform_faults.h>
 #include <momenta/controller/collision_stage.h>
 #include <momenta/controller/config_service.h>
 #include <momenta/controller/fault_supervisor.h>

@@ -10,7 +10,7 @@
 // ISR).
 #pragma once
 
-#include <momenta/can/platform_faults.h>
+#include <momenta/protocol/platform_faults.h>
 #include <momenta/controller/node_config.h>
 #include <momenta/faults.h>
 #include <momenta/hal/can_error.h>

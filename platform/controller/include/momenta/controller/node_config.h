@@ -6,8 +6,8 @@
 // (bus_budget.h). Platform-neutral: no heap, no exceptions, no RTTI.
 #pragma once
 
-#include <momenta/can/bus_budget.h>
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/bus_budget.h>
+#include <momenta/protocol/catalogue.h>
 #include <momenta/control/joint_controllers.h>
 #include <momenta/faults.h>
 #include <momenta/pipeline/collision_pipeline.h>

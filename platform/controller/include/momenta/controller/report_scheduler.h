@@ -17,8 +17,8 @@
 // No heap, no exceptions, no RTTI.
 #pragma once
 
-#include <momenta/can/catalogue.h>
-#include <momenta/can/platform_faults.h>
+#include <momenta/protocol/catalogue.h>
+#include <momenta/protocol/platform_faults.h>
 #include <momenta/controller/fault_supervisor.h>
 #include <momenta/controller/node_config.h>
 #include <momenta/hal/can_port.h>

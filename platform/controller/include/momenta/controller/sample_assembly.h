@@ -16,7 +16,7 @@
 // nowhere else in the node. No heap, no exceptions, no RTTI.
 #pragma once
 
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/catalogue.h>
 #include <momenta/controller/node_config.h>
 #include <momenta/faults.h>
 #include <momenta/hal/can_frame.h>

@@ -17,7 +17,7 @@
 // classic per-joint frames or one JointStatesFd (timestamp = plant time).
 #pragma once
 
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/catalogue.h>
 #include <momenta/hal/can_port.h>
 #include <momenta/sil/contacts.h>
 #include <momenta/sil/plant.h>

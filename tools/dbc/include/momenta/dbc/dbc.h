@@ -8,7 +8,7 @@
 // read is an error "file:line: reason" (DbcError), never skipped silently.
 //
 // Host code: std::string/std::vector and exceptions are fine here (not product code).
-// Independent of drivers/catalogue's C++ codec on purpose: tests compare the two.
+// Independent of protocol's C++ codec on purpose: tests compare the two.
 #pragma once
 
 #include <cstdint>

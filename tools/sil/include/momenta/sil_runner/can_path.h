@@ -12,7 +12,7 @@
 // kSensorRange stop would end the task) and keeps the last accepted sample. Nothing is clipped.
 #pragma once
 
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/catalogue.h>
 
 #include <Eigen/Core>
 

@@ -1,7 +1,7 @@
 // Momenta — the CAN message catalogue: message structs in SI units and their codec.
 //
-// The bus interface of a Momenta controller (drivers/catalogue/README.md has the id map,
-// scales and the configuration protocol; drivers/catalogue/momenta.dbc describes the same
+// The bus interface of a Momenta controller (protocol/README.md has the id map,
+// scales and the configuration protocol; protocol/momenta.dbc describes the same
 // frames for tools, with the default IdMap). Classic CAN (8-byte) layouts carry one joint
 // per frame; CAN FD layouts carry all joints (up to kMaxJoints) in one frame.
 //
@@ -17,7 +17,7 @@
 //   ids.h              id map, message offsets, identify()
 //   codes.h            codes carried in frames (event level, drive mode, controller mode, ...)
 //   generated_codec.h  message structs <Name>T<S> + encode/decode, generated from momenta.dbc
-//                      by momenta-can-codegen (drivers/catalogue/regenerate.sh)
+//                      by momenta-can-codegen (protocol/regenerate.sh)
 //   codec_support.h    frame writer/reader and the checks every decode makes
 //   codec_rules.h      consistency rules beyond the layout (CollisionEvent)
 //   config_protocol.h  ConfigWrite parameters, range table, check and ack
@@ -32,12 +32,12 @@
 // Header-only, no heap, no exceptions, no RTTI, no libm; -Wconversion clean.
 #pragma once
 
-#include <momenta/can/codec_rules.h>
-#include <momenta/can/codec_support.h>
-#include <momenta/can/codes.h>
-#include <momenta/can/config_protocol.h>
-#include <momenta/can/generated_codec.h>
-#include <momenta/can/ids.h>
-#include <momenta/can/platform_faults.h>
-#include <momenta/can/sequence.h>
-#include <momenta/can/signal.h>
+#include <momenta/protocol/codec_rules.h>
+#include <momenta/protocol/codec_support.h>
+#include <momenta/protocol/codes.h>
+#include <momenta/protocol/config_protocol.h>
+#include <momenta/protocol/generated_codec.h>
+#include <momenta/protocol/ids.h>
+#include <momenta/protocol/platform_faults.h>
+#include <momenta/protocol/sequence.h>
+#include <momenta/protocol/signal.h>

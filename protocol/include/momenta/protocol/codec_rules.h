@@ -2,7 +2,7 @@
 // encode() calls check_rules() first; decode() re-encodes, so a decoded frame obeys them too).
 #pragma once
 
-#include <momenta/can/generated_codec.h>
+#include <momenta/protocol/generated_codec.h>
 
 namespace momenta {
 namespace can {

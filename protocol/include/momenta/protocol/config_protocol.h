@@ -2,9 +2,9 @@
 // checks and the acknowledgement (the ConfigWrite / ConfigAck frames are generated_codec.h's).
 #pragma once
 
-#include <momenta/can/codes.h>
-#include <momenta/can/generated_codec.h>
-#include <momenta/can/signal.h>
+#include <momenta/protocol/codes.h>
+#include <momenta/protocol/generated_codec.h>
+#include <momenta/protocol/signal.h>
 
 #include <cstdint>
 

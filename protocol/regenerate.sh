@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Refresh the generated CAN codec (include/momenta/can/generated_codec.h) from momenta.dbc.
+# Refresh the generated CAN codec (include/momenta/protocol/generated_codec.h) from momenta.dbc.
 #
-#   drivers/catalogue/regenerate.sh [--check] [PATH/TO/momenta-can-codegen]
+#   protocol/regenerate.sh [--check] [PATH/TO/momenta-can-codegen]
 #
 # Default generator: build/host/codegen/momenta-can-codegen (build it with
 # `cmake --preset host && cmake --build build/host --target momenta-can-codegen`).
@@ -10,7 +10,7 @@
 set -euo pipefail
 
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-ROOT="$(cd "$HERE/../.." && pwd)"
+ROOT="$(cd "$HERE/.." && pwd)"
 check=0
 codegen=""
 for arg in "$@"; do
@@ -30,7 +30,7 @@ if [[ ! -x "$codegen" ]]; then
 fi
 scratch="$(mktemp -d)"
 trap 'rm -rf "$scratch"' EXIT
-dest="$HERE/include/momenta/can/generated_codec.h"
+dest="$HERE/include/momenta/protocol/generated_codec.h"
 "$codegen" --dbc "$HERE/momenta.dbc" --out "$scratch/generated_codec.h"
 if cmp -s "$scratch/generated_codec.h" "$dest" 2>/dev/null; then
   echo "  generated_codec.h: unchanged"

@@ -1,5 +1,7 @@
-# drivers/catalogue/: the CAN message catalogue (momenta.dbc) and its header-only C++ codec
-# (include/momenta/can/catalogue.h). Product code: builds for host and cross targets alike.
+# protocol/: the CAN message catalogue (momenta.dbc) and its header-only C++ codec
+# (include/momenta/protocol/catalogue.h): messages, config protocol, sequence handling, platform
+# fault bits. Above hal/ and core/, below the controller node. Namespace momenta::can kept.
+# Product code: builds for host and cross targets alike.
 add_library(momenta_can_catalogue INTERFACE)
 target_include_directories(momenta_can_catalogue INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

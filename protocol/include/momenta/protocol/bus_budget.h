@@ -2,7 +2,7 @@
 // node and its drives put on the bus per control cycle, their frame times (bus_timing.h),
 // nominal and worst-case bus load, and the worst-case response time of every message.
 //
-// Traffic of one node (drivers/catalogue/README.md, platform/controller/README.md):
+// Traffic of one node (protocol/README.md, platform/controller/README.md):
 //   every cycle    joint states (drives -> controller): JointState0..dof−1 or one JointStatesFd
 //                  commands (controller -> drives):    JointCommand0..dof−1 or one JointCommandsFd
 //   every residual_period_cycles: ResidualLo (+ ResidualHi when dof > 4) or ResidualStreamFd,
@@ -24,8 +24,8 @@
 // Header-only, no heap: the controller node evaluates its own configuration with it.
 #pragma once
 
-#include <momenta/can/bus_timing.h>
-#include <momenta/can/catalogue.h>
+#include <momenta/protocol/bus_timing.h>
+#include <momenta/protocol/catalogue.h>
 
 #include <cstdint>
 

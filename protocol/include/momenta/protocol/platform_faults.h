@@ -41,7 +41,7 @@ constexpr std::uint32_t kBusErrorPassive = 1u << 23;
 constexpr std::uint32_t kLoopOverrun = 1u << 24;
 // A command frame (controller -> drives) is missing at the drive side (drive timeout).
 constexpr std::uint32_t kCommandTimeout = 1u << 25;
-// The node's configuration does not fit its bus (drivers/catalogue bus_budget.h: worst-case
+// The node's configuration does not fit its bus (protocol bus_budget.h: worst-case
 // load above the limit or a message that misses its deadline). Reaction: stop until a
 // configuration that fits is installed.
 constexpr std::uint32_t kBusOverBudget = 1u << 26;

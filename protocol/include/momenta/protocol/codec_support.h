@@ -4,8 +4,8 @@
 // No heap, no exceptions, no libm; a float codec touches no double.
 #pragma once
 
-#include <momenta/can/ids.h>
-#include <momenta/can/signal.h>
+#include <momenta/protocol/ids.h>
+#include <momenta/protocol/signal.h>
 #include <momenta/hal/can_frame.h>
 
 #include <cstdint>
