@@ -4,7 +4,7 @@ pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
 find_package(nlohmann_json 3 REQUIRED)
 
 # Strict JSON input (duplicate keys, NUL bytes, overflowing numbers -> errors with a
-# position), header-only, shared by the host tools that read JSON (codegen, tools/sil).
+# position), header-only, shared by the host tools that read JSON (codegen, sim/runner).
 add_library(momenta_strict_json INTERFACE)
 target_include_directories(momenta_strict_json INTERFACE include)
 target_link_libraries(momenta_strict_json INTERFACE nlohmann_json::nlohmann_json)

@@ -1,5 +1,6 @@
-# platform/controller/: the controller node (ControllerNode, MCU-usable, header-only) and the
-# simulated joint drives behind CAN (SilDrivesNode, host only). README.md.
+# platform/controller/: the controller node (ControllerNode, MCU-usable, header-only), above
+# hal/ + protocol/ + core/; include prefix momenta/platform/controller/. README.md. The
+# simulated joint drives (SilDrivesNode, host only) are in sim/drives.
 add_library(momenta_controller_node INTERFACE)
 target_include_directories(momenta_controller_node INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(momenta_controller_node INTERFACE momenta_core momenta_platform_hal momenta_can_catalogue)
@@ -12,8 +13,3 @@ target_link_libraries(momenta_controller_node_product_check PRIVATE momenta_cont
 momenta_product_flags(momenta_controller_node_product_check)
 target_compile_options(momenta_controller_node_product_check PRIVATE -Wconversion)
 
-if(MOMENTA_TARGET_ONLY OR NOT TARGET momenta_sil_plant)
-  return()
-endif()
-add_library(momenta_sil_drives INTERFACE)
-target_link_libraries(momenta_sil_drives INTERFACE momenta_controller_node momenta_sil_plant)

@@ -3,7 +3,7 @@
 #pragma once
 
 #include <momenta/protocol/catalogue.h>
-#include <momenta/controller/controller_node.h>
+#include <momenta/platform/controller/controller_node.h>
 #include <momenta/drivers/fake_can_port.h>
 #include <momenta/robots/panda.h>
 

@@ -16,7 +16,7 @@
 // is taken with a 10 % allowance. Bound = y⁻¹(γ/(0.9 |τ_K|)) + 2 T; lower bound t_d − T.
 #include "node_test_support.h"
 
-#include <momenta/controller/sil_drives_node.h>
+#include <momenta/sim/drives/sil_drives_node.h>
 #include <momenta/drivers/loopback_can_bus.h>
 
 #include <cmath>

@@ -3,7 +3,7 @@
 // stops released only after fault_clear_cycles consecutive clean cycles, bus-off restart
 // cadence, the repeated-gap window, the watchdog hand-over, the error-frame classes.
 #include <momenta/protocol/platform_faults.h>
-#include <momenta/controller/fault_supervisor.h>
+#include <momenta/platform/controller/fault_supervisor.h>
 #include <momenta/hal/can_error.h>
 
 #include <CppUTest/TestHarness.h>

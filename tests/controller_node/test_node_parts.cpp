@@ -1,12 +1,12 @@
-// The controller node's parts on their own (platform/controller/include/momenta/controller/):
+// The controller node's parts on their own (platform/controller/include/momenta/platform/controller/):
 // SampleAssembly, CollisionStage, ReportScheduler, ConfigService. The node's own tests
 // (test_node_*.cpp, test_closed_loop.cpp) show them composed; these pin each part's rule.
 #include "node_test_support.h"
 
-#include <momenta/controller/collision_stage.h>
-#include <momenta/controller/config_service.h>
-#include <momenta/controller/report_scheduler.h>
-#include <momenta/controller/sample_assembly.h>
+#include <momenta/platform/controller/collision_stage.h>
+#include <momenta/platform/controller/config_service.h>
+#include <momenta/platform/controller/report_scheduler.h>
+#include <momenta/platform/controller/sample_assembly.h>
 
 #include <cmath>
 #include <limits>

@@ -1,6 +1,6 @@
 // momenta-controller --thresholds FILE (tools/can/src/node_thresholds.h): the node detects
 // with the calibrated file's thresholds, read by the same reader the SIL scenarios use
-// (tools/sil thresholds_file.h), and a bad file is refused with its path and reason.
+// (sim/runner thresholds_file.h), and a bad file is refused with its path and reason.
 //
 // Physics of the check (as NodeConfig.ThresholdWriteChangesTheDetectedLevel): the drive holds
 // the arm still with the gravity torque minus τ_K on joint 1; the momentum residual settles

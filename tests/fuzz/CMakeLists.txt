@@ -33,8 +33,8 @@ function(momenta_fuzzer name)
     ${ROOT}/core/include ${ROOT}/hal/include ${ROOT}/protocol/include
     ${ROOT}/drivers/fake/include ${ROOT}/platform/controller/include
     ${ROOT}/robots/panda/generated ${ROOT}/robots/ur5/generated ${ROOT}/robots/planar2r/generated
-    ${ROOT}/codegen/src ${ROOT}/codegen/include ${ROOT}/tools/dbc/include ${ROOT}/tools/sil/include
-    ${ROOT}/platform/sil/include)
+    ${ROOT}/codegen/src ${ROOT}/codegen/include ${ROOT}/tools/dbc/include ${ROOT}/sim/runner/include
+    ${ROOT}/sim/plant/include)
   target_link_libraries(${name} PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json ${F_LIBS})
   list(APPEND MOMENTA_FUZZERS ${name})
   set(MOMENTA_FUZZERS ${MOMENTA_FUZZERS} PARENT_SCOPE)
@@ -55,23 +55,23 @@ target_link_libraries(fuzz_codegen PUBLIC PkgConfig::TINYXML2)
 
 momenta_fuzzer(fuzz_urdf_chain LIBS fuzz_codegen)
 momenta_fuzzer(fuzz_robot_config LIBS fuzz_codegen)
-momenta_fuzzer(fuzz_scenario_loader SOURCES ${ROOT}/tools/sil/src/scenario_loader.cpp
-  ${ROOT}/tools/sil/src/robots.cpp ${ROOT}/tools/sil/src/calibrate.cpp ${ROOT}/tools/sil/src/suite.cpp
-  ${ROOT}/tools/sil/src/thresholds_file.cpp)
+momenta_fuzzer(fuzz_scenario_loader SOURCES ${ROOT}/sim/runner/src/scenario_loader.cpp
+  ${ROOT}/sim/runner/src/robots.cpp ${ROOT}/sim/runner/src/calibrate.cpp ${ROOT}/sim/runner/src/suite.cpp
+  ${ROOT}/sim/runner/src/thresholds_file.cpp)
 # The loader needs the thresholds file reader (thresholds_file.cpp, instrumented: the harness
 # reaches it through detector.thresholds_file) and small helpers from calibrate.cpp and
 # suite.cpp (strategy names), and those files reference the rest of the SIL runner: the rest is
 # linked from a plain -O1 library (no fuzzer instrumentation: never called by the harness).
 add_library(fuzz_sil_rest STATIC
-  ${ROOT}/tools/sil/src/run.cpp ${ROOT}/tools/sil/src/outputs.cpp ${ROOT}/tools/sil/src/elastic.cpp
-  ${ROOT}/tools/sil/src/energy_phases.cpp ${ROOT}/tools/sil/src/closed_arch.cpp
-  ${ROOT}/tools/sil/src/payload_id.cpp ${ROOT}/tools/sil/src/quality.cpp
-  ${ROOT}/tools/sil/src/staging_cleanup.cpp ${ROOT}/tools/sil/src/can_path.cpp)
+  ${ROOT}/sim/runner/src/run.cpp ${ROOT}/sim/runner/src/outputs.cpp ${ROOT}/sim/runner/src/elastic.cpp
+  ${ROOT}/sim/runner/src/energy_phases.cpp ${ROOT}/sim/runner/src/closed_arch.cpp
+  ${ROOT}/sim/runner/src/payload_id.cpp ${ROOT}/sim/runner/src/quality.cpp
+  ${ROOT}/sim/runner/src/staging_cleanup.cpp ${ROOT}/sim/runner/src/can_path.cpp)
 target_compile_options(fuzz_sil_rest PRIVATE -O1)
 target_include_directories(fuzz_sil_rest PRIVATE
   ${ROOT}/core/include ${ROOT}/hal/include ${ROOT}/robots/panda/generated
-  ${ROOT}/robots/ur5/generated ${ROOT}/robots/planar2r/generated ${ROOT}/tools/sil/include
-  ${ROOT}/platform/sil/include ${ROOT}/codegen/include ${ROOT}/protocol/include)
+  ${ROOT}/robots/ur5/generated ${ROOT}/robots/planar2r/generated ${ROOT}/sim/runner/include
+  ${ROOT}/sim/plant/include ${ROOT}/codegen/include ${ROOT}/protocol/include)
 target_link_libraries(fuzz_sil_rest PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_link_libraries(fuzz_scenario_loader PRIVATE fuzz_sil_rest)
 momenta_fuzzer(fuzz_can_catalogue)

@@ -97,12 +97,12 @@ target_compile_definitions(asan_codegen_frontend PRIVATE
   MOMENTA_FRONTEND_FIXTURES="${T}/codegen/fixtures"
   MOMENTA_FRONTEND_SCRATCH="${CMAKE_CURRENT_BINARY_DIR}/codegen_scratch")
 
-# tools/sil: the scenario loader, expectations, outputs and the loop, with the runner's sources
+# sim/runner: the scenario loader, expectations, outputs and the loop, with the runner's sources
 # compiled for planar2r only (MOMENTA_SIL_PLANAR2R_ONLY in run.cpp) and at the preset's -O1.
-set(sil ${PROJECT_SOURCE_DIR}/tools/sil/src)
-include(${PROJECT_SOURCE_DIR}/tools/sil/runner_sources.cmake)
+set(sil ${PROJECT_SOURCE_DIR}/sim/runner/src)
+include(${PROJECT_SOURCE_DIR}/sim/runner/runner_sources.cmake)
 add_library(momenta_sil_runner_planar2r STATIC ${MOMENTA_SIL_RUNNER_SOURCES})
-target_include_directories(momenta_sil_runner_planar2r PUBLIC ${PROJECT_SOURCE_DIR}/tools/sil/include)
+target_include_directories(momenta_sil_runner_planar2r PUBLIC ${PROJECT_SOURCE_DIR}/sim/runner/include)
 target_link_libraries(momenta_sil_runner_planar2r PUBLIC momenta_core momenta_robot_panda momenta_robot_ur5
   momenta_robot_planar2r nlohmann_json::nlohmann_json momenta_strict_json momenta_thresholds_file
   momenta_can_catalogue momenta_sil_plant)

@@ -1,4 +1,4 @@
-# tests/sil: the scenario runner (tools/sil) — library tests, the bad-scenario suite, and
+# tests/sil: the scenario runner (sim/runner, CLI tools/sil) — library tests, the bad-scenario suite, and
 # every shipped scenario as a regression test whose pass/fail is the file's own "expect".
 # tools/ is added after tests/: the targets momenta-sil and momenta_sil_runner are resolved
 # at generate time. nlohmann_json is found here too (imported targets are directory-scoped).

@@ -1,4 +1,4 @@
-// Threshold calibration (tools/sil calibrate.h): the stated bound holds on fresh seeds.
+// Threshold calibration (sim/runner calibrate.h): the stated bound holds on fresh seeds.
 //
 //   - calibrate on seeds 1..N of a 3 s collision-free Panda motion (P = 1e-3 per hour), write
 //     the thresholds file, read it back through a scenario's "thresholds_file";
@@ -16,9 +16,9 @@
 //   - negative controls: the same checks reject thresholds at the mean of the maxima (a) and
 //     a fit whose scale is a third of the fitted one (b) — the test can fail.
 //   - the Gumbel helpers against closed forms; the loader's thresholds_file errors.
-#include <momenta/sil_runner/calibrate.h>
-#include <momenta/sil_runner/run.h>
-#include <momenta/sil_runner/scenario.h>
+#include <momenta/sim/runner/calibrate.h>
+#include <momenta/sim/runner/run.h>
+#include <momenta/sim/runner/scenario.h>
 
 #include <nlohmann/json.hpp>
 

@@ -1,4 +1,4 @@
-// sensors.through_can (tools/sil can_path.h): the SIL sample goes through the catalogue's drive
+// sensors.through_can (sim/runner can_path.h): the SIL sample goes through the catalogue's drive
 // frames, so the pipeline sees the DBC's resolutions and ranges.
 //   - decoded - true is within half a DBC step for q, q̇ and effort, classic and FD, and every
 //     decoded value is a whole number of steps (a wrong factor in the codec fails one or both);
@@ -7,8 +7,8 @@
 //   (the loader's refusals of `true` and of sensors the catalogue does not carry: tests/sil/bad.)
 // The steps and ranges below are typed in from protocol/momenta.dbc (SG_ ... (factor,0)
 // [min|max]), not taken from the catalogue's constants, so they check the code against the DBC.
-#include <momenta/sil_runner/can_path.h>
-#include <momenta/sil_runner/scenario.h>
+#include <momenta/sim/runner/can_path.h>
+#include <momenta/sim/runner/scenario.h>
 
 #include <Eigen/Core>
 

@@ -1,8 +1,8 @@
-// Quality report aggregation (tools/sil quality.h) on a hand-made shard pair: the merge of two
+// Quality report aggregation (sim/runner quality.h) on a hand-made shard pair: the merge of two
 // known shard files gives the totals counted by hand below (each expected value is worked
 // out in the comment next to it, from the records, not from the code); merge refuses
 // duplicate draws and shards of another sweep; the Poisson bound against its closed form.
-#include <momenta/sil_runner/quality.h>
+#include <momenta/sim/runner/quality.h>
 
 #include <cmath>
 #include <string>

@@ -1,4 +1,4 @@
-// momenta-sil runner library (tools/sil): loader, expectation check, outputs and one
+// momenta-sil runner library (sim/runner): loader, expectation check, outputs and one
 // physics identity of the whole loop.
 //   - every shipped scenario loads (the suite's files are valid against the format);
 //   - a file with several problems reports all of them, each "FILE: key.path: reason";
@@ -10,9 +10,9 @@
 //   - an abandoned output stage leaves nothing behind; a committed one has every file.
 #include <momenta/faults.h>
 #include <momenta/robots/planar2r.h>
-#include <momenta/sil_runner/outputs.h>
-#include <momenta/sil_runner/run.h>
-#include <momenta/sil_runner/scenario.h>
+#include <momenta/sim/runner/outputs.h>
+#include <momenta/sim/runner/run.h>
+#include <momenta/sim/runner/scenario.h>
 
 #include <Eigen/Dense>
 

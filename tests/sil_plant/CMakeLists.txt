@@ -1,4 +1,4 @@
-# tests/sil_plant/: proof of the SIL plant (platform/sil) on panda (7R), ur5 (6R), planar2r.
+# tests/sil_plant/: proof of the SIL plant (sim/plant) on panda (7R), ur5 (6R), planar2r.
 #   test_sil_plant            CppUTest: energy balance, agreement with KDL and closed forms,
 #                             contacts, payload, sensors, bad input, no heap in advance(),
 #                             truth RigidBodyModel vs the generated model, truth errors, time
@@ -58,5 +58,5 @@ if(benchmark_FOUND)
   add_executable(momenta-sil-bench sil_plant_gbench.cpp)
   target_link_libraries(momenta-sil-bench PRIVATE momenta_sil_plant momenta_robot_panda benchmark::benchmark)
   momenta_tool_flags(momenta-sil-bench)
-  target_compile_options(momenta-sil-bench PRIVATE -O2)  # as the SIL runner (tools/sil), whatever the preset
+  target_compile_options(momenta-sil-bench PRIVATE -O2)  # as the SIL runner (sim/runner), whatever the preset
 endif()

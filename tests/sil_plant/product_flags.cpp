@@ -4,7 +4,7 @@
 #include <momenta/robots/panda.h>
 #include <momenta/robots/planar2r.h>
 #include <momenta/robots/ur5.h>
-#include <momenta/sil/sensors.h>
+#include <momenta/sim/plant/sensors.h>
 
 template class momenta::sil::Plant<momenta::robots::panda>;
 template class momenta::sil::Plant<momenta::robots::ur5>;

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include <momenta/robots/panda.h>
-#include <momenta/sil/sensors.h>
+#include <momenta/sim/plant/sensors.h>
 
 namespace {
 

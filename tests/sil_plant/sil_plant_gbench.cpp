@@ -1,5 +1,5 @@
 // momenta-sil-bench (`./momenta bench`): Google Benchmark rows of the SIL truth plant on the
-// Panda (platform/sil plant.h + rigid_body_model.h).
+// Panda (sim/plant plant.h + rigid_body_model.h).
 //   TruthPlant/...  one Plant::advance(1 ms) per iteration, the controller's cycle, with the
 //                   default truth of the scenarios (tests/sil/SCENARIO_FORMAT.md "plant.truth":
 //                   seeded 3 % mass / 3 mm CoM / 10 % inertia errors, 2 % torque constant, 0.5 %
@@ -21,8 +21,8 @@
 #include <string>
 
 #include <momenta/robots/panda.h>
-#include <momenta/sil/plant.h>
-#include <momenta/sil/rigid_body_model.h>
+#include <momenta/sim/plant/plant.h>
+#include <momenta/sim/plant/rigid_body_model.h>
 
 namespace {
 

@@ -10,7 +10,7 @@
 #include <random>
 #include <string>
 
-#include <momenta/sil/plant.h>
+#include <momenta/sim/plant/plant.h>
 
 namespace sil_test {
 

@@ -15,7 +15,7 @@
 #include <momenta/robots/panda.h>
 #include <momenta/robots/planar2r.h>
 #include <momenta/robots/ur5.h>
-#include <momenta/sil/plant.h>
+#include <momenta/sim/plant/plant.h>
 
 #include "sil_test_support.h"
 

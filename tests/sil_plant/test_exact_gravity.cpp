@@ -24,7 +24,7 @@
 #include <momenta/control/elastic_gravity.h>
 #include <momenta/reaction/elastic_gravity_cancellation.h>
 #include <momenta/robots/panda.h>
-#include <momenta/sil/plant.h>
+#include <momenta/sim/plant/plant.h>
 
 #include <CppUTest/TestHarness.h>
 

@@ -15,8 +15,8 @@
 #include <string>
 
 #include <momenta/robots/planar2r.h>
-#include <momenta/sil/body_regions.h>
-#include <momenta/sil/plant.h>
+#include <momenta/sim/plant/body_regions.h>
+#include <momenta/sim/plant/plant.h>
 
 #include <CppUTest/TestHarness.h>
 

@@ -1,4 +1,4 @@
-// The truth plant's run-time RigidBodyModel (platform/sil/include/momenta/sil/rigid_body_model.h)
+// The truth plant's run-time RigidBodyModel (sim/plant/include/momenta/sim/plant/rigid_body_model.h)
 //   - equal parameters: M, g, c, inverse and forward dynamics, T, U against the generated
 //     model (an independent implementation: codegen's symbolic graph vs the run-time
 //     recursions) on panda, ur5, planar2r and random URDFs with prismatic joints and
@@ -19,7 +19,7 @@
 #include <momenta/robots/panda.h>
 #include <momenta/robots/planar2r.h>
 #include <momenta/robots/ur5.h>
-#include <momenta/sil/rigid_body_model.h>
+#include <momenta/sim/plant/rigid_body_model.h>
 
 #if MOMENTA_SIL_RANDOM_ROBOTS
 #include <momenta/robots/rand_03.h>

@@ -9,7 +9,7 @@
 #include <momenta/robots/panda.h>
 #include <momenta/robots/planar2r.h>
 #include <momenta/robots/ur5.h>
-#include <momenta/sil/sensors.h>
+#include <momenta/sim/plant/sensors.h>
 
 #include "sil_test_support.h"
 

@@ -1,4 +1,4 @@
-// The plant integrates the truth model, not the controller's (platform/sil/plant.h):
+// The plant integrates the truth model, not the controller's (sim/plant/plant.h):
 //   - default options: the truth is the nominal, qdd = the generated FD (equal parameters);
 //   - with inertial errors the plant's qdd is the truth model's FD and differs from the
 //     generated FD by what the errors predict (M_truth qdd = tau - b_truth);
@@ -17,7 +17,7 @@
 #include <momenta/robots/panda.h>
 #include <momenta/robots/planar2r.h>
 #include <momenta/robots/ur5.h>
-#include <momenta/sil/plant.h>
+#include <momenta/sim/plant/plant.h>
 
 #include "sil_test_support.h"
 

@@ -24,7 +24,7 @@
 #include <momenta/identification/current_sign_retrieval.h>
 #include <momenta/residuals/unsigned_current_residual.h>
 #include <momenta/robots/ur5.h>
-#include <momenta/sil/plant.h>
+#include <momenta/sim/plant/plant.h>
 
 #include <CppUTest/TestHarness.h>
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The momenta-sil runner variant for a URDF robot (tools/sil/include/momenta/sil_runner/robot_variant.h):
+# The momenta-sil runner variant for a URDF robot (sim/runner/include/momenta/sim/runner/robot_variant.h):
 # generate the model, build the variant once, run it. Started by momenta-sil itself.
 #
 #   tools/sil/robot_variant.sh --codegen BIN --cache DIR --key K --name ID --urdf F --root L --tip L

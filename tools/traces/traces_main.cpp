@@ -26,12 +26,12 @@
 // scenario that does not load, 3 a run or a file write failed (no file is left half-written:
 // each is written to NAME.tmp and renamed).
 #include <momenta/protocol/catalogue.h>
-#include <momenta/controller/controller_node.h>
-#include <momenta/controller/sil_drives_node.h>
+#include <momenta/platform/controller/controller_node.h>
+#include <momenta/sim/drives/sil_drives_node.h>
 #include <momenta/drivers/loopback_can_bus.h>
 #include <momenta/robots/panda.h>
-#include <momenta/sil_runner/run.h>
-#include <momenta/sil_runner/scenario.h>
+#include <momenta/sim/runner/run.h>
+#include <momenta/sim/runner/scenario.h>
 
 #include <cstdio>
 #include <cstring>

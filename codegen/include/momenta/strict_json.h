@@ -9,7 +9,7 @@
 //   - malformed JSON (nlohmann's parse_error, with its line and column);
 //   - a number outside the double range (out_of_range 406), with its position;
 //   - a key given twice in one object, with the position of the second one.
-// Header-only so that every host tool (codegen, tools/sil, tools/model_eval.sh's
+// Header-only so that every host tool (codegen, sim/runner, tools/model_eval.sh's
 // generated program) can use it. Tests: tests/codegen/test_strict_json.cpp.
 #pragma once
 

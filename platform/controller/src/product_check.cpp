@@ -1,5 +1,5 @@
 // Compile-only: ControllerNode instantiated for the shipped robots under the product flags.
-#include <momenta/controller/controller_node.h>
+#include <momenta/platform/controller/controller_node.h>
 #include <momenta/robots/panda.h>
 #include <momenta/robots/planar2r.h>
 #include <momenta/robots/ur5.h>

@@ -12,7 +12,7 @@
 #include "fuzz_support.h"
 
 #include <momenta/protocol/catalogue.h>
-#include <momenta/controller/controller_node.h>
+#include <momenta/platform/controller/controller_node.h>
 #include <momenta/drivers/fake_can_port.h>
 #include <momenta/robots/panda.h>
 

@@ -1,8 +1,8 @@
-// SIL scenario loader (tools/sil/src/scenario_loader.cpp, parse_scenario: the text entry
+// SIL scenario loader (sim/runner/src/scenario_loader.cpp, parse_scenario: the text entry
 // point load_scenario uses). Any input: true, or false with at least one error line.
 #include "fuzz_support.h"
 
-#include <momenta/sil_runner/scenario.h>
+#include <momenta/sim/runner/scenario.h>
 
 #include <string>
 #include <vector>

@@ -27,7 +27,7 @@
 #include "node_thresholds.h"
 #include "options.h"
 
-#include <momenta/controller/controller_node.h>
+#include <momenta/platform/controller/controller_node.h>
 #include <momenta/drivers/socketcan_port.h>
 #include <momenta/platform/linux/linux_clock.h>
 #include <momenta/platform/linux/threads.h>

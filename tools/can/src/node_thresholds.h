@@ -1,13 +1,13 @@
 // momenta-controller --thresholds FILE: a calibrated thresholds file (`./momenta calibrate`,
 // format momenta-thresholds/1) into the controller node's configuration. Host code: the file
-// is read by the SIL's reader (tools/sil thresholds_file.h, the same one scenarios use through
+// is read by the SIL's reader (sim/runner thresholds_file.h, the same one scenarios use through
 // detector.thresholds_file); the node takes the values through its Config, as the SIL runner
 // does: the file's γ for both motion phases (cruising and accelerating: the calibration's
 // bound covers the whole motion), isolation significance = isolation_fraction · γ_contact
 // (derived by the node at configure()).
 #pragma once
 
-#include <momenta/sil_runner/thresholds_file.h>
+#include <momenta/sim/runner/thresholds_file.h>
 
 #include <cstddef>
 #include <string>

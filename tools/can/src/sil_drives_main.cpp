@@ -18,8 +18,8 @@
 #include "delay_bound.h"
 #include "options.h"
 
-#include <momenta/controller/controller_node.h>
-#include <momenta/controller/sil_drives_node.h>
+#include <momenta/platform/controller/controller_node.h>
+#include <momenta/sim/drives/sil_drives_node.h>
 #include <momenta/drivers/socketcan_port.h>
 #include <momenta/robots/panda.h>
 

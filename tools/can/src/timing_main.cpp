@@ -11,8 +11,8 @@
 // samples the controller used and the node's fault word.
 #include "options.h"
 
-#include <momenta/controller/controller_node.h>
-#include <momenta/controller/sil_drives_node.h>
+#include <momenta/platform/controller/controller_node.h>
+#include <momenta/sim/drives/sil_drives_node.h>
 #include <momenta/drivers/loopback_can_bus.h>
 #include <momenta/platform/linux/linux_clock.h>
 #include <momenta/platform/linux/threads.h>

@@ -9,13 +9,13 @@
 //   1  ran, some expectation failed (listed on stderr and in summary.json)
 //   2  bad command line or bad scenario file ("FILE: key.path: reason"), nothing written
 //   3  the run or the outputs failed (a component rejected its setup, disk error)
-#include <momenta/sil_runner/calibrate.h>
-#include <momenta/sil_runner/outputs.h>
-#include <momenta/sil_runner/quality.h>
-#include <momenta/sil_runner/robot_variant.h>
-#include <momenta/sil_runner/run.h>
-#include <momenta/sil_runner/scenario.h>
-#include <momenta/sil_runner/suite.h>
+#include <momenta/sim/runner/calibrate.h>
+#include <momenta/sim/runner/outputs.h>
+#include <momenta/sim/runner/quality.h>
+#include <momenta/sim/runner/robot_variant.h>
+#include <momenta/sim/runner/run.h>
+#include <momenta/sim/runner/scenario.h>
+#include <momenta/sim/runner/suite.h>
 
 #include <cstdio>
 #include <cstring>

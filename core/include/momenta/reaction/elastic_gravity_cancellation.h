@@ -29,7 +29,7 @@
 // during a contact q̈ by (7) misses M⁻¹τ_ext and the cancellation is exact for the free robot
 // only (pass the measured q̈ instead, compute_with_acceleration). Exactness needs the model's
 // g, M, c, K, B, D_θ, D_q to be the plant's; the plant's relative joint damping
-// D(θ̇ − q̇) of platform/sil is not in (1)-(2) (it couples (3) dynamically): set it to zero
+// D(θ̇ − q̇) of sim/plant is not in (1)-(2) (it couples (3) dynamically): set it to zero
 // for the identity.
 #pragma once
 

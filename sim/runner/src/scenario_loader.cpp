@@ -1,0 +1,1548 @@
+// momenta-sil — scenario loader: JSON (comments allowed) -> Scenario, validated key by key
+// (tests/sil/SCENARIO_FORMAT.md). Every problem is reported as "FILE: key.path: reason";
+// all problems of a file are collected (not only the first) so a user fixes them in one go.
+#include <momenta/sim/runner/calibrate.h>
+#include <momenta/sim/runner/scenario.h>
+#include <momenta/sim/runner/suite.h>
+#include <momenta/sim/plant/body_regions.h>
+
+#include <momenta/strict_json.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+
+namespace momenta::sil_runner {
+namespace {
+
+using json = nlohmann::json;
+
+const char* type_name(const json& j) {
+  switch (j.type()) {
+    case json::value_t::null: return "null";
+    case json::value_t::boolean: return "a boolean";
+    case json::value_t::string: return "a string";
+    case json::value_t::array: return "an array";
+    case json::value_t::object: return "an object";
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned: return "an integer";
+    case json::value_t::number_float: return "a number";
+    default: return "an unsupported value";
+  }
+}
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+struct Errors {
+  std::string file;
+  std::vector<std::string>* lines;
+  void add(const std::string& path, const std::string& reason) const {
+    lines->push_back(file + ": " + (path.empty() ? std::string("(top level)") : path) + ": " + reason);
+  }
+};
+
+// Reads one JSON object: every key read is remembered, finish() reports the others as
+// unknown (with the list of known keys: a typo is then obvious).
+class ObjectReader {
+ public:
+  ObjectReader(const json& j, std::string path, const Errors& errors)
+      : j_(j), path_(std::move(path)), errors_(errors) {}
+
+  std::string key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  const std::string& path() const { return path_; }
+  const Errors& errors() const { return errors_; }
+
+  // The value of `key` or nullptr when absent (reported when `required`).
+  const json* get(const std::string& key, bool required) {
+    known_.insert(key);
+    const auto it = j_.find(key);
+    if (it == j_.end()) {
+      if (required) errors_.add(key_path(key), "required key missing");
+      return nullptr;
+    }
+    return &*it;
+  }
+  bool has(const std::string& key) const { return j_.contains(key); }
+
+  // A finite number in [lo, hi] (open at lo when lo_open).
+  bool number(const std::string& key, double& out, bool required, double lo, double hi, bool lo_open = false) {
+    const json* v = get(key, required);
+    if (v == nullptr) return false;
+    return check_number(*v, key_path(key), out, lo, hi, lo_open);
+  }
+  bool integer(const std::string& key, int& out, bool required, int lo, int hi) {
+    const json* v = get(key, required);
+    if (v == nullptr) return false;
+    if (!v->is_number_integer()) {
+      errors_.add(key_path(key), std::string("expected an integer, got ") + type_name(*v));
+      return false;
+    }
+    const long long x = v->get<long long>();
+    if (x < lo || x > hi) {
+      errors_.add(key_path(key), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(x));
+      return false;
+    }
+    out = static_cast<int>(x);
+    return true;
+  }
+  bool boolean(const std::string& key, bool& out, bool required) {
+    const json* v = get(key, required);
+    if (v == nullptr) return false;
+    if (!v->is_boolean()) {
+      errors_.add(key_path(key), std::string("expected true or false, got ") + type_name(*v));
+      return false;
+    }
+    out = v->get<bool>();
+    return true;
+  }
+  bool string(const std::string& key, std::string& out, bool required) {
+    const json* v = get(key, required);
+    if (v == nullptr) return false;
+    if (!v->is_string()) {
+      errors_.add(key_path(key), std::string("expected a string, got ") + type_name(*v));
+      return false;
+    }
+    out = v->get<std::string>();
+    return true;
+  }
+  bool choice(const std::string& key, std::string& out, bool required, const std::vector<std::string>& options) {
+    std::string s;
+    if (!string(key, s, required)) return false;
+    for (const auto& o : options) {
+      if (o == s) {
+        out = s;
+        return true;
+      }
+    }
+    errors_.add(key_path(key), "'" + s + "' is not one of: " + join(options));
+    return false;
+  }
+  // An array of exactly `size` finite numbers (size < 0: any non-empty length) in [lo, hi].
+  bool vector(const std::string& key, std::vector<double>& out, bool required, int size, double lo = -1e300,
+              double hi = 1e300, bool lo_open = false) {
+    const json* v = get(key, required);
+    if (v == nullptr) return false;
+    return check_vector(*v, key_path(key), out, size, lo, hi, lo_open);
+  }
+  bool vec3(const std::string& key, Vec3& out, bool required, double limit = 1e300) {
+    std::vector<double> v;
+    if (!vector(key, v, required, 3, -limit, limit)) return false;
+    out = {{v[0], v[1], v[2]}};
+    return true;
+  }
+  // A sub-object; nullopt when absent (reported when required) or not an object.
+  std::optional<ObjectReader> object(const std::string& key, bool required) {
+    const json* v = get(key, required);
+    if (v == nullptr) return std::nullopt;
+    if (!v->is_object()) {
+      errors_.add(key_path(key), std::string("expected an object, got ") + type_name(*v));
+      return std::nullopt;
+    }
+    return ObjectReader(*v, key_path(key), errors_);
+  }
+  const json* array(const std::string& key, bool required) {
+    const json* v = get(key, required);
+    if (v == nullptr) return nullptr;
+    if (!v->is_array()) {
+      errors_.add(key_path(key), std::string("expected an array, got ") + type_name(*v));
+      return nullptr;
+    }
+    return v;
+  }
+
+  // Keys that were never read are unknown (typos, or keys of another type's variant).
+  void finish() const {
+    for (auto it = j_.begin(); it != j_.end(); ++it) {
+      if (known_.count(it.key()) == 0) {
+        std::vector<std::string> k(known_.begin(), known_.end());
+        errors_.add(key_path(it.key()), "unknown key (known here: " + join(k) + ")");
+      }
+    }
+  }
+
+  bool check_number(const json& v, const std::string& where, double& out, double lo, double hi, bool lo_open) const {
+    if (!v.is_number()) {
+      errors_.add(where, std::string("expected a number, got ") + type_name(v));
+      return false;
+    }
+    const double x = v.get<double>();
+    const bool below = lo_open ? !(x > lo) : !(x >= lo);
+    if (!std::isfinite(x) || below || !(x <= hi)) {
+      std::string range = std::string(lo_open ? "(" : "[") + (lo <= -1e300 ? "-inf" : fmt(lo)) + ", " +
+                          (hi >= 1e300 ? "inf" : fmt(hi)) + "]";
+      errors_.add(where, "must be in " + range + ", got " + fmt(x));
+      return false;
+    }
+    out = x;
+    return true;
+  }
+  bool check_vector(const json& v, const std::string& where, std::vector<double>& out, int size, double lo, double hi,
+                    bool lo_open) const {
+    if (!v.is_array()) {
+      errors_.add(where, std::string("expected an array of numbers, got ") + type_name(v));
+      return false;
+    }
+    if ((size >= 0 && static_cast<int>(v.size()) != size) || (size < 0 && v.empty())) {
+      errors_.add(where, "expected " + (size >= 0 ? std::to_string(size) : std::string("at least 1")) +
+                             " numbers, got " + std::to_string(v.size()));
+      return false;
+    }
+    std::vector<double> r;
+    bool ok = true;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      double x = 0.0;
+      ok = check_number(v[i], where + "[" + std::to_string(i) + "]", x, lo, hi, lo_open) && ok;
+      r.push_back(x);
+    }
+    if (ok) out = r;
+    return ok;
+  }
+
+  static std::string join(const std::vector<std::string>& v) {
+    std::string s;
+    for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+    return s;
+  }
+
+ private:
+  const json& j_;
+  std::string path_;
+  const Errors& errors_;
+  std::set<std::string> known_;
+};
+
+// A per-joint vector given either as N numbers or as one number for every joint.
+bool per_joint(ObjectReader& o, const std::string& key, std::vector<double>& out, bool required, int dof, double lo,
+               double hi, bool lo_open = false) {
+  const json* v = o.get(key, required);
+  if (v == nullptr) return false;
+  if (v->is_number()) {
+    double x = 0.0;
+    if (!o.check_number(*v, o.key_path(key), x, lo, hi, lo_open)) return false;
+    out.assign(static_cast<std::size_t>(dof), x);
+    return true;
+  }
+  return o.check_vector(*v, o.key_path(key), out, dof, lo, hi, lo_open);
+}
+
+// Joint positions must lie within the robot's limits (an impossible start or goal).
+void check_within_limits(const RobotInfo& robot, const std::vector<double>& q, const std::string& where,
+                         const Errors& errors) {
+  for (int j = 0; j < robot.dof && j < static_cast<int>(q.size()); ++j) {
+    const auto u = static_cast<std::size_t>(j);
+    if (!robot.has_position_limits[u]) continue;
+    if (q[u] < robot.position_lower[u] || q[u] > robot.position_upper[u]) {
+      errors.add(where + "[" + std::to_string(j) + "]", fmt(q[u]) + " is outside the limits of " + robot.joint_names[u] +
+                                                           " [" + fmt(robot.position_lower[u]) + ", " +
+                                                           fmt(robot.position_upper[u]) + "]");
+    }
+  }
+}
+
+// ---- suite: core controllers and reactions (suite_control.h) ----------------------------
+
+void read_cartesian_impedance(ObjectReader& o, ControllerSpec& c) {
+  o.number("stiffness_lin_N_m", c.stiffness_lin_N_m, true, 0.0, 1e6, true);
+  o.number("stiffness_rot_Nm_rad", c.stiffness_rot_Nm_rad, true, 0.0, 1e5, true);
+  o.number("damping_lin_Ns_m", c.damping_lin_Ns_m, true, 0.0, 1e5);
+  o.number("damping_rot_Nms_rad", c.damping_rot_Nms_rad, true, 0.0, 1e4);
+  o.number("null_stiffness_Nm_rad", c.null_stiffness_Nm_rad, false, 0.0, 1e5);
+  o.number("null_damping_Nms_rad", c.null_damping_Nms_rad, false, 0.0, 1e4);
+}
+
+void read_intent(ObjectReader o, IntentSpec& in) {
+  if (o.choice("method", in.method, true, {"none", "wrist_ft"}) && in.method == "wrist_ft") {
+    o.number("force_threshold_N", in.force_threshold_N, false, 0.0, 1e4, true);
+    o.number("moment_threshold_Nm", in.moment_threshold_Nm, false, 0.0, 1e4, true);
+    o.number("max_force_N", in.max_force_N, false, 0.0, 1e5, true);
+    o.number("max_moment_Nm", in.max_moment_Nm, false, 0.0, 1e5, true);
+    if (!(in.force_threshold_N < in.max_force_N))
+      o.errors().add(o.key_path("force_threshold_N"), "must be below max_force_N (the sensor range)");
+    if (!(in.moment_threshold_Nm < in.max_moment_Nm))
+      o.errors().add(o.key_path("moment_threshold_Nm"), "must be below max_moment_Nm (the sensor range)");
+  }
+  o.finish();
+}
+
+// "strategy": one name for every severity, or "portfolio" with a "portfolio" object
+// {severity_1..severity_4, intentional}; then the parameters of the strategies used.
+void read_reaction_elastic(ObjectReader& o, bool floating, bool reflex_torque, bool admittance, ReactionSpec& r);
+
+void read_reaction_portfolio(ObjectReader& o, const Scenario& s, ReactionSpec& r) {
+  const std::vector<std::string>& names = suite::strategy_names();
+  std::vector<std::string> strategy_choices = names;
+  strategy_choices.push_back("portfolio");
+  bool used[32] = {};
+  auto mark = [&](const std::string& n) {
+    for (std::size_t i = 0; i < names.size(); ++i) used[i] = used[i] || names[i] == n;
+  };
+  auto uses = [&](const char* n) {
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == n) return used[i];
+    return false;
+  };
+  if (o.choice("strategy", r.strategy, true, strategy_choices)) {
+    if (r.strategy == "portfolio") {
+      if (auto p = o.object("portfolio", true)) {
+        for (int k = 1; k <= 4; ++k) {
+          const std::string key = "severity_" + std::to_string(k);
+          p->choice(key, r.by_severity[static_cast<std::size_t>(k)], true, names);
+        }
+        r.intentional = r.by_severity[1];
+        p->choice("intentional", r.intentional, false, names);
+        p->finish();
+      }
+    } else {
+      for (int k = 1; k <= 4; ++k) r.by_severity[static_cast<std::size_t>(k)] = r.strategy;
+      r.intentional = r.strategy;
+    }
+  }
+  for (int k = 1; k <= 4; ++k) mark(r.by_severity[static_cast<std::size_t>(k)]);
+  mark(r.intentional);
+  if (uses("collaboration")) {
+    o.choice("after_collaboration", r.after_collaboration, false, names);
+    if (r.after_collaboration == "collaboration" || r.after_collaboration == "time_scaling")
+      o.errors().add(o.key_path("after_collaboration"), "must be a strategy that holds (not collaboration or time_scaling)");
+    mark(r.after_collaboration);
+    o.number("collaboration_damping_Nms_rad", r.collaboration_damping_Nms_rad, false, 0.0, 1e4);
+    o.number("collaboration_quiet_residual_Nm", r.collaboration_quiet_residual_Nm, false, 0.0, 1e4, true);
+    o.number("collaboration_quiet_time_s", r.collaboration_quiet_time_s, false, 0.0, s.duration_s, true);
+    if (s.intent.method == "none")
+      o.errors().add(o.key_path("strategy"), "collaboration needs an intent classifier (top-level \"intent\": {\"method\": \"wrist_ft\"})");
+  }
+  // floating / reflex_torque / admittance need an elastic-joint drive: ReactionManager
+  // rejects them otherwise (run error naming the strategy), see ReactionPath::init.
+  if (uses("reflex") || uses("task_preserving") || uses("reflex_torque"))
+    o.number("reflex_gain", r.reflex_gain, false, 0.0, 100.0, true);
+  read_reaction_elastic(o, uses("floating"), uses("reflex_torque"), uses("admittance"), r);  // elastic joints
+  if (uses("stop_hold") || uses("stop_brake")) {
+    o.number("hold_kp", r.hold_kp, false, 0.0, 1e7);
+    o.number("hold_kd", r.hold_kd, false, 0.0, 1e6);
+  }
+  if (uses("time_scaling")) {
+    o.choice("time_scaling_action", r.time_scaling_action, false, {"slow", "stop", "reverse"});
+    o.number("time_scaling_quiet_time_s", r.time_scaling_quiet_time_s, false, 0.0, 1e6, true);
+    o.number("time_scaling_max_acceleration_per_s", r.time_scaling_max_acceleration_per_s, false, 0.0, 1e6, true);
+    if (s.trajectory.type == "cartesian_line" || s.controller.type == "cartesian_impedance")
+      o.errors().add(o.key_path("strategy"), "time_scaling needs a joint path (hold, joint_sinusoid, joint_quintic, joint_waypoints) and a joint controller");
+  }
+  if (uses("task_preserving")) {
+    o.number("task_relax_on_Nm", r.task_relax_on_Nm, false, 0.0, 1e5, true);
+    o.number("task_relax_off_Nm", r.task_relax_off_Nm, false, 0.0, 1e5, true);
+    o.number("task_abort_on_Nm", r.task_abort_on_Nm, false, 0.0, 1e5, true);
+    o.number("task_abort_off_Nm", r.task_abort_off_Nm, false, 0.0, 1e5, true);
+    o.number("task_abort_error_m", r.task_abort_error_m, false, 0.0, 10.0, true);
+    o.number("task_abort_error_off_m", r.task_abort_error_off_m, false, 0.0, 10.0, true);
+    if (!(r.task_relax_off_Nm < r.task_relax_on_Nm && r.task_relax_on_Nm <= r.task_abort_on_Nm &&
+          r.task_abort_off_Nm < r.task_abort_on_Nm && r.task_abort_error_off_m < r.task_abort_error_m))
+      o.errors().add(o.path(), "task thresholds must satisfy relax_off < relax_on <= abort_on, abort_off < abort_on, abort_error_off < abort_error");
+    if (s.controller.type != "cartesian_impedance")
+      o.errors().add(o.key_path("strategy"), "task_preserving needs controller.type cartesian_impedance (the task it preserves)");
+  }
+  o.finish();
+}
+
+// A list of names, each one of `allowed`.
+bool name_list(ObjectReader& o, const std::string& key, std::vector<std::string>& out,
+               const std::vector<std::string>& allowed) {
+  const json* v = o.array(key, false);
+  if (v == nullptr) return false;
+  bool ok = true;
+  for (std::size_t i = 0; i < v->size(); ++i) {
+    const std::string where = o.key_path(key) + "[" + std::to_string(i) + "]";
+    const json& x = (*v)[i];
+    if (!x.is_string()) {
+      o.errors().add(where, std::string("expected a string, got ") + type_name(x));
+      ok = false;
+      continue;
+    }
+    const std::string n = x.get<std::string>();
+    bool known = false;
+    for (const auto& a : allowed) known = known || a == n;
+    if (!known) {
+      o.errors().add(where, "'" + n + "' is not one of: " + ObjectReader::join(allowed));
+      ok = false;
+    }
+    out.push_back(n);
+  }
+  return ok;
+}
+
+void read_suite_expectations(ObjectReader& o, ExpectSpec& e) {
+  const std::vector<std::string>& names = suite::strategy_names();
+  name_list(o, "event_classifications", e.event_classifications, {"intentional", "collision", "none"});
+  name_list(o, "event_reactions", e.event_reactions, names);
+  std::vector<std::string> seq;
+  if (name_list(o, "strategy_sequence", seq, names)) e.strategy_sequence = seq;
+  seq.clear();
+  if (name_list(o, "supervisor_sequence", seq, {"idle", "relax", "abort"})) e.supervisor_sequence = seq;
+  double x = 0.0;
+  if (o.number("max_task_error_m", x, false, 0.0, 10.0)) e.max_task_error_m = x;
+  if (o.number("min_task_error_m", x, false, 0.0, 10.0)) e.min_task_error_m = x;
+  if (o.number("min_guided_displacement_m", x, false, 0.0, 10.0)) e.min_guided_displacement_m = x;
+  if (e.min_task_error_m && e.max_task_error_m && *e.min_task_error_m > *e.max_task_error_m)
+    o.errors().add(o.key_path("min_task_error_m"), "is above max_task_error_m: no run can pass");
+}
+
+void read_plant_elastic(ObjectReader& o, const RobotInfo& robot, const Scenario& s, PlantSpec& p);
+
+// Cost limits (tests/sil/SCENARIO_FORMAT.md "Limits"): a run must stay a simulation, not a hang.
+constexpr double kMinIntegrationDt = 1e-6;       // [s]
+constexpr double kMaxSubstepsPerCycle = 1000.0;  // RK4 steps per control cycle
+constexpr double kMaxTraceValues = 2e8;          // rows x columns of trace.csv (~2 GB of text)
+
+// plant.truth (TruthSpec): seeded draws and explicit per-link / per-joint errors.
+void read_truth(ObjectReader o, const RobotInfo& robot, TruthSpec& t) {
+  const int n = robot.dof;
+  int seed = 1;
+  if (o.integer("seed", seed, false, 0, 2147483647)) t.seed = static_cast<unsigned long long>(seed);
+  o.number("sigma_mass_rel", t.sigma_mass_rel, false, 0.0, 0.3);
+  o.number("sigma_com_m", t.sigma_com_m, false, 0.0, 0.05);
+  o.number("sigma_inertia_rel", t.sigma_inertia_rel, false, 0.0, 0.5);
+  per_joint(o, "mass_rel", t.mass_rel, false, n, -0.5, 1.0);
+  for (const char* key : {"com_offset_m", "inertia_rel"}) {
+    const json* a = o.array(key, false);
+    if (a == nullptr) continue;
+    std::vector<std::array<double, 3>>& out = std::string(key) == "com_offset_m" ? t.com_offset_m : t.inertia_rel;
+    const double lim = std::string(key) == "com_offset_m" ? 0.1 : 0.9;
+    if (static_cast<int>(a->size()) != n) {
+      o.errors().add(o.key_path(key), "needs one [x, y, z] per link (" + std::to_string(n) + "), got " +
+                                          std::to_string(a->size()));
+      continue;
+    }
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const json& v = (*a)[i];
+      const std::string at = o.key_path(key) + "[" + std::to_string(i) + "]";
+      if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number()) {
+        o.errors().add(at, "expected 3 numbers");
+        continue;
+      }
+      std::array<double, 3> x{{v[0].get<double>(), v[1].get<double>(), v[2].get<double>()}};
+      for (double c : x) {
+        if (!(std::isfinite(c) && c >= -lim && c <= lim)) {
+          o.errors().add(at, "each component must be within [" + fmt(-lim) + ", " + fmt(lim) + "]");
+          break;
+        }
+      }
+      out.push_back(x);
+    }
+  }
+  o.number("sigma_torque_constant_rel", t.sigma_torque_constant_rel, false, 0.0, 0.2);
+  per_joint(o, "torque_constant_scale", t.torque_constant_scale, false, n, 0.5, 1.5, true);
+  o.number("ripple_amplitude", t.ripple_amplitude, false, 0.0, 0.2);
+  o.number("ripple_periods_per_rev", t.ripple_periods_per_rev, false, 0.0, 1000.0);
+  o.finish();
+}
+
+void read_plant(ObjectReader o, const RobotInfo& robot, const Scenario& s, PlantSpec& p) {
+  // Lower bound: the plant's substep count is a long computed from control_dt/integration_dt
+  // (1e-200 overflowed it, UB) and each substep costs one RK4 step (1e-12 meant 1e9 per cycle).
+  o.number("integration_dt_s", p.integration_dt_s, false, kMinIntegrationDt, s.control_dt_s);
+  read_plant_elastic(o, robot, s, p);
+  o.boolean("ideal", p.ideal, false);
+  if (p.ideal) {
+    p.friction = false;
+    for (const char* key : {"truth", "friction"}) {
+      if (o.has(key)) o.errors().add(o.key_path(key), "an ideal plant has no truth errors and no friction");
+    }
+  } else if (auto t = o.object("truth", false)) {
+    read_truth(*t, robot, p.truth);
+  }
+  o.number("mass_scale", p.mass_scale, false, 0.5, 2.0);
+  o.boolean("friction", p.friction, false);
+  o.boolean("torque_limits", p.torque_limits, false);
+  o.finish();
+  if (p.integration_dt_s > 0.0) {
+    const double n = s.control_dt_s / p.integration_dt_s;
+    if (n > kMaxSubstepsPerCycle) {
+      o.errors().add(o.key_path("integration_dt_s"), "gives " + fmt(n) + " RK4 substeps per control cycle (at most " +
+                                                         fmt(kMaxSubstepsPerCycle) + ")");
+    } else if (std::fabs(n - std::round(n)) > 1e-9 * n) {
+      o.errors().add(o.key_path("integration_dt_s"), "must divide control_dt_s (" + fmt(s.control_dt_s) +
+                                                         ") into a whole number of steps");
+    }
+  }
+}
+
+void read_sensors(ObjectReader o, SensorSpec& p) {
+  o.number("encoder_resolution_rad", p.encoder_resolution_rad, false, 0.0, 0.1);
+  o.number("encoder_noise_counts", p.encoder_noise_counts, false, 0.0, 100.0);
+  o.integer("delay_samples", p.delay_samples, false, 0, 100);
+  o.number("joint_torque_noise_Nm", p.joint_torque_noise_Nm, false, 0.0, 100.0);
+  int seed = 1;
+  if (o.integer("seed", seed, false, 0, 2147483647)) p.seed = static_cast<unsigned>(seed);
+  // through_can: "classic" | "fd" | false (the default; true is not a mode)
+  if (o.has("through_can")) {
+    const json* v = o.get("through_can", true);
+    if (v != nullptr && v->is_boolean() && !v->get<bool>()) {
+      p.through_can = "off";
+    } else if (v != nullptr && v->is_string()) {
+      o.choice("through_can", p.through_can, true, {"classic", "fd"});
+    } else if (v != nullptr) {
+      o.errors().add(o.key_path("through_can"), std::string("expected \"classic\", \"fd\" or false, got ") +
+                                                    (v->is_boolean() ? "true" : type_name(*v)));
+    }
+  }
+  o.finish();
+}
+
+void read_trajectory(ObjectReader o, const RobotInfo& robot, const Scenario& s, TrajectorySpec& t) {
+  const int n = robot.dof;
+  if (!o.choice("type", t.type, true, {"hold", "joint_sinusoid", "joint_quintic", "joint_waypoints", "cartesian_line"})) {
+    return;  // the other keys depend on the type
+  }
+  if (t.type == "hold") {
+    if (o.vector("q", t.q0, true, n)) check_within_limits(robot, t.q0, o.key_path("q"), o.errors());
+  } else if (t.type == "joint_sinusoid") {
+    if (o.vector("q0", t.q0, true, n)) check_within_limits(robot, t.q0, o.key_path("q0"), o.errors());
+    per_joint(o, "amplitude_rad", t.amplitude_rad, true, n, 0.0, 3.2);
+    per_joint(o, "period_s", t.period_s, true, n, 0.0, 1e6, true);
+    t.phase_rad.assign(static_cast<std::size_t>(n), 0.0);
+    per_joint(o, "phase_rad", t.phase_rad, false, n, -100.0, 100.0);
+    if (t.q0.size() == static_cast<std::size_t>(n) && t.amplitude_rad.size() == static_cast<std::size_t>(n)) {
+      std::vector<double> lo(t.q0), hi(t.q0);
+      for (int j = 0; j < n; ++j) {
+        lo[static_cast<std::size_t>(j)] -= t.amplitude_rad[static_cast<std::size_t>(j)];
+        hi[static_cast<std::size_t>(j)] += t.amplitude_rad[static_cast<std::size_t>(j)];
+      }
+      check_within_limits(robot, lo, o.key_path("amplitude_rad") + " (q0 - amplitude)", o.errors());
+      check_within_limits(robot, hi, o.key_path("amplitude_rad") + " (q0 + amplitude)", o.errors());
+    }
+  } else if (t.type == "joint_quintic") {
+    if (o.vector("q_start", t.q0, true, n)) check_within_limits(robot, t.q0, o.key_path("q_start"), o.errors());
+    if (o.vector("q_goal", t.q_goal, true, n)) check_within_limits(robot, t.q_goal, o.key_path("q_goal"), o.errors());
+    o.number("t_start_s", t.t_start_s, false, 0.0, s.duration_s);
+    o.number("duration_s", t.duration_s, true, 0.0, 1e6, true);
+  } else if (t.type == "joint_waypoints") {
+    const json* w = o.array("waypoints", true);
+    if (w != nullptr) {
+      if (w->size() < 2) o.errors().add(o.key_path("waypoints"), "needs at least 2 waypoints, got " + std::to_string(w->size()));
+      // the runner's JointWaypoints holds 32 segments (capacity lives in the type)
+      if (w->size() > 33) o.errors().add(o.key_path("waypoints"), "at most 33 waypoints (32 segments), got " + std::to_string(w->size()));
+      double previous = -1.0;
+      for (std::size_t i = 0; i < w->size(); ++i) {
+        const std::string where = o.key_path("waypoints") + "[" + std::to_string(i) + "]";
+        if (!(*w)[i].is_object()) {
+          o.errors().add(where, std::string("expected an object {t_s, q}, got ") + type_name((*w)[i]));
+          continue;
+        }
+        ObjectReader wp((*w)[i], where, o.errors());
+        WaypointSpec spec;
+        if (wp.number("t_s", spec.t_s, true, 0.0, 1e6)) {
+          if (!(spec.t_s > previous)) wp.errors().add(wp.key_path("t_s"), "waypoint times must increase strictly (previous " + fmt(previous) + ")");
+          previous = spec.t_s;
+        }
+        if (wp.vector("q", spec.q, true, n)) check_within_limits(robot, spec.q, wp.key_path("q"), o.errors());
+        wp.finish();
+        t.waypoints.push_back(spec);
+      }
+      if (!t.waypoints.empty()) t.q0 = t.waypoints.front().q;
+    }
+  } else {  // cartesian_line
+    if (o.vector("q_start", t.q0, true, n)) check_within_limits(robot, t.q0, o.key_path("q_start"), o.errors());
+    std::vector<double> d;
+    if (o.vector("displacement_m", d, true, 3, -2.0, 2.0)) t.displacement_m = {{d[0], d[1], d[2]}};
+    o.number("t_start_s", t.t_start_s, false, 0.0, s.duration_s);
+    o.number("duration_s", t.duration_s, true, 0.0, 1e6, true);
+    o.number("ik_gain_per_s", t.ik_gain_per_s, false, 0.0, 1000.0);
+  }
+  o.finish();
+}
+
+void read_controller(ObjectReader o, const RobotInfo& robot, ControllerSpec& c) {
+  const int n = robot.dof;
+  if (!o.choice("type", c.type, true, {"pd_gravity", "computed_torque", "decentralised", "cartesian_impedance", "elastic_pd",
+                                             "position_loop"})) return;
+  if (c.type == "decentralised") {
+    o.number("bandwidth_rad_s", c.bandwidth_rad_s, true, 0.0, 1000.0, true);
+    o.number("damping_ratio", c.damping_ratio, false, 0.0, 10.0, true);
+  } else if (c.type == "cartesian_impedance") {
+    read_cartesian_impedance(o, c);
+  } else {
+    per_joint(o, "kp", c.kp, true, n, 0.0, 1e7, true);
+    // K_D > 0: core's JointPdGravity/ComputedTorque reject a zero damping gain
+    per_joint(o, "kd", c.kd, true, n, 0.0, 1e6, true);
+  }
+  o.number("velocity_filter_rad_s", c.velocity_filter_rad_s, false, 0.0, 1e5, true);
+  if (o.choice("elastic_gravity", c.elastic_gravity, false, {"model", "quasi_static", "exact"}) &&
+      c.type != "elastic_pd" && c.elastic_gravity != "model") {
+    o.errors().add(o.key_path("elastic_gravity"), "only with type = elastic_pd (got '" + c.type + "')");
+  }
+  o.number("friction_compensation_gain_per_s", c.friction_compensation_gain_per_s, false, 0.0, 1e4, false);
+  o.finish();
+}
+
+void read_profile(ObjectReader o, const Scenario& s, ProfileSpec& p) {
+  if (!o.choice("shape", p.shape, true, {"step", "ramp", "pulse", "table"})) return;
+  if (p.shape == "table") {
+    const json* t = o.array("points", true);
+    if (t != nullptr) {
+      if (t->size() < 2) o.errors().add(o.key_path("points"), "needs at least 2 [t_s, force_N] points");
+      double previous = -1.0;
+      for (std::size_t i = 0; i < t->size(); ++i) {
+        std::vector<double> pt;
+        const std::string where = o.key_path("points") + "[" + std::to_string(i) + "]";
+        if (!o.check_vector((*t)[i], where, pt, 2, 0.0, 1e5, false)) continue;
+        if (!(pt[0] > previous)) o.errors().add(where, "times must increase strictly");
+        previous = pt[0];
+        p.table.push_back({{pt[0], pt[1]}});
+      }
+      if (!p.table.empty() && p.table.front()[1] != 0.0) {
+        o.errors().add(o.key_path("points") + "[0]", "the first value is held before the table: it must be 0 N");
+      }
+    }
+  } else {
+    o.number("t0_s", p.t0_s, true, 0.0, s.duration_s);
+    o.number("peak_N", p.peak_N, true, 0.0, 1e5, true);
+    const bool pulse = p.shape == "pulse";
+    o.number("duration_s", p.duration_s, pulse, 0.0, 1e6, pulse);
+    if (p.shape == "ramp") o.number("rise_s", p.rise_s, true, 0.0, 1e6, true);
+  }
+  o.finish();
+}
+
+const RobotInfo::Link* find_moving_link(const RobotInfo& robot, const std::string& name, std::string& names) {
+  const RobotInfo::Link* found = nullptr;
+  for (const auto& l : robot.links) {
+    if (l.body < 0) continue;  // root-fixed links: a force there never reaches the joints
+    names += (names.empty() ? "" : ", ") + l.name;
+    if (l.name == name) found = &l;
+  }
+  return found;
+}
+
+bool unit_vector(ObjectReader& o, const std::string& key, Vec3& v) {
+  if (!o.vec3(key, v, true)) return false;
+  const double norm = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  if (!(norm > 1e-9)) {
+    o.errors().add(o.key_path(key), "must not be the zero vector");
+    return false;
+  }
+  for (double& x : v) x /= norm;
+  return true;
+}
+
+void read_soft_contact(ObjectReader& o, ContactSpec& c);
+
+// Contact geometry coordinates [m]: the robots here reach less than 2 m; a point at 1e300
+// gave joint velocities of 1e297 and a PASSED run (issue 13).
+constexpr double kMaxContactCoordinate = 100.0;
+
+// A human body region (ISO/TS 15066 Annex A; sim/plant body_regions.h, contacts.h HumanBody).
+void read_human(ObjectReader& o, const Scenario& s, ContactSpec& c) {
+  std::vector<std::string> regions;
+  for (const auto& r : sil::kBodyRegions) regions.emplace_back(r.name);
+  o.choice("region", c.region, true, regions);
+  o.vec3("center", c.center, true, kMaxContactCoordinate);
+  c.radius_m = 0.05;
+  o.number("radius_m", c.radius_m, false, 0.0, 1.0, true);
+  o.boolean("clamped", c.clamped, false);
+  o.number("mount_stiffness_N_m", c.mount_stiffness_N_m, false, 0.0, 1e7);
+  o.number("mount_damping_Ns_m", c.mount_damping_Ns_m, false, 0.0, 1e6);
+  o.number("tissue_damping_Ns_m", c.tissue_damping_Ns_m, false, 0.0, 1e6);
+  o.number("contact_area_cm2", c.contact_area_cm2, false, 0.0, 1e4, true);
+  if (auto p = o.object("push", false)) {
+    c.push = true;
+    p->vec3("target", c.push_target, true, kMaxContactCoordinate);
+    p->number("start_s", c.push_start_s, true, 0.0, s.duration_s);
+    p->number("duration_s", c.push_duration_s, true, 0.0, 1e4, true);
+    p->finish();
+    if (c.clamped) o.errors().add(o.key_path("push"), "a clamped region cannot push (its backstop holds it)");
+  }
+}
+
+void read_contact(ObjectReader o, const RobotInfo& robot, const Scenario& s, ContactSpec& c) {
+  if (!o.choice("type", c.type, true, {"force", "obstacle", "dummy_head", "balloon", "human"})) return;
+  if (c.type == "dummy_head" || c.type == "balloon") {
+    read_soft_contact(o, c);  // elastic-joint experiments (below)
+  } else if (c.type == "human") {
+    read_human(o, s, c);
+  } else if (c.type == "force") {
+    if (o.string("link", c.link, true)) {
+      std::string names;
+      const RobotInfo::Link* l = find_moving_link(robot, c.link, names);
+      if (l == nullptr) {
+        o.errors().add(o.key_path("link"), "'" + c.link + "' is not a moving link of " + robot.name + " (links: " + names + ")");
+      } else {
+        c.body = l->body;
+      }
+    }
+    o.vec3("point", c.point_in_link, true, kMaxContactCoordinate);
+    if (o.choice("direction_mode", c.direction_mode, true, {"fixed", "loading"})) {
+      if (c.direction_mode == "fixed") {
+        unit_vector(o, "direction", c.direction);
+      } else if (o.number("sign", c.loading_sign, true, -1.0, 1.0) && c.loading_sign != 1.0 && c.loading_sign != -1.0) {
+        o.errors().add(o.key_path("sign"), "must be +1 or -1, got " + fmt(c.loading_sign));
+      }
+    }
+    if (auto p = o.object("profile", true)) read_profile(*p, s, c.profile);
+  } else {
+    if (o.choice("shape", c.shape, true, {"sphere", "box", "plane"})) {
+      if (c.shape == "sphere") {
+        o.vec3("center", c.center, true, kMaxContactCoordinate);
+        o.number("radius_m", c.radius_m, true, 0.0, 10.0, true);
+      } else if (c.shape == "box") {
+        o.vec3("center", c.center, true, kMaxContactCoordinate);
+        std::vector<double> h;
+        if (o.vector("half_extents_m", h, true, 3, 0.0, 10.0, true)) c.half_extents_m = {{h[0], h[1], h[2]}};
+        std::vector<double> rpy;
+        if (o.vector("rpy_rad", rpy, false, 3, -10.0, 10.0)) c.rpy_rad = {{rpy[0], rpy[1], rpy[2]}};
+      } else {
+        o.vec3("point_on_plane", c.center, true, kMaxContactCoordinate);
+        unit_vector(o, "normal", c.normal);
+      }
+    }
+    o.number("stiffness_N_m", c.stiffness_N_m, false, 0.0, 1e8, true);
+    o.number("damping_Ns_m", c.damping_Ns_m, false, 0.0, 1e6);
+  }
+  o.finish();
+}
+
+void read_estimator(ObjectReader o, EstimatorSpec& e) {
+  if (!o.choice("type", e.type, true, {"observer", "numerical_differentiation"})) return;
+  if (e.type == "observer") {
+    o.number("gain_per_s", e.gain_per_s, false, 0.0, 1e5, true);
+  } else {
+    o.boolean("low_pass", e.low_pass, false);
+    o.number("cutoff_rad_s", e.cutoff_rad_s, false, 0.0, 1e5, true);
+  }
+  o.finish();
+}
+
+void read_detector(ObjectReader o, const RobotInfo& robot, const std::string& scenario_file, DetectorSpec& d) {
+  const int n = robot.dof;
+  o.number("residual_gain_per_s", d.residual_gain_per_s, false, 0.0, 1e5, true);
+  o.choice("residual", d.residual, false, {"momentum", "elastic_joint"});
+  // Thresholds: absolute per joint, or a fraction of the rated (URDF effort) torque, or a
+  // calibration file (calibrate.h; its path relative to the scenario file).
+  const bool absolute = o.has("contact_Nm") || o.has("collision_Nm");
+  const bool fraction = o.has("contact_fraction_of_rated") || o.has("collision_fraction_of_rated");
+  const bool from_file = o.has("thresholds_file");
+  if ((absolute ? 1 : 0) + (fraction ? 1 : 0) + (from_file ? 1 : 0) > 1) {
+    o.errors().add(o.path(), "give thresholds either as contact_Nm/collision_Nm, as *_fraction_of_rated or as "
+                             "thresholds_file, not several");
+  }
+  if (from_file) {
+    std::string rel;
+    if (o.string("thresholds_file", rel, true)) {
+      d.thresholds_file = resolve_relative_to(scenario_file, rel);
+      std::string why;
+      if (!read_thresholds_file(d.thresholds_file, robot, d.contact_Nm, d.collision_Nm, why)) {
+        o.errors().add(o.key_path("thresholds_file"), why);
+        d.contact_Nm.clear();
+        d.collision_Nm.clear();
+      }
+    }
+  } else if (fraction) {
+    double fc = 0.0, fk = 0.0;
+    const bool a = o.number("contact_fraction_of_rated", fc, true, 0.0, 10.0, true);
+    const bool b = o.number("collision_fraction_of_rated", fk, true, 0.0, 10.0, true);
+    if (a && b) {
+      for (int j = 0; j < n; ++j) {
+        const double rated = robot.effort_limit[static_cast<std::size_t>(j)];
+        if (!(rated > 0.0)) {
+          o.errors().add(o.key_path("contact_fraction_of_rated"), robot.joint_names[static_cast<std::size_t>(j)] +
+                                                                      " has no rated torque (URDF effort): give contact_Nm");
+        }
+        d.contact_Nm.push_back(fc * rated);
+        d.collision_Nm.push_back(fk * rated);
+      }
+    }
+  } else {
+    per_joint(o, "contact_Nm", d.contact_Nm, true, n, 0.0, 1e6, true);
+    per_joint(o, "collision_Nm", d.collision_Nm, true, n, 0.0, 1e6, true);
+  }
+  if (d.contact_Nm.size() == static_cast<std::size_t>(n) && d.collision_Nm.size() == static_cast<std::size_t>(n)) {
+    for (int j = 0; j < n; ++j) {
+      const auto u = static_cast<std::size_t>(j);
+      if (!(d.collision_Nm[u] > d.contact_Nm[u])) {
+        o.errors().add(o.key_path(fraction ? "collision_fraction_of_rated" : "collision_Nm"),
+                       "collision threshold of " + robot.joint_names[u] + " (" + fmt(d.collision_Nm[u]) +
+                           ") must be above its contact threshold (" + fmt(d.contact_Nm[u]) + ")");
+      }
+    }
+  }
+  o.number("hysteresis_ratio", d.hysteresis_ratio, false, 0.0, 1.0, true);
+  o.integer("debounce_on_samples", d.debounce_on_samples, false, 1, 10000);
+  o.integer("debounce_off_samples", d.debounce_off_samples, false, 1, 10000);
+  o.number("ignore_before_s", d.ignore_before_s, false, 0.0, 1e6);
+  o.finish();
+}
+
+void read_reaction(ObjectReader o, const Scenario& s, ReactionSpec& r) {
+  read_reaction_portfolio(o, s, r);  // suite_loader.cpp
+}
+
+void read_output(ObjectReader o, OutputSpec& out) {
+  o.integer("trace_decimation", out.trace_decimation, false, 1, 1000000);
+  o.boolean("plots", out.plots, false);
+  o.choice("plot_format", out.plot_format, false, {"svg", "png"});
+  o.finish();
+}
+
+void read_expect_elastic(ObjectReader o, const RobotInfo& robot, ElasticExpect& e);
+
+// --- phases, energy residual, closed architecture, payload (energy_phases.h, closed_arch.h,
+// payload_id.h) ----------------------------------------------------------------------------
+
+void read_energy_residual(ObjectReader o, EnergyResidualSpec& e) {
+  e.enabled = true;
+  o.number("gain_per_s", e.gain_per_s, false, 0.0, 1e5, true);
+  o.number("threshold_W", e.threshold_W, true, 0.0, 1e6, true);
+  o.choice("form", e.form, false, {"total", "kinetic"});
+  o.finish();
+}
+
+void read_phases(const json& a, const std::string& where, const Scenario& s, const Errors& err,
+                 std::vector<PhaseSpec>& phases) {
+  if (a.empty()) err.add(where, "needs at least one phase");
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const std::string at = where + "[" + std::to_string(i) + "]";
+    if (!a[i].is_object()) {
+      err.add(at, std::string("expected an object {name, t_start_s, t_end_s}, got ") + type_name(a[i]));
+      continue;
+    }
+    ObjectReader o(a[i], at, err);
+    PhaseSpec p;
+    if (o.string("name", p.name, true)) {
+      if (p.name.empty()) o.errors().add(o.key_path("name"), "must not be empty");
+      for (const PhaseSpec& q : phases) {
+        if (q.name == p.name) o.errors().add(o.key_path("name"), "'" + p.name + "' is used by another phase");
+      }
+    }
+    o.string("description", p.description, false);
+    const bool a_ok = o.number("t_start_s", p.t_start_s, true, 0.0, s.duration_s);
+    const bool b_ok = o.number("t_end_s", p.t_end_s, true, 0.0, s.duration_s, true);
+    if (a_ok && b_ok && !(p.t_end_s > p.t_start_s)) {
+      o.errors().add(o.key_path("t_end_s"), "must be after t_start_s (" + fmt(p.t_start_s) + "), got " + fmt(p.t_end_s));
+    }
+    o.finish();
+    phases.push_back(p);
+  }
+}
+
+void read_closed_architecture(ObjectReader o, const RobotInfo& robot, ClosedArchSpec& c) {
+  const int n = robot.dof;
+  c.max_velocity_rad_s = robot.velocity_limit;
+  per_joint(o, "max_velocity_rad_s", c.max_velocity_rad_s, false, n, 0.0, 100.0, true);
+  for (int j = 0; j < n && j < static_cast<int>(c.max_velocity_rad_s.size()); ++j) {
+    if (!(c.max_velocity_rad_s[static_cast<std::size_t>(j)] > 0.0)) {
+      o.errors().add(o.key_path("max_velocity_rad_s"), robot.joint_names[static_cast<std::size_t>(j)] +
+                                                           " has no URDF velocity limit: give max_velocity_rad_s");
+    }
+  }
+  o.boolean("gravity_feedforward", c.gravity_feedforward, false);
+  if (auto cur = o.object("current", true)) {
+    per_joint(*cur, "torque_constant_Nm_per_A", c.torque_constant_Nm_per_A, true, n, 0.0, 1e3, true);
+    cur->number("noise_std_A", c.current_noise_std_A, false, 0.0, 1e3);
+    double sign = 1.0;
+    if (cur->number("sign", sign, false, -1.0, 1.0)) {
+      if (sign != 1.0 && sign != -1.0) cur->errors().add(cur->key_path("sign"), "must be +1 or -1, got " + fmt(sign));
+      c.current_sign = sign < 0.0 ? -1 : 1;
+    }
+    cur->boolean("absolute_value", c.absolute_value, false);
+    cur->finish();
+  }
+  o.choice("nominal_current", c.nominal_current, false, {"zero", "gravity_model"});
+  per_joint(o, "high_pass_cutoff_rad_s", c.high_pass_cutoff_rad_s, true, n, 0.0, 1e5, true);
+  c.low_pass_cutoff_rad_s.assign(static_cast<std::size_t>(n), 2.0);
+  per_joint(o, "low_pass_cutoff_rad_s", c.low_pass_cutoff_rad_s, false, n, 0.0, 1e5, true);
+  per_joint(o, "collision_base_A", c.collision_base_A, true, n, 0.0, 1e4, true);
+  c.collision_per_velocity_A_s_rad.assign(static_cast<std::size_t>(n), 0.0);
+  c.collision_per_acceleration_A_s2_rad.assign(static_cast<std::size_t>(n), 0.0);
+  per_joint(o, "collision_per_velocity_A_s_rad", c.collision_per_velocity_A_s_rad, false, n, 0.0, 1e4);
+  per_joint(o, "collision_per_acceleration_A_s2_rad", c.collision_per_acceleration_A_s2_rad, false, n, 0.0, 1e4);
+  per_joint(o, "contact_base_A", c.contact_base_A, true, n, 0.0, 1e4, true);
+  c.contact_per_velocity_A_s_rad.assign(static_cast<std::size_t>(n), 0.0);
+  c.contact_per_acceleration_A_s2_rad.assign(static_cast<std::size_t>(n), 0.0);
+  per_joint(o, "contact_per_velocity_A_s_rad", c.contact_per_velocity_A_s_rad, false, n, 0.0, 1e4);
+  per_joint(o, "contact_per_acceleration_A_s2_rad", c.contact_per_acceleration_A_s2_rad, false, n, 0.0, 1e4);
+  o.number("collision_hold_s", c.collision_hold_s, false, 0.0, 1e3);
+  o.choice("detect_on", c.detect_on, false, {"collision", "any"});
+  if (auto u = o.object("unknown_sign", false)) {
+    c.unknown_sign = true;
+    u->number("residual_gain_per_s", c.unknown_sign_gain_per_s, false, 0.0, 1e4, true);
+    per_joint(*u, "threshold_Nm", c.unknown_sign_threshold_Nm, true, n, 0.0, 1e5, true);
+    per_joint(*u, "sign_zero_level_Nm", c.sign_zero_level_Nm, true, n, 0.0, 1e5, true);
+    per_joint(*u, "sign_start_level_Nm", c.sign_start_level_Nm, true, n, 0.0, 1e5, true);
+    for (int j = 0; j < n && j < static_cast<int>(c.sign_zero_level_Nm.size()) &&
+                    j < static_cast<int>(c.sign_start_level_Nm.size());
+         ++j) {
+      const auto k = static_cast<std::size_t>(j);
+      if (c.sign_start_level_Nm[k] < c.sign_zero_level_Nm[k]) {
+        u->errors().add(u->key_path("sign_start_level_Nm") + "[" + std::to_string(j) + "]",
+                        "must be >= sign_zero_level_Nm (" + fmt(c.sign_zero_level_Nm[k]) + "), got " +
+                            fmt(c.sign_start_level_Nm[k]));
+      }
+    }
+    u->finish();
+  }
+  o.finish();
+}
+
+void read_payload(ObjectReader o, const Scenario& s, PayloadSpec& p) {
+  p.enabled = true;
+  o.number("mass_kg", p.mass_kg, true, 0.0, 100.0, true);
+  o.vec3("com_in_tip_body_m", p.com_m, true);
+  o.number("attach_s", p.attach_s, false, 0.0, s.duration_s);
+  if (auto id = o.object("identification", false)) {
+    p.identify = true;
+    if (id->vector("sample_times_s", p.sample_times_s, true, -1, 0.0, s.duration_s)) {
+      if (p.sample_times_s.size() < 4) {
+        id->errors().add(id->key_path("sample_times_s"), "needs at least 4 static samples for 4 unknowns (m, m c), got " +
+                                                             std::to_string(p.sample_times_s.size()));
+      }
+      for (std::size_t i = 1; i < p.sample_times_s.size(); ++i) {
+        if (!(p.sample_times_s[i] > p.sample_times_s[i - 1])) {
+          id->errors().add(id->key_path("sample_times_s") + "[" + std::to_string(i) + "]", "sample times must increase strictly");
+        }
+      }
+    }
+    if (id->has("tare_times_s") && id->vector("tare_times_s", p.tare_times_s, true, -1, 0.0, s.duration_s)) {
+      if (p.tare_times_s.size() != p.sample_times_s.size()) {
+        id->errors().add(id->key_path("tare_times_s"), "needs one time per sample_times_s entry (" +
+                                                           std::to_string(p.sample_times_s.size()) + "), got " +
+                                                           std::to_string(p.tare_times_s.size()));
+      }
+      for (std::size_t i = 0; i < p.tare_times_s.size(); ++i) {
+        if (i > 0 && !(p.tare_times_s[i] > p.tare_times_s[i - 1])) {
+          id->errors().add(id->key_path("tare_times_s") + "[" + std::to_string(i) + "]", "tare times must increase strictly");
+        }
+        if (!(p.tare_times_s[i] < p.attach_s)) {
+          id->errors().add(id->key_path("tare_times_s") + "[" + std::to_string(i) + "]",
+                           "must be before attach_s (" + fmt(p.attach_s) + "): the tare is the arm without the payload");
+        }
+      }
+    }
+    id->number("average_s", p.average_s, false, 0.0, 10.0);
+    if (id->number("apply_at_s", p.apply_at_s, true, 0.0, s.duration_s) && !p.sample_times_s.empty() &&
+        !(p.apply_at_s >= p.sample_times_s.back())) {
+      id->errors().add(id->key_path("apply_at_s"), "must not be before the last sample time (" +
+                                                       fmt(p.sample_times_s.back()) + "), got " + fmt(p.apply_at_s));
+    }
+    id->number("max_static_speed_rad_s", p.max_static_speed_rad_s, false, 0.0, 10.0, true);
+    id->boolean("compensate_inertia", p.compensate_inertia, false);
+    id->finish();
+  }
+  o.finish();
+}
+
+void read_expect_phases(ObjectReader o, const std::vector<PhaseSpec>& phases, bool sigma, std::vector<PhaseExpect>& out) {
+  std::vector<std::string> names;
+  for (const PhaseSpec& p : phases) names.push_back(p.name);
+  for (const std::string& name : names) {
+    if (auto x = o.object(name, false)) {
+      PhaseExpect e;
+      e.name = name;
+      bool b = false;
+      int i = 0;
+      double v = 0.0;
+      if (x->boolean("r_detected", b, false)) e.r_detected = b;
+      if (x->boolean("sigma_detected", b, false)) {
+        e.sigma_detected = b;
+        if (!sigma) x->errors().add(x->key_path("sigma_detected"), "needs the top-level \"energy_residual\" block");
+      }
+      if (x->integer("min_false_positives", i, false, 0, 1000000)) e.min_false_positives = i;
+      if (x->integer("max_false_positives", i, false, 0, 1000000)) e.max_false_positives = i;
+      if (e.min_false_positives && e.max_false_positives && *e.min_false_positives > *e.max_false_positives) {
+        x->errors().add(x->key_path("min_false_positives"), "is above max_false_positives: no run can pass");
+      }
+      if (x->number("max_speed_rad_s", v, false, 0.0, 1e3)) e.max_speed_rad_s = v;
+      x->finish();
+      out.push_back(e);
+    }
+  }
+  // keys that are not phase names: finish() lists them with the known ones
+  o.finish();
+}
+
+void read_expect_closed_arch(ObjectReader o, ClosedArchExpect& e) {
+  double v = 0.0;
+  if (o.number("max_speed_after_stop_rad_s", v, false, 0.0, 1e3)) e.max_speed_after_stop_rad_s = v;
+  if (o.number("max_reference_travel_after_stop_rad", v, false, 0.0, 1e3)) e.max_reference_travel_after_stop_rad = v;
+  o.number("settle_s", e.settle_s, false, 0.0, 1e3);
+  std::string c;
+  if (o.choice("classification", c, false, {"collision", "intentional_contact", "none"})) e.classification = c;
+  if (auto u = o.object("unknown_sign", false)) {
+    bool b = false;
+    int i = 0;
+    if (u->boolean("detected", b, false)) e.unknown_sign_detected = b;
+    if (u->number("max_delay_ms", v, false, 0.0, 1e6)) e.unknown_sign_max_delay_ms = v;
+    if (u->integer("isolated_body", i, false, -1, 63)) e.unknown_sign_isolated_body = i;
+    if (u->number("max_free_motion_ratio", v, false, 0.0, 1e6)) e.unknown_sign_max_free_ratio = v;
+    if (u->boolean("all_segment_signs_right", b, false)) e.all_segment_signs_right = b;
+    if (u->integer("min_segments", i, false, 0, 1000000)) e.min_segments = i;
+    u->finish();
+  }
+  o.finish();
+}
+
+void read_expect_payload(ObjectReader o, PayloadExpect& e) {
+  bool b = false;
+  double v = 0.0;
+  if (o.boolean("accepted", b, false)) e.accepted = b;
+  if (o.number("max_mass_error_kg", v, false, 0.0, 1e3)) e.max_mass_error_kg = v;
+  if (o.number("max_com_error_mm", v, false, 0.0, 1e6)) e.max_com_error_mm = v;
+  o.finish();
+}
+
+// expect.phases / closed_architecture / payload: each needs its top-level block.
+void read_rigid_expectations(ObjectReader& o, const Scenario& s, ExpectSpec& e) {
+  if (o.has("phases") && s.phases.empty()) o.errors().add(o.key_path("phases"), "needs the top-level \"phases\" list");
+  if (auto p = o.object("phases", false)) read_expect_phases(*p, s.phases, s.energy_residual.enabled, e.phases);
+  if (o.has("closed_architecture") && !s.closed_arch.enabled) {
+    o.errors().add(o.key_path("closed_architecture"), "needs controller.type = position_loop");
+  }
+  if (auto c = o.object("closed_architecture", false)) read_expect_closed_arch(*c, e.closed_arch);
+  if (o.has("payload") && !s.payload.identify) {
+    o.errors().add(o.key_path("payload"), "needs the top-level \"payload\" block with \"identification\"");
+  }
+  if (auto p = o.object("payload", false)) read_expect_payload(*p, e.payload);
+}
+
+// expect.events: an array of objects, one per contact episode (EventExpect, scenario.h).
+void read_expect_events(ObjectReader& o, const RobotInfo& robot, std::vector<EventExpect>& out) {
+  const json* a = o.array("events", false);
+  if (a == nullptr) return;
+  if (a->empty()) o.errors().add(o.key_path("events"), "expected at least one event object");
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const std::string where = o.key_path("events") + "[" + std::to_string(i) + "]";
+    if (!(*a)[i].is_object()) {
+      o.errors().add(where, std::string("expected an object, got ") + type_name((*a)[i]));
+      continue;
+    }
+    ObjectReader ev((*a)[i], where, o.errors());
+    EventExpect x;
+    bool b = false;
+    double d = 0.0;
+    if (ev.boolean("detected", b, false)) x.detected = b;
+    std::string link;
+    if (ev.string("isolated_link", link, false)) {
+      bool ok = link == "none" || link == "isolable" || link == "true_link";
+      for (const auto& l : robot.body_link_names) ok = ok || l == link;
+      if (!ok) {
+        ev.errors().add(ev.key_path("isolated_link"), "'" + link + "' is not isolable, true_link, none or a body link of " +
+                                                          robot.name + " (" + ObjectReader::join(robot.body_link_names) + ")");
+      }
+      x.isolated_link = link;
+    }
+    if (ev.boolean("false_isolation", b, false)) x.false_isolation = b;
+    if (ev.number("max_delay_ms", d, false, 0.0, 1e7)) x.max_delay_ms = d;
+    if (ev.number("max_delay_over_min_ms", d, false, 0.0, 1e7)) x.max_delay_over_min_ms = d;
+    if (ev.boolean("within_iso_limits", b, false)) x.within_iso_limits = b;
+    if (ev.number("max_contact_point_error_m", d, false, 0.0, 10.0)) x.max_contact_point_error_m = d;
+    if (ev.string("known_miss", x.known_miss, false) && x.known_miss.empty()) {
+      ev.errors().add(ev.key_path("known_miss"), "give the reason (a non-empty string)");
+    }
+    const bool iso_named = x.isolated_link && *x.isolated_link != "none";
+    if (x.detected && !*x.detected && (iso_named || x.false_isolation || x.max_delay_ms || x.max_delay_over_min_ms ||
+                                         x.max_contact_point_error_m)) {
+      ev.errors().add(where, "detected is false: isolation and delay keys cannot apply");
+    }
+    if (x.isolated_link && x.false_isolation && *x.isolated_link == "isolable" && *x.false_isolation) {
+      ev.errors().add(ev.key_path("false_isolation"), "contradicts isolated_link: no run can pass");
+    }
+    if (!x.known_miss.empty() && !x.detected && !x.isolated_link && !x.false_isolation && !x.max_delay_ms &&
+        !x.max_delay_over_min_ms && !x.within_iso_limits && !x.max_contact_point_error_m) {
+      ev.errors().add(ev.key_path("known_miss"), "names no expectation that is missed");
+    }
+    ev.finish();
+    out.push_back(x);
+  }
+}
+
+void read_expect(ObjectReader o, const RobotInfo& robot, const Scenario& s, ExpectSpec& e) {
+  bool b = false;
+  if (o.boolean("detected", b, false)) e.detected = b;
+  std::string link;
+  if (o.string("isolated_link", link, false)) {
+    bool ok = link == "none";
+    for (const auto& l : robot.body_link_names) ok = ok || l == link;
+    if (!ok) {
+      o.errors().add(o.key_path("isolated_link"), "'" + link + "' is not a body link of " + robot.name + " (" +
+                                                      ObjectReader::join(robot.body_link_names) + ", or none)");
+    }
+    e.isolated_link = link;
+  }
+  double x = 0.0;
+  int i = 0;
+  if (o.number("max_delay_ms", x, false, 0.0, 1e7)) e.max_delay_ms = x;
+  if (o.integer("max_false_positives", i, false, 0, 1000000)) e.max_false_positives = i;
+  if (o.integer("max_false_isolations", i, false, 0, 1000000)) e.max_false_isolations = i;
+  if (o.integer("min_false_isolations", i, false, 0, 1000000)) e.min_false_isolations = i;
+  if (o.integer("min_detected_events", i, false, 0, 1000000)) e.min_detected_events = i;
+  if (o.number("min_peak_contact_force_N", x, false, 0.0, 1e7)) e.min_peak_contact_force_N = x;
+  if (o.number("max_peak_contact_force_N", x, false, 0.0, 1e7)) e.max_peak_contact_force_N = x;
+  std::string r;
+  if (o.choice("reaction", r, false, suite::strategy_names())) e.reaction = r;
+  if (auto el = o.object("elastic", false)) read_expect_elastic(*el, robot, e.elastic);
+  read_suite_expectations(o, e);  // suite_loader.cpp
+  read_expect_events(o, robot, e.events);
+  if (e.min_false_isolations && e.max_false_isolations && *e.min_false_isolations > *e.max_false_isolations) {
+    o.errors().add(o.key_path("min_false_isolations"), "is above max_false_isolations: no run can pass");
+  }
+  if (e.min_peak_contact_force_N && e.max_peak_contact_force_N && *e.min_peak_contact_force_N > *e.max_peak_contact_force_N) {
+    o.errors().add(o.key_path("min_peak_contact_force_N"), "is above max_peak_contact_force_N: no run can pass");
+  }
+  read_rigid_expectations(o, s, e);  // phases, closed_architecture, payload
+  o.finish();
+}
+
+// --- elastic joints (tests/sil/SCENARIO_FORMAT.md "Elastic joints"; sim/runner elastic.h) -----
+
+void read_plant_elastic(ObjectReader& o, const RobotInfo& robot, const Scenario& s, PlantSpec& p) {
+  const int n = robot.dof;
+  o.boolean("elastic", p.elastic, false);
+  const bool k = per_joint(o, "stiffness_Nm_per_rad", p.stiffness_Nm_per_rad, p.elastic, n, 0.0, 1e8, true);
+  per_joint(o, "damping_Nms_per_rad", p.damping_Nms_per_rad, false, n, 0.0, 1e6);
+  const bool b = per_joint(o, "motor_inertia_kgm2", p.motor_inertia_kgm2, p.elastic, n, 0.0, 1e4, true);
+  if (!p.elastic) {
+    for (const char* key : {"stiffness_Nm_per_rad", "damping_Nms_per_rad", "motor_inertia_kgm2"}) {
+      if (o.has(key)) o.errors().add(o.key_path(key), "only meaningful with \"elastic\": true");
+    }
+    return;
+  }
+  if (p.damping_Nms_per_rad.empty()) p.damping_Nms_per_rad.assign(static_cast<std::size_t>(n), 0.0);
+  if (!(k && b)) return;
+  // The plant's RK4 needs h sqrt(K/B) <= 1 (sim/plant plant.h): say so before running.
+  const double h = p.integration_dt_s > 0.0 ? p.integration_dt_s : s.control_dt_s / 4.0;
+  for (int j = 0; j < n; ++j) {
+    const auto u = static_cast<std::size_t>(j);
+    const double w = std::sqrt(p.stiffness_Nm_per_rad[u] / p.motor_inertia_kgm2[u]);
+    if (h * w > 1.0) {
+      o.errors().add(o.key_path("stiffness_Nm_per_rad") + "[" + std::to_string(j) + "]",
+                     "motor-side frequency sqrt(K/B) = " + fmt(w) + " rad/s of " + robot.joint_names[u] +
+                         " is too fast for integration_dt_s " + fmt(h) + " (need integration_dt_s * sqrt(K/B) <= 1)");
+    }
+  }
+}
+
+void read_soft_contact(ObjectReader& o, ContactSpec& c) {
+  const bool head = c.type == "dummy_head";
+  // defaults: sim/plant contacts.h (skin/skull penalty of the head; a party balloon)
+  c.stiffness_N_m = head ? 1.0e5 : 500.0;
+  c.damping_Ns_m = head ? 100.0 : 5.0;
+  c.radius_m = head ? 0.08 : 0.15;
+  o.vec3("center", c.center, true, kMaxContactCoordinate);
+  o.number("radius_m", c.radius_m, false, 0.0, 10.0, true);
+  o.number("stiffness_N_m", c.stiffness_N_m, false, 0.0, 1e8, true);
+  o.number("damping_Ns_m", c.damping_Ns_m, false, 0.0, 1e6);
+  if (head) {
+    o.number("mass_kg", c.head_mass_kg, false, 0.0, 1e3, true);
+    o.number("neck_stiffness_N_m", c.neck_stiffness_N_m, false, 0.0, 1e8, true);
+    o.number("neck_damping_Ns_m", c.neck_damping_Ns_m, false, 0.0, 1e6);
+  }
+}
+
+// Gains of the elastic strategies 2-4 used by the portfolio (reaction_params in elastic.h).
+void read_reaction_elastic(ObjectReader& o, bool floating, bool reflex_torque, bool admittance, ReactionSpec& r) {
+  if (!(floating || reflex_torque || admittance)) return;
+  o.number("motor_damping_Nms", r.motor_damping_Nms, false, 0.0, 1e6);
+  o.number("torque_kp", r.torque_kp, false, 0.0, 100.0);
+  if (admittance) {
+    o.number("admittance_gain", r.admittance_gain, true, 0.0, 100.0, true);
+    o.number("admittance_kp", r.admittance_kp, false, 0.0, 1e7);
+  }
+}
+
+void read_expect_elastic(ObjectReader o, const RobotInfo& robot, ElasticExpect& e) {
+  double x = 0.0;
+  if (o.number("min_peak_head_acceleration_g", x, false, 0.0, 1e5)) e.min_peak_head_acceleration_g = x;
+  if (o.number("max_peak_head_acceleration_g", x, false, 0.0, 1e5)) e.max_peak_head_acceleration_g = x;
+  if (o.number("max_contact_time_s", x, false, 0.0, 1e7)) e.max_contact_time_s = x;
+  o.integer("joint", e.joint, false, 1, robot.dof);
+  o.number("band_rad_s", e.band_rad_s, false, 0.0, 100.0, true);
+  if (o.number("max_stop_ms", x, false, 0.0, 1e7)) e.max_stop_ms = x;
+  bool b = false;
+  if (o.boolean("reverses", b, false)) e.reverses = b;
+  if (o.number("min_reversal_ms", x, false, 0.0, 1e7)) e.min_reversal_ms = x;
+  if (o.number("max_reversal_ms", x, false, 0.0, 1e7)) e.max_reversal_ms = x;
+  if (o.number("min_reverse_speed_rad_s", x, false, 0.0, 1e3)) e.min_reverse_speed_rad_s = x;
+  if (o.number("max_admittance_tracking_error", x, false, 0.0, 1e3)) e.max_admittance_tracking_error = x;
+  if (o.number("max_gravity_free_deviation_rad", x, false, 0.0, 1e3)) e.max_gravity_free_deviation_rad = x;
+  if (o.number("min_gravity_free_deviation_rad", x, false, 0.0, 1e3)) e.min_gravity_free_deviation_rad = x;
+  o.number("tracking_start_s", e.tracking_start_s, false, 0.0, 1e4);
+  o.number("tracking_window_s", e.tracking_window_s, false, 0.0, 1e4, true);
+  if (auto v = o.object("versus", false)) {
+    std::string r;
+    if (v->choice("reaction", r, true, suite::strategy_names())) e.versus_reaction = r;
+    if (v->number("max_peak_head_acceleration_ratio", x, false, 0.0, 1e6)) e.max_peak_head_acceleration_ratio = x;
+    if (v->number("max_contact_time_ratio", x, false, 0.0, 1e6)) e.max_contact_time_ratio = x;
+    if (v->number("max_contact_impulse_ratio", x, false, 0.0, 1e6)) e.max_contact_impulse_ratio = x;
+    if (v->number("max_peak_contact_force_ratio", x, false, 0.0, 1e6)) e.max_peak_contact_force_ratio = x;
+    if (v->number("max_reversal_time_ratio", x, false, 0.0, 1e6)) e.max_reversal_time_ratio = x;
+    if (v->number("min_reverse_speed_ratio", x, false, 0.0, 1e6)) e.min_reverse_speed_ratio = x;
+    v->finish();
+  }
+  if (e.needs_watched_joint() && e.joint == 0) {
+    o.errors().add(o.key_path("joint"), "required: the joint (1.." + std::to_string(robot.dof) +
+                                            ") whose velocity the stop/reversal/admittance keys are about");
+  }
+  if (e.min_peak_head_acceleration_g && e.max_peak_head_acceleration_g &&
+      *e.min_peak_head_acceleration_g > *e.max_peak_head_acceleration_g) {
+    o.errors().add(o.key_path("min_peak_head_acceleration_g"), "is above max_peak_head_acceleration_g: no run can pass");
+  }
+  o.finish();
+}
+
+// Cross-key rules of the elastic-joint keys (after everything was read).
+void check_elastic_consistency(const Scenario& s, const Errors& err) {
+  const bool elastic_pd = s.controller.type == "elastic_pd";
+  if (elastic_pd && !s.plant.elastic) {
+    err.add("controller.type", "elastic_pd drives the motor side of elastic joints: needs plant.elastic = true");
+  }
+  if (s.controller.friction_compensation_gain_per_s > 0.0 && (s.plant.elastic || s.controller.type == "position_loop")) {
+    err.add("controller.friction_compensation_gain_per_s",
+            "the friction residual here is the rigid-joint form (tau_J - tau_m, no motor momentum B theta_dot): "
+            "needs a rigid, torque-controlled plant (no plant.elastic, no position_loop)");
+  }
+  auto check_strategy = [&](const std::string& strategy, const std::string& where) {
+    const bool elastic = strategy == "floating" || strategy == "reflex_torque" || strategy == "admittance";
+    if (elastic && !(s.plant.elastic && elastic_pd)) {
+      err.add(where, "'" + strategy + "' is an elastic-joint strategy (motor torque on the DLR joint-torque loop): "
+                     "needs plant.elastic = true and controller.type = elastic_pd");
+    }
+    if (!elastic && elastic_pd && (strategy == "reflex" || strategy == "zero_gravity")) {
+      err.add(where, "'" + strategy + "' commands link torques (rigid arm); with elastic_pd use floating, "
+                     "reflex_torque, admittance or stop_hold");
+    }
+  };
+  for (int k = 1; k <= 4; ++k) {
+    check_strategy(s.reaction.by_severity[static_cast<std::size_t>(k)],
+                   s.reaction.strategy == "portfolio" ? "reaction.portfolio.severity_" + std::to_string(k)
+                                                      : std::string("reaction.strategy"));
+    if (s.reaction.strategy != "portfolio") break;
+  }
+  const ElasticExpect& e = s.expect.elastic;
+  if (e.versus_reaction) {
+    check_strategy(*e.versus_reaction, "expect.elastic.versus.reaction");
+    if (s.reaction.strategy == "portfolio") {
+      err.add("expect.elastic.versus", "compares one strategy with another: give reaction.strategy, not a portfolio");
+    } else if (*e.versus_reaction == s.reaction.strategy) {
+      err.add("expect.elastic.versus.reaction", "is the scenario's own strategy: the comparison would be with itself");
+    }
+  }
+  const bool any_elastic_expect = e.joint > 0 || e.max_contact_time_s || e.min_peak_head_acceleration_g ||
+                                  e.max_peak_head_acceleration_g || e.versus_reaction;
+  if (any_elastic_expect && !s.plant.elastic) err.add("expect.elastic", "needs plant.elastic = true");
+  bool head = false;
+  for (const ContactSpec& c : s.contacts) head = head || c.type == "dummy_head";
+  const bool head_keys = e.min_peak_head_acceleration_g || e.max_peak_head_acceleration_g ||
+                         e.max_peak_head_acceleration_ratio;
+  if (head_keys && !head) err.add("expect.elastic", "head-acceleration keys need a contact of type dummy_head");
+  if (e.max_admittance_tracking_error && s.reaction.strategy != "admittance") {
+    err.add("expect.elastic.max_admittance_tracking_error", "only defined for reaction.strategy = admittance");
+  }
+}
+
+// The blocks of energy_phases.h, closed_arch.h and payload_id.h, and how they combine with
+// the rest: a closed architecture (controller.type = position_loop) has only q_ref out, so
+// only a stop can react; its block is required then and refused otherwise.
+void read_rigid_extensions(ObjectReader& top, const RobotInfo& robot, Scenario& s) {
+  if (auto o = top.object("energy_residual", false)) read_energy_residual(*o, s.energy_residual);
+  if (const json* a = top.array("phases", false)) read_phases(*a, "phases", s, top.errors(), s.phases);
+  const bool position_loop = s.controller.type == "position_loop";
+  if (position_loop) {
+    s.closed_arch.enabled = true;
+    s.closed_arch.drive_kp = s.controller.kp;
+    s.closed_arch.drive_kd = s.controller.kd;
+    if (!top.has("closed_architecture")) {
+      top.errors().add("closed_architecture", "required with controller.type = position_loop (motor currents, detector)");
+    }
+    // core ReactionManager, position_controlled: only a frozen reference (stop_hold) or the
+    // path's time scaling can be sent to a position drive (stop_brake needs brakes the SIL
+    // plant does not have; the others need torque commands).
+    std::vector<std::string> used(s.reaction.by_severity.begin() + 1, s.reaction.by_severity.end());
+    used.push_back(s.reaction.intentional);
+    for (const std::string& name : used) {
+      if (name != "none" && name != "stop_hold" && name != "time_scaling") {
+        top.errors().add("reaction.strategy", "'" + name + "' cannot run on a closed architecture (controller.type = "
+                                                           "position_loop: only q_ref is sent): use none, stop_hold or time_scaling");
+        break;
+      }
+    }
+  } else if (top.has("closed_architecture")) {
+    top.errors().add("closed_architecture", "only with controller.type = position_loop (got '" + s.controller.type + "')");
+  }
+  if (auto o = top.object("closed_architecture", false)) {
+    if (position_loop) read_closed_architecture(*o, robot, s.closed_arch);
+  }
+  if (auto o = top.object("payload", false)) read_payload(*o, s, s.payload);
+}
+
+// FNV-1a 64 (Fowler/Noll/Vo): the cache key of a URDF robot. Not a cryptographic hash: it
+// only names a cache entry, whose build is tracked by its own build system.
+void fnv1a(std::uint64_t& h, const std::string& bytes) {
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ull;
+  }
+  // a field separator that cannot be confused with the bytes: their length
+  const std::string n = "\x1f" + std::to_string(bytes.size()) + "\x1f";
+  for (const char c : n) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ull;
+  }
+}
+
+// A regular file of at most 64 MiB (a robot description; a path such as /dev/zero or a FIFO
+// must not hang the loader).
+bool read_file_bytes(const std::string& path, std::string& out) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return false;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size > (std::uintmax_t{64} << 20)) return false;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) return false;
+  out = text.str();
+  return true;
+}
+
+// "robot": {"urdf", "root", "tip", "config", "lock", "name"} (SCENARIO_FORMAT.md "robot"). The
+// URDF itself is checked by the code generator (its file:line messages), not here.
+bool read_robot_object(ObjectReader o, const std::string& scenario_file, RobotDescription& d) {
+  const std::size_t before = o.errors().lines->size();
+  d = RobotDescription{};
+  std::string urdf, config;
+  std::string urdf_bytes, config_bytes;
+  if (o.string("urdf", urdf, true)) {
+    d.urdf = std::filesystem::absolute(resolve_relative_to(scenario_file, urdf)).lexically_normal().string();
+    if (!read_file_bytes(d.urdf, urdf_bytes))
+      o.errors().add(o.key_path("urdf"), d.urdf + ": cannot read the URDF file (not a readable regular file of at most 64 MiB; paths are relative to the scenario file)");
+  }
+  o.string("root", d.root, true);
+  o.string("tip", d.tip, true);
+  if (o.string("config", config, false)) {
+    d.config = std::filesystem::absolute(resolve_relative_to(scenario_file, config)).lexically_normal().string();
+    if (!read_file_bytes(d.config, config_bytes))
+      o.errors().add(o.key_path("config"), d.config + ": cannot read the robot config file (not a readable regular file of at most 64 MiB)");
+  }
+  if (auto l = o.object("lock", false)) {
+    const json* lj = o.get("lock", false);
+    for (auto it = lj->begin(); it != lj->end(); ++it) {
+      double v = 0.0;
+      // a locked joint's position [rad or m]: the generator checks it against the joint's limits
+      if (l->number(it.key(), v, true, -1e6, 1e6)) d.locks.emplace_back(it.key(), v);
+    }
+    std::sort(d.locks.begin(), d.locks.end());
+  }
+  auto identifier = [](const std::string& x) {
+    if (x.empty() || x.size() > 64 || std::isdigit(static_cast<unsigned char>(x[0]))) return false;
+    for (const char c : x) {
+      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+    }
+    return true;
+  };
+  if (o.string("name", d.name, false)) {
+    if (!identifier(d.name))
+      o.errors().add(o.key_path("name"), "'" + d.name + "' is not a C++ identifier [A-Za-z_][A-Za-z0-9_]* of at most 64 characters");
+  } else if (!d.urdf.empty()) {
+    // default: the URDF file's stem, made an identifier
+    std::string stem = std::filesystem::path(d.urdf).stem().string();
+    for (char& c : stem) {
+      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) c = '_';
+    }
+    if (stem.empty() || std::isdigit(static_cast<unsigned char>(stem[0]))) stem = "robot_" + stem;
+    d.name = stem.substr(0, 64);
+  }
+  for (const char* shipped : {"panda", "ur5", "planar2r"}) {
+    if (d.name == shipped)
+      o.errors().add(o.key_path(o.has("name") ? "name" : "urdf"),
+                     "the model name '" + d.name + "' is a shipped robot's: give another with \"name\"");
+  }
+  o.finish();
+  if (o.errors().lines->size() != before) return false;
+  std::uint64_t h = 14695981039346656037ull;
+  fnv1a(h, urdf_bytes);
+  fnv1a(h, d.root);
+  fnv1a(h, d.tip);
+  fnv1a(h, config_bytes);
+  for (const auto& l : d.locks) {
+    char v[40];
+    std::snprintf(v, sizeof v, "%.17g", l.second);
+    fnv1a(h, l.first + "=" + v);
+  }
+  fnv1a(h, d.name);
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  d.key = hex;
+  return true;
+}
+
+bool parse_scenario_checked(const std::string& text, const std::string& file, Scenario& s,
+                            std::vector<std::string>& errors) {
+  const std::size_t errors_before = errors.size();
+  Errors err{file, &errors};
+  json root;
+  // strict_json: a duplicate key (the last would win silently), a NUL byte (the rest would be
+  // ignored) and a number outside the double range (nlohmann throws out_of_range) are
+  // reported with line and column, like a syntax error.
+  strict_json::Failure failure;
+  if (!strict_json::parse_strict(text, root, failure, /*ignore_comments=*/true)) {
+    const std::string at = " (line " + std::to_string(failure.line) + ", column " + std::to_string(failure.column) + ")";
+    if (!failure.key_path.empty()) {
+      err.add(failure.key_path, "duplicate key" + at);
+    } else if (failure.reason.rfind("NUL", 0) == 0 || failure.reason.rfind("number out of range", 0) == 0) {
+      err.add("", failure.reason + at);
+    } else {
+      err.add("", "not valid JSON: " + failure.reason);  // nlohmann's reason names line and column
+    }
+    return false;
+  }
+  if (!root.is_object()) {
+    err.add("", std::string("a scenario is a JSON object, got ") + type_name(root));
+    return false;
+  }
+  s = Scenario{};
+  s.file = file;
+  ObjectReader top(root, "", err);
+  top.string("name", s.name, true);
+  top.string("description", s.description, false);
+  // The robot decides what the rest means (joint count, link names): check it first.
+  const RobotInfo* robot = nullptr;
+  if (auto ro = top.has("robot") && top.get("robot", false)->is_object() ? top.object("robot", true) : std::nullopt) {
+    if (read_robot_object(*ro, file, s.robot_description)) {
+      s.robot = s.robot_description.name;
+      robot = extra_robot();
+      if (robot == nullptr || extra_robot_key() != s.robot_description.key) {
+        robot = nullptr;
+        err.add("robot", "this momenta-sil was not built for " + s.robot_description.urdf +
+                             ": run the scenario through ./momenta sil (or momenta-sil SCENARIO), which generates and "
+                             "compiles that robot first (robot_variant.h)");
+      }
+    }
+  } else if (top.string("robot", s.robot, true)) {
+    robot = find_robot(s.robot);
+    if (robot == nullptr) {
+      std::vector<std::string> names;
+      for (const auto& r : known_robots()) names.push_back(r.name);
+      err.add("robot", "unknown robot '" + s.robot + "' (known: " + ObjectReader::join(names) + ")");
+    }
+  }
+  top.number("duration_s", s.duration_s, true, 0.0, 7200.0, true);
+  top.number("control_dt_s", s.control_dt_s, false, 1e-5, 0.01);
+  if (robot == nullptr) {
+    // Without a robot the remaining keys cannot be checked; mark them known so only the
+    // robot error is reported.
+    for (const char* k : {"plant", "sensors", "initial", "trajectory", "controller", "contacts", "estimator", "detector",
+                          "intent", "reaction", "output", "expect", "energy_residual", "phases",
+                          "closed_architecture", "payload"}) {
+      top.get(k, false);
+    }
+    top.finish();
+    return false;
+  }
+  if (auto o = top.object("plant", false)) read_plant(*o, *robot, s, s.plant);
+  if (auto o = top.object("sensors", false)) read_sensors(*o, s.sensors);
+  if (auto o = top.object("initial", false)) {
+    if (o->vector("q", s.q_initial, true, robot->dof)) check_within_limits(*robot, s.q_initial, o->key_path("q"), err);
+    s.qd_initial.assign(static_cast<std::size_t>(robot->dof), 0.0);
+    o->vector("qd", s.qd_initial, false, robot->dof, -100.0, 100.0);
+    o->finish();
+  }
+  if (auto o = top.object("trajectory", true)) read_trajectory(*o, *robot, s, s.trajectory);
+  if (auto o = top.object("controller", true)) read_controller(*o, *robot, s.controller);
+  if (const json* c = top.array("contacts", false)) {
+    for (std::size_t i = 0; i < c->size(); ++i) {
+      const std::string where = "contacts[" + std::to_string(i) + "]";
+      if (!(*c)[i].is_object()) {
+        err.add(where, std::string("expected an object, got ") + type_name((*c)[i]));
+        continue;
+      }
+      ContactSpec spec;
+      read_contact(ObjectReader((*c)[i], where, err), *robot, s, spec);
+      s.contacts.push_back(spec);
+    }
+  }
+  if (auto o = top.object("estimator", false)) read_estimator(*o, s.estimator);
+  if (auto o = top.object("detector", true)) read_detector(*o, *robot, file, s.detector);
+  if (auto o = top.object("intent", false)) read_intent(*o, s.intent);
+  if (auto o = top.object("reaction", false)) read_reaction(*o, s, s.reaction);
+  if (auto o = top.object("output", false)) read_output(*o, s.output);
+  read_rigid_extensions(top, *robot, s);  // energy_residual, phases, closed_architecture, payload
+  if (auto o = top.object("expect", true)) read_expect(*o, *robot, s, s.expect);
+  top.finish();
+  if (s.plant.integration_dt_s == 0.0) s.plant.integration_dt_s = s.control_dt_s / 4.0;
+  check_elastic_consistency(s, err);
+  // through_can carries what the drives' JointState frames carry: q, q̇ and one effort of kind
+  // joint torque (the controller node rejects a motor-current effort); sensors outside the
+  // catalogue would bypass the bus, so the scenarios that need them are refused, not half-wired.
+  if (s.sensors.through_can != "off") {
+    if (s.plant.elastic) {
+      err.add("sensors.through_can", "the catalogue's joint-state frames carry no motor-side position (elastic joints)");
+    }
+    if (s.closed_arch.enabled) {
+      err.add("sensors.through_can", "a closed architecture's effort is a motor current, which the controller node rejects");
+    }
+    if (s.controller.friction_compensation_gain_per_s > 0.0) {
+      err.add("sensors.through_can", "friction compensation needs the joint torque sensors, which the catalogue does not carry");
+    }
+    if (robot->dof > 8) err.add("sensors.through_can", "the catalogue carries at most 8 joints");
+  }
+  const double cycles = s.duration_s / s.control_dt_s;
+  if (cycles > 1e8) err.add("duration_s", "more than 1e8 control cycles (" + fmt(cycles) + "): split the run");
+  // trace.csv: one row per trace_decimation cycles; 1 + 7 DoF + 11 columns at least (run.cpp
+  // trace_columns; elastic joints, phases and the closed architecture add more)
+  const double trace_values = (cycles / s.output.trace_decimation + 1.0) * (12.0 + 7.0 * robot->dof);
+  if (trace_values > kMaxTraceValues)
+    err.add("output.trace_decimation", "the trace would hold about " + fmt(trace_values) + " values (at most " +
+                                           fmt(kMaxTraceValues) + "): raise trace_decimation or shorten the run");
+  return errors.size() == errors_before;
+}
+
+}  // namespace
+
+bool parse_scenario(const std::string& text, const std::string& file, Scenario& s, std::vector<std::string>& errors) {
+  try {
+    return parse_scenario_checked(text, file, s, errors);
+  } catch (const std::exception& e) {  // a json type_error/out_of_range the readers missed: an input error, never an abort
+    errors.push_back(file + ": (top level): cannot be read: " + e.what());
+    return false;
+  }
+}
+
+bool read_robot_description(const std::string& text, const std::string& file, RobotDescription& d,
+                            std::vector<std::string>& errors) {
+  try {
+    const json root = json::parse(text, nullptr, /*allow_exceptions=*/false, /*ignore_comments=*/true);
+    if (!root.is_object()) return false;
+    const auto it = root.find("robot");
+    if (it == root.end() || !it->is_object()) return false;
+    Errors err{file, &errors};
+    return read_robot_object(ObjectReader(*it, "robot", err), file, d);
+  } catch (const std::exception&) {  // the full loader reports it
+    return false;
+  }
+}
+
+bool load_scenario(const std::string& path, Scenario& out, std::vector<std::string>& errors) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    errors.push_back(path + ": cannot open the file for reading");
+    return false;
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) {
+    errors.push_back(path + ": read error");
+    return false;
+  }
+  return parse_scenario(text.str(), path, out, errors);
+}
+
+}  // namespace momenta::sil_runner
