@@ -22,7 +22,7 @@ endfunction()
 
 # Each area of proof has its own folder; a folder is picked up once it has a CMakeLists.txt.
 set(areas codegen reference closed_form dynamics kdl tools bench model_eval core core_bench
-          sil_plant sil can_catalogue can_drivers platform_linux vm firmware controller_node can)
+          sil_plant sil can_catalogue can_drivers platform_linux vm firmware controller_node can layers)
 if(MOMENTA_CROSS_UNIT_TESTS)
   set(areas core)  # cross build (toolchains/check_cross.sh aarch64): the core/ suites only
 endif()
