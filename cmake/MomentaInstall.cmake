@@ -1,7 +1,7 @@
 # `cmake --install` (host builds): headers, the code generator, the CAN catalogue (DBC) and
 # the CMake package (momentaConfig.cmake + version file, momenta_add_robot) under a prefix:
 #
-#   <prefix>/include/momenta/...                  core/, platform HAL, CAN catalogue codec, fake and loopback drivers
+#   <prefix>/include/momenta/...                  core/, hal/, the CAN protocol (codec), fake and loopback drivers
 #   <prefix>/bin/momenta-codegen                   URDF + config -> robot header
 #   <prefix>/lib/cmake/momenta/                    momentaConfig.cmake, momentaConfigVersion.cmake,
 #                                                  momentaTargets*.cmake, MomentaRobot.cmake
@@ -16,7 +16,7 @@ include(CMakePackageConfigHelpers)
 
 set(MOMENTA_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/momenta)
 
-foreach(dir core/include platform/include drivers/catalogue/include drivers/fake/include drivers/loopback/include)
+foreach(dir core/include hal/include protocol/include drivers/fake/include drivers/loopback/include)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()
 
@@ -47,7 +47,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/momentaConfigVersio
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/momentaConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/momentaConfigVersion.cmake
               ${PROJECT_SOURCE_DIR}/cmake/MomentaRobot.cmake
         DESTINATION ${MOMENTA_INSTALL_CMAKEDIR})
-install(FILES ${PROJECT_SOURCE_DIR}/drivers/catalogue/momenta.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/momenta)
+install(FILES ${PROJECT_SOURCE_DIR}/protocol/momenta.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/momenta)
 install(FILES ${PROJECT_SOURCE_DIR}/toolchains/arm-none-eabi.cmake ${PROJECT_SOURCE_DIR}/toolchains/cortex-m7.cmake
               ${PROJECT_SOURCE_DIR}/toolchains/cortex-m4f.cmake
         DESTINATION ${CMAKE_INSTALL_DATADIR}/momenta/toolchains)

@@ -4,7 +4,7 @@ pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
 find_package(nlohmann_json 3 REQUIRED)
 
 # Strict JSON input (duplicate keys, NUL bytes, overflowing numbers -> errors with a
-# position), header-only, shared by the host tools that read JSON (codegen, tools/sil).
+# position), header-only, shared by the host tools that read JSON (codegen, sim/runner).
 add_library(momenta_strict_json INTERFACE)
 target_include_directories(momenta_strict_json INTERFACE include)
 target_link_libraries(momenta_strict_json INTERFACE nlohmann_json::nlohmann_json)
@@ -29,7 +29,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   momenta_tool_flags(momenta-codegen)
 endif()
 
-# momenta.dbc -> drivers/catalogue/include/momenta/can/generated_codec.h (the CAN codec);
+# momenta.dbc -> protocol/include/momenta/protocol/generated_codec.h (the CAN codec);
 # reuses tools/dbc's reader (momenta_dbc), so only with the tools.
 if(MOMENTA_BUILD_TOOLS AND EXISTS ${PROJECT_SOURCE_DIR}/tools/dbc/CMakeLists.txt)
   add_executable(momenta-can-codegen src/can_codec_main.cpp src/can_codec.cpp)

@@ -21,10 +21,10 @@
 #include <cstdio>
 #include <string>
 
-#include <momenta/reaction/elastic_gravity.h>
+#include <momenta/control/elastic_gravity.h>
 #include <momenta/reaction/elastic_gravity_cancellation.h>
 #include <momenta/robots/panda.h>
-#include <momenta/sil/plant.h>
+#include <momenta/sim/plant/plant.h>
 
 #include <CppUTest/TestHarness.h>
 
