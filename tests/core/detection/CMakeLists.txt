@@ -12,3 +12,10 @@ momenta_add_cpputest(test_core_contact_point
   LIBS momenta_core momenta_robot_panda momenta_robot_planar2r
   LABELS core)
 target_compile_options(test_core_contact_point PRIVATE -Wconversion -Wshadow)
+
+# Residual-based VSA stiffness estimation (identification/stiffness_estimator.h).
+momenta_add_cpputest(test_core_stiffness_estimator
+  SOURCES test_stiffness_estimator.cpp
+  LIBS momenta_core momenta_robot_planar2r
+  LABELS core)
+target_compile_options(test_core_stiffness_estimator PRIVATE -Wconversion -Wshadow)
