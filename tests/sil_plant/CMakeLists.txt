@@ -20,7 +20,7 @@ endif()
 momenta_add_cpputest(test_sil_plant
   SOURCES test_energy.cpp test_reference.cpp test_contacts.cpp test_human.cpp test_sensors.cpp test_bad_input.cpp
           test_rigid_body_model.cpp test_truth.cpp
-          test_exact_gravity.cpp test_unsigned_currents.cpp
+          test_exact_gravity.cpp test_unsigned_currents.cpp test_variable_stiffness.cpp
   LIBS momenta_core momenta_sil_plant momenta_kdl_reference ${sil_robots}
   LABELS sil sil_plant)
 # The truth model is also checked on random URDFs (prismatic joints, odd frames) that

@@ -8,6 +8,7 @@ set(MOMENTA_SIL_RUNNER_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/outputs.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/suite.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/elastic.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/vsa.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/energy_phases.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/closed_arch.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/payload_id.cpp

@@ -2,6 +2,7 @@
 #include <momenta/sil_runner/outputs.h>
 
 #include <momenta/sil_runner/elastic_outputs.h>
+#include <momenta/sil_runner/vsa_spec.h>
 #include <momenta/sil_runner/staging_cleanup.h>
 
 #include <nlohmann/json.hpp>
@@ -341,6 +342,7 @@ std::string summary_json(const Scenario& s, const RunResult& r, const std::strin
   add_phase_summary(s.energy_residual, r.phases, j);                   // "phases", "energy_residual" (energy_phases.h)
   add_closed_arch_summary(s.expect.closed_arch, r.closed_arch, j);    // "closed_architecture" (closed_arch.h)
   add_payload_summary(r.payload, j);                                  // "payload" (payload_id.h)
+  add_vsa_summary(r, j);                                              // "missing_terms" (vsa.h)
   j["plots"] = {{"written", plots_written}, {"reason", plots_reason}};
   return j.dump(2) + "\n";
 }
@@ -363,7 +365,8 @@ bool OutputStage::commit(const Scenario& s, const RunResult& result, std::string
     const std::string ext = s.output.plot_format;
     std::vector<std::string> extra_plots;  // elastic joints: plots/elastic_joint<j> (elastic_outputs.h)
     const std::string script =
-        plot_script(s, result, robot->dof, ext) + elastic_plot_script(s, result, ext, extra_plots);
+        plot_script(s, result, robot->dof, ext) + elastic_plot_script(s, result, ext, extra_plots) +
+        vsa_plot_script(s, ext, extra_plots);  // plots/stiffness.<ext> (vsa.cpp)
     if (!write_file((fs::path(stage_) / "plots.gp").string(), script, error)) {
       abandon();
       return false;

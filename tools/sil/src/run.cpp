@@ -59,6 +59,7 @@
 #include <momenta/sil_runner/run.h>
 #include <momenta/sil_runner/closed_arch_loop.h>
 #include <momenta/sil_runner/elastic.h>
+#include <momenta/sil_runner/vsa.h>
 #include <momenta/sil_runner/energy_phases_monitor.h>
 #include <momenta/sil_runner/isolable.h>
 #include <momenta/sil_runner/payload_id_monitor.h>
@@ -268,6 +269,11 @@ bool setup_plant(const Scenario& s, const Reference<Robot>& reference, sil::Plan
   o.integration_dt_s = s.plant.integration_dt_s;
   o.mass_scale = s.plant.mass_scale;
   o.friction = s.plant.friction;
+  for (auto& f : o.friction_params) {  // plant.friction_scale
+    f.fv *= s.plant.friction_scale;
+    f.fc *= s.plant.friction_scale;
+    f.fs *= s.plant.friction_scale;
+  }
   if (!s.plant.ideal) {
     // The truth (SCENARIO_FORMAT.md "plant.truth"): seeded per-link inertial errors (drawn by
     // the plant), motor torque constants drawn here from the same seed (another stream), ripple.
@@ -297,6 +303,7 @@ bool setup_plant(const Scenario& s, const Reference<Robot>& reference, sil::Plan
   }
   if (!s.plant.torque_limits) o.torque_limit_Nm.setZero();
   ElasticArm<Robot>::plant_options(s, o);  // elastic joints K, D, B (elastic.h)
+  VsaArm<Robot>::plant_options(s, o);      // variable-stiffness joints (vsa.h)
   if (!plant.init(o, &error)) {
     error = "plant: " + error;
     return false;
@@ -580,6 +587,9 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   // elastic joints: motor-side controller and hold, r_EJ, metrics (elastic.h)
   ElasticArm<Robot> elastic;
   if (!elastic.init(s, plant.options(), qd0, meas, error)) return false;
+  // residuals as estimators of a missing term: VSA stiffness, motor-side friction (vsa.h)
+  VsaArm<Robot> vsa;
+  if (!vsa.init(s, plant.options(), meas, error)) return false;
   if (nd.reset(q_m, qd0, faults) != Status::kOk || controller_velocity.reset(q_m, qd0, faults) != Status::kOk) {
     error = "estimator: reset rejected (fault word " + std::to_string(faults.raw) + ")";
     return false;
@@ -588,6 +598,7 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   if (trace != nullptr) {
     std::vector<std::string> columns = trace_columns<Robot>();
     elastic.add_columns(columns);
+    vsa.add_columns(columns);
     phases.trace_columns(columns);
     closed.trace_columns(columns);
     trace->columns(columns);
@@ -633,7 +644,7 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   // the drive commanded over the interval (it then also absorbs torque-constant errors and
   // ripple); discretised exactly at T: r_F,k = a r_F,k-1 + (1 - a) (tau_J,k - tau_m,k-1),
   // a = exp(-K_F T).
-  const double K_F = s.controller.friction_compensation_gain_per_s;
+  const double K_F = s.plant.elastic ? 0.0 : s.controller.friction_compensation_gain_per_s;  // elastic: vsa.h
   const double a_F = K_F > 0.0 ? std::exp(-K_F * T) : 1.0;
   V r_F = V::Zero(), tau_m_prev = V::Zero();
 
@@ -695,6 +706,10 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
     const V& v = pipeline.velocity();
     count(phases.update_sigma(q_m, v, tau_fed, known_tau, T, faults));
     elastic.update_measurements(meas, q_m, v, known_tau, k == 0, T, out.rejected_updates, faults);
+    vsa.update(meas, tau_m_prev, k == 0, T, out.rejected_updates, faults);  // tau_m held over (t - T, t]
+    if (vsa.controls_with_estimate() &&
+        !elastic.set_controller_stiffness(vsa.controller_stiffness(plant.options().stiffness_Nm_per_rad)))
+      ++out.rejected_updates;
     const bool rigid = !elastic.elastic_residual();
     const V& r = rigid ? pipeline.residual() : elastic.residual();
     count(payload.update(t, q_m, v, r, faults));
@@ -845,6 +860,7 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
     // position command, frozen by kStopHold), never a torque
     V plant_command = tau;
     if (K_F > 0.0) plant_command -= r_F;  // tau = tau_any - r_F
+    vsa.compensate(plant_command);        // elastic: tau = tau_any - r_F (motor side, vsa.h)
     if (closed.enabled()) count(closed.to_drive(command, reaction_active, T, plant_command, faults));
     closed.observe(t, plant.qd(), reaction_active);
     // An episode's reaction: the strategy latched by the first manager event during the
@@ -897,12 +913,14 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
       row.push_back(controller.task_error_m());
       row.push_back(static_cast<double>(reaction.supervisor()));  // 0 idle, 1 relax, 2 abort
       elastic.add_row(row, plant);
+      vsa.add_row(row, plant);
       phases.trace_row(row);
       closed.trace_row(plant_command, meas.motor_current_A, row);
       trace->row(row);
     }
     last_flags = flags;
     elastic.observe(t, T, plant, force_now, r);
+    vsa.observe(t, plant, q_d);
     if (k == cycles) break;
 
     // command -> plant
@@ -943,6 +961,7 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   out.payload = payload.result();
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   elastic.finish(out);
+  vsa.finish(out);
   evaluate_expectations(s, out);
   // A diverged plant (non-finite state; the plant froze its last finite one) makes every
   // figure above meaningless: the run fails with that reason whatever the expectations say.
@@ -1129,6 +1148,7 @@ void evaluate_expectations(const Scenario& s, RunResult& out) {
   }
   evaluate_suite_expectations(s, out, f);  // suite.cpp: per-event, sequences, task error
   elastic::evaluate(s, out, f);            // elastic.cpp: head acceleration, joint velocity, versus
+  vsa::evaluate(s, out, f);                // vsa.cpp: stiffness estimate, compensation versus runs
   if (out.can_rejected_samples > 0) {
     f.push_back("sensors.through_can: " + out.can_first_rejection + "; " + std::to_string(out.can_rejected_samples) +
                 " samples refused by the CAN codec");
@@ -1178,6 +1198,11 @@ bool run_scenario(const Scenario& s, TraceSink* trace, RunResult& out, std::stri
   // expect.elastic.versus: the same scenario under another strategy, for the ratios (elastic.cpp)
   if (ran && s.expect.elastic.versus_reaction) {
     if (!elastic::run_versus(s, out, error)) return false;
+    evaluate_expectations(s, out);
+  }
+  // expect.missing_terms: the same scenario without the compensation / the estimate (vsa.cpp)
+  if (ran && vsa::needs_versus(s)) {
+    if (!vsa::run_versus(s, out, error)) return false;
     evaluate_expectations(s, out);
   }
   return ran;

@@ -462,6 +462,7 @@ void read_plant(ObjectReader o, const RobotInfo& robot, const Scenario& s, Plant
   }
   o.number("mass_scale", p.mass_scale, false, 0.5, 2.0);
   o.boolean("friction", p.friction, false);
+  o.number("friction_scale", p.friction_scale, false, 0.0, 100.0);
   o.boolean("torque_limits", p.torque_limits, false);
   o.finish();
   if (p.integration_dt_s > 0.0) {
@@ -793,6 +794,8 @@ void read_output(ObjectReader o, OutputSpec& out) {
 }
 
 void read_expect_elastic(ObjectReader o, const RobotInfo& robot, ElasticExpect& e);
+void read_expect_missing_terms(ObjectReader o, const RobotInfo& robot, const Scenario& s, VsaExpect& e);
+void read_variable_stiffness(ObjectReader o, const RobotInfo& robot, const Scenario& s, VsaSpec& v);
 
 // --- phases, energy residual, closed architecture, payload (energy_phases.h, closed_arch.h,
 // payload_id.h) ----------------------------------------------------------------------------
@@ -1088,6 +1091,7 @@ void read_expect(ObjectReader o, const RobotInfo& robot, const Scenario& s, Expe
   std::string r;
   if (o.choice("reaction", r, false, suite::strategy_names())) e.reaction = r;
   if (auto el = o.object("elastic", false)) read_expect_elastic(*el, robot, e.elastic);
+  if (auto mt = o.object("missing_terms", false)) read_expect_missing_terms(*mt, robot, s, e.vsa);
   read_suite_expectations(o, e);  // suite_loader.cpp
   read_expect_events(o, robot, e.events);
   if (e.min_false_isolations && e.max_false_isolations && *e.min_false_isolations > *e.max_false_isolations) {
@@ -1197,16 +1201,116 @@ void read_expect_elastic(ObjectReader o, const RobotInfo& robot, ElasticExpect& 
   o.finish();
 }
 
+// --- residuals as estimators of a missing term (vsa_spec.h, tools/sil vsa.h;
+// tests/sil/SCENARIO_FORMAT.md "Variable stiffness and friction compensation") -------------
+
+void read_variable_stiffness(ObjectReader o, const RobotInfo& robot, const Scenario& s, VsaSpec& v) {
+  v.enabled = true;
+  const int n = robot.dof;
+  if (!s.plant.elastic) o.errors().add(o.path(), "variable-stiffness joints are elastic joints: needs plant.elastic = true");
+  if (const json* a = o.array("joints", true)) {
+    if (a->empty()) o.errors().add(o.key_path("joints"), "expected at least one joint object");
+    std::vector<bool> seen(static_cast<std::size_t>(n), false);
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const std::string where = o.key_path("joints") + "[" + std::to_string(i) + "]";
+      if (!(*a)[i].is_object()) {
+        o.errors().add(where, std::string("expected an object, got ") + type_name((*a)[i]));
+        continue;
+      }
+      ObjectReader j((*a)[i], where, o.errors());
+      VsaJointSpec js;
+      if (j.integer("joint", js.joint, true, 1, n)) {
+        if (seen[static_cast<std::size_t>(js.joint - 1)]) j.errors().add(j.key_path("joint"), "joint given twice");
+        seen[static_cast<std::size_t>(js.joint - 1)] = true;
+      }
+      if (const json* t = j.array("stiffness_Nm_per_rad", true)) {
+        const std::string tw = j.key_path("stiffness_Nm_per_rad");
+        if (t->empty() || t->size() > 16) j.errors().add(tw, "expected 1..16 [t_s, k_Nm_per_rad] points, got " + std::to_string(t->size()));
+        for (std::size_t p = 0; p < t->size() && p < 16; ++p) {
+          std::vector<double> pt;
+          const std::string pw = tw + "[" + std::to_string(p) + "]";
+          if (!j.check_vector((*t)[p], pw, pt, 2, 0.0, 1e8, false)) continue;
+          if (!(pt[1] > 0.0)) j.errors().add(pw, "stiffness must be > 0, got " + fmt(pt[1]));
+          if (!js.table.empty() && !(pt[0] > js.table.back()[0])) j.errors().add(pw, "times must increase strictly");
+          js.table.push_back({{pt[0], pt[1]}});
+        }
+      }
+      j.number("cubic_Nm_per_rad3", js.cubic_Nm_per_rad3, false, 0.0, 1e12);
+      j.finish();
+      // the plant's RK4 needs h sqrt(k/B) <= 1 for the stiffest preset (platform/sil plant.h)
+      if (js.joint >= 1 && !s.plant.motor_inertia_kgm2.empty()) {
+        const double h = s.plant.integration_dt_s > 0.0 ? s.plant.integration_dt_s : s.control_dt_s / 4.0;
+        for (const auto& pt : js.table) {
+          const double w = std::sqrt(pt[1] / s.plant.motor_inertia_kgm2[static_cast<std::size_t>(js.joint - 1)]);
+          if (h * w > 1.0) {
+            j.errors().add(j.key_path("stiffness_Nm_per_rad"), "sqrt(k/B) = " + fmt(w) +
+                                                                   " rad/s is too fast for integration_dt_s " + fmt(h) +
+                                                                   " (need integration_dt_s * sqrt(k/B) <= 1)");
+            break;
+          }
+        }
+      }
+      v.joints.push_back(js);
+    }
+  }
+  if (auto e = o.object("estimator", false)) {
+    e->number("residual_gain_per_s", v.residual_gain_per_s, false, 0.0, 1e4, true);
+    e->number("forgetting_time_s", v.forgetting_time_s, false, 0.0, 1e4, true);
+    e->number("min_deflection_rad", v.min_deflection_rad, false, 0.0, 1.0, true);
+    e->number("max_deflection_rad", v.max_deflection_rad, false, 0.0, 10.0, true);
+    e->number("initial_stiffness_std_Nm_per_rad", v.initial_stiffness_std_Nm_per_rad, false, 0.0, 1e9, true);
+    e->boolean("cubic", v.cubic, false);
+    e->number("deflection_scale_rad", v.deflection_scale_rad, false, 0.0, 10.0, true);
+    if (!(v.min_deflection_rad < v.max_deflection_rad)) {
+      e->errors().add(e->key_path("min_deflection_rad"), "must be below max_deflection_rad (" + fmt(v.max_deflection_rad) + ")");
+    }
+    e->finish();
+  }
+  o.boolean("controller_uses_estimate", v.controller_uses_estimate, false);
+  if (v.controller_uses_estimate && s.controller.type != "elastic_pd") {
+    o.errors().add(o.key_path("controller_uses_estimate"), "the estimate replaces elastic_pd's K: needs controller.type = elastic_pd");
+  }
+  o.finish();
+}
+
+void read_expect_missing_terms(ObjectReader o, const RobotInfo& robot, const Scenario& s, VsaExpect& e) {
+  double x = 0.0;
+  o.number("from_s", e.from_s, false, 0.0, s.duration_s);
+  if (o.number("max_stiffness_error_Nm_per_rad", x, false, 0.0, 1e9)) e.max_stiffness_error_Nm_per_rad = x;
+  if (o.number("max_stiffness_rms_Nm_per_rad", x, false, 0.0, 1e9)) e.max_stiffness_rms_Nm_per_rad = x;
+  if (o.number("min_excited_fraction", x, false, 0.0, 1.0)) e.min_excited_fraction = x;
+  if (o.number("max_tracking_rms_ratio", x, false, 0.0, 1e6)) e.max_tracking_rms_ratio = x;
+  if (o.number("max_estimate_control_rms_ratio", x, false, 0.0, 1e6)) e.max_estimate_control_rms_ratio = x;
+  o.integer("tracking_joint", e.tracking_joint, false, 1, robot.dof);
+  const bool stiffness_keys = e.max_stiffness_error_Nm_per_rad || e.max_stiffness_rms_Nm_per_rad || e.min_excited_fraction;
+  if (stiffness_keys && !s.vsa.enabled) o.errors().add(o.path(), "stiffness keys need the top-level \"variable_stiffness\" block");
+  if ((e.max_tracking_rms_ratio || e.max_estimate_control_rms_ratio) && e.tracking_joint == 0) {
+    o.errors().add(o.key_path("tracking_joint"), "required with a tracking ratio (the joint whose |q_d - q| is compared)");
+  }
+  if (e.max_tracking_rms_ratio && !(s.plant.elastic && s.controller.friction_compensation_gain_per_s > 0.0)) {
+    o.errors().add(o.key_path("max_tracking_rms_ratio"),
+                   "compares with the run without compensation: needs plant.elastic and controller.friction_compensation_gain_per_s > 0");
+  }
+  if (e.max_estimate_control_rms_ratio && !s.vsa.controller_uses_estimate) {
+    o.errors().add(o.key_path("max_estimate_control_rms_ratio"),
+                   "compares with the run on the nominal K: needs variable_stiffness.controller_uses_estimate = true");
+  }
+  o.finish();
+}
+
 // Cross-key rules of the elastic-joint keys (after everything was read).
 void check_elastic_consistency(const Scenario& s, const Errors& err) {
   const bool elastic_pd = s.controller.type == "elastic_pd";
   if (elastic_pd && !s.plant.elastic) {
     err.add("controller.type", "elastic_pd drives the motor side of elastic joints: needs plant.elastic = true");
   }
-  if (s.controller.friction_compensation_gain_per_s > 0.0 && (s.plant.elastic || s.controller.type == "position_loop")) {
+  if (s.controller.friction_compensation_gain_per_s > 0.0 && s.controller.type == "position_loop") {
     err.add("controller.friction_compensation_gain_per_s",
-            "the friction residual here is the rigid-joint form (tau_J - tau_m, no motor momentum B theta_dot): "
-            "needs a rigid, torque-controlled plant (no plant.elastic, no position_loop)");
+            "compensation subtracts r_F from a torque command: a closed architecture (position_loop) has none");
+  }
+  if (s.controller.friction_compensation_gain_per_s > 0.0 && s.plant.elastic && !elastic_pd) {
+    err.add("controller.friction_compensation_gain_per_s",
+            "on elastic joints the motor-side r_F (vsa.h) is subtracted from the motor torque: needs controller.type = elastic_pd");
   }
   auto check_strategy = [&](const std::string& strategy, const std::string& where) {
     const bool elastic = strategy == "floating" || strategy == "reflex_torque" || strategy == "admittance";
@@ -1441,7 +1545,7 @@ bool parse_scenario_checked(const std::string& text, const std::string& file, Sc
     // robot error is reported.
     for (const char* k : {"plant", "sensors", "initial", "trajectory", "controller", "contacts", "estimator", "detector",
                           "intent", "reaction", "output", "expect", "energy_residual", "phases",
-                          "closed_architecture", "payload"}) {
+                          "closed_architecture", "payload", "variable_stiffness"}) {
       top.get(k, false);
     }
     top.finish();
@@ -1475,6 +1579,7 @@ bool parse_scenario_checked(const std::string& text, const std::string& file, Sc
   if (auto o = top.object("reaction", false)) read_reaction(*o, s, s.reaction);
   if (auto o = top.object("output", false)) read_output(*o, s.output);
   read_rigid_extensions(top, *robot, s);  // energy_residual, phases, closed_architecture, payload
+  if (auto o = top.object("variable_stiffness", false)) read_variable_stiffness(*o, *robot, s, s.vsa);
   if (auto o = top.object("expect", true)) read_expect(*o, *robot, s, s.expect);
   top.finish();
   if (s.plant.integration_dt_s == 0.0) s.plant.integration_dt_s = s.control_dt_s / 4.0;

@@ -6,6 +6,8 @@
 //     M(q) qdd + c(q, qd) + g(q) = tau_J + tau_ext
 //     B thetadd + tau_J          = tau_m - tau_F(thetad)
 //     tau_J = K (theta - q) + D (thetad - qd)
+//     (variable-stiffness joints, Options::variable_stiffness: K (theta - q) replaced by
+//      k(t) (theta - q) + k3 (theta - q)^3, variable_stiffness.h)
 // Friction (momenta/model_types.h, JointDriveParameters):
 //     tau_F = fv v + (fc + (fs - fc) exp(-(v/vs)^2)) tanh(v / v_eps)
 // tau_ext = sum_K J_K(q)^T F_K over the contacts (contacts.h); a payload is part of M, c, g.
@@ -53,6 +55,7 @@
 #include <momenta/model_types.h>
 #include <momenta/sil/contacts.h>
 #include <momenta/sil/rigid_body_model.h>
+#include <momenta/sil/variable_stiffness.h>
 
 namespace momenta::sil {
 
@@ -118,6 +121,7 @@ class Plant {
     Vec stiffness_Nm_per_rad = drive_column(&JointDriveParameters::stiffness);
     Vec damping_Nms_per_rad = drive_column(&JointDriveParameters::damping);
     Vec motor_inertia_kgm2 = drive_column(&JointDriveParameters::motor_inertia);
+    VariableStiffness<N> variable_stiffness{};  // VSA joints (elastic only); none by default
     Vec torque_limit_Nm = drive_column(&JointDriveParameters::torque_limit_Nm);  // 0 = none
     DriveMode drive = DriveMode::kTorque;
     Vec position_kp = Vec::Zero();  // [Nm/rad], kPositionLoop only (> 0 there)
@@ -159,6 +163,7 @@ class Plant {
     truth_active_ = truth;
     truth_redraws_ = redraws;
     motor_errors_any_ = options.motor_errors.any();
+    vsa_any_ = options.variable_stiffness.any();
     reset(Vec::Zero(), Vec::Zero());
     return true;
   }
@@ -186,6 +191,9 @@ class Plant {
       Vec g;
       true_gravity(x_.q, g);
       x_.theta = x_.q + g.cwiseQuotient(options_.stiffness_Nm_per_rad);
+      for (int i = 0; i < N; ++i) {
+        if (options_.variable_stiffness.active(i)) x_.theta(i) = x_.q(i) + options_.variable_stiffness.deflection_for(i, 0.0, g(i));
+      }
       x_.theta_dot = x_.qd;
     } else {
       x_.theta = x_.q;
@@ -254,6 +262,17 @@ class Plant {
   const Vec& qdd() const { return out_.qdd; }
   const Vec& theta() const { return x_.theta; }          // = q when rigid
   const Vec& theta_dot() const { return x_.theta_dot; }  // = qd when rigid
+  // Elastic joints: the spring's linear coefficient k(t) (K, or a VSA joint's preset now) and
+  // its tangent stiffness d tau_e / d delta at the current deflection (variable_stiffness.h).
+  double joint_stiffness(int i) const {
+    return options_.variable_stiffness.active(i) ? options_.variable_stiffness.stiffness(i, t_s_)
+                                                 : options_.stiffness_Nm_per_rad(i);
+  }
+  double joint_tangent_stiffness(int i) const {
+    return options_.variable_stiffness.active(i)
+               ? options_.variable_stiffness.tangent_stiffness(i, t_s_, x_.theta(i) - x_.q(i))
+               : options_.stiffness_Nm_per_rad(i);
+  }
   bool diverged() const { return diverged_; }
 
   // What a link-side joint torque sensor reads: elastic K(theta-q)+D(thetad-qd); rigid
@@ -287,7 +306,10 @@ class Plant {
     double e = truth_active_dyn_.potential_energy(x_.q);
     if (options_.elastic) {
       const Vec d = x_.theta - x_.q;
-      e += 0.5 * d.dot(options_.stiffness_Nm_per_rad.cwiseProduct(d));
+      for (int i = 0; i < N; ++i) {
+        e += options_.variable_stiffness.active(i) ? options_.variable_stiffness.energy(i, t_s_, d(i))
+                                                    : 0.5 * options_.stiffness_Nm_per_rad(i) * d(i) * d(i);
+      }
     }
     return e;
   }
@@ -442,6 +464,19 @@ class Plant {
         }
       }
     }
+    if (o.variable_stiffness.any()) {
+      if (!o.elastic) return fail("variable_stiffness needs elastic joints");
+      if (!o.variable_stiffness.validate(why)) return false;
+      for (int i = 0; i < N; ++i) {
+        // the RK4 bound above for the stiffest preset (the cubic's 3 k3 delta^2 on top is
+        // left to the divergence check)
+        const double k = o.variable_stiffness.max_table_stiffness(i);
+        if (o.integration_dt_s * std::sqrt(k / o.motor_inertia_kgm2(i)) > 1.0) {
+          return fail(joint("variable_stiffness", i) + ": the stiffest preset " + std::to_string(k) +
+                      " Nm/rad is too fast for integration_dt_s (need dt*sqrt(k/B) <= 1)");
+        }
+      }
+    }
     if (o.drive == DriveMode::kPositionLoop) {
       for (int i = 0; i < N; ++i) {
         if (!(std::isfinite(o.position_kp(i)) && o.position_kp(i) > 0.0)) {
@@ -536,9 +571,19 @@ class Plant {
     }
     Vec tau_j;
     Vec tau_link;
+    double preset_power = 0.0;
     if (options_.elastic) {
       tau_j = options_.stiffness_Nm_per_rad.cwiseProduct(x.theta - x.q) +
               options_.damping_Nms_per_rad.cwiseProduct(x.theta_dot - x.qd);
+      if (vsa_any_) {
+        for (int i = 0; i < N; ++i) {
+          if (!options_.variable_stiffness.active(i)) continue;
+          double power = 0.0;  // the preset motor's work on the spring (variable_stiffness.h)
+          tau_j(i) = options_.variable_stiffness.torque(i, t, x.theta(i) - x.q(i), &power) +
+                     options_.damping_Nms_per_rad(i) * (x.theta_dot(i) - x.qd(i));
+          preset_power += power;
+        }
+      }
       tau_link = tau_j + tau_ext;
       dx.theta_ddot = (tau_m - tau_f - tau_j).cwiseQuotient(options_.motor_inertia_kgm2);
     } else {
@@ -558,7 +603,7 @@ class Plant {
     }
     dx.qd = x.qd;
     dx.theta_dot = options_.elastic ? x.theta_dot : x.qd;
-    dx.actuator_power = tau_m.dot(v_m);
+    dx.actuator_power = tau_m.dot(v_m) + preset_power;
     dx.dissipated_power = tau_f.dot(v_m);
     if (options_.elastic) {
       const Vec rel = x.theta_dot - x.qd;
@@ -719,6 +764,7 @@ class Plant {
   RigidBodyDynamics<N> truth_active_dyn_;  // (rebuilt with them)
   int truth_redraws_ = 0;
   bool motor_errors_any_ = false;
+  bool vsa_any_ = false;
   State x_;
   Outputs out_;
   Vec command_ = Vec::Zero();

@@ -179,6 +179,15 @@ class ElasticArm {
     return true;
   }
 
+  // elastic_pd's joint stiffness K (θ_d = q_d + K⁻¹ g(q_d)): the VSA estimate k̂ when
+  // variable_stiffness.controller_uses_estimate (vsa.h). false when the controller refuses it.
+  bool set_controller_stiffness(const V& K) {
+    if (!elastic_pd_) return true;
+    typename ElasticJointPd<Robot>::Params p = pd_.params();
+    p.elastic.stiffness_Nm_per_rad = K;
+    return pd_.set_params(p) == Status::kOk;
+  }
+
   bool elastic_residual() const { return elastic_residual_; }
   bool elastic_controller() const { return elastic_pd_; }
 

@@ -13,6 +13,7 @@
 #include <momenta/sil_runner/elastic_spec.h>
 #include <momenta/sil_runner/energy_phases.h>
 #include <momenta/sil_runner/payload_id.h>
+#include <momenta/sil_runner/vsa_spec.h>
 
 #include <array>
 #include <optional>
@@ -72,6 +73,7 @@ struct PlantSpec {
   // tau_m - tau_F, tau_J = K (theta - q) + D (theta' - q')); K and B are required then.
   bool elastic = false;
   std::vector<double> stiffness_Nm_per_rad, damping_Nms_per_rad, motor_inertia_kgm2;
+  double friction_scale = 1.0;    // the robot config's friction (fv, fc, fs) times this
 };
 
 struct SensorSpec {
@@ -111,7 +113,7 @@ struct ControllerSpec {
   std::string elastic_gravity = "model";
   // Model-less friction compensation (seed, "Other uses of residuals"): K_F [1/s] of the
   // friction residual r_F on the measured joint torques; 0 = off. Rigid torque-controlled
-  // plants only (run.cpp).
+  // plants (run.cpp, τ_F = τ_J − τ_m) and elastic_pd arms (vsa.h, the motor-side r_F).
   double friction_compensation_gain_per_s = 0.0;
   // cartesian_impedance (control/cartesian_impedance.h; suite_control.h)
   double stiffness_lin_N_m = 0.0, stiffness_rot_Nm_rad = 0.0;
@@ -256,6 +258,7 @@ struct ExpectSpec {
   std::vector<PhaseExpect> phases;  // expect.phases (energy_phases.h)
   ClosedArchExpect closed_arch;     // expect.closed_architecture (closed_arch.h)
   PayloadExpect payload;            // expect.payload (payload_id.h)
+  VsaExpect vsa;                    // expect.missing_terms (vsa_spec.h)
 };
 
 // A robot given by its URDF instead of a shipped name: "robot": {"urdf": FILE, "root": LINK,
@@ -292,6 +295,7 @@ struct Scenario {
   std::vector<PhaseSpec> phases;       // energy_phases.h
   ClosedArchSpec closed_arch;          // closed_arch.h (controller.type = position_loop)
   PayloadSpec payload;                 // payload_id.h
+  VsaSpec vsa;                         // variable_stiffness (vsa_spec.h)
 };
 
 // The robots this build knows (panda, ur5, planar2r; in a runner built for a URDF robot,
