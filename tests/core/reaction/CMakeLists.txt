@@ -4,7 +4,7 @@
 #                             and float under product flags + the cross build's -Wconversion
 #                             -Wsign-conversion -Wdouble-promotion -Wold-style-cast
 momenta_add_cpputest(momenta_core_reaction_tests
-  SOURCES test_reaction.cpp test_task_preservation.cpp
+  SOURCES test_reaction.cpp test_task_preservation.cpp test_sequence_impedance.cpp
   LIBS momenta_core momenta_robot_panda momenta_robot_ur5 momenta_robot_planar2r
   LABELS core reaction)
 

@@ -5,9 +5,11 @@
 #include <momenta/identification/current_sign_retrieval.h>
 #include <momenta/reaction/elastic_gravity.h>
 #include <momenta/reaction/elastic_gravity_cancellation.h>
+#include <momenta/reaction/impedance_reaction.h>
 #include <momenta/residuals/unsigned_current_residual.h>
 #include <momenta/reaction/reaction_manager.h>
 #include <momenta/reaction/strategies.h>
+#include <momenta/reaction/strategy_sequence.h>
 #include <momenta/reaction/task_preservation.h>
 #include <momenta/reaction/time_scaling.h>
 #include <momenta/robots/panda.h>
@@ -88,6 +90,19 @@ int exercise() {
   mp.collaboration_quiet_time_s = from_double<S>(0.5);
   mp.time_scaling_quiet_time_s = from_double<S>(0.5);
   mp.time_scaling.s_end = from_double<S>(2.0);
+  // impedance reaction (both laws) and a two-phase sequence through the manager
+  typename momenta::ImpedanceReaction<Robot, S>::Params ip;
+  ip.stiffness = ip.inertia = V::Ones();
+  momenta::ImpedanceReaction<Robot, S> impedance(ip);
+  failures += impedance.engage(q, q, faults) != momenta::Status::kOk;
+  failures += impedance.compute(q, q, q, command, faults) != momenta::Status::kOk;
+  mp.impedance.stiffness = V::Ones();
+  mp.portfolio.by_severity[2] = momenta::Strategy::kImpedance;
+  mp.sequence.count = 2;
+  mp.sequence.phases[0].strategy = momenta::Strategy::kImpedance;
+  mp.sequence.phases[0].until = momenta::SequenceTransition::kResidualBelow;
+  mp.sequence.phases[0].residual_below_Nm = from_double<S>(1.0);
+  mp.sequence.phases[1].strategy = momenta::Strategy::kZeroGravity;
   momenta::ReactionManager<Robot, S> manager(mp);
   typename momenta::ReactionManager<Robot, S>::Inputs in;
   in.q = q;

@@ -14,7 +14,7 @@
 //
 // Release rules:
 //   kStopBrake, kStopHold, kReflex, kZeroGravity, kFloating, kReflexTorque, kAdmittance,
-//   kTaskPreserving    hold until acknowledge() (an operator decision: the robot does not
+//   kTaskPreserving, kImpedance    hold until acknowledge() (an operator decision: the robot does not
 //                      resume by itself after a collision)
 //   kTimeScaling       the path is slowed/stopped/reversed (Params::time_scaling_action) at
 //                      the latch; after time_scaling_quiet_time_s without detection it
@@ -23,6 +23,9 @@
 //                      collaboration_quiet_time_s; then after_collaboration (default
 //                      kStopHold at the position where the human left the arm) is latched.
 //                      An unexpected detection during collaboration escalates.
+//   a sequence         (Params::sequence, strategy_sequence.h) latched by its first phase:
+//                      each phase until its transition (time, or residual below a level),
+//                      the last until acknowledge(); an escalation leaves it.
 //
 // Time scaling is always running (time_scaling() gives s, ṡ, s̈): the caller evaluates its
 // path at s, forms q̇_d = q′ṡ, q̈_d = q″ṡ² + q′s̈, computes the nominal command with it and
@@ -40,7 +43,9 @@
 #include <momenta/control/joint_controllers.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
+#include <momenta/reaction/impedance_reaction.h>
 #include <momenta/reaction/strategies.h>
+#include <momenta/reaction/strategy_sequence.h>
 #include <momenta/reaction/task_preservation.h>
 #include <momenta/reaction/time_scaling.h>
 #include <momenta/scalar.h>
@@ -93,6 +98,10 @@ class ReactionManager {
     typename ElasticReaction<Robot, S>::Params elastic;
     bool position_controlled = false;
     typename TaskPreservingReflex<Robot, S>::Params task;
+    typename ImpedanceReaction<Robot, S>::Params impedance;  // kImpedance
+    // A sequence (strategy_sequence.h): when the portfolio latches sequence.phases[0].strategy,
+    // the event runs the phases in order (their transitions), the last one until acknowledge().
+    StrategySequence<S> sequence;
   };
 
   // What the manager decided (for logs and the status frame).
@@ -101,6 +110,7 @@ class ReactionManager {
     Strategy strategy = Strategy::kNone;
     int severity = 0;                 // of the latched event (0 for collaboration)
     int isolated_link = -1;           // as passed at the latch (-1: unknown)
+    int sequence_phase = -1;          // index into Params::sequence while one runs, else -1
     std::uint32_t event_count = 0;    // latches since construction
     S quiet_time_s = S(0);            // time without detection / with a quiet residual
   };
@@ -131,11 +141,17 @@ class ReactionManager {
     std::uint32_t bits = 0;
     FaultWord part;
     const Portfolio& p = params.portfolio;
+    // used by the portfolio, after a collaboration, or as a phase of the sequence
+    auto uses = [&](Strategy strategy) {
+      return p.uses(strategy) || (p.uses(Strategy::kCollaboration) && params.after_collaboration == strategy) ||
+             params.sequence.uses(strategy);
+    };
+    part.raw = 0;
+    if (params.sequence.validate(&part) != Status::kOk) bits |= part.raw;
+    if (params.sequence.active() && !p.uses(params.sequence.phases[0].strategy)) bits |= fault::kBadThreshold;
     for (int s = 0; s < kStrategyCount; ++s) {
       const Strategy strategy = static_cast<Strategy>(s);
-      const bool used = p.uses(strategy) ||
-                        (p.uses(Strategy::kCollaboration) && params.after_collaboration == strategy);
-      if (!used) continue;
+      if (!uses(strategy)) continue;
       if (needs_elastic_joints(strategy) && !params.elastic_joints) bits |= fault::kBadThreshold;
       const bool closed_ok = strategy == Strategy::kNone || strategy == Strategy::kStopBrake ||
                              strategy == Strategy::kStopHold || strategy == Strategy::kTimeScaling;
@@ -143,10 +159,8 @@ class ReactionManager {
     }
     if (params.after_collaboration == Strategy::kCollaboration || params.after_collaboration == Strategy::kTimeScaling)
       bits |= fault::kBadThreshold;
-    const bool used_hold = p.uses(Strategy::kStopHold) ||
-                           (p.uses(Strategy::kCollaboration) && params.after_collaboration == Strategy::kStopHold);
-    const bool used_reflex = p.uses(Strategy::kReflex) ||
-                             (p.uses(Strategy::kCollaboration) && params.after_collaboration == Strategy::kReflex);
+    const bool used_hold = uses(Strategy::kStopHold);
+    const bool used_reflex = uses(Strategy::kReflex);
     if (used_reflex && !control_detail::all_positive_finite(params.reflex_gain)) bits |= fault::kBadGain;
     if (used_hold && !params.position_controlled) {
       part.raw = 0;
@@ -166,14 +180,18 @@ class ReactionManager {
     }
     part.raw = 0;
     if (time_scaling_.set_params(params.time_scaling, &part) != Status::kOk) bits |= part.raw;
-    if (params.elastic_joints && (p.uses(Strategy::kFloating) || p.uses(Strategy::kReflexTorque) ||
-                                  p.uses(Strategy::kAdmittance))) {
+    if (params.elastic_joints && (uses(Strategy::kFloating) || uses(Strategy::kReflexTorque) ||
+                                  uses(Strategy::kAdmittance))) {
       part.raw = 0;
       if (elastic_.set_params(params.elastic, &part) != Status::kOk) bits |= part.raw;
     }
-    if (p.uses(Strategy::kTaskPreserving)) {
+    if (uses(Strategy::kTaskPreserving)) {
       part.raw = 0;
       if (task_.set_params(params.task, &part) != Status::kOk) bits |= part.raw;
+    }
+    if (uses(Strategy::kImpedance)) {
+      part.raw = 0;
+      if (impedance_.set_params(params.impedance, &part) != Status::kOk) bits |= part.raw;
     }
     param_bits_ = bits;
     if (faults != nullptr) faults->set(bits);
@@ -190,7 +208,9 @@ class ReactionManager {
     state_.strategy = Strategy::kNone;
     state_.severity = 0;
     state_.quiet_time_s = S(0);
+    state_.sequence_phase = -1;
     hold_.release();
+    impedance_.release();
     task_.reset();
   }
 
@@ -198,6 +218,7 @@ class ReactionManager {
   TimeScaling<S>& time_scaling() { return time_scaling_; }
   const TimeScaling<S>& time_scaling() const { return time_scaling_; }
   const TaskPreservingReflex<Robot, S>& task_preservation() const { return task_; }
+  const ImpedanceReaction<Robot, S>& impedance() const { return impedance_; }
 
   // One cycle: latch/escalate/release, then the command of the active strategy, then one
   // step of the timing law. On any failure: out = brake, status and fault bits.
@@ -232,11 +253,14 @@ class ReactionManager {
     state_.severity = severity;
     state_.isolated_link = in.isolated_link;
     state_.quiet_time_s = S(0);
+    state_.sequence_phase = -1;
     if (!state_.latched) return;
     ++state_.event_count;
-    if (strategy == Strategy::kStopHold) hold_.engage(in.q, faults);
-    if (strategy == Strategy::kAdmittance) elastic_.start_admittance(in.elastic.theta);
-    if (strategy == Strategy::kTaskPreserving) task_.reset();
+    if (params_.sequence.active() && strategy == params_.sequence.phases[0].strategy) {
+      state_.sequence_phase = 0;
+      cursor_.start();
+    }
+    enter(strategy, in, faults);
     if (strategy == Strategy::kTimeScaling) {
       switch (params_.time_scaling_action) {
         case TimeScalingMode::kSlow: time_scaling_.slow(); break;
@@ -246,6 +270,15 @@ class ReactionManager {
     } else if (time_scaling_.mode() != TimeScalingMode::kNominal) {
       time_scaling_.stop();  // escalated from time scaling: the path must not resume underneath
     }
+  }
+
+  // What a strategy needs at the cycle it starts (the hold pose, the admittance reference,
+  // the impedance's rest pose, a fresh supervisor).
+  void enter(Strategy strategy, const Inputs& in, FaultWord& faults) {
+    if (strategy == Strategy::kStopHold) hold_.engage(in.q, faults);
+    if (strategy == Strategy::kAdmittance) elastic_.start_admittance(in.elastic.theta);
+    if (strategy == Strategy::kTaskPreserving) task_.reset();
+    if (strategy == Strategy::kImpedance) impedance_.engage(in.q, in.residual_Nm, faults);
   }
 
   void update_latch(const Inputs& in, S dt_s, FaultWord& faults) {
@@ -260,6 +293,17 @@ class ReactionManager {
       return;
     }
     if (detection && !in.intentional_contact && in.severity > state_.severity) state_.severity = in.severity;
+    if (state_.sequence_phase >= 0) {
+      // the running sequence: the next phase once this one's transition holds
+      S r_inf = S(0);
+      for (int j = 0; j < Robot::kDof; ++j) r_inf = scalar::max(r_inf, scalar::abs(in.residual_Nm(j)));
+      if (cursor_.step(params_.sequence, dt_s, r_inf)) {
+        state_.sequence_phase = cursor_.index();
+        state_.strategy = params_.sequence.phases[static_cast<std::size_t>(cursor_.index())].strategy;
+        enter(state_.strategy, in, faults);
+      }
+      return;
+    }
     if (state_.strategy == Strategy::kTimeScaling) {
       state_.quiet_time_s = detection ? S(0) : state_.quiet_time_s + dt_s;
       if (!(state_.quiet_time_s < params_.time_scaling_quiet_time_s)) {
@@ -300,6 +344,8 @@ class ReactionManager {
         return task_.compute(in.q, in.residual_Nm, in.task_torque_Nm, in.task_error_m, out, faults);
       case Strategy::kCollaboration:
         return reaction::collaboration<Robot, S>(in.q, in.qd, params_.collaboration_damping, out, faults);
+      case Strategy::kImpedance:
+        return impedance_.compute(in.q, in.qd, in.residual_Nm, out, faults);
     }
     faults.set(fault::kBadThreshold);
     return Status::kInvalidParameter;
@@ -310,6 +356,8 @@ class ReactionManager {
   StopHold<Robot, S> hold_;
   ElasticReaction<Robot, S> elastic_;
   TaskPreservingReflex<Robot, S> task_;
+  ImpedanceReaction<Robot, S> impedance_;
+  SequenceCursor<S> cursor_;
   TimeScaling<S> time_scaling_;
   std::uint32_t param_bits_ = 0;
 };

@@ -25,6 +25,8 @@
 //                    (reaction/time_scaling.h; the manager slows/stops/reverses s)
 //   kTaskPreserving  τ = τ_task + N K_R r (reaction/task_preservation.h)
 //   kCollaboration   manual guidance after an intentional contact: τ = g(q) − D_c q̇
+//   kImpedance       M_d q̈ + D_d q̇ + K_d (q − q_r) = τ_K around the pose at detection or a
+//                    retracted one (reaction/impedance_reaction.h)
 //
 // The ḡ(θ) of the elastic strategies comes from reaction/elastic_gravity.h.
 #pragma once
@@ -53,8 +55,9 @@ enum class Strategy : std::uint8_t {
   kTimeScaling,
   kTaskPreserving,
   kCollaboration,
+  kImpedance,  // appended: the values above are on the wire/trace (reaction/impedance_reaction.h)
 };
-constexpr int kStrategyCount = 11;
+constexpr int kStrategyCount = 12;
 
 inline const char* to_string(Strategy s) {
   switch (s) {
@@ -69,6 +72,7 @@ inline const char* to_string(Strategy s) {
     case Strategy::kTimeScaling: return "time_scaling";
     case Strategy::kTaskPreserving: return "task_preserving";
     case Strategy::kCollaboration: return "collaboration";
+    case Strategy::kImpedance: return "impedance";
   }
   return "invalid";
 }
