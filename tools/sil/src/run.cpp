@@ -62,6 +62,7 @@
 #include <momenta/sil_runner/energy_phases_monitor.h>
 #include <momenta/sil_runner/isolable.h>
 #include <momenta/sil_runner/payload_id_monitor.h>
+#include <momenta/sil_runner/reaction_checks.h>
 #include <momenta/sil_runner/suite_control.h>
 
 #include <momenta/control/trajectory.h>
@@ -667,6 +668,12 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
     const Eigen::Vector3d truth = pose.R.transpose() * (rep.point_root_m - pose.p);
     ev.contact_point_error_m = (contact_point.result().point_in_body - truth).norm();
   };
+  // sequence phases, floating, impedance deflection, time-scaling path (reaction_checks.h)
+  ReactionChecksMonitor<Robot::kDof> reaction_checks;
+  const bool quintic = s.trajectory.type == "joint_quintic";
+  const double path_end_s = quintic ? s.trajectory.t_start_s + s.trajectory.duration_s : s.duration_s;
+  reaction_checks.init(quintic ? s.trajectory.q0 : std::vector<double>{}, s.trajectory.q_goal, path_end_s,
+                       s.expect.reaction_checks.floating_window_s, s.duration_s);
   V tau_prev = V::Zero();
   bool was_detected = false;
   bool reaction_active = false;
@@ -841,6 +848,11 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
                                  reaction.supervisor() != TaskSupervisorState::kIdle);
     const V tau = command.value;  // kTorque (kBrake is emulated as a hold torque in ReactionPath)
     reaction_active = reaction.active();
+    {
+      const TimeScaling<double>& ts = reaction.manager().time_scaling();
+      reaction_checks.observe(t, reaction.strategy(), reaction_active, plant.q().data(), plant.qd().data(), ts.s_dot(),
+                              ts.s() >= path_end_s, use_s, out.reaction_checks);
+    }
     // closed architecture: the drive gets q_ref (PositionReference following the manager's
     // position command, frozen by kStopHold), never a torque
     V plant_command = tau;
@@ -915,6 +927,12 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   }
 
   // results
+  {
+    const V tau_ext_end = plant.tau_external();
+    reaction_checks.finish_impedance(plant.q().data(), reaction.manager().impedance().rest_position().data(),
+                                     tau_ext_end.data(), reaction.manager().params().impedance.stiffness.data(),
+                                     out.reaction_checks);
+  }
   out.cycles = cycles + 1;
   out.fault_word = faults.raw;
   out.reaction = reaction.first_strategy().empty() ? "none" : reaction.first_strategy();
@@ -1143,6 +1161,7 @@ void evaluate_expectations(const Scenario& s, RunResult& out) {
   evaluate_phase_expectations(e.phases, out.phases, f);              // energy_phases.h
   evaluate_closed_arch_expectations(e.closed_arch, out.closed_arch, f);  // closed_arch.h
   evaluate_payload_expectations(e.payload, out.payload, f);           // payload_id.h
+  evaluate_reaction_checks(e.reaction_checks, out.reaction_checks, f);  // reaction_checks.h
   out.passed = f.empty();
 }
 

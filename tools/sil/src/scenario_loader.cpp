@@ -782,7 +782,28 @@ void read_detector(ObjectReader o, const RobotInfo& robot, const std::string& sc
 }
 
 void read_reaction(ObjectReader o, const Scenario& s, ReactionSpec& r) {
+  // sequence / impedance (reaction_checks.h, reaction_checks.cpp): read before the portfolio,
+  // whose finish() reports unknown keys
+  const bool elastic_drive = s.plant.elastic && s.controller.type == "elastic_pd";
+  const RobotInfo* robot = find_robot(s.robot) != nullptr ? find_robot(s.robot) : extra_robot();
+  const int dof = robot != nullptr ? robot->dof : 0;
+  if (const json* v = o.get("sequence", false))
+    read_reaction_sequence(*v, o.errors().file, o.key_path("sequence"), elastic_drive, r.sequence, *o.errors().lines);
+  if (const json* v = o.get("impedance", false))
+    read_reaction_impedance(*v, o.errors().file, o.key_path("impedance"), dof, r.impedance, *o.errors().lines);
   read_reaction_portfolio(o, s, r);  // suite_loader.cpp
+  bool impedance_used = r.intentional == "impedance";
+  for (int k = 1; k <= 4; ++k) impedance_used = impedance_used || r.by_severity[static_cast<std::size_t>(k)] == "impedance";
+  for (const auto& ph : r.sequence) impedance_used = impedance_used || ph.strategy == Strategy::kImpedance;
+  if (impedance_used && !r.impedance.given)
+    o.errors().add(o.key_path("impedance"), "required when the impedance strategy is used (stiffness_Nm_rad at least)");
+  if (!r.sequence.empty()) {
+    bool latched = false;
+    for (int k = 1; k <= 4; ++k) latched = latched || r.by_severity[static_cast<std::size_t>(k)] == to_string(r.sequence[0].strategy);
+    if (!latched)
+      o.errors().add(o.key_path("sequence") + "[0].strategy", std::string("'") + to_string(r.sequence[0].strategy) +
+                     "' is not a strategy of the portfolio: the sequence would never start");
+  }
 }
 
 void read_output(ObjectReader o, OutputSpec& out) {
@@ -1097,6 +1118,9 @@ void read_expect(ObjectReader o, const RobotInfo& robot, const Scenario& s, Expe
     o.errors().add(o.key_path("min_peak_contact_force_N"), "is above max_peak_contact_force_N: no run can pass");
   }
   read_rigid_expectations(o, s, e);  // phases, closed_architecture, payload
+  read_reaction_checks_expect(o.get("sequence", false), o.get("floating", false), o.get("impedance", false),
+                              o.get("time_scaling", false), o.errors().file, e.reaction_checks,
+                              *o.errors().lines);  // reaction_checks.h
   o.finish();
 }
 

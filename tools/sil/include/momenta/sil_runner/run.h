@@ -120,6 +120,7 @@ struct RunResult {
   std::vector<PhaseResult> phases;  // per scenario phase (energy_phases.h)
   ClosedArchResult closed_arch;     // closed_arch.h
   PayloadResult payload;            // payload_id.h
+  ReactionChecksResult reaction_checks;  // reaction_checks.h
   // expectation check
   bool passed = false;
   std::vector<std::string> failed_expectations;  // "key: expected ..., got ..."

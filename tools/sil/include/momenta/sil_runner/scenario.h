@@ -13,6 +13,7 @@
 #include <momenta/sil_runner/elastic_spec.h>
 #include <momenta/sil_runner/energy_phases.h>
 #include <momenta/sil_runner/payload_id.h>
+#include <momenta/sil_runner/reaction_checks.h>
 
 #include <array>
 #include <optional>
@@ -200,6 +201,8 @@ struct ReactionSpec {
   // task_preserving supervisor (reaction/task_preservation.h)
   double task_relax_on_Nm = 10.0, task_relax_off_Nm = 5.0, task_abort_on_Nm = 40.0, task_abort_off_Nm = 20.0;
   double task_abort_error_m = 0.05, task_abort_error_off_m = 0.02;
+  std::vector<SequencePhaseSpec> sequence;  // reaction.sequence (reaction_checks.h); empty: none
+  ImpedanceSpec impedance;                  // reaction.impedance (kImpedance)
 };
 
 // Intentional contact vs collision (suite_control.h IntentClassifier).
@@ -256,6 +259,7 @@ struct ExpectSpec {
   std::vector<PhaseExpect> phases;  // expect.phases (energy_phases.h)
   ClosedArchExpect closed_arch;     // expect.closed_architecture (closed_arch.h)
   PayloadExpect payload;            // expect.payload (payload_id.h)
+  ReactionChecksExpect reaction_checks;  // expect.sequence / floating / impedance / time_scaling (reaction_checks.h)
 };
 
 // A robot given by its URDF instead of a shipped name: "robot": {"urdf": FILE, "root": LINK,

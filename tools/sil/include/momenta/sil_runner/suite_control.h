@@ -299,6 +299,18 @@ class ReactionPath {
     p.task.abort_task_error_m = r.task_abort_error_m;
     p.task.abort_task_error_off_m = r.task_abort_error_off_m;
     p.task.projection_damping = 1e-6;
+    // sequence and impedance (reaction_checks.h: loaded as enums)
+    p.sequence.count = static_cast<int>(r.sequence.size());
+    for (std::size_t i = 0; i < r.sequence.size() && i < p.sequence.phases.size(); ++i) {
+      const SequencePhaseSpec& x = r.sequence[i];
+      p.sequence.phases[i] = {x.strategy, x.until, x.duration_s, x.residual_below_Nm, x.quiet_time_s};
+    }
+    if (r.impedance.given) {
+      p.impedance.stiffness = to_vector<Robot>(r.impedance.stiffness_Nm_rad);
+      p.impedance.damping = to_vector<Robot>(r.impedance.damping_Nms_rad);
+      p.impedance.inertia = to_vector<Robot>(r.impedance.inertia_kgm2);
+      p.impedance.retract_rad_per_Nm = to_vector<Robot>(r.impedance.retract_rad_per_Nm);
+    }
     p.position_controlled = position_controlled_;
     p.elastic_joints = elastic_joints_;
     if (elastic_joints_) p.elastic = elastic_params_;
