@@ -341,7 +341,8 @@ std::string summary_json(const Scenario& s, const RunResult& r, const std::strin
   add_phase_summary(s.energy_residual, r.phases, j);                   // "phases", "energy_residual" (energy_phases.h)
   add_closed_arch_summary(s.expect.closed_arch, r.closed_arch, j);    // "closed_architecture" (closed_arch.h)
   add_payload_summary(r.payload, j);                                  // "payload" (payload_id.h)
-  add_reaction_checks_summary(r.reaction_checks, j);  // "reaction_phases", "floating", "impedance", "time_scaling" (reaction_checks.h)
+  add_reaction_checks_summary(r.reaction_checks, j);
+  add_phase_threshold_summary(r.phase_thresholds, j);  // "phase_thresholds" (phase_thresholds.h)  // "reaction_phases", "floating", "impedance", "time_scaling" (reaction_checks.h)
   j["plots"] = {{"written", plots_written}, {"reason", plots_reason}};
   return j.dump(2) + "\n";
 }

@@ -62,6 +62,7 @@
 #include <momenta/sil_runner/energy_phases_monitor.h>
 #include <momenta/sil_runner/isolable.h>
 #include <momenta/sil_runner/payload_id_monitor.h>
+#include <momenta/sil_runner/phase_thresholds.h>
 #include <momenta/sil_runner/reaction_checks.h>
 #include <momenta/sil_runner/suite_control.h>
 
@@ -541,6 +542,10 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   }
   pipeline.reset(qd0);  // the observer starts at the first sample with the initial velocity
   typename Pipeline::Output po;
+  // detector.accelerating: the phase-aware detector replaces the pipeline's verdict
+  // (phase_thresholds.h); the pipeline itself stays on the cruising set.
+  PhaseThresholds<Robot> phase_thresholds;
+  if (!phase_thresholds.init(s.detector.accelerating, dp, T, error)) return false;
   // Elastic-joint residual r_EJ (elastic.h): detected by its own detector on the same
   // thresholds; the pipeline's detector decides on the rigid momentum residual only.
   CollisionDetector<Robot> elastic_detector;
@@ -713,9 +718,12 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
     count(closed.unknown_sign_update(t, q_m, controller_velocity.velocity(), meas.motor_current_A, tau_m_prev,
                                      plant.tau_external(), T, faults));
     closed.override_detection(d);
+    // phase-dependent thresholds on the momentum residual, phase from the reference's q̈_d
+    // (of the previous cycle: the reference is evaluated below)
+    if (rigid && !closed.enabled()) phase_thresholds.update(r, qdd_d, d, faults, count, out.phase_thresholds);
     // the pipeline's isolation when its detection stands (= the rule on d.contact_joints),
     // else the rule on the detection that replaced it (r_EJ, motor currents)
-    const IsolationResult iso = rigid && !closed.enabled() ? pipeline.isolation()
+    const IsolationResult iso = rigid && !closed.enabled() && !phase_thresholds.enabled() ? pipeline.isolation()
                                                            : CollisionIsolator<Robot>::isolate_from_mask(d.contact_joints);
     count(intent.update(q_m, meas.wrist_wrench, r, T, faults));
     double residual_ratio = 0.0;
@@ -803,6 +811,7 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
     }
     const bool false_positive_onset = d.detected && !was_detected && !in_episode && t >= s.detector.ignore_before_s;
     if (false_positive_onset) ++out.false_positives;
+    phase_thresholds.count_shadow(!in_episode && t >= s.detector.ignore_before_s, out.phase_thresholds);
     if (t >= s.detector.ignore_before_s) {  // block maxima and collision-free time (run.h)
       record_block_maxima(s, t, r, phases.sigma(), out);
       if (!in_episode && k < cycles) out.collision_free_s += T;
@@ -1162,6 +1171,7 @@ void evaluate_expectations(const Scenario& s, RunResult& out) {
   evaluate_closed_arch_expectations(e.closed_arch, out.closed_arch, f);  // closed_arch.h
   evaluate_payload_expectations(e.payload, out.payload, f);           // payload_id.h
   evaluate_reaction_checks(e.reaction_checks, out.reaction_checks, f);  // reaction_checks.h
+  evaluate_phase_thresholds(e.phase_thresholds, out.phase_thresholds, s.detector.accelerating.enabled, f);
   out.passed = f.empty();
 }
 

@@ -778,6 +778,8 @@ void read_detector(ObjectReader o, const RobotInfo& robot, const std::string& sc
   o.integer("debounce_on_samples", d.debounce_on_samples, false, 1, 10000);
   o.integer("debounce_off_samples", d.debounce_off_samples, false, 1, 10000);
   o.number("ignore_before_s", d.ignore_before_s, false, 0.0, 1e6);
+  if (const json* v = o.get("accelerating", false))  // phase_thresholds.h
+    read_phase_threshold_spec(*v, o.errors().file, o.key_path("accelerating"), d.accelerating, *o.errors().lines);
   o.finish();
 }
 
@@ -1121,6 +1123,8 @@ void read_expect(ObjectReader o, const RobotInfo& robot, const Scenario& s, Expe
   read_reaction_checks_expect(o.get("sequence", false), o.get("floating", false), o.get("impedance", false),
                               o.get("time_scaling", false), o.errors().file, e.reaction_checks,
                               *o.errors().lines);  // reaction_checks.h
+  if (const json* v = o.get("phase_thresholds", false))
+    read_phase_threshold_expect(*v, o.errors().file, e.phase_thresholds, *o.errors().lines);  // phase_thresholds.h
   o.finish();
 }
 

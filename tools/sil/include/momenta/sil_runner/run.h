@@ -121,6 +121,7 @@ struct RunResult {
   ClosedArchResult closed_arch;     // closed_arch.h
   PayloadResult payload;            // payload_id.h
   ReactionChecksResult reaction_checks;  // reaction_checks.h
+  PhaseThresholdResult phase_thresholds;  // phase_thresholds.h
   // expectation check
   bool passed = false;
   std::vector<std::string> failed_expectations;  // "key: expected ..., got ..."

@@ -13,6 +13,7 @@
 #include <momenta/sil_runner/elastic_spec.h>
 #include <momenta/sil_runner/energy_phases.h>
 #include <momenta/sil_runner/payload_id.h>
+#include <momenta/sil_runner/phase_thresholds.h>
 #include <momenta/sil_runner/reaction_checks.h>
 
 #include <array>
@@ -179,6 +180,7 @@ struct DetectorSpec {
   // contact_Nm / collision_Nm; the path as resolved (relative to the scenario file). Empty:
   // the thresholds were given in the scenario.
   std::string thresholds_file;
+  PhaseThresholdSpec accelerating;  // detector.accelerating (phase_thresholds.h)
 };
 
 struct ReactionSpec {
@@ -259,7 +261,8 @@ struct ExpectSpec {
   std::vector<PhaseExpect> phases;  // expect.phases (energy_phases.h)
   ClosedArchExpect closed_arch;     // expect.closed_architecture (closed_arch.h)
   PayloadExpect payload;            // expect.payload (payload_id.h)
-  ReactionChecksExpect reaction_checks;  // expect.sequence / floating / impedance / time_scaling (reaction_checks.h)
+  ReactionChecksExpect reaction_checks;
+  PhaseThresholdExpect phase_thresholds;  // expect.phase_thresholds (phase_thresholds.h)  // expect.sequence / floating / impedance / time_scaling (reaction_checks.h)
 };
 
 // A robot given by its URDF instead of a shipped name: "robot": {"urdf": FILE, "root": LINK,
