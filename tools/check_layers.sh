@@ -28,7 +28,7 @@ done
 ROOT="$(cd "$ROOT" && pwd)"
 
 # --- the arrows: layer -> the layers it may include from (besides itself) -------------------
-# core's areas in their order (core/README.md): root headers < estimation, residuals,
+# core's areas in their order (core/README.md): root headers < estimation, residuals <
 # identification < detection < control < reaction < pipeline.
 core_root="core/root"
 core_l1="core/estimation core/residuals core/identification"
@@ -37,7 +37,7 @@ declare -A ALLOWED=(
   [core/root]=""
   [core/estimation]="$core_root"
   [core/residuals]="$core_root"
-  [core/identification]="$core_root"
+  [core/identification]="$core_root core/estimation core/residuals"
   [core/detection]="$core_root $core_l1"
   [core/control]="$core_root $core_l1 core/detection"
   [core/reaction]="$core_root $core_l1 core/detection core/control"

@@ -59,11 +59,13 @@
 #include <momenta/sim/runner/run.h>
 #include <momenta/sim/runner/closed_arch_loop.h>
 #include <momenta/sim/runner/elastic.h>
-#include <momenta/sim/runner/vsa.h>
 #include <momenta/sim/runner/energy_phases_monitor.h>
 #include <momenta/sim/runner/isolable.h>
 #include <momenta/sim/runner/payload_id_monitor.h>
+#include <momenta/sim/runner/phase_thresholds.h>
+#include <momenta/sim/runner/reaction_checks.h>
 #include <momenta/sim/runner/suite_control.h>
+#include <momenta/sim/runner/vsa.h>
 
 #include <momenta/control/trajectory.h>
 #include <momenta/detection/collision_detector.h>
@@ -547,6 +549,10 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   }
   pipeline.reset(qd0);  // the observer starts at the first sample with the initial velocity
   typename Pipeline::Output po;
+  // detector.accelerating: the phase-aware detector replaces the pipeline's verdict
+  // (phase_thresholds.h); the pipeline itself stays on the cruising set.
+  PhaseThresholds<Robot> phase_thresholds;
+  if (!phase_thresholds.init(s.detector.accelerating, dp, T, error)) return false;
   // Elastic-joint residual r_EJ (elastic.h): detected by its own detector on the same
   // thresholds; the pipeline's detector decides on the rigid momentum residual only.
   CollisionDetector<Robot> elastic_detector;
@@ -678,6 +684,12 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
     const Eigen::Vector3d truth = pose.R.transpose() * (rep.point_root_m - pose.p);
     ev.contact_point_error_m = (contact_point.result().point_in_body - truth).norm();
   };
+  // sequence phases, floating, impedance deflection, time-scaling path (reaction_checks.h)
+  ReactionChecksMonitor<Robot::kDof> reaction_checks;
+  const bool quintic = s.trajectory.type == "joint_quintic";
+  const double path_end_s = quintic ? s.trajectory.t_start_s + s.trajectory.duration_s : s.duration_s;
+  reaction_checks.init(quintic ? s.trajectory.q0 : std::vector<double>{}, s.trajectory.q_goal, path_end_s,
+                       s.expect.reaction_checks.floating_window_s, s.duration_s);
   V tau_prev = V::Zero();
   bool was_detected = false;
   bool reaction_active = false;
@@ -721,9 +733,12 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
     count(closed.unknown_sign_update(t, q_m, controller_velocity.velocity(), meas.motor_current_A, tau_m_prev,
                                      plant.tau_external(), T, faults));
     closed.override_detection(d);
+    // phase-dependent thresholds on the momentum residual, phase from the reference's q̈_d
+    // (of the previous cycle: the reference is evaluated below)
+    if (rigid && !closed.enabled()) phase_thresholds.update(r, qdd_d, d, faults, count, out.phase_thresholds);
     // the pipeline's isolation when its detection stands (= the rule on d.contact_joints),
     // else the rule on the detection that replaced it (r_EJ, motor currents)
-    const IsolationResult iso = rigid && !closed.enabled() ? pipeline.isolation()
+    const IsolationResult iso = rigid && !closed.enabled() && !phase_thresholds.enabled() ? pipeline.isolation()
                                                            : CollisionIsolator<Robot>::isolate_from_mask(d.contact_joints);
     count(intent.update(q_m, meas.wrist_wrench, r, T, faults));
     double residual_ratio = 0.0;
@@ -811,6 +826,7 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
     }
     const bool false_positive_onset = d.detected && !was_detected && !in_episode && t >= s.detector.ignore_before_s;
     if (false_positive_onset) ++out.false_positives;
+    phase_thresholds.count_shadow(!in_episode && t >= s.detector.ignore_before_s, out.phase_thresholds);
     if (t >= s.detector.ignore_before_s) {  // block maxima and collision-free time (run.h)
       record_block_maxima(s, t, r, phases.sigma(), out);
       if (!in_episode && k < cycles) out.collision_free_s += T;
@@ -856,6 +872,11 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
                                  reaction.supervisor() != TaskSupervisorState::kIdle);
     const V tau = command.value;  // kTorque (kBrake is emulated as a hold torque in ReactionPath)
     reaction_active = reaction.active();
+    {
+      const TimeScaling<double>& ts = reaction.manager().time_scaling();
+      reaction_checks.observe(t, reaction.strategy(), reaction_active, plant.q().data(), plant.qd().data(), ts.s_dot(),
+                              ts.s() >= path_end_s, use_s, out.reaction_checks);
+    }
     // closed architecture: the drive gets q_ref (PositionReference following the manager's
     // position command, frozen by kStopHold), never a torque
     V plant_command = tau;
@@ -933,6 +954,12 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   }
 
   // results
+  {
+    const V tau_ext_end = plant.tau_external();
+    reaction_checks.finish_impedance(plant.q().data(), reaction.manager().impedance().rest_position().data(),
+                                     tau_ext_end.data(), reaction.manager().params().impedance.stiffness.data(),
+                                     out.reaction_checks);
+  }
   out.cycles = cycles + 1;
   out.fault_word = faults.raw;
   out.reaction = reaction.first_strategy().empty() ? "none" : reaction.first_strategy();
@@ -1163,6 +1190,8 @@ void evaluate_expectations(const Scenario& s, RunResult& out) {
   evaluate_phase_expectations(e.phases, out.phases, f);              // energy_phases.h
   evaluate_closed_arch_expectations(e.closed_arch, out.closed_arch, f);  // closed_arch.h
   evaluate_payload_expectations(e.payload, out.payload, f);           // payload_id.h
+  evaluate_reaction_checks(e.reaction_checks, out.reaction_checks, f);  // reaction_checks.h
+  evaluate_phase_thresholds(e.phase_thresholds, out.phase_thresholds, s.detector.accelerating.enabled, f);
   out.passed = f.empty();
 }
 

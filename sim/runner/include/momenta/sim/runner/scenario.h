@@ -13,6 +13,8 @@
 #include <momenta/sim/runner/elastic_spec.h>
 #include <momenta/sim/runner/energy_phases.h>
 #include <momenta/sim/runner/payload_id.h>
+#include <momenta/sim/runner/phase_thresholds.h>
+#include <momenta/sim/runner/reaction_checks.h>
 #include <momenta/sim/runner/vsa_spec.h>
 
 #include <array>
@@ -180,6 +182,7 @@ struct DetectorSpec {
   // contact_Nm / collision_Nm; the path as resolved (relative to the scenario file). Empty:
   // the thresholds were given in the scenario.
   std::string thresholds_file;
+  PhaseThresholdSpec accelerating;  // detector.accelerating (phase_thresholds.h)
 };
 
 struct ReactionSpec {
@@ -202,6 +205,8 @@ struct ReactionSpec {
   // task_preserving supervisor (reaction/task_preservation.h)
   double task_relax_on_Nm = 10.0, task_relax_off_Nm = 5.0, task_abort_on_Nm = 40.0, task_abort_off_Nm = 20.0;
   double task_abort_error_m = 0.05, task_abort_error_off_m = 0.02;
+  std::vector<SequencePhaseSpec> sequence;  // reaction.sequence (reaction_checks.h); empty: none
+  ImpedanceSpec impedance;                  // reaction.impedance (kImpedance)
 };
 
 // Intentional contact vs collision (suite_control.h IntentClassifier).
@@ -258,6 +263,8 @@ struct ExpectSpec {
   std::vector<PhaseExpect> phases;  // expect.phases (energy_phases.h)
   ClosedArchExpect closed_arch;     // expect.closed_architecture (closed_arch.h)
   PayloadExpect payload;            // expect.payload (payload_id.h)
+  ReactionChecksExpect reaction_checks;
+  PhaseThresholdExpect phase_thresholds;  // expect.phase_thresholds (phase_thresholds.h)  // expect.sequence / floating / impedance / time_scaling (reaction_checks.h)
   VsaExpect vsa;                    // expect.missing_terms (vsa_spec.h)
 };
 
