@@ -563,11 +563,13 @@ class Generator {
       ctx.h.push_back(h[i].id());
       ctx.tau_max.push_back(chain_.joints[i].effort_limit);
     }
-    const double lambda_lo = inertia_lambda_lower_bound(chain_);
-    cycle_proof_ = prove_fixed_point(g, out, ldl_refinement(facts, lambda_lo));
+    const std::vector<double> lambdas = leading_lambda_lower_bounds(chain_);
+    ctx.lambdas = lambdas;
+    ctx.h_max = bias_norm_bounds(chain_, gravity_vector(config_));
+    cycle_proof_ = prove_fixed_point(g, out, ldl_refinement(facts, lambdas));
     solve_proof_ = prove_fixed_point(g, proof_out,
-                                     both(ldl_refinement(std::move(facts), lambda_lo),
-                                          solve_refinement(std::move(solve_facts), std::move(ctx), lambda_lo)));
+                                     both(ldl_refinement(std::move(facts), lambdas),
+                                          solve_refinement(std::move(solve_facts), std::move(ctx))));
     return fn;
   }
 
@@ -799,10 +801,11 @@ void emit_fixed_point_bounds(std::ostringstream& h, const Proof& r, const Proof&
     << "  // of every intermediate of residual_terms, of cycle_terms, and of cycle_terms followed by\n"
     << "  // forward_dynamics_from_terms (WithSolve*), for q within the joint limits, |qd| within the\n"
     << "  // velocity limits and |tau| within the effort limits (unbounded when a limit is missing or a divisor's\n"
-    << "  // enclosure contains 0; the LDL^T factors of M bounded by the SPD facts with\n"
-    << "  // lambda_min(M) >= min_i lambda_min(I_c,i) / 4, kLambdaMinLowerBound), and per\n"
-    << "  // residual_terms output its enclosure |max| and the Q31.32\n"
-    << "  // rounding error bound with q and qd quantised to Q31.32 (-1: no bound).\n"
+    << "  // enclosure contains 0). The LDL^T factors of M and the solve are bounded by SPD facts with\n"
+    << "  // lambda_min(M_0..j) >= the rotational-energy bound of the bodies (kLambdaMinLowerBound: the\n"
+    << "  // whole M) and |h| by the Newton-Euler recursion in norms. Per residual_terms output: its\n"
+    << "  // enclosure |max| and the Q31.32 rounding error bound with q and qd quantised to Q31.32\n"
+    << "  // (-1: no bound).\n"
     << "  struct FixedPointBounds {\n";
   h << "    static constexpr double kLambdaMinLowerBound = " << number(lambda_lo) << ";  // [kg m^2], 0: none\n";
   summary("ResidualTerms", r);
@@ -954,6 +957,10 @@ std::string generate_robot_header(const Chain& chain, const RobotConfig& config,
     fixed_point->cycle_terms_unbounded_nodes = c.unbounded;
     fixed_point->cycle_terms_max_abs = c.max_abs;
     fixed_point->lambda_lower_bound = inertia_lambda_lower_bound(chain);
+    const auto& sv = generator.solve_proof();
+    fixed_point->with_solve_bounded = sv.unbounded == 0;
+    fixed_point->with_solve_unbounded_nodes = sv.unbounded;
+    fixed_point->with_solve_max_abs = sv.max_abs;
   }
 
   // Dispatchers for the per-body point functions.

@@ -16,11 +16,15 @@ struct HeaderOptions {
   std::string command;       // how to regenerate (relative paths only)
 };
 
-// What the fixed-point proof found for cycle_terms (the header's FixedPointBounds).
+// What the fixed-point proof found for cycle_terms and for cycle_terms followed by
+// forward_dynamics_from_terms (the header's FixedPointBounds).
 struct FixedPointSummary {
   bool cycle_terms_bounded = false;
   int cycle_terms_unbounded_nodes = 0;
   double cycle_terms_max_abs = 0.0;  // over the bounded nodes
+  bool with_solve_bounded = false;
+  int with_solve_unbounded_nodes = 0;
+  double with_solve_max_abs = 0.0;   // over the bounded nodes
   double lambda_lower_bound = 0.0;   // [kg m^2], 0: none
 };
 

@@ -17,6 +17,9 @@ constexpr double kPi = 3.14159265358979323846;
 
 double down(double x) { return std::nextafter(x, -kInf); }
 double up(double x) { return std::nextafter(x, kInf); }
+// up() for a nonnegative result that may be an exact 0 (0 * x, 0 + 0 in the recursions below):
+// 0 stays 0 rather than the smallest subnormal (which would also raise FE_UNDERFLOW)
+double up0(double x) { return x == 0.0 ? 0.0 : up(x); }
 
 Interval outward(double lo, double hi) {
   if (std::isnan(lo) || std::isnan(hi)) return {-kInf, kInf};
@@ -101,51 +104,138 @@ std::vector<Interval> interval_bounds(const sym::Graph& g,
   return b;
 }
 
-double inertia_lambda_lower_bound(const Chain& chain) {
-  double mu = kInf;
-  for (const ChainJoint& j : chain.joints) {
-    if (j.type != ChainJointType::kRevolute) return 0.0;
+std::vector<double> leading_lambda_lower_bounds(const Chain& chain) {
+  const std::size_t n = chain.joints.size();
+  std::vector<double> none(n, 0.0), mu(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const ChainJoint& j = chain.joints[i];
+    if (j.type != ChainJointType::kRevolute) return none;
     const Eigen::Matrix3d& I = j.body.inertia_com;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I, Eigen::EigenvaluesOnly);
-    if (es.info() != Eigen::Success) return 0.0;
+    if (es.info() != Eigen::Success) return none;
     const double lo = es.eigenvalues()(0) - 1e-9 * std::fabs(I.trace());
-    if (!(lo > 0.0)) return 0.0;
-    mu = std::fmin(mu, lo);
+    if (!(lo > 0.0)) return none;
+    mu[i] = lo;
   }
-  return std::isfinite(mu) ? down(mu / 4.0) : 0.0;
+  std::vector<double> lambdas(n, 0.0);
+  for (std::size_t j = 0; j < n; ++j) {
+    // block 0..j with the bodies beyond j locked to body j: mu~ (header)
+    const Eigen::Index m = static_cast<Eigen::Index>(j + 1);
+    Eigen::VectorXd w(m);  // host tool: dynamic sizes are fine here
+    for (Eigen::Index i = 0; i < m; ++i) w(i) = mu[static_cast<std::size_t>(i)];
+    for (std::size_t k = j + 1; k < n; ++k) w(m - 1) += mu[k];
+    Eigen::MatrixXd S = Eigen::MatrixXd::Zero(m, m);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      S(i, i) = (i + 1 < m ? 2.0 : 1.0) / w(i);
+      if (i + 1 < m) S(i, i + 1) = S(i + 1, i) = -1.0 / std::sqrt(w(i) * w(i + 1));
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S, Eigen::EigenvaluesOnly);
+    if (es.info() != Eigen::Success) return none;
+    const double c = es.eigenvalues()(m - 1) + 1e-9 * S.norm();
+    if (!(c > 0.0) || !std::isfinite(c)) return none;
+    lambdas[j] = down(1.0 / c);
+  }
+  // interlacing: lambda_min(M_0..j) is nonincreasing in j, so a later block's bound also
+  // holds for the earlier ones (keeps the sequence monotone whatever the rounding did)
+  for (std::size_t j = n; j-- > 1;) lambdas[j - 1] = std::fmax(lambdas[j - 1], lambdas[j]);
+  return lambdas;
 }
 
-Refinement ldl_refinement(std::vector<LdlFact> facts, double lambda_lo) {
-  if (!(lambda_lo > 0.0)) return nullptr;
+double inertia_lambda_lower_bound(const Chain& chain) {
+  const std::vector<double> l = leading_lambda_lower_bounds(chain);
+  return l.empty() ? 0.0 : l.back();
+}
+
+std::vector<double> bias_norm_bounds(const Chain& chain, const Eigen::Vector3d& gravity) {
+  const std::size_t n = chain.joints.size();
+  std::vector<double> none(n, kInf);
+  for (const ChainJoint& j : chain.joints)
+    if (j.type != ChainJointType::kRevolute || !(j.velocity_limit > 0.0)) return none;
+  // every step rounded upwards (up0()): the result is an upper bound of the exact recursion
+  std::vector<double> W(n), Wd(n), Ac(n), Nc(n);
+  double w = 0.0, wd = 0.0, a = up0(gravity.norm());
+  for (std::size_t i = 0; i < n; ++i) {
+    const ChainJoint& j = chain.joints[i];
+    const double p = up0(j.origin.p.norm());
+    a = up0(a + up0(up0(wd + up0(w * w)) * p));
+    wd = up0(wd + up0(w * j.velocity_limit));
+    w = up0(w + j.velocity_limit);
+    W[i] = w;
+    Wd[i] = wd;
+    const double c = up0(j.body.com.norm());
+    Ac[i] = up0(a + up0(up0(wd + up0(w * w)) * c));
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(j.body.inertia_com, Eigen::EigenvaluesOnly);
+    if (es.info() != Eigen::Success) return none;
+    const double slack = 1e-9 * std::fabs(j.body.inertia_com.trace());
+    const double lmax = up0(es.eigenvalues()(2) + slack), lmin = es.eigenvalues()(0) - slack;
+    Nc[i] = up0(up0(lmax * wd) + up0(up0(0.5 * up0(lmax - lmin)) * up0(w * w)));
+  }
+  std::vector<double> h(n);
+  double f = 0.0, nm = 0.0;  // |f_i+1|, |n_i+1| bounds
+  for (std::size_t i = n; i-- > 0;) {
+    const ChainJoint& j = chain.joints[i];
+    const double p_next = i + 1 < n ? up0(chain.joints[i + 1].origin.p.norm()) : 0.0;
+    const double F = up0(j.body.mass * Ac[i]);
+    const double c = up0(j.body.com.norm());
+    nm = up0(up0(Nc[i] + up0(c * F)) + up0(nm + up0(p_next * f)));
+    f = up0(F + f);
+    h[i] = nm;
+  }
+  return h;
+}
+
+Refinement ldl_refinement(std::vector<LdlFact> facts, double lambda) {
+  std::size_t n = 0;
+  for (const LdlFact& f : facts) n = std::max(n, static_cast<std::size_t>(f.pivot) + 1);
+  return ldl_refinement(std::move(facts), std::vector<double>(n, lambda));
+}
+
+namespace {
+// An interval that bounds quantity = coefficient * node turned into the node's own.
+Interval through(Interval quantity, double coefficient) {
+  if (coefficient == 1.0) return quantity;
+  const double a = quantity.lo / coefficient, b = quantity.hi / coefficient;
+  return outward(std::fmin(a, b), std::fmax(a, b));
+}
+void narrow(Interval& r, Interval fact) {
+  const Interval cut{std::fmax(r.lo, fact.lo), std::fmin(r.hi, fact.hi)};
+  if (cut.lo <= cut.hi) r = cut;  // an intersection: never widens
+}
+}  // namespace
+
+Refinement ldl_refinement(std::vector<LdlFact> facts, std::vector<double> lambdas) {
+  for (const LdlFact& f : facts)
+    if (f.pivot < 0 || static_cast<std::size_t>(f.pivot) >= lambdas.size()) return nullptr;
+  for (double l : lambdas)
+    if (!(l > 0.0)) return nullptr;
   auto by_node = std::make_shared<std::unordered_multimap<int, LdlFact>>();
   for (const LdlFact& f : facts) by_node->emplace(f.node, f);
-  return [by_node, lambda_lo](int id, std::vector<Interval>& b) {
+  return [by_node, lambdas](int id, std::vector<Interval>& b) {
     const auto range = by_node->equal_range(id);
     for (auto it = range.first; it != range.second; ++it) {
       const LdlFact& f = it->second;
+      const double lambda = lambdas[static_cast<std::size_t>(f.pivot)];
       const double mi = b[static_cast<std::size_t>(f.m_ii)].hi, mj = b[static_cast<std::size_t>(f.m_jj)].hi;
       if (!(mi > 0.0) || !(mj > 0.0) || !std::isfinite(mi) || !std::isfinite(mj)) continue;  // no fact without M's bound
       const double geo = up(std::sqrt(up(mi * mj)));
       Interval fact;
       switch (f.kind) {
-        case LdlFact::Kind::kPivotPartial: fact = {lambda_lo, mj}; break;
-        case LdlFact::Kind::kPivotInverse: fact = {down(1.0 / mj), up(1.0 / lambda_lo)}; break;
+        case LdlFact::Kind::kPivotPartial: fact = {lambda, mj}; break;
+        case LdlFact::Kind::kPivotInverse: fact = {down(1.0 / mj), up(1.0 / lambda)}; break;
         case LdlFact::Kind::kOffPartial: fact = {-geo, geo}; break;
         case LdlFact::Kind::kL: {
-          const double l = up(std::sqrt(up(mi / lambda_lo)));
+          const double l = up(std::sqrt(up(mi / lambda)));
           fact = {-l, l};
           break;
         }
         case LdlFact::Kind::kLL: {
-          const double l = up(geo / lambda_lo);
+          const double l = up(geo / lambda);
           fact = {-l, l};
           break;
         }
         case LdlFact::Kind::kLLD: fact = {-geo, geo}; break;
       }
-      Interval& r = b[static_cast<std::size_t>(id)];
-      const Interval cut{std::fmax(r.lo, fact.lo), std::fmin(r.hi, fact.hi)};
-      if (cut.lo <= cut.hi) r = cut;  // an intersection: never widens
+      narrow(b[static_cast<std::size_t>(id)], through(fact, f.coefficient));
     }
   };
 }
@@ -185,46 +275,73 @@ std::vector<double> error_bounds(const sym::Graph& g, const std::vector<Interval
   return e;
 }
 
-Refinement solve_refinement(std::vector<SolveFact> facts, SolveContext ctx, double lambda_lo) {
-  if (!(lambda_lo > 0.0)) return nullptr;
+Refinement solve_refinement(std::vector<SolveFact> facts, SolveContext ctx) {
+  const std::size_t n = ctx.h.size();
+  if (ctx.m_diag.size() != n || ctx.tau_max.size() != n || ctx.lambdas.size() != n) return nullptr;
+  for (double l : ctx.lambdas)
+    if (!(l > 0.0)) return nullptr;
   for (double t : ctx.tau_max)
     if (!(t > 0.0)) return nullptr;  // no effort limit: |b| has no bound
+  if (ctx.h_max.size() != n) ctx.h_max.assign(n, kInf);
   auto by_node = std::make_shared<std::unordered_multimap<int, SolveFact>>();
   for (const SolveFact& f : facts) by_node->emplace(f.node, f);
-  return [by_node, ctx, lambda_lo](int id, std::vector<Interval>& b) {
+  auto h_node = std::make_shared<std::unordered_map<int, double>>();
+  for (std::size_t j = 0; j < n; ++j) {
+    if (!std::isfinite(ctx.h_max[j])) continue;
+    const auto found = h_node->find(ctx.h[j]);
+    if (found == h_node->end()) h_node->emplace(ctx.h[j], ctx.h_max[j]);
+    else found->second = std::fmin(found->second, ctx.h_max[j]);  // one node for two joints
+  }
+  return [by_node, h_node, ctx, n](int id, std::vector<Interval>& b) {
+    const auto hit = h_node->find(id);
+    if (hit != h_node->end()) narrow(b[static_cast<std::size_t>(id)], {-hit->second, hit->second});
     const auto range = by_node->equal_range(id);
     if (range.first == range.second) return;
-    // B = |tau - h|_2 upper bound and tr M from the (earlier) enclosures of h and M_ii
-    double b2 = 0.0, tr = 0.0;
-    for (std::size_t j = 0; j < ctx.h.size(); ++j) {
+    // beta_k >= |b_0..k|_2 (b = tau - h) from the (earlier) enclosures of h, M_ii
+    std::vector<double> beta(n), m(n);
+    double b2 = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
       const Interval& hj = b[static_cast<std::size_t>(ctx.h[j])];
       const Interval& mj = b[static_cast<std::size_t>(ctx.m_diag[j])];
       if (!hj.bounded() || !mj.bounded() || !(mj.hi > 0.0)) return;
       const double bj = up(ctx.tau_max[j] + hj.magnitude());
       b2 = up(b2 + up(bj * bj));
-      tr = up(tr + mj.hi);
+      beta[j] = up(std::sqrt(b2));
+      m[j] = mj.hi;
     }
-    const double B = up(std::sqrt(b2));
-    const auto m = [&](int j) { return b[static_cast<std::size_t>(ctx.m_diag[static_cast<std::size_t>(j)])].hi; };
-    const auto hmag = [&](int j) { return b[static_cast<std::size_t>(ctx.h[static_cast<std::size_t>(j)])].magnitude(); };
+    const auto& lam = ctx.lambdas;
+    const double B = beta[n - 1], lambda = lam[n - 1];
+    const double x_max = up(B / lambda);
     for (auto it = range.first; it != range.second; ++it) {
       const SolveFact& f = it->second;
+      const std::size_t i = static_cast<std::size_t>(f.i), k = static_cast<std::size_t>(f.k);
+      if (i >= n || (f.kind != SolveFact::Kind::kForward && k >= n)) continue;
       double lim = kInf;
       switch (f.kind) {
-        case SolveFact::Kind::kX:
-        case SolveFact::Kind::kYD: lim = B / lambda_lo; break;
-        case SolveFact::Kind::kY: lim = std::sqrt(m(f.i) / lambda_lo) * B; break;
-        case SolveFact::Kind::kLY: lim = std::sqrt(m(f.i) * m(f.k)) / lambda_lo * B; break;
-        case SolveFact::Kind::kForward:
-          lim = ctx.tau_max[static_cast<std::size_t>(f.i)] + hmag(f.i) + std::sqrt(m(f.i) * tr) / lambda_lo * B;
+        case SolveFact::Kind::kX: lim = x_max; break;
+        case SolveFact::Kind::kYD: lim = up(beta[i] / lam[i]); break;
+        case SolveFact::Kind::kY: lim = up(std::sqrt(up(m[i] / lam[i])) * beta[i]); break;
+        case SolveFact::Kind::kLY: lim = up(std::sqrt(up(m[i] / lam[k])) * beta[k]); break;
+        case SolveFact::Kind::kForward: {
+          const double bi = up(ctx.tau_max[i] + b[static_cast<std::size_t>(ctx.h[i])].magnitude());
+          lim = k == 0 ? bi : up(bi + up(std::sqrt(up(m[i] / lam[k - 1])) * beta[k - 1]));
           break;
-        case SolveFact::Kind::kLX: lim = std::sqrt(m(f.k) / lambda_lo) * B / lambda_lo; break;
-        case SolveFact::Kind::kBackward: lim = std::sqrt(tr / lambda_lo) * B / lambda_lo; break;
+        }
+        case SolveFact::Kind::kLX: lim = up(std::sqrt(up(m[k] / lam[i])) * x_max); break;
+        case SolveFact::Kind::kBackward: {
+          double rest = 0.0, done = 0.0;  // sums of M_ll over l > m and over i < l <= m
+          for (std::size_t l = i + 1; l < n; ++l) {
+            if (l > k) rest = up(rest + m[l]);
+            else done = up(done + m[l]);
+          }
+          const double cs = up(std::sqrt(up(1.0 + up0(rest / lam[i]))) * x_max);
+          const double split = up(up(beta[i] / lam[i]) + up0(std::sqrt(up0(done / lam[i])) * x_max));
+          lim = std::fmin(cs, split);
+          break;
+        }
       }
       lim = up(lim * (1.0 + 1e-12));
-      Interval& r = b[static_cast<std::size_t>(id)];
-      const Interval cut{std::fmax(r.lo, -lim), std::fmin(r.hi, lim)};
-      if (cut.lo <= cut.hi) r = cut;
+      narrow(b[static_cast<std::size_t>(id)], through({-lim, lim}, f.coefficient));
     }
   };
 }

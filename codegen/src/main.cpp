@@ -193,17 +193,26 @@ int main(int argc, char** argv) {
     FixedPointSummary proof;
     const std::string header = generate_robot_header(chain, config, options, &proof);
     // --fixed-point q31_32: the Q31.32 cycle (firmware --target cortex-m3) needs every
-    // intermediate of cycle_terms proven below 2^30 for all states within the limits
-    // (fixed_point_bounds.h); refused otherwise, nothing written.
-    if (!fixed_point.empty() && !(proof.cycle_terms_bounded && proof.cycle_terms_max_abs < 1073741824.0)) {
-      std::cerr << request.urdf_path << ": cannot prove that cycle_terms fits Q31.32 for every state within the limits: ";
-      if (!proof.cycle_terms_bounded)
-        std::cerr << proof.cycle_terms_unbounded_nodes << " intermediates have no bound (a joint without position or "
-                  << "velocity limit, a prismatic joint, or a body without positive definite inertia: lambda_min(M) >= "
-                  << proof.lambda_lower_bound << " kg m^2)\n";
-      else
-        std::cerr << "the largest intermediate may reach " << proof.cycle_terms_max_abs << " (Q31.32 needs < 2^30)\n";
-      return 2;
+    // intermediate of cycle_terms and of the observer's solve (forward_dynamics_from_terms)
+    // proven below 2^30 for all states within the limits (fixed_point_bounds.h); refused
+    // otherwise, nothing written.
+    if (!fixed_point.empty()) {
+      const auto refuse = [&](const char* what, bool bounded, int unbounded, double max_abs) {
+        std::cerr << request.urdf_path << ": cannot prove that " << what << " fits Q31.32 for every state within the limits: ";
+        if (!bounded)
+          std::cerr << unbounded << " intermediates have no bound (a joint without position, velocity or effort "
+                    << "limit, a prismatic joint, or a body without positive definite inertia: lambda_min(M) >= "
+                    << proof.lambda_lower_bound << " kg m^2)\n";
+        else
+          std::cerr << "the largest intermediate may reach " << max_abs << " (Q31.32 needs < 2^30)\n";
+        return 2;
+      };
+      constexpr double kRail = 1073741824.0;  // 2^30: the rounding errors must not reach 2^31 either
+      if (!(proof.cycle_terms_bounded && proof.cycle_terms_max_abs < kRail))
+        return refuse("cycle_terms", proof.cycle_terms_bounded, proof.cycle_terms_unbounded_nodes, proof.cycle_terms_max_abs);
+      if (!(proof.with_solve_bounded && proof.with_solve_max_abs < kRail))
+        return refuse("the observer's solve (forward_dynamics_from_terms)", proof.with_solve_bounded,
+                      proof.with_solve_unbounded_nodes, proof.with_solve_max_abs);
     }
     // The struct name must not be any other identifier of the header (kDof, Eigen, std,
     // Vector, a function name, ...): the header would not compile.

@@ -65,6 +65,10 @@ cat >"$scratch/huge_inertia.urdf" <<'URDF'
 URDF
 expect_bad fixed_point_huge "cannot prove that cycle_terms fits Q31\.32.*may reach" --urdf "$scratch/huge_inertia.urdf" \
   "${base[@]}" --fixed-point q31_32
+# the observer's solve too: 1e9 Nm on a 0.1 kg m^2 link is qdd = 1e10 rad/s^2 (cycle_terms fit)
+sed 's/effort="10"/effort="1e9"/' "$good" >"$scratch/huge_effort.urdf"
+expect_bad fixed_point_solve "cannot prove that the observer's solve \(forward_dynamics_from_terms\) fits Q31\.32.*may reach" \
+  --urdf "$scratch/huge_effort.urdf" "${base[@]}" --fixed-point q31_32
 expect_bad fixed_point_format "--fixed-point: only q31_32" --urdf "$good" "${base[@]}" --fixed-point q15_16
 "$codegen" --urdf "$good" "${base[@]}" --fixed-point q31_32 --out "$scratch/fp_ok" 2>"$scratch/fp_ok.err" ||
   fail "fixed_point_ok: the revolute two-link robot was refused: $(cat "$scratch/fp_ok.err")"

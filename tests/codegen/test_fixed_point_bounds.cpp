@@ -9,8 +9,11 @@
 //  - the Panda's momentum-residual terms (p, g, S^T qd: what residual_terms evaluates) are
 //    bounded; the LDL^T factors of M are unbounded by plain intervals (the pivots' enclosures
 //    contain 0) and bounded with the SPD facts (ldl_refinement), whose enclosures the sampled
-//    factors also respect (a numerical check of the theorems behind them, including
-//    lambda_min(M) >= min_i lambda_min(I_c,i) / 4).
+//    factors also respect (a numerical check of the theorems behind them, including the
+//    leading blocks' lambda_min(M_0..j) bounds, checked against Eigen's eigenvalues of M(q));
+//  - the observer's solve (forward_dynamics_from_terms): every node below 2^30 with the norm
+//    facts and the Newton-Euler bound on |h|, sampled values inside, and a lambda or an |h|
+//    bound made too tight is seen to fail.
 #include <momenta/fixed_point.h>
 
 #include "chain.h"
@@ -22,6 +25,8 @@
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include <Eigen/Dense>
 
 #include <CppUTest/TestHarness.h>
 
@@ -37,6 +42,7 @@ struct Built {
   std::vector<int> ldl_outputs;       // D^-1 and L of the LDL^T of M
   std::vector<cg::LdlFact> facts;     // as codegen's ldlt() records them
   std::vector<int> solve_outputs;     // qdd = M^-1 (tau - h) by forward_dynamics_from_terms' solve
+  int solve_first_node = 0;           // the solve's nodes are those from here on
   std::vector<cg::SolveFact> solve_facts;
   cg::SolveContext solve_context;
   cg::Chain chain;
@@ -75,6 +81,7 @@ void build(Built& b) {
   const std::vector<sym::Sym> h = alg.inverse_dynamics(qd, zero, Eigen::Vector3d(0.0, 0.0, -9.81));
   std::vector<sym::Sym> tau;
   for (int i = 0; i < n; ++i) tau.push_back(sym::Sym::variable("tau(" + std::to_string(i) + ")"));
+  b.solve_first_node = b.g.size();
   const std::vector<sym::Sym> x = cg::symbolic_solve(f, tau, h, &b.solve_facts);
   for (int i = 0; i < n; ++i) {
     b.solve_outputs.push_back(x[static_cast<std::size_t>(i)].id());
@@ -82,6 +89,8 @@ void build(Built& b) {
     b.solve_context.h.push_back(h[static_cast<std::size_t>(i)].id());
     b.solve_context.tau_max.push_back(b.chain.joints[static_cast<std::size_t>(i)].effort_limit);
   }
+  b.solve_context.lambdas = cg::leading_lambda_lower_bounds(b.chain);
+  b.solve_context.h_max = cg::bias_norm_bounds(b.chain, Eigen::Vector3d(0.0, 0.0, -9.81));
 }
 
 int joint_of(const std::string& name, const std::string& base) {
@@ -219,10 +228,8 @@ TEST(FixedPointBounds, LdlFactorsUnboundedByPlainIntervalsBoundedByTheSpdFacts) 
   int unbounded = 0;
   for (int id : b.ldl_outputs) unbounded += plain[static_cast<std::size_t>(id)].bounded() ? 0 : 1;
   CHECK_TRUE(unbounded > 0);
-  const double lambda_lo = cg::inertia_lambda_lower_bound(b.chain);
-  // a quarter of the smallest eigenvalue of the Panda bodies' URDF inertias (link 6: 1.25e-3 kg m^2)
-  CHECK_TRUE(lambda_lo > 2e-4 && lambda_lo < 4e-4);
-  const auto refined = cg::interval_bounds(b.g, var, cg::ldl_refinement(b.facts, lambda_lo));
+  const std::vector<double> lambdas = cg::leading_lambda_lower_bounds(b.chain);
+  const auto refined = cg::interval_bounds(b.g, var, cg::ldl_refinement(b.facts, lambdas));
   const std::vector<char> used = cg::reachable_nodes(b.g, b.ldl_outputs);
   for (int id = 0; id < b.g.size(); ++id)
     if (used[static_cast<std::size_t>(id)]) CHECK_TRUE(refined[static_cast<std::size_t>(id)].bounded());
@@ -230,27 +237,195 @@ TEST(FixedPointBounds, LdlFactorsUnboundedByPlainIntervalsBoundedByTheSpdFacts) 
   CHECK_EQUAL(0, violations(b, refined, 400, &b.ldl_outputs));
 }
 
+TEST(FixedPointBounds, LeadingBlockLambdaBoundsHoldOverTheJointRange) {
+  // lambda_j <= lambda_min(M_0..j(q)): Eigen's eigenvalues of the numeric M (ChainAlgorithms in
+  // double, not the expression graph) at 2000 positions, every fourth inside the box, the others
+  // at the limits
+  const std::vector<double> lambdas = cg::leading_lambda_lower_bounds(b.chain);
+  const std::size_t n = b.chain.joints.size();
+  CHECK_EQUAL(n, lambdas.size());
+  Sampler rng;
+  std::vector<double> q, qd, tau, sampled(n, 1e300);
+  for (int k = 0; k < 2000; ++k) {
+    state(b.chain, rng, k, q, qd, tau);
+    cg::ChainAlgorithms<double> alg(b.chain, q);
+    const auto M = alg.mass_matrix();
+    Eigen::MatrixXd E(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j) E(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = M[i][j];
+    for (std::size_t j = 0; j < n; ++j) {
+      const Eigen::Index m = static_cast<Eigen::Index>(j + 1);
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(E.topLeftCorner(m, m), Eigen::EigenvaluesOnly);
+      sampled[j] = std::fmin(sampled[j], es.eigenvalues()(0));
+    }
+  }
+  double mu_min = 1e300;  // the former rule min_i lambda_min(I_c,i) / 4 (URDF inertias, Eigen)
+  for (const cg::ChainJoint& j : b.chain.joints) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(j.body.inertia_com, Eigen::EigenvaluesOnly);
+    mu_min = std::fmin(mu_min, es.eigenvalues()(0));
+  }
+  for (std::size_t j = 0; j < n; ++j) {
+    CHECK_TRUE(lambdas[j] > 0.0);
+    CHECK_TRUE(lambdas[j] <= sampled[j]);  // the theorem, on samples
+    if (j > 0) CHECK_TRUE(lambdas[j] <= lambdas[j - 1]);  // interlacing
+  }
+  // the whole M: never weaker than the quarter rule it generalises (lambda_max(K) < 4), and on
+  // the Panda 1.7x stronger (the bodies' mu differ: 1.25e-3 for link 3, 8.5e-3 for link 1)
+  CHECK_TRUE(lambdas[n - 1] >= mu_min / 4.0);
+  CHECK_TRUE(lambdas[n - 1] > 1.5 * mu_min / 4.0);
+  // block 0..0 is joint 1 turning every body: at least the sum of all mu
+  double mu_sum = 0.0;
+  for (const cg::ChainJoint& j : b.chain.joints) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(j.body.inertia_com, Eigen::EigenvaluesOnly);
+    mu_sum += es.eigenvalues()(0);
+  }
+  CHECK_TRUE(lambdas[0] > 0.99 * mu_sum);
+}
+
+TEST(FixedPointBounds, LeadingBlockLambdaBoundsAreExactForACoaxialChain) {
+  // Where the relaxation is tight, the bound must equal the eigenvalue: coaxial joints (z axes
+  // through one point), every centre of mass on the axis, isotropic inertias mu_i. Then w_i =
+  // s_i z with s_i = qd_0 + ... + qd_i, 2T = sum_i mu_i s_i^2 and |qd|^2 = s^T K s, so
+  // lambda_min(M_0..j) = 1 / lambda_max(diag(mu~)^-1/2 K diag(mu~)^-1/2) exactly (M from
+  // ChainAlgorithms in double, eigenvalues by Eigen). A wrong K or mu~ (e.g. K_ii = 1 for every
+  // joint, not only the last) moves the bound away from the eigenvalue and is caught here,
+  // where on the Panda it would stay below the sampled eigenvalues.
+  cg::Chain c;
+  const double mu[4] = {0.5, 0.02, 0.3, 0.001};
+  for (int i = 0; i < 4; ++i) {
+    cg::ChainJoint j;
+    j.name = "j" + std::to_string(i);
+    j.child_link = "l" + std::to_string(i);
+    j.axis = Eigen::Vector3d::UnitZ();
+    j.has_position_limits = true;
+    j.lower = -1.0;
+    j.upper = 1.0;
+    j.velocity_limit = 1.0;
+    j.effort_limit = 1.0;
+    j.body.mass = 1.0;
+    j.body.inertia_com = mu[i] * Eigen::Matrix3d::Identity();
+    c.joints.push_back(j);
+  }
+  const std::vector<double> lambdas = cg::leading_lambda_lower_bounds(c);
+  cg::ChainAlgorithms<double> alg(c, std::vector<double>{0.3, -0.2, 0.7, 0.1});
+  const auto M = alg.mass_matrix();
+  Eigen::Matrix4d E;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) E(i, j) = M[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+  for (int j = 0; j < 4; ++j) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(E.topLeftCorner(j + 1, j + 1), Eigen::EigenvaluesOnly);
+    const double exact = es.eigenvalues()(0);
+    CHECK_TRUE(lambdas[static_cast<std::size_t>(j)] <= exact);
+    // the bound's own margins: 1e-9 relative slack on mu and on C
+    CHECK_TRUE(lambdas[static_cast<std::size_t>(j)] >= exact * (1.0 - 1e-6));
+  }
+}
+
+TEST(FixedPointBounds, BiasNormBoundsHoldAtTheCornersAndBeatTheEnclosure) {
+  // |h_i(q, qd)| <= bias_norm_bounds_i: h by the expression graph in double at states at and
+  // within the limits (each qd at +-its limit in three of four states)
+  const std::vector<double> hmax = cg::bias_norm_bounds(b.chain, Eigen::Vector3d(0.0, 0.0, -9.81));
+  const std::size_t n = b.chain.joints.size();
+  Sampler rng;
+  std::vector<double> q, qd, tau, seen(n, 0.0);
+  for (int k = 0; k < 2000; ++k) {
+    state(b.chain, rng, k, q, qd, tau);
+    cg::ChainAlgorithms<double> alg(b.chain, q);
+    const std::vector<double> h = alg.inverse_dynamics(qd, std::vector<double>(n, 0.0), Eigen::Vector3d(0.0, 0.0, -9.81));
+    for (std::size_t i = 0; i < n; ++i) seen[i] = std::fmax(seen[i], std::fabs(h[i]));
+  }
+  const auto plain = cg::interval_bounds(b.g, [&](const std::string& nm) { return box(b.chain, nm, 1.0); });
+  for (std::size_t i = 0; i < n; ++i) {
+    CHECK_TRUE(seen[i] <= hmax[i]);
+    // the reason for the rule: below the interval enclosure of h_i (Panda h_0: 373 vs 12,537 Nm)
+    CHECK_TRUE(hmax[i] < plain[static_cast<std::size_t>(b.solve_context.h[i])].magnitude());
+  }
+  // at rest (velocity limits ~0) the rule is the static moment bound sum m |g| (lever arms); the
+  // sampled |g_i| at the limits come within a factor 2 of it: the same rule with half the
+  // gravity is caught
+  cg::Chain still = b.chain;
+  for (cg::ChainJoint& j : still.joints) j.velocity_limit = 1e-9;
+  const std::vector<double> g_full = cg::bias_norm_bounds(still, Eigen::Vector3d(0.0, 0.0, -9.81));
+  const std::vector<double> g_half = cg::bias_norm_bounds(still, Eigen::Vector3d(0.0, 0.0, -4.905));
+  std::vector<double> g_seen(n, 0.0);
+  for (int k = 0; k < 2000; ++k) {
+    state(b.chain, rng, k, q, qd, tau);
+    cg::ChainAlgorithms<double> alg(b.chain, q);
+    const std::vector<double> zero(n, 0.0);
+    const std::vector<double> g = alg.inverse_dynamics(zero, zero, Eigen::Vector3d(0.0, 0.0, -9.81));
+    for (std::size_t i = 0; i < n; ++i) g_seen[i] = std::fmax(g_seen[i], std::fabs(g[i]));
+  }
+  bool caught = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    CHECK_TRUE(g_seen[i] <= g_full[i]);
+    caught = caught || g_seen[i] > g_half[i];
+  }
+  CHECK_TRUE(caught);
+}
+
 TEST(FixedPointBounds, SolveFactsHoldAtAndWithinTheLimits) {
   // forward_dynamics_from_terms' solve: plain intervals explode (products of L enclosures),
   // the norm facts bound every node; sampled states (tau at +-the effort limits too) stay inside
   const auto var = [&](const std::string& n) { return box(b.chain, n, 1.0); };
-  const double lambda_lo = cg::inertia_lambda_lower_bound(b.chain);
+  const std::vector<double> lambdas = cg::leading_lambda_lower_bounds(b.chain);
   const auto refined = cg::interval_bounds(
-      b.g, var, cg::both(cg::ldl_refinement(b.facts, lambda_lo), cg::solve_refinement(b.solve_facts, b.solve_context, lambda_lo)));
+      b.g, var, cg::both(cg::ldl_refinement(b.facts, lambdas), cg::solve_refinement(b.solve_facts, b.solve_context)));
   const std::vector<char> used = cg::reachable_nodes(b.g, b.solve_outputs);
-  for (int id = 0; id < b.g.size(); ++id)
-    if (used[static_cast<std::size_t>(id)]) CHECK_TRUE(refined[static_cast<std::size_t>(id)].bounded());
+  double worst = 0.0;
+  for (int id = 0; id < b.g.size(); ++id) {
+    if (!used[static_cast<std::size_t>(id)]) continue;
+    CHECK_TRUE(refined[static_cast<std::size_t>(id)].bounded());
+    worst = std::fmax(worst, refined[static_cast<std::size_t>(id)].magnitude());
+  }
+  // the proof: every node of the solve (and of cycle_terms before it) below 2^30, what the
+  // Q31.32 image static_asserts (the rounding errors stay orders below the remaining 2^30)
+  CHECK_TRUE(worst < std::ldexp(1.0, 30));
   CHECK_EQUAL(0, violations(b, refined, 400, &b.solve_outputs));
-  // ... and a fact made 10^6 times too tight (lambda_lo 1e6 too large) is caught
-  const auto wrong = cg::interval_bounds(
-      b.g, var, cg::solve_refinement(b.solve_facts, b.solve_context, 1e6 * lambda_lo));
-  CHECK_TRUE(violations(b, wrong, 400, &b.solve_outputs) > 0);
+}
+
+TEST(FixedPointBounds, EveryNodeOfTheSolveCarriesAFact) {
+  // the simplifier builds some products as c * (x y) or -(x y) (symbolic.h); the inner x y is
+  // evaluated as well, and a fact only on the outer node would leave it to plain intervals
+  // (on the Panda 1.6e12 with the former bounds): fact_targets records it on both
+  std::vector<char> tagged(static_cast<std::size_t>(b.g.size()), 0);
+  for (const cg::SolveFact& f : b.solve_facts) tagged[static_cast<std::size_t>(f.node)] = 1;
+  const std::vector<char> used = cg::reachable_nodes(b.g, b.solve_outputs);
+  int untagged = 0, inner = 0;
+  for (int id = b.solve_first_node; id < b.g.size(); ++id) {
+    const sym::Op op = b.g.node(id).op;
+    if (!used[static_cast<std::size_t>(id)] || op == sym::Op::kConst || op == sym::Op::kVar) continue;
+    if (!tagged[static_cast<std::size_t>(id)]) ++untagged;
+    for (const cg::SolveFact& f : b.solve_facts) inner += (f.node == id && f.coefficient != 1.0) ? 1 : 0;
+  }
+  CHECK_EQUAL(0, untagged);
+  CHECK_TRUE(inner > 0);  // the Panda's solve does have such nodes
+}
+
+TEST(FixedPointBounds, TheSamplingCatchesATooTightSolveFact) {
+  const auto var = [&](const std::string& n) { return box(b.chain, n, 1.0); };
+  const std::vector<double> lambdas = cg::leading_lambda_lower_bounds(b.chain);
+  // lambda_j 100 times too large (an eigenvalue bound that is not one): states must leave
+  // the solve's enclosures
+  cg::SolveContext wrong_lambda = b.solve_context;
+  for (double& l : wrong_lambda.lambdas) l *= 100.0;
+  const auto wl = cg::interval_bounds(
+      b.g, var, cg::both(cg::ldl_refinement(b.facts, lambdas), cg::solve_refinement(b.solve_facts, wrong_lambda)));
+  CHECK_TRUE(violations(b, wl, 400, &b.solve_outputs) > 0);
+  // |h| bounded by a tenth of the Newton-Euler bound: h_i's own enclosure is left
+  cg::SolveContext wrong_h = b.solve_context;
+  for (double& h : wrong_h.h_max) h *= 0.1;
+  const auto wh = cg::interval_bounds(
+      b.g, var, cg::both(cg::ldl_refinement(b.facts, lambdas), cg::solve_refinement(b.solve_facts, wrong_h)));
+  std::vector<int> h_nodes = b.solve_context.h;
+  CHECK_TRUE(violations(b, wh, 400, &h_nodes) > 0);
 }
 
 TEST(FixedPointBounds, TheSamplingCatchesAWrongSpdFact) {
   // a lambda_lo 1000 times too large makes 1/D_j's enclosure too small: states must leave it
   const auto var = [&](const std::string& n) { return box(b.chain, n, 1.0); };
-  const auto wrong = cg::interval_bounds(b.g, var, cg::ldl_refinement(b.facts, 1000.0 * cg::inertia_lambda_lower_bound(b.chain)));
+  std::vector<double> wrong_lambdas = cg::leading_lambda_lower_bounds(b.chain);
+  for (double& l : wrong_lambdas) l *= 1000.0;
+  const auto wrong = cg::interval_bounds(b.g, var, cg::ldl_refinement(b.facts, wrong_lambdas));
   CHECK_TRUE(violations(b, wrong, 400, &b.ldl_outputs) > 0);
 }
 
@@ -258,7 +433,7 @@ TEST(FixedPointBounds, Q31EvaluationWithinTheRoundingBound) {
   // over the whole box, the LDL^T factors through the SPD facts: every node of the residual
   // terms and of the factorisation
   const auto bounds = cg::interval_bounds(b.g, [&](const std::string& n) { return box(b.chain, n, 1.0); },
-                                          cg::ldl_refinement(b.facts, cg::inertia_lambda_lower_bound(b.chain)));
+                                          cg::ldl_refinement(b.facts, cg::leading_lambda_lower_bounds(b.chain)));
   constexpr double kLsb = 1.0 / 4294967296.0;
   const auto err = cg::error_bounds(b.g, bounds, kLsb, [&](const std::string&) { return 0.5 * kLsb; });
   std::vector<int> roots = b.residual_outputs;

@@ -45,14 +45,18 @@ static_assert(std::is_same<S, double>::value || std::is_same<S, float>::value ||
               "MOMENTA_SCALAR must be double, float or momenta::Q31_32");
 // Q31.32 holds |x| < 2^31. The generator's interval proof (the header's FixedPointBounds,
 // codegen/src/fixed_point_bounds.h) must bound every intermediate of cycle_terms (its LDL^T
-// factors through the SPD facts there) for all states within the joint and velocity limits,
-// below 2^30 (the rounding errors, many orders smaller, must not reach the rail either): a
-// robot without that proof does not build. Not covered: the observer's triangular solve
-// (forward_dynamics_from_terms, kWithSolve*: its bound is above 2^31 for the shipped arms),
-// guarded at run time only by the saturation fault (fixed_point.h, through the detector).
+// factors through the SPD facts there) and of the observer's triangular solve
+// (forward_dynamics_from_terms, kWithSolve*: the norm facts on y = L^-1 (tau - h), D^-1 y
+// and the back-substitution, |tau| within the effort limits) for all states within the joint
+// and velocity limits, below 2^30 (the rounding errors, many orders smaller, must not reach the
+// rail either): a robot without that proof does not build. Run time keeps the saturation
+// fault (fixed_point.h, through the detector) for states outside the proof's box.
 static_assert(!kQ31 || (Robot::FixedPointBounds::kCycleTermsBounded &&
                         Robot::FixedPointBounds::kCycleTermsMaxAbs < 1073741824.0),
               "the robot's cycle_terms are not proven to fit Q31.32 (FixedPointBounds)");
+static_assert(!kQ31 || MOMENTA_FIRMWARE_VELOCITY_GIVEN ||
+                  (Robot::FixedPointBounds::kWithSolveBounded && Robot::FixedPointBounds::kWithSolveMaxAbs < 1073741824.0),
+              "the observer's solve (forward_dynamics_from_terms) is not proven to fit Q31.32 (FixedPointBounds)");
 constexpr const char* kScalarName = std::is_same<S, double>::value ? "double" : kQ31 ? "q31_32" : "float";
 
 // One scripted value in T from its three tables (double, float, raw Q31.32): no conversion

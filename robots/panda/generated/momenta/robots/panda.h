@@ -176,12 +176,13 @@ struct panda {
   // of every intermediate of residual_terms, of cycle_terms, and of cycle_terms followed by
   // forward_dynamics_from_terms (WithSolve*), for q within the joint limits, |qd| within the
   // velocity limits and |tau| within the effort limits (unbounded when a limit is missing or a divisor's
-  // enclosure contains 0; the LDL^T factors of M bounded by the SPD facts with
-  // lambda_min(M) >= min_i lambda_min(I_c,i) / 4, kLambdaMinLowerBound), and per
-  // residual_terms output its enclosure |max| and the Q31.32
-  // rounding error bound with q and qd quantised to Q31.32 (-1: no bound).
+  // enclosure contains 0). The LDL^T factors of M and the solve are bounded by SPD facts with
+  // lambda_min(M_0..j) >= the rotational-energy bound of the bodies (kLambdaMinLowerBound: the
+  // whole M) and |h| by the Newton-Euler recursion in norms. Per residual_terms output: its
+  // enclosure |max| and the Q31.32 rounding error bound with q and qd quantised to Q31.32
+  // (-1: no bound).
   struct FixedPointBounds {
-    static constexpr double kLambdaMinLowerBound = 0.00031158858912420554;  // [kg m^2], 0: none
+    static constexpr double kLambdaMinLowerBound = 0.0005250376930475973;  // [kg m^2], 0: none
     static constexpr bool kResidualTermsBounded = true;
     static constexpr int kResidualTermsNodes = 676;
     static constexpr int kResidualTermsUnboundedNodes = 0;
@@ -189,11 +190,11 @@ struct panda {
     static constexpr bool kCycleTermsBounded = true;
     static constexpr int kCycleTermsNodes = 2025;
     static constexpr int kCycleTermsUnboundedNodes = 0;
-    static constexpr double kCycleTermsMaxAbs = 35117921.97162932;  // over the bounded nodes
+    static constexpr double kCycleTermsMaxAbs = 12536.621565560088;  // over the bounded nodes
     static constexpr bool kWithSolveBounded = true;
     static constexpr int kWithSolveNodes = 2123;
     static constexpr int kWithSolveUnboundedNodes = 0;
-    static constexpr double kWithSolveMaxAbs = 1593859967548.3064;  // over the bounded nodes
+    static constexpr double kWithSolveMaxAbs = 43561647.23787319;  // over the bounded nodes
     static constexpr std::array<double, kDof> kPMaxAbs = {{534.8661235160254, 401.1012677373148, 133.70553768670447, 98.49663850635572, 10.795554152040841, 6.411716902244335, 0.5092244508315078}};
     static constexpr std::array<double, kDof> kGMaxAbs = {{1640.826297426321, 1253.382468483176, 387.58544974734696, 295.560166576139, 25.907491529696586, 16.873679180762608, 0.8517440027320188}};
     static constexpr std::array<double, kDof> kSTqdMaxAbs = {{0.0, 1163.2902346244614, 1744.4351025188823, 1538.7715016704515, 2114.5854374955284, 1435.6027265881603, 1166.2576785787473}};

@@ -128,12 +128,13 @@ struct planar2r {
   // of every intermediate of residual_terms, of cycle_terms, and of cycle_terms followed by
   // forward_dynamics_from_terms (WithSolve*), for q within the joint limits, |qd| within the
   // velocity limits and |tau| within the effort limits (unbounded when a limit is missing or a divisor's
-  // enclosure contains 0; the LDL^T factors of M bounded by the SPD facts with
-  // lambda_min(M) >= min_i lambda_min(I_c,i) / 4, kLambdaMinLowerBound), and per
-  // residual_terms output its enclosure |max| and the Q31.32
-  // rounding error bound with q and qd quantised to Q31.32 (-1: no bound).
+  // enclosure contains 0). The LDL^T factors of M and the solve are bounded by SPD facts with
+  // lambda_min(M_0..j) >= the rotational-energy bound of the bodies (kLambdaMinLowerBound: the
+  // whole M) and |h| by the Newton-Euler recursion in norms. Per residual_terms output: its
+  // enclosure |max| and the Q31.32 rounding error bound with q and qd quantised to Q31.32
+  // (-1: no bound).
   struct FixedPointBounds {
-    static constexpr double kLambdaMinLowerBound = 0.00046874995906249985;  // [kg m^2], 0: none
+    static constexpr double kLambdaMinLowerBound = 0.0008715303491204603;  // [kg m^2], 0: none
     static constexpr bool kResidualTermsBounded = true;
     static constexpr int kResidualTermsNodes = 45;
     static constexpr int kResidualTermsUnboundedNodes = 0;
@@ -141,11 +142,11 @@ struct planar2r {
     static constexpr bool kCycleTermsBounded = true;
     static constexpr int kCycleTermsNodes = 76;
     static constexpr int kCycleTermsUnboundedNodes = 0;
-    static constexpr double kCycleTermsMaxAbs = 2133.333519644462;  // over the bounded nodes
+    static constexpr double kCycleTermsMaxAbs = 1147.4069732731512;  // over the bounded nodes
     static constexpr bool kWithSolveBounded = true;
     static constexpr int kWithSolveNodes = 84;
     static constexpr int kWithSolveUnboundedNodes = 0;
-    static constexpr double kWithSolveMaxAbs = 548605.8061270444;  // over the bounded nodes
+    static constexpr double kWithSolveMaxAbs = 277039.75890960474;  // over the bounded nodes
     static constexpr std::array<double, kDof> kPMaxAbs = {{30.548958333333363, 6.209375000000004}};
     static constexpr std::array<double, kDof> kGMaxAbs = {{80.44200000000009, 11.772000000000011}};
     static constexpr std::array<double, kDof> kSTqdMaxAbs = {{0.0, 105.0000000000001}};

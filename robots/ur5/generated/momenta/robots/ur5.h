@@ -166,12 +166,13 @@ struct ur5 {
   // of every intermediate of residual_terms, of cycle_terms, and of cycle_terms followed by
   // forward_dynamics_from_terms (WithSolve*), for q within the joint limits, |qd| within the
   // velocity limits and |tau| within the effort limits (unbounded when a limit is missing or a divisor's
-  // enclosure contains 0; the LDL^T factors of M bounded by the SPD facts with
-  // lambda_min(M) >= min_i lambda_min(I_c,i) / 4, kLambdaMinLowerBound), and per
-  // residual_terms output its enclosure |max| and the Q31.32
-  // rounding error bound with q and qd quantised to Q31.32 (-1: no bound).
+  // enclosure contains 0). The LDL^T factors of M and the solve are bounded by SPD facts with
+  // lambda_min(M_0..j) >= the rotational-energy bound of the bodies (kLambdaMinLowerBound: the
+  // whole M) and |h| by the Newton-Euler recursion in norms. Per residual_terms output: its
+  // enclosure |max| and the Q31.32 rounding error bound with q and qd quantised to Q31.32
+  // (-1: no bound).
   struct FixedPointBounds {
-    static constexpr double kLambdaMinLowerBound = 2.117398117462274e-05;  // [kg m^2], 0: none
+    static constexpr double kLambdaMinLowerBound = 8.142667334272967e-05;  // [kg m^2], 0: none
     static constexpr bool kResidualTermsBounded = true;
     static constexpr int kResidualTermsNodes = 431;
     static constexpr int kResidualTermsUnboundedNodes = 0;
@@ -179,11 +180,11 @@ struct ur5 {
     static constexpr bool kCycleTermsBounded = true;
     static constexpr int kCycleTermsNodes = 1174;
     static constexpr int kCycleTermsUnboundedNodes = 0;
-    static constexpr double kCycleTermsMaxAbs = 181044.21555219337;  // over the bounded nodes
+    static constexpr double kCycleTermsMaxAbs = 12280.988022081428;  // over the bounded nodes
     static constexpr bool kWithSolveBounded = true;
     static constexpr int kWithSolveNodes = 1246;
     static constexpr int kWithSolveUnboundedNodes = 0;
-    static constexpr double kWithSolveMaxAbs = 132763129751.93379;  // over the bounded nodes
+    static constexpr double kWithSolveMaxAbs = 189654866.63912416;  // over the bounded nodes
     static constexpr std::array<double, kDof> kPMaxAbs = {{120.99436365349185, 104.9803771955447, 35.683621127202, 4.902240823251451, 0.9670823598672883, 0.003320467085303565}};
     static constexpr std::array<double, kDof> kGMaxAbs = {{391.4013158975533, 463.29673543034517, 147.24548840534433, 16.32833182634404, 3.174674356944007, 0.0}};
     static constexpr std::array<double, kDof> kSTqdMaxAbs = {{0.0, 380.01353179222275, 511.17922751733846, 552.1338646809955, 526.8795799386507, 181.35602897457315}};
