@@ -111,7 +111,7 @@ constexpr U128 mul_u64(std::uint64_t a, std::uint64_t b) {
 
 constexpr U128 add_u128(U128 a, std::uint64_t b) {
   U128 r{a.hi, a.lo + b};
-  if (r.lo < a.lo) ++r.hi;
+  r.hi += static_cast<std::uint64_t>(r.lo < a.lo);  // the carry as 0/1, not a branch
   return r;
 }
 
@@ -317,7 +317,9 @@ class Fixed {
       // wrap in unsigned arithmetic, then detect signed overflow from the signs
       const std::int64_t s = static_cast<std::int64_t>(static_cast<std::uint64_t>(a) +
                                                        static_cast<std::uint64_t>(b));
-      if ((a >= 0) == (b >= 0) && (s >= 0) != (a >= 0)) return saturate(a >= 0);
+      // signed overflow iff a and b agree in sign and s does not: one test, no short-circuit
+      // branch on the operands' signs (constant time unless it saturates)
+      if (((a ^ s) & (b ^ s)) < 0) return saturate(a >= 0);
       return clip64(s);
     }
   }
@@ -365,9 +367,15 @@ class Fixed {
     }
   }
 
+  // |a| without a branch on the sign (constant time on cores without a conditional select,
+  // e.g. the Cortex-M3: the cycle's instruction count must not depend on the data):
+  // m = a >> 63 is all ones for a < 0, and (a ^ m) - m = -a then, a otherwise.
+  static constexpr std::uint64_t sign_mask(Raw a) {
+    return static_cast<std::uint64_t>(static_cast<std::int64_t>(a) >> 63);
+  }
   static constexpr std::uint64_t magnitude(Raw a) {
-    return a < 0 ? static_cast<std::uint64_t>(-static_cast<std::int64_t>(a))
-                 : static_cast<std::uint64_t>(a);
+    const std::uint64_t m = sign_mask(a);
+    return (static_cast<std::uint64_t>(static_cast<std::int64_t>(a)) ^ m) - m;
   }
 
   static constexpr Raw mul_raw(Raw a, Raw b) {
@@ -376,14 +384,14 @@ class Fixed {
       // nearest, ties towards +inf (arithmetic shift, as C++20 guarantees)
       return clip64((p + (std::int64_t{1} << (FractionBits - 1))) >> FractionBits);
     } else {
-      const bool neg = (a < 0) != (b < 0);
+      // the sign as a mask, applied without a branch (magnitude() above)
+      const std::uint64_t neg = sign_mask(a) ^ sign_mask(b);
       using namespace fixed_point::detail;
       U128 p = mul_u64(magnitude(a), magnitude(b));
       p = add_u128(p, std::uint64_t{1} << (FractionBits - 1));  // magnitude: ties away from 0
       const U128 q = shr_u128(p, FractionBits);
-      if (q.hi != 0 || q.lo > static_cast<std::uint64_t>(kRawMax)) return saturate(!neg);
-      const Raw m = static_cast<Raw>(q.lo);
-      return neg ? static_cast<Raw>(-m) : m;
+      if (q.hi != 0 || q.lo > static_cast<std::uint64_t>(kRawMax)) return saturate(neg == 0);
+      return static_cast<Raw>(static_cast<std::int64_t>((q.lo ^ neg) - neg));
     }
   }
 
@@ -442,9 +450,12 @@ inline std::uint32_t take_saturation_fault_for() {
 // Templates on purpose: deduction never converts, so an unqualified abs(int) or
 // abs(double) elsewhere in namespace momenta cannot silently pick these.
 
+// Without a branch on the sign (constant time: see Fixed::magnitude); |rail| is the rail.
 template <int I, int F>
 constexpr Fixed<I, F> abs(Fixed<I, F> x) {
-  return x.raw() < 0 ? -x : x;
+  using Raw = typename Fixed<I, F>::Raw;
+  const std::uint64_t m = static_cast<std::uint64_t>(static_cast<std::int64_t>(x.raw()) >> 63);
+  return Fixed<I, F>::from_raw(static_cast<Raw>((static_cast<std::uint64_t>(static_cast<std::int64_t>(x.raw())) ^ m) - m));
 }
 
 // false at the rails (+-max act as +-infinity; a clipped value is never "finite").
