@@ -62,7 +62,7 @@ void BM_Pipeline(benchmark::State& bench) {
   using P = momenta::CollisionPipeline<Robot, S>;
   P pipeline;
   momenta::FaultWord faults;
-  if (pipeline.set_params(momenta::default_params<Robot, S>(static_cast<S>(kT)), faults) != momenta::Status::kOk) {
+  if (pipeline.set_params(momenta::default_params<Robot, S>(static_cast<S>(kT)), &faults) != momenta::Status::kOk) {
     bench.SkipWithError("default_params refused");
     return;
   }

@@ -54,7 +54,7 @@ __attribute__((noinline)) int one_cycle() {
   // The collision pipeline: the initial sample, then one cycle.
   momenta::CollisionPipeline<Robot, S> pipeline;
   typename momenta::CollisionPipeline<Robot, S>::Output out;
-  bad += pipeline.set_params(momenta::default_params<Robot, S>(dt), faults) != momenta::Status::kOk;
+  bad += pipeline.set_params(momenta::default_params<Robot, S>(dt), &faults) != momenta::Status::kOk;
   bad += pipeline.step(q, tau, out, faults) != momenta::Status::kOk;
   bad += pipeline.step(q, tau, out, faults) != momenta::Status::kOk;
   const V qd = pipeline.velocity();

@@ -4,28 +4,42 @@
 // that cannot fail return void. Fault words go onto CAN as-is (the status frame carries
 // the raw 32-bit word), so bit positions are part of the interface: never renumber.
 //
-// The failure contract of core/ (every class; its header lists its own cases in the same
-// form):
-//   call / condition                       Status              fault bits        outputs
-//   Params::validate()                     kOk | kInvalidParameter  kBadGain, kBadThreshold,
-//                                                              kBadSampleTime (a period)   -
-//   set_params(p) with p invalid           kInvalidParameter   as validate       stored; every
-//                                                              (set again on     later update
-//                                                              every update)     fails the same
-//   update before reset()/initialise()     kNotInitialised     kNotInitialised   held
-//   NaN/Inf input                          kInvalidInput       kNonFiniteInput   held
-//   implausible input (jump, range)        kInvalidInput       kPositionJump /   held
-//                                                              kSensorRange
-//   result exists but is meaningless       kIllConditioned     kIllConditioned / held or flagged
-//                                                              kObserverDiverged
-//   Q-format value clipped                 kOk                 kFixedPointSaturation  valid
-// Fault bits are only ever set in the caller's FaultWord, never cleared (the caller owns it).
-// Not yet uniform (issue 10, item 2; left for a later change): set_params takes a
-// `FaultWord*` in control/ and reaction/ but no word in estimation/, residuals/,
-// detection/; validate takes `FaultWord&` in estimation/ and some detectors,
-// `FaultWord* = nullptr` elsewhere (CollisionPipeline: `FaultWord&` for both); a bad dt_s
-// is kInvalidParameter in estimation/, residuals/, detection/ but kInvalidInput in
-// control/ and reaction/ (both set kBadSampleTime).
+// THE FAILURE CONTRACT OF core/ (every class; its header lists its own cases in this form,
+// tests/core/contract checks every class against it). Signatures, one form everywhere:
+//   Status Params::validate(FaultWord* faults = nullptr) const;
+//   Status set_params(const Params& p, FaultWord* faults = nullptr);
+// A pointer (nullptr = "the caller only wants the Status"), so one declaration serves the
+// configuration path that reports bits and the one that does not. Bits go into *faults
+// (OR-ed, never cleared) and are kept by the class, which reports them again on every
+// later update until valid parameters are set (momenta/contract.h does both).
+//
+//   kind of failure                               Status             fault bit(s)
+//   --------------------------------------------  -----------------  -----------------------
+//   a parameter out of range / not finite         kInvalidParameter  kBadGain (gains, rates,
+//     (validate, set_params; and every update                         cut-offs), kBadThreshold
+//     while the stored parameters are invalid)                        (limits, thresholds)
+//   a configured period (Params::period_s) bad    kInvalidParameter  kBadSampleTime
+//   the dt_s argument of an update <= 0 / NaN     kInvalidInput      kBadSampleTime
+//   NaN/Inf in an input                           kInvalidInput      kNonFiniteInput
+//   |q_k - q_{k-1}| beyond the jump limit         kInvalidInput      kPositionJump
+//   an input beyond its sensor range              kInvalidInput      kSensorRange
+//   an index argument out of range (body, joint)  kInvalidInput      kBadIndex
+//   finite inputs whose result overflows          kInvalidInput      kResultOverflow
+//   update before reset()/initialise()            kNotInitialised    kNotInitialised
+//   a result exists but is numerically            kIllConditioned    kIllConditioned /
+//     meaningless (singular J, diverged observer)                    kObserverDiverged
+//   an estimate computed but not plausible        kIllConditioned    kEstimateRejected
+//     (fit residual too large, no force, ...)
+//   a Q-format value clipped                      kOk                kFixedPointSaturation
+// Priority when several apply: the first row in the order parameters -> initialisation ->
+// dt_s -> inputs -> result (a class that checks all inputs at once sets every bit it finds
+// and reports the status of the first). On every failure the outputs are held (last valid
+// value, zero before the first) and the internal memory is not advanced.
+// A dt_s argument is a sample (the time between two readings), so a bad one is bad input:
+// the next call with a good dt_s succeeds. A configured period is a parameter: it fails
+// every update until set again. "Rejected" is not a Status of its own: what the caller
+// must do (discard the estimate, keep the old one) is that of kIllConditioned; the bit
+// kEstimateRejected says why.
 #pragma once
 
 #include <cstdint>
@@ -36,8 +50,8 @@ namespace momenta {
 // valid value (or zero before the first), and the matching fault bit is set.
 enum class Status : std::uint8_t {
   kOk = 0,
-  kInvalidInput = 1,      // NaN/Inf or out-of-range sensor value, absurd jump
-  kInvalidParameter = 2,  // gain <= 0, sample time <= 0, bad threshold ordering
+  kInvalidInput = 1,      // a bad sample: NaN/Inf, out of range, absurd jump, dt_s argument <= 0
+  kInvalidParameter = 2,  // bad configuration: gain <= 0, period <= 0, bad threshold ordering
   kNotInitialised = 3,    // update() before reset()/initialise()
   kIllConditioned = 4,    // a result exists but is numerically meaningless
 };
@@ -55,6 +69,8 @@ constexpr std::uint32_t kObserverDiverged = 1u << 7;    // velocity observer err
 constexpr std::uint32_t kSensorRange = 1u << 8;         // value outside its sensor range
 constexpr std::uint32_t kBadThreshold = 1u << 9;        // threshold ordering/values invalid
 constexpr std::uint32_t kEstimateRejected = 1u << 10;   // e.g. payload estimate not plausible
+constexpr std::uint32_t kBadIndex = 1u << 11;           // an index argument (body, joint) out of range
+constexpr std::uint32_t kResultOverflow = 1u << 12;     // finite inputs, result not finite
 // 16..31 reserved for platform/drivers: missing/late frames, sequence gaps, bus-off,
 // watchdog, dropped reports (see platform/ and drivers/ when they exist).
 }  // namespace fault

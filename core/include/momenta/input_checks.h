@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 
 #include <momenta/fixed_point.h>  // first: Fixed's scalar:: overloads bind here
 #include <momenta/scalar.h>
@@ -29,12 +30,30 @@ bool sample_time_ok(S dt_s) {
   return scalar::isfinite(dt_s) && S(0) < dt_s;
 }
 
+namespace limit_detail {
+template <class L, class = void>
+struct is_vector : std::false_type {};
+template <class L>
+struct is_vector<L, std::void_t<decltype(L::RowsAtCompileTime)>> : std::true_type {};
+// Entry i of a per-joint limit: the vector's entry, or the one scalar for every joint.
+template <class L>
+auto limit_at(const L& limit, int i) {
+  if constexpr (is_vector<L>::value) {
+    return limit(i);
+  } else {
+    (void)i;
+    return limit;
+  }
+}
+}  // namespace limit_detail
+
 // True when some joint moved further than max_step between two samples (both finite).
-template <class V, class S>
-bool position_jump(const V& q_now, const V& q_before, S max_step) {
+// max_step: one limit for every joint, or a vector of per-joint limits.
+template <class V, class L>
+bool position_jump(const V& q_now, const V& q_before, const L& max_step) {
   bool jump = false;
   for (int i = 0; i < static_cast<int>(V::RowsAtCompileTime); ++i) {
-    jump = (max_step < scalar::abs(q_now(i) - q_before(i))) || jump;
+    jump = (limit_detail::limit_at(max_step, i) < scalar::abs(q_now(i) - q_before(i))) || jump;
   }
   return jump;
 }
@@ -57,6 +76,19 @@ bool positive_finite(S x) {
 template <class S>
 bool non_negative_finite(S x) {
   return scalar::isfinite(x) && !(x < S(0));
+}
+// The same for every coefficient of a fixed-size vector or matrix (all inspected).
+template <class V>
+bool all_positive_finite(const V& v) {
+  bool ok = true;
+  for (int i = 0; i < static_cast<int>(v.size()); ++i) ok = positive_finite(v.data()[i]) && ok;
+  return ok;
+}
+template <class V>
+bool all_non_negative_finite(const V& v) {
+  bool ok = true;
+  for (int i = 0; i < static_cast<int>(v.size()); ++i) ok = non_negative_finite(v.data()[i]) && ok;
+  return ok;
 }
 
 // Bit i set when |v_i| >= threshold_i (the seed's per-joint test "|x_i| >= eps_i").

@@ -78,14 +78,14 @@ class Cycle {
   // Installs the default parameters for the sample period and takes sample 0 (q0, tau0) as
   // the initial sample. False (and the fault bits) if the parameters or the sample are invalid.
   bool start(const Vector& q0, const Vector& tau0, S period_s, FaultWord& faults) {
-    if (pipeline_.set_params(default_params<Robot, S>(period_s), faults) != Status::kOk) return false;
+    if (pipeline_.set_params(default_params<Robot, S>(period_s), &faults) != Status::kOk) return false;
     return pipeline_.step(q0, tau0, out_, faults) == Status::kOk;
   }
 
   // The same with the joint velocity given (no observer: the pipeline's step_with_velocity,
   // the image built with MOMENTA_FIRMWARE_VELOCITY_GIVEN=1).
   bool start_with_velocity(const Vector& q0, const Vector& qd0, const Vector& tau0, S period_s, FaultWord& faults) {
-    if (pipeline_.set_params(default_params<Robot, S>(period_s), faults) != Status::kOk) return false;
+    if (pipeline_.set_params(default_params<Robot, S>(period_s), &faults) != Status::kOk) return false;
     return pipeline_.step_with_velocity(q0, qd0, tau0, out_, faults) == Status::kOk;
   }
 

@@ -175,7 +175,7 @@ TEST(ContactWrench, BadInputs) {
   const Eigen::Vector3d p(0.05, 0.03, 0.04);
   FaultWord f;
   CHECK(est.estimate(V::Zero(), 7, p, ready_pose(), f) == Status::kInvalidInput);
-  CHECK(f.has(fault::kSensorRange));
+  CHECK(f.has(fault::kBadIndex));
   FaultWord g;
   CHECK(est.estimate(V::Zero(), -1, p, ready_pose(), g) == Status::kInvalidInput);
   FaultWord h;

@@ -217,7 +217,7 @@ TEST(CurrentSignalDetector, BadInputsGiveStatusAndFault) {
   p.max_current_A = V::Constant(10.0);
   p.contact_per_velocity_A_s_rad(2, 1) = -1.0;
   FaultWord f1;
-  CHECK(p.validate(f1) == Status::kInvalidParameter && f1.has(fault::kBadThreshold));
+  CHECK(p.validate(&f1) == Status::kInvalidParameter && f1.has(fault::kBadThreshold));
   p.contact_per_velocity_A_s_rad(2, 1) = 0.0;
   momenta::CurrentSignalDetector<Robot> det(p);
   FaultWord f2;
@@ -232,7 +232,7 @@ TEST(CurrentSignalDetector, BadInputsGiveStatusAndFault) {
   over(1) = 11.0;
   LONGS_EQUAL(static_cast<int>(Status::kInvalidInput), static_cast<int>(det.update(over, z, z, z, kDt, f2)));
   CHECK(f2.has(fault::kSensorRange));
-  LONGS_EQUAL(static_cast<int>(Status::kInvalidParameter), static_cast<int>(det.update(z, z, z, z, 0.0, f2)));
+  LONGS_EQUAL(static_cast<int>(Status::kInvalidInput), static_cast<int>(det.update(z, z, z, z, 0.0, f2)));
   CHECK(f2.has(fault::kBadSampleTime));
   CHECK(det.classification() == ContactClass::kNone);
   CHECK((det.high_pass().array() == 0.0).all());  // held
@@ -400,7 +400,7 @@ TEST(WristFtFusion, BadInputsGiveStatusAndFault) {
   p.max_moment_Nm = 10.0;
   p.residual_input = momenta::ResidualInput::kUncompensated;  // needs K_I > 0
   FaultWord f1;
-  CHECK(p.validate(f1) == Status::kInvalidParameter && f1.has(fault::kBadGain));
+  CHECK(p.validate(&f1) == Status::kInvalidParameter && f1.has(fault::kBadGain));
   p.residual_input = momenta::ResidualInput::kCompensated;
   momenta::WristFtFusion<Robot> fusion(p);
   FaultWord f2;
@@ -415,7 +415,7 @@ TEST(WristFtFusion, BadInputsGiveStatusAndFault) {
   LONGS_EQUAL(static_cast<int>(Status::kInvalidInput), static_cast<int>(fusion.update(q, w, kDt, f2)));
   CHECK(f2.has(fault::kSensorRange));
   w(2) = 10.0;
-  LONGS_EQUAL(static_cast<int>(Status::kInvalidParameter), static_cast<int>(fusion.update(q, w, -1.0, f2)));
+  LONGS_EQUAL(static_cast<int>(Status::kInvalidInput), static_cast<int>(fusion.update(q, w, -1.0, f2)));
   CHECK(f2.has(fault::kBadSampleTime));
   CHECK((fusion.known_external_torque().array() == 0.0).all());  // held
   LONGS_EQUAL(0, static_cast<int>(fusion.update(q, w, kDt, f2)));

@@ -289,13 +289,13 @@ TEST(IndustrialBaselinesBadInput, BadInputsGiveStatusAndFault) {
     p.position_threshold_rad = V::Constant(0.1);
     p.resync_period_s = -1.0;
     FaultWord f2;
-    CHECK(p.validate(f2) == Status::kInvalidParameter && f2.has(fault::kBadThreshold));
+    CHECK(p.validate(&f2) == Status::kInvalidParameter && f2.has(fault::kBadThreshold));
     momenta::ModelTorqueDetector<Robot>::Params mp;
     mp.threshold_Nm = V::Constant(1.0);
     mp.low_pass = true;
     mp.cutoff_rad_s = 0.0;
     FaultWord f3;
-    CHECK(mp.validate(f3) == Status::kInvalidParameter && f3.has(fault::kBadGain));
+    CHECK(mp.validate(&f3) == Status::kInvalidParameter && f3.has(fault::kBadGain));
   }
   momenta::TorqueVariationDetector<Robot>::Params tv_p;
   tv_p.threshold = V::Constant(1.0);
@@ -325,9 +325,9 @@ TEST(IndustrialBaselinesBadInput, BadInputsGiveStatusAndFault) {
   CHECK(f.has(fault::kNonFiniteInput));
   // dt <= 0
   FaultWord f4;
-  LONGS_EQUAL(static_cast<int>(Status::kInvalidParameter), static_cast<int>(mt.update(q, zero, zero, 0.0, f4)));
-  LONGS_EQUAL(static_cast<int>(Status::kInvalidParameter), static_cast<int>(ps.update(q, zero, zero, -kDt, f4)));
-  LONGS_EQUAL(static_cast<int>(Status::kInvalidParameter), static_cast<int>(ps.update(q, zero, zero, nan, f4)));
+  LONGS_EQUAL(static_cast<int>(Status::kInvalidInput), static_cast<int>(mt.update(q, zero, zero, 0.0, f4)));
+  LONGS_EQUAL(static_cast<int>(Status::kInvalidInput), static_cast<int>(ps.update(q, zero, zero, -kDt, f4)));
+  LONGS_EQUAL(static_cast<int>(Status::kInvalidInput), static_cast<int>(ps.update(q, zero, zero, nan, f4)));
   CHECK(f4.has(fault::kBadSampleTime));
   // absurd jump: 0.5 rad in 1 ms
   V jump = q;

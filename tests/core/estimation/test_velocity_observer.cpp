@@ -423,9 +423,9 @@ void run_bad_input_suite(Estimator& est) {
   q_jump(5) += 0.5;
   check_rejected(est, q_jump, tau, kDt, Status::kInvalidInput, fault::kPositionJump);
   // bad sample times
-  check_rejected(est, q0, tau, 0.0, Status::kInvalidParameter, fault::kBadSampleTime);
-  check_rejected(est, q0, tau, -1e-3, Status::kInvalidParameter, fault::kBadSampleTime);
-  check_rejected(est, q0, tau, kNaN, Status::kInvalidParameter, fault::kBadSampleTime);
+  check_rejected(est, q0, tau, 0.0, Status::kInvalidInput, fault::kBadSampleTime);
+  check_rejected(est, q0, tau, -1e-3, Status::kInvalidInput, fault::kBadSampleTime);
+  check_rejected(est, q0, tau, kNaN, Status::kInvalidInput, fault::kBadSampleTime);
   // a good sample after the rejections is accepted and spans the bridged time
   {
     momenta_test::NoHeapScope no_heap;
@@ -470,7 +470,7 @@ TEST(EstimatorBadInput, GainsAtOrBelowZeroAreRejected) {
     momenta::ReducedOrderVelocityObserver<Panda>::Params p;
     p.gain_per_s = g;
     FaultWord faults;
-    CHECK(p.validate(faults) == Status::kInvalidParameter);
+    CHECK(p.validate(&faults) == Status::kInvalidParameter);
     CHECK(faults.has(fault::kBadGain));
     momenta::ReducedOrderVelocityObserver<Panda> obs(p);
     FaultWord f2;
@@ -484,7 +484,7 @@ TEST(EstimatorBadInput, GainsAtOrBelowZeroAreRejected) {
     np.low_pass = true;
     np.cutoff_rad_s = g;
     FaultWord f3;
-    CHECK(np.validate(f3) == Status::kInvalidParameter);
+    CHECK(np.validate(&f3) == Status::kInvalidParameter);
     CHECK(f3.has(fault::kBadGain));
   }
   // switching ladder: ratio <= 1, levels out of range, non-positive windows/thresholds
@@ -492,15 +492,15 @@ TEST(EstimatorBadInput, GainsAtOrBelowZeroAreRejected) {
   sw.gain_mode = momenta::ObserverGainMode::kSwitching;
   sw.gain_ratio = 1.0;
   FaultWord f4;
-  CHECK(sw.validate(f4) == Status::kInvalidParameter && f4.has(fault::kBadGain));
+  CHECK(sw.validate(&f4) == Status::kInvalidParameter && f4.has(fault::kBadGain));
   sw.gain_ratio = 2.0;
   sw.gain_levels = 9;
   FaultWord f5;
-  CHECK(sw.validate(f5) == Status::kInvalidParameter && f5.has(fault::kBadGain));
+  CHECK(sw.validate(&f5) == Status::kInvalidParameter && f5.has(fault::kBadGain));
   sw.gain_levels = 4;
   sw.dwell_s = 0.0;
   FaultWord f6;
-  CHECK(sw.validate(f6) == Status::kInvalidParameter && f6.has(fault::kBadThreshold));
+  CHECK(sw.validate(&f6) == Status::kInvalidParameter && f6.has(fault::kBadThreshold));
   sw.dwell_s = 0.02;
   CHECK(sw.validate() == Status::kOk);
 }

@@ -194,7 +194,7 @@ void check_against_hand_wired() {
   const auto params = momenta::default_params<Panda, S>();
   Pipe pipe;
   FaultWord setup;
-  CHECK(pipe.set_params(params, setup) == Status::kOk);
+  CHECK(pipe.set_params(params, &setup) == Status::kOk);
   CHECK_EQUAL(0u, setup.raw);
   using Ref = typename std::conditional<kBitForBit, HandWired<Panda, S, true>, HandWired<PandaSeparate, S, false>>::type;
   Ref ref;
@@ -278,7 +278,7 @@ template <class Robot>
 void check_default_rule(const std::vector<double>& urdf_effort) {
   const auto p = momenta::default_params<Robot, double>();
   FaultWord f;
-  CHECK(p.validate(f) == Status::kOk);
+  CHECK(p.validate(&f) == Status::kOk);
   CHECK_EQUAL(0u, f.raw);
   DOUBLES_EQUAL(1e-3, p.period_s, 0.0);
   DOUBLES_EQUAL(200.0, p.observer.gain_per_s, 0.0);
@@ -340,7 +340,7 @@ TEST(CollisionPipeline, BadParametersNameTheirStageAndBlockEveryStep) {
     c.spoil(p);
     Pipe pipe;
     FaultWord f;
-    CHECK_TEXT(pipe.set_params(p, f) == Status::kInvalidParameter, c.what);
+    CHECK_TEXT(pipe.set_params(p, &f) == Status::kInvalidParameter, c.what);
     CHECK_TEXT(f.has(c.bit), c.what);
     for (int k = 0; k < 3; ++k) {
       FaultWord fs;
@@ -351,7 +351,7 @@ TEST(CollisionPipeline, BadParametersNameTheirStageAndBlockEveryStep) {
     }
     // valid parameters again: works
     FaultWord ok;
-    CHECK_TEXT(pipe.set_params(momenta::default_params<Panda, double>(), ok) == Status::kOk, c.what);
+    CHECK_TEXT(pipe.set_params(momenta::default_params<Panda, double>(), &ok) == Status::kOk, c.what);
     Pipe::Output out;
     CHECK_TEXT(pipe.step(V::Zero(), V::Zero(), out, ok) == Status::kOk, c.what);
   }
@@ -361,9 +361,10 @@ TEST(CollisionPipeline, PeriodsBelowOneIsABadSampleTime) {
   using Pipe = CollisionPipeline<Panda, double>;
   Pipe pipe;
   FaultWord f;
-  CHECK(pipe.set_params(momenta::default_params<Panda, double>(), f) == Status::kOk);
+  CHECK(pipe.set_params(momenta::default_params<Panda, double>(), &f) == Status::kOk);
   Pipe::Output out;
-  CHECK(pipe.step(Pipe::Vector::Zero(), Pipe::Vector::Zero(), out, f, 0) == Status::kInvalidParameter);
+  // periods is step()'s dt argument: a bad one is bad input (faults.h table).
+  CHECK(pipe.step(Pipe::Vector::Zero(), Pipe::Vector::Zero(), out, f, 0) == Status::kInvalidInput);
   CHECK(f.has(fault::kBadSampleTime));
 }
 
@@ -372,7 +373,7 @@ TEST(CollisionPipeline, RejectedSamplesHoldEverythingAndTheNextOneReanchors) {
   using V = Pipe::Vector;
   Pipe pipe;
   FaultWord f;
-  CHECK(pipe.set_params(momenta::default_params<Panda, double>(), f) == Status::kOk);
+  CHECK(pipe.set_params(momenta::default_params<Panda, double>(), &f) == Status::kOk);
   const auto s = script();
   Pipe::Output out;
   for (int k = kContactFrom; k < kContactFrom + 60; ++k) pipe.step(s[static_cast<std::size_t>(k)].q, s[static_cast<std::size_t>(k)].tau, out, f);
@@ -405,7 +406,7 @@ TEST(CollisionPipeline, GivenVelocityRunsWithoutTheObserverAndChecksIt) {
   using V = Pipe::Vector;
   Pipe pipe;
   FaultWord f;
-  CHECK(pipe.set_params(momenta::default_params<Panda, double>(), f) == Status::kOk);
+  CHECK(pipe.set_params(momenta::default_params<Panda, double>(), &f) == Status::kOk);
   V qd = V::Constant(0.1);
   Pipe::Output out;
   CHECK(pipe.step_with_velocity(V::Zero(), qd, V::Zero(), out, f) == Status::kOk);
@@ -464,23 +465,23 @@ TEST(CollisionPipeline, RetuningRefusesBadValuesAndKeepsTheOldOnes) {
   using Pipe = CollisionPipeline<Panda, double>;
   Pipe pipe;
   FaultWord f;
-  CHECK(pipe.set_params(momenta::default_params<Panda, double>(), f) == Status::kOk);
+  CHECK(pipe.set_params(momenta::default_params<Panda, double>(), &f) == Status::kOk);
   auto rp = pipe.params().residual;
   rp.gain_per_s(0) = std::nan("");
   FaultWord fr;
-  CHECK(pipe.set_residual_params(rp, fr) == Status::kInvalidParameter);
+  CHECK(pipe.set_residual_params(rp, &fr) == Status::kInvalidParameter);
   CHECK(fr.has(fault::kBadGain));
   DOUBLES_EQUAL(25.0, pipe.params().residual.gain_per_s(0), 0.0);
   auto dp = pipe.params().detector;
   dp.hysteresis_ratio = 1.5;
   FaultWord fd;
-  CHECK(pipe.set_detector_params(dp, fd) == Status::kInvalidParameter);
+  CHECK(pipe.set_detector_params(dp, &fd) == Status::kInvalidParameter);
   CHECK(fd.has(fault::kBadThreshold));
   DOUBLES_EQUAL(0.8, pipe.params().detector.hysteresis_ratio, 0.0);
   auto ip = pipe.params().isolator;
   ip.significance_threshold(0) = -1.0;
   FaultWord fi;
-  CHECK(pipe.set_isolator_params(ip, fi) == Status::kInvalidParameter);
+  CHECK(pipe.set_isolator_params(ip, &fi) == Status::kInvalidParameter);
   CHECK(fi.has(fault::kBadThreshold));
 }
 
@@ -488,7 +489,7 @@ TEST(CollisionPipeline, StageHookSeesEveryStageInOrderOnEveryStep) {
   using Pipe = CollisionPipeline<Panda, double, Recorder>;
   Pipe pipe;
   FaultWord f;
-  CHECK(pipe.set_params(momenta::default_params<Panda, double>(), f) == Status::kOk);
+  CHECK(pipe.set_params(momenta::default_params<Panda, double>(), &f) == Status::kOk);
   const auto s = script();
   Pipe::Output out;
   for (int k = kGlitchAt - 2; k < kGlitchAt + 3; ++k) pipe.step(s[static_cast<std::size_t>(k)].q, s[static_cast<std::size_t>(k)].tau, out, f);

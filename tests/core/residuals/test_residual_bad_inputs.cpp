@@ -2,11 +2,11 @@
 // panda, in the middle of a contact so that the held output is not trivially zero:
 //   NaN/±Inf in any input           -> kInvalidInput,     fault::kNonFiniteInput
 //   a position glitch / real offset -> kInvalidInput,     fault::kPositionJump (offset: until reset())
-//   dt_s <= 0, NaN, Inf             -> kInvalidParameter, fault::kBadSampleTime
+//   dt_s <= 0, NaN, Inf             -> kInvalidInput,     fault::kBadSampleTime (a bad sample, faults.h)
 //   gain (or B) <= 0, NaN, Inf      -> kInvalidParameter, fault::kBadGain (validate() and update())
 //   jump limit <= 0, NaN            -> kInvalidParameter, fault::kBadThreshold
 //   |velocity| beyond max_velocity  -> kInvalidInput,     fault::kSensorRange
-//   finite inputs that overflow     -> kInvalidInput,     fault::kSensorRange
+//   finite inputs that overflow     -> kInvalidInput,     fault::kResultOverflow
 // Every time: the output is held bit for bit, and after the fault the residual re-anchors
 // without a kick (its deviation from an undisturbed run never grows beyond the deviation
 // the hold itself caused, and dies out).
@@ -263,7 +263,7 @@ void bad_sample_times_are_rejected() {
     const auto run = drive<Case, Robot>(inputs, [&](int k, In<Robot>&, typename Case::R&) {
       return k == kFaultAt ? bad_dt : kT;
     });
-    check_fault_and_recovery<Robot>(clean, run, kFaultAt, kFaultAt + 1, Status::kInvalidParameter,
+    check_fault_and_recovery<Robot>(clean, run, kFaultAt, kFaultAt + 1, Status::kInvalidInput,
                                     momenta::fault::kBadSampleTime);
   }
 }
@@ -343,7 +343,7 @@ void overflowing_results_are_rejected() {
   // report it.
   std::feclearexcept(FE_ALL_EXCEPT);
   check_fault_and_recovery<Robot>(clean, run, kFaultAt, kFaultAt + 1, Status::kInvalidInput,
-                                  momenta::fault::kSensorRange);
+                                  momenta::fault::kResultOverflow);
 }
 
 }  // namespace

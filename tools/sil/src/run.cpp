@@ -533,7 +533,7 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   pp.phase = MotionPhase::kCruising;
   Pipeline pipeline;
   FaultWord param_faults;
-  if (pipeline.set_params(pp, param_faults) != Status::kOk) {
+  if (pipeline.set_params(pp, &param_faults) != Status::kOk) {
     error = "detector: CollisionPipeline rejected the estimator/residual/detector parameters (fault word " +
             std::to_string(param_faults.raw) + ")";
     return false;

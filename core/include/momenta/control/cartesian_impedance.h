@@ -19,6 +19,7 @@
 
 #include <momenta/control/joint_controllers.h>
 #include <momenta/control/null_space.h>
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/scalar.h>
@@ -68,20 +69,14 @@ class CartesianImpedance {
         ok = ok && checks::all_finite(posture) && control_detail::all_non_negative_finite(null_stiffness) &&
              control_detail::all_non_negative_finite(null_damping);
       }
-      if (!ok && faults != nullptr) faults->set(fault::kBadGain);
-      return ok ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(ok ? 0u : fault::kBadGain, faults);
     }
   };
 
   CartesianImpedance() { set_params(Params{}); }
   explicit CartesianImpedance(const Params& params) { set_params(params); }
   Status set_params(const Params& params, FaultWord* faults = nullptr) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    param_bits_ = bits.raw;
-    if (faults != nullptr) faults->set(bits.raw);
-    return status;
+    return contract::store_params(params_, param_bits_, params, faults);
   }
   const Params& params() const { return params_; }
 
@@ -101,10 +96,7 @@ class CartesianImpedance {
   // task still holds; fault::kIllConditioned set).
   Status compute(const Vector& q, const Vector& qd, const Vector3& p_d, const Matrix3& R_d, const Vector6& v_d,
                  Vector& tau_Nm, FaultWord& faults) {
-    if (param_bits_ != 0u) {
-      faults.set(param_bits_);
-      return Status::kInvalidParameter;
-    }
+    if (contract::gate_params(param_bits_, faults) != Status::kOk) return Status::kInvalidParameter;
     bool finite = checks::all_finite(q) && checks::all_finite(qd) && checks::all_finite(p_d) && checks::all_finite(v_d);
     for (int c = 0; c < 3; ++c) finite = checks::all_finite(Vector3(R_d.col(c))) && finite;
     if (!finite) {

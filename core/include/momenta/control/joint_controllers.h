@@ -26,6 +26,7 @@
 // loop, not a fault.
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/reaction/elastic_gravity.h>
@@ -53,18 +54,9 @@ typename Robot::template Vector<S> model_torque_limit() {
   return limit;
 }
 
-template <class V>
-bool all_positive_finite(const V& v) {
-  bool ok = true;
-  for (int i = 0; i < static_cast<int>(V::RowsAtCompileTime); ++i) ok = checks::positive_finite(v(i)) && ok;
-  return ok;
-}
-template <class V>
-bool all_non_negative_finite(const V& v) {
-  bool ok = true;
-  for (int i = 0; i < static_cast<int>(V::RowsAtCompileTime); ++i) ok = checks::non_negative_finite(v(i)) && ok;
-  return ok;
-}
+// Shared with the rest of core/ (momenta/input_checks.h).
+using checks::all_non_negative_finite;
+using checks::all_positive_finite;
 
 // Clamps v into [−limit, limit] per entry; returns the mask of clamped entries.
 template <class V>
@@ -100,95 +92,88 @@ struct JointGains {
   Status validate(FaultWord* faults = nullptr) const {
     const bool ok = control_detail::all_positive_finite(kp) && control_detail::all_positive_finite(kd) &&
                     control_detail::all_positive_finite(torque_limit_Nm);
-    if (!ok && faults != nullptr) faults->set(fault::kBadGain);
-    return ok ? Status::kOk : Status::kInvalidParameter;
+    return contract::report(ok ? 0u : fault::kBadGain, faults);
   }
 };
 
-template <class Robot, class S = double>
-class JointPdGravity {
+namespace control_detail {
+
+// What the JointGains controllers share: their parameters with the fault bits of the
+// contract (faults.h, momenta/contract.h), and the mask of the joints the last command
+// clamped. The control laws are the derived classes' compute().
+template <class Robot, class S>
+class JointGainsController {
  public:
   using Vector = typename Robot::template Vector<S>;
   using Params = JointGains<Robot, S>;
 
-  JointPdGravity() { set_params(Params{}); }
-  explicit JointPdGravity(const Params& params) { set_params(params); }
+  JointGainsController() { set_params(Params{}); }
+  explicit JointGainsController(const Params& params) { set_params(params); }
   Status set_params(const Params& params, FaultWord* faults = nullptr) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    param_bits_ = bits.raw;
-    if (faults != nullptr) faults->set(bits.raw);
-    return status;
+    return contract::store_params(params_, param_bits_, params, faults);
   }
   const Params& params() const { return params_; }
-
-  // τ = K_P(q_d − q) + K_D(q̇_d − q̇) + g(q), clamped.
-  Status compute(const Vector& q, const Vector& qd, const Vector& q_d, const Vector& qd_d, Vector& tau_Nm,
-                 FaultWord& faults) {
-    if (param_bits_ != 0u) {
-      faults.set(param_bits_);
-      return Status::kInvalidParameter;
-    }
-    if (!(checks::all_finite(q) && checks::all_finite(qd) && checks::all_finite(q_d) && checks::all_finite(qd_d))) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
-    Vector g;
-    Robot::gravity_torque(q, g);
-    tau_Nm = params_.kp.cwiseProduct(q_d - q) + params_.kd.cwiseProduct(qd_d - qd) + g;
-    saturated_ = control_detail::clamp_symmetric(tau_Nm, params_.torque_limit_Nm);
-    return Status::kOk;
-  }
   std::uint32_t saturated_joints() const { return saturated_; }
 
- private:
+ protected:
+  // The command's tail: clamp to the torque limit, remember which joints were clamped.
+  void clamp(Vector& tau_Nm) { saturated_ = clamp_symmetric(tau_Nm, params_.torque_limit_Nm); }
+
   Params params_;
   std::uint32_t param_bits_ = 0;
   std::uint32_t saturated_ = 0;
 };
 
-template <class Robot, class S = double>
-class ComputedTorque {
- public:
-  using Vector = typename Robot::template Vector<S>;
-  using Params = JointGains<Robot, S>;  // kp [1/s²], kd [1/s]: ë + K_D ė + K_P e = 0
+}  // namespace control_detail
 
-  ComputedTorque() { set_params(Params{}); }
-  explicit ComputedTorque(const Params& params) { set_params(params); }
-  Status set_params(const Params& params, FaultWord* faults = nullptr) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    param_bits_ = bits.raw;
-    if (faults != nullptr) faults->set(bits.raw);
-    return status;
+template <class Robot, class S = double>
+class JointPdGravity : public control_detail::JointGainsController<Robot, S> {
+  using Base = control_detail::JointGainsController<Robot, S>;
+
+ public:
+  using typename Base::Params;
+  using typename Base::Vector;
+  using Base::Base;
+
+  // τ = K_P(q_d − q) + K_D(q̇_d − q̇) + g(q), clamped.
+  Status compute(const Vector& q, const Vector& qd, const Vector& q_d, const Vector& qd_d, Vector& tau_Nm,
+                 FaultWord& faults) {
+    const Status gate = contract::gate_params_finite(
+        this->param_bits_,
+        checks::all_finite(q) && checks::all_finite(qd) && checks::all_finite(q_d) && checks::all_finite(qd_d), faults);
+    if (gate != Status::kOk) return gate;
+    Vector g;
+    Robot::gravity_torque(q, g);
+    tau_Nm = this->params_.kp.cwiseProduct(q_d - q) + this->params_.kd.cwiseProduct(qd_d - qd) + g;
+    this->clamp(tau_Nm);
+    return Status::kOk;
   }
-  const Params& params() const { return params_; }
+};
+
+// Params: kp [1/s²], kd [1/s]: ë + K_D ė + K_P e = 0.
+template <class Robot, class S = double>
+class ComputedTorque : public control_detail::JointGainsController<Robot, S> {
+  using Base = control_detail::JointGainsController<Robot, S>;
+
+ public:
+  using typename Base::Params;
+  using typename Base::Vector;
+  using Base::Base;
 
   // τ = M(q)(q̈_d + K_D ė + K_P e) + c(q, q̇) + g(q) = RNEA(q, q̇, q̈_ref), clamped.
   Status compute(const Vector& q, const Vector& qd, const Vector& q_d, const Vector& qd_d, const Vector& qdd_d,
                  Vector& tau_Nm, FaultWord& faults) {
-    if (param_bits_ != 0u) {
-      faults.set(param_bits_);
-      return Status::kInvalidParameter;
-    }
-    if (!(checks::all_finite(q) && checks::all_finite(qd) && checks::all_finite(q_d) && checks::all_finite(qd_d) &&
-          checks::all_finite(qdd_d))) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
-    const Vector qdd_ref = qdd_d + params_.kd.cwiseProduct(qd_d - qd) + params_.kp.cwiseProduct(q_d - q);
+    const Status gate =
+        contract::gate_params_finite(this->param_bits_,
+                                     checks::all_finite(q) && checks::all_finite(qd) && checks::all_finite(q_d) &&
+                                         checks::all_finite(qd_d) && checks::all_finite(qdd_d),
+                                     faults);
+    if (gate != Status::kOk) return gate;
+    const Vector qdd_ref = qdd_d + this->params_.kd.cwiseProduct(qd_d - qd) + this->params_.kp.cwiseProduct(q_d - q);
     Robot::inverse_dynamics(q, qd, qdd_ref, tau_Nm);
-    saturated_ = control_detail::clamp_symmetric(tau_Nm, params_.torque_limit_Nm);
+    this->clamp(tau_Nm);
     return Status::kOk;
   }
-  std::uint32_t saturated_joints() const { return saturated_; }
-
- private:
-  Params params_;
-  std::uint32_t param_bits_ = 0;
-  std::uint32_t saturated_ = 0;
 };
 
 template <class Robot, class S = double>
@@ -198,26 +183,25 @@ class ElasticJointPd {
   struct Params {
     JointGains<Robot, S> gains;                                  // motor-side K_P, K_D, limit
     typename ElasticGravity<Robot, S>::Params elastic;          // joint stiffness K
+    // kOk, or kInvalidParameter with the bits of both parts (kBadGain, ...). The
+    // contraction condition of ElasticGravity is not needed here (θ_d is explicit), so only
+    // its stiffness must be valid.
+    Status validate(FaultWord* faults = nullptr) const {
+      FaultWord bits;
+      const Status gains_status = gains.validate(&bits);
+      const Status elastic_status = elastic.validate(&bits);
+      if (faults != nullptr) faults->set(bits.raw);
+      return gains_status != Status::kOk ? gains_status : elastic_status;
+    }
   };
 
   ElasticJointPd() { set_params(Params{}); }
   explicit ElasticJointPd(const Params& params) { set_params(params); }
-  // kOk, or the first failing status with the bits of both parts (kBadGain, ...). The
-  // contraction condition of ElasticGravity is not needed here (θ_d is explicit), so only
-  // its stiffness must be valid.
+  // Stores and validates (Params::validate); installs the stiffness in the gravity part
+  // (whose contraction status is not needed here, see Params::validate).
   Status set_params(const Params& params, FaultWord* faults = nullptr) {
-    params_ = params;
-    FaultWord bits;
-    Status status = params.gains.validate(&bits);
-    FaultWord elastic_bits;
-    const Status elastic_status = gravity_.set_params(params.elastic, &elastic_bits);
-    if (elastic_status == Status::kInvalidParameter) {
-      bits.set(elastic_bits.raw);
-      status = Status::kInvalidParameter;
-    }
-    param_bits_ = bits.raw;
-    if (faults != nullptr) faults->set(bits.raw);
-    return status;
+    gravity_.set_params(params.elastic);
+    return contract::store_params(params_, param_bits_, params, faults);
   }
   const Params& params() const { return params_; }
 
@@ -225,14 +209,9 @@ class ElasticJointPd {
   // position/velocity on the link side of the gear [rad, rad/s]. Clamped.
   Status compute(const Vector& theta, const Vector& theta_dot, const Vector& q_d, Vector& tau_motor_Nm,
                  FaultWord& faults) {
-    if (param_bits_ != 0u) {
-      faults.set(param_bits_);
-      return Status::kInvalidParameter;
-    }
-    if (!(checks::all_finite(theta) && checks::all_finite(theta_dot) && checks::all_finite(q_d))) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    const Status gate = contract::gate_params_finite(
+        param_bits_, checks::all_finite(theta) && checks::all_finite(theta_dot) && checks::all_finite(q_d), faults);
+    if (gate != Status::kOk) return gate;
     Vector theta_d = Vector::Zero();
     const Status status = gravity_.motor_reference(q_d, theta_d, faults);
     if (status != Status::kOk) return status;
@@ -279,20 +258,14 @@ class PositionReference {
     }
     Status validate(FaultWord* faults = nullptr) const {
       const bool ok = control_detail::all_positive_finite(max_velocity);
-      if (!ok && faults != nullptr) faults->set(fault::kBadGain);
-      return ok ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(ok ? 0u : fault::kBadGain, faults);
     }
   };
 
   PositionReference() { set_params(Params{}); }
   explicit PositionReference(const Params& params) { set_params(params); }
   Status set_params(const Params& params, FaultWord* faults = nullptr) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    param_bits_ = bits.raw;
-    if (faults != nullptr) faults->set(bits.raw);
-    return status;
+    return contract::store_params(params_, param_bits_, params, faults);
   }
   void reset() {
     started_ = false;
@@ -306,10 +279,8 @@ class PositionReference {
   // Hold a given position instead (e.g. the measured q at detection): q_ref moves to it
   // rate-limited. Non-finite: ignored (returns kInvalidInput + kNonFiniteInput).
   Status freeze_at(const Vector& q_hold, FaultWord& faults) {
-    if (!checks::all_finite(q_hold)) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    const Status gate = contract::gate_finite(checks::all_finite(q_hold), faults);
+    if (gate != Status::kOk) return gate;
     hold_ = q_hold;
     frozen_ = true;
     return Status::kOk;
@@ -318,18 +289,8 @@ class PositionReference {
   bool frozen() const { return frozen_; }
 
   Status compute(const Vector& q_d, S dt_s, Vector& q_ref, FaultWord& faults) {
-    if (param_bits_ != 0u) {
-      faults.set(param_bits_);
-      return Status::kInvalidParameter;
-    }
-    if (!checks::sample_time_ok(dt_s)) {
-      faults.set(fault::kBadSampleTime);
-      return Status::kInvalidInput;
-    }
-    if (!checks::all_finite(q_d)) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    const Status gate = contract::gate_params_time_finite(param_bits_, dt_s, checks::all_finite(q_d), faults);
+    if (gate != Status::kOk) return gate;
     if (!started_) {
       q_ref_ = q_d;
       hold_ = q_d;

@@ -70,6 +70,7 @@
 // float, momenta::Fixed). Same work every sample; no heap, no exceptions, no I/O.
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/fixed_point.h>
 #include <momenta/scalar.h>
@@ -153,8 +154,7 @@ class CollisionDetector {
       }
       ok = ok && scalar::isfinite(accelerating_qdd_norm) && S(0) <= accelerating_qdd_norm;
       ok = ok && static_cast<unsigned>(combination) <= static_cast<unsigned>(ResidualCombination::kBoth);
-      if (!ok && faults != nullptr) faults->set(fault::kBadThreshold);
-      return ok ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(ok ? 0u : fault::kBadThreshold, faults);
     }
 
    private:
@@ -192,11 +192,8 @@ class CollisionDetector {
 
   // Validates and stores (invalid ones too: then updates fail until valid ones are set),
   // precomputes the severity products; resets the decision state.
-  MOMENTA_CONFIGURATION Status set_params(const Params& params) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    params_faults_ = bits.raw;
+  MOMENTA_CONFIGURATION Status set_params(const Params& params, FaultWord* faults = nullptr) {
+    const Status status = contract::store_params(params_, params_faults_, params, faults);
     for (int phase = 0; phase < 2; ++phase) {
       const Thresholds& t = phase == 0 ? params.cruising : params.accelerating;
       // Severity edges · γ: only meaningful once validated; products of valid values cannot

@@ -41,6 +41,7 @@
 #pragma once
 
 #include <momenta/detection/contact_wrench.h>
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/model_types.h>
 #include <momenta/scalar.h>
@@ -179,11 +180,8 @@ class ContactPointEstimator {
   ContactPointEstimator() { set_params(Params{}); }
   explicit ContactPointEstimator(const Params& params) { set_params(params); }
 
-  Status set_params(const Params& params) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    params_faults_ = bits.raw;
+  Status set_params(const Params& params, FaultWord* faults = nullptr) {
+    const Status status = contract::store_params(params_, params_faults_, params, faults);
     wrench_.set_params(params.wrench);
     return status;
   }
@@ -191,10 +189,7 @@ class ContactPointEstimator {
   // r: momentum residual [Nm|N]; body: the isolated body (0..kDof-1); q [rad|m].
   Status estimate(const Vector& r, int body, const Vector& q, FaultWord& faults) {
     Result res = result_;
-    if (params_faults_ != 0u) {
-      faults.set(params_faults_);
-      return Status::kInvalidParameter;
-    }
+    if (contract::gate_params(params_faults_, faults) != Status::kOk) return Status::kInvalidParameter;
     const Status ws = wrench_.estimate(r, body, Vector3::Zero(), q, faults);
     if (ws == Status::kInvalidInput || ws == Status::kInvalidParameter) {
       result_.outcome = ContactPointOutcome::kInvalidInput;

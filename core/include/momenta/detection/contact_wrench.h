@@ -29,14 +29,14 @@
 // result still written (the caller decides). A contact on a body with fewer joints up to it
 // than unknowns (3 for kForce, 6 for kWrench) is always ill-conditioned (rank of J_K).
 //
-// Bad input: body out of range -> kInvalidInput + fault::kSensorRange (no index fault bit
-// exists); NaN/Inf in q, r or the point -> kInvalidInput + fault::kNonFiniteInput; params
-// invalid (floor or λ_max not finite or <= 0) -> kInvalidParameter + fault::kBadGain. The
-// result is held on all of these.
+// Bad input: body out of range -> kInvalidInput + fault::kBadIndex; NaN/Inf in q, r or the
+// point -> kInvalidInput + fault::kNonFiniteInput; params invalid (floor or λ_max not finite
+// or <= 0) -> kInvalidParameter + fault::kBadGain. The result is held on all of these.
 //
 // Cost: one point Jacobian, a 3x3 (6x6) product and Jacobi decomposition; no heap.
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/fixed_point.h>
 #include <momenta/identification/symmetric_eigen.h>
@@ -66,8 +66,7 @@ class ContactWrenchEstimator {
     Status validate(FaultWord* faults = nullptr) const {
       const bool ok = scalar::isfinite(singular_value_floor) && S(0) < singular_value_floor &&
                       scalar::isfinite(max_damping) && S(0) < max_damping;
-      if (!ok && faults != nullptr) faults->set(fault::kBadGain);
-      return ok ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(ok ? 0u : fault::kBadGain, faults);
     }
   };
 
@@ -84,11 +83,8 @@ class ContactWrenchEstimator {
   ContactWrenchEstimator() { set_params(Params{}); }
   explicit ContactWrenchEstimator(const Params& params) { set_params(params); }
 
-  Status set_params(const Params& params) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    params_faults_ = bits.raw;
+  Status set_params(const Params& params, FaultWord* faults = nullptr) {
+    const Status status = contract::store_params(params_, params_faults_, params, faults);
     return status;
   }
 
@@ -110,7 +106,7 @@ class ContactWrenchEstimator {
       if (status == Status::kOk) status = Status::kInvalidInput;
     }
     if (body < 0 || body >= kDof) {
-      faults.set(fault::kSensorRange);
+      faults.set(fault::kBadIndex);
       if (status == Status::kOk) status = Status::kInvalidInput;
     }
     if (status != Status::kOk) return status;

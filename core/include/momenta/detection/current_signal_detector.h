@@ -35,7 +35,7 @@
 //
 // Failures (outputs held; fault bits only ever set in the caller's FaultWord):
 //   parameters invalid          kInvalidParameter; kBadGain (cutoffs) / kBadThreshold
-//   dt_s <= 0 or not finite     kInvalidParameter; kBadSampleTime
+//   dt_s <= 0 or not finite     kInvalidInput;     kBadSampleTime
 //   NaN/Inf in any input        kInvalidInput;     kNonFiniteInput
 //   |i_m,i| > max_current_A,i   kInvalidInput;     kSensorRange
 // The first accepted update after construction/reset() anchors both filters at d (no kick).
@@ -46,6 +46,7 @@
 #include <momenta/fixed_point.h>  // first: Fixed's scalar:: overloads bind here
 
 #include <momenta/estimation/input_checks.h>
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/scalar.h>
 
@@ -72,7 +73,7 @@ class CurrentSignalDetector {
     Vector max_current_A = Vector::Zero();           // sensor range, > 0
     S collision_hold_s = scalar::from_double<S>(0.2);  // quiet time that ends a collision, >= 0
 
-    Status validate(FaultWord& faults) const {
+    Status validate(FaultWord* faults = nullptr) const {
       std::uint32_t bits = 0u;
       if (!positive(high_pass_cutoff_rad_s) || !positive(low_pass_cutoff_rad_s)) bits |= fault::kBadGain;
       if (!positive(collision_base_A) || !positive(contact_base_A) || !positive(max_current_A) ||
@@ -81,8 +82,7 @@ class CurrentSignalDetector {
           !(scalar::isfinite(collision_hold_s) && !(collision_hold_s < S(0)))) {
         bits |= fault::kBadThreshold;
       }
-      faults.set(bits);
-      return bits == 0u ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(bits, faults);
     }
 
    private:
@@ -102,11 +102,8 @@ class CurrentSignalDetector {
 
   CurrentSignalDetector() { set_params(Params{}); }
   explicit CurrentSignalDetector(const Params& p) { set_params(p); }
-  Status set_params(const Params& p) {
-    params_ = p;
-    FaultWord bits;
-    const Status st = p.validate(bits);
-    params_faults_ = bits.raw;
+  Status set_params(const Params& p, FaultWord* faults = nullptr) {
+    const Status st = contract::store_params(params_, params_faults_, p, faults);
     anchored_ = false;
     return st;
   }
@@ -125,18 +122,10 @@ class CurrentSignalDetector {
   Status update(const Vector& i_A, const Vector& i_nominal_A, const Vector& qd_d, const Vector& qdd_d,
                 S dt_s, FaultWord& faults) {
     using estimation::detail::all_finite;
-    if (params_faults_ != 0u) {
-      faults.set(params_faults_);
-      return Status::kInvalidParameter;
-    }
-    if (!estimation::detail::sample_time_ok(dt_s)) {
-      faults.set(fault::kBadSampleTime);
-      return Status::kInvalidParameter;
-    }
-    if (!all_finite(i_A) || !all_finite(i_nominal_A) || !all_finite(qd_d) || !all_finite(qdd_d)) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    const Status gate = contract::gate_params_time_finite(
+        params_faults_, dt_s, all_finite(i_A) && all_finite(i_nominal_A) && all_finite(qd_d) && all_finite(qdd_d),
+        faults);
+    if (gate != Status::kOk) return gate;
     bool outside = false;
     for (int i = 0; i < Robot::kDof; ++i) outside = params_.max_current_A(i) < scalar::abs(i_A(i)) || outside;
     if (outside) {

@@ -27,7 +27,7 @@
 // for the residuals and the velocity observer. Thresholds are per joint, > 0.
 // Failures (outputs held, fault bits only ever set in the caller's FaultWord):
 //   parameters invalid              kInvalidParameter; kBadThreshold / kBadGain
-//   dt_s <= 0 or not finite         kInvalidParameter; kBadSampleTime
+//   dt_s <= 0 or not finite         kInvalidInput;     kBadSampleTime
 //   NaN/Inf in any input            kInvalidInput;     kNonFiniteInput
 //   |q_k - q_{k-1}| > max_joint_speed * dt   kInvalidInput; kPositionJump
 // The first accepted update after construction/reset() anchors the memory (differences,
@@ -40,22 +40,13 @@
 
 #include <momenta/estimation/drive_friction.h>
 #include <momenta/estimation/input_checks.h>
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/scalar.h>
 
 namespace momenta {
 
 namespace baseline_detail {
-
-template <class V>
-bool all_positive_finite(const V& v) {
-  bool ok = true;
-  for (int i = 0; i < static_cast<int>(V::RowsAtCompileTime); ++i) {
-    ok = scalar::isfinite(v(i)) && ok;
-    ok = ok && typename V::Scalar(0) < v(i);
-  }
-  return ok;
-}
 
 template <class Robot, class S>
 void friction_torque(FrictionCompensation mode, const typename Robot::template Vector<S>& qd,
@@ -78,20 +69,15 @@ class TorqueVariationDetector {
 
   struct Params {
     Vector threshold = Vector::Zero();  // eps_i per sample [Nm or A], > 0
-    Status validate(FaultWord& faults) const {
-      if (baseline_detail::all_positive_finite(threshold)) return Status::kOk;
-      faults.set(fault::kBadThreshold);
-      return Status::kInvalidParameter;
+    Status validate(FaultWord* faults = nullptr) const {
+      return contract::report(checks::all_positive_finite(threshold) ? 0u : fault::kBadThreshold, faults);
     }
   };
 
   TorqueVariationDetector() { set_params(Params{}); }
   explicit TorqueVariationDetector(const Params& p) { set_params(p); }
-  Status set_params(const Params& p) {
-    params_ = p;
-    FaultWord bits;
-    const Status st = p.validate(bits);
-    params_faults_ = bits.raw;
+  Status set_params(const Params& p, FaultWord* faults = nullptr) {
+    const Status st = contract::store_params(params_, params_faults_, p, faults);
     return st;
   }
   void reset() {
@@ -101,14 +87,8 @@ class TorqueVariationDetector {
   }
 
   Status update(const Vector& tau, FaultWord& faults) {
-    if (params_faults_ != 0u) {
-      faults.set(params_faults_);
-      return Status::kInvalidParameter;
-    }
-    if (!estimation::detail::all_finite(tau)) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    const Status gate = contract::gate_params_finite(params_faults_, estimation::detail::all_finite(tau), faults);
+    if (gate != Status::kOk) return gate;
     variation_ = anchored_ ? Vector(tau - tau_prev_) : Vector(Vector::Zero());
     mask_ = estimation::detail::exceed_mask(variation_, params_.threshold);
     tau_prev_ = tau;
@@ -139,39 +119,30 @@ class NominalTorqueDetector {
   struct Params {
     Vector threshold_Nm = Vector::Zero();  // > 0
     FrictionCompensation friction = FrictionCompensation::kNone;
-    Status validate(FaultWord& faults) const {
+    Status validate(FaultWord* faults = nullptr) const {
       std::uint32_t bits = 0u;
-      if (!baseline_detail::all_positive_finite(threshold_Nm)) bits |= fault::kBadThreshold;
+      if (!checks::all_positive_finite(threshold_Nm)) bits |= fault::kBadThreshold;
       if (friction == FrictionCompensation::kDriveModel &&
           !estimation::DriveFriction<Robot, S>::kParametersValid) {
         bits |= fault::kBadGain;
       }
-      faults.set(bits);
-      return bits == 0u ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(bits, faults);
     }
   };
 
   NominalTorqueDetector() { set_params(Params{}); }
   explicit NominalTorqueDetector(const Params& p) { set_params(p); }
-  Status set_params(const Params& p) {
-    params_ = p;
-    FaultWord bits;
-    const Status st = p.validate(bits);
-    params_faults_ = bits.raw;
+  Status set_params(const Params& p, FaultWord* faults = nullptr) {
+    const Status st = contract::store_params(params_, params_faults_, p, faults);
     return st;
   }
 
   Status update(const Vector& tau_Nm, const Vector& q_d, const Vector& qd_d, const Vector& qdd_d,
                 FaultWord& faults) {
     using estimation::detail::all_finite;
-    if (params_faults_ != 0u) {
-      faults.set(params_faults_);
-      return Status::kInvalidParameter;
-    }
-    if (!all_finite(tau_Nm) || !all_finite(q_d) || !all_finite(qd_d) || !all_finite(qdd_d)) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    const Status gate = contract::gate_params_finite(
+        params_faults_, all_finite(tau_Nm) && all_finite(q_d) && all_finite(qd_d) && all_finite(qdd_d), faults);
+    if (gate != Status::kOk) return gate;
     Vector tau_F;
     baseline_detail::friction_torque<Robot, S>(params_.friction, qd_d, tau_F);
     Robot::inverse_dynamics(q_d, qd_d, qdd_d, tau_d_);
@@ -212,9 +183,9 @@ class ModelTorqueDetector {
     S cutoff_rad_s = S(50);                // w_c, > 0 when low_pass
     S max_joint_speed_rad_s = S(20);       // jump check on q, > 0
     FrictionCompensation friction = FrictionCompensation::kNone;
-    Status validate(FaultWord& faults) const {
+    Status validate(FaultWord* faults = nullptr) const {
       std::uint32_t bits = 0u;
-      if (!baseline_detail::all_positive_finite(threshold_Nm)) bits |= fault::kBadThreshold;
+      if (!checks::all_positive_finite(threshold_Nm)) bits |= fault::kBadThreshold;
       if (!(scalar::isfinite(max_joint_speed_rad_s) && S(0) < max_joint_speed_rad_s)) {
         bits |= fault::kBadThreshold;
       }
@@ -223,18 +194,14 @@ class ModelTorqueDetector {
           !estimation::DriveFriction<Robot, S>::kParametersValid) {
         bits |= fault::kBadGain;
       }
-      faults.set(bits);
-      return bits == 0u ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(bits, faults);
     }
   };
 
   ModelTorqueDetector() { set_params(Params{}); }
   explicit ModelTorqueDetector(const Params& p) { set_params(p); }
-  Status set_params(const Params& p) {
-    params_ = p;
-    FaultWord bits;
-    const Status st = p.validate(bits);
-    params_faults_ = bits.raw;
+  Status set_params(const Params& p, FaultWord* faults = nullptr) {
+    const Status st = contract::store_params(params_, params_faults_, p, faults);
     anchored_ = false;
     return st;
   }
@@ -248,18 +215,9 @@ class ModelTorqueDetector {
   // q, qd: measured position and a velocity estimate at t_k; tau: held over the interval.
   Status update(const Vector& q, const Vector& qd, const Vector& tau_Nm, S dt_s, FaultWord& faults) {
     using estimation::detail::all_finite;
-    if (params_faults_ != 0u) {
-      faults.set(params_faults_);
-      return Status::kInvalidParameter;
-    }
-    if (!estimation::detail::sample_time_ok(dt_s)) {
-      faults.set(fault::kBadSampleTime);
-      return Status::kInvalidParameter;
-    }
-    if (!all_finite(q) || !all_finite(qd) || !all_finite(tau_Nm)) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    const Status gate = contract::gate_params_time_finite(
+        params_faults_, dt_s, all_finite(q) && all_finite(qd) && all_finite(tau_Nm), faults);
+    if (gate != Status::kOk) return gate;
     if (anchored_ && estimation::detail::position_jump(q, q_prev_, params_.max_joint_speed_rad_s * dt_s)) {
       faults.set(fault::kPositionJump);
       return Status::kInvalidInput;
@@ -314,10 +272,10 @@ class ParallelSimulationDetector {
     S resync_period_s = S(0);                          // >= 0; 0 = never
     S max_joint_speed_rad_s = S(20);
     FrictionCompensation friction = FrictionCompensation::kNone;
-    Status validate(FaultWord& faults) const {
+    Status validate(FaultWord* faults = nullptr) const {
       std::uint32_t bits = 0u;
-      if (!baseline_detail::all_positive_finite(velocity_threshold_rad_s) ||
-          !baseline_detail::all_positive_finite(position_threshold_rad)) {
+      if (!checks::all_positive_finite(velocity_threshold_rad_s) ||
+          !checks::all_positive_finite(position_threshold_rad)) {
         bits |= fault::kBadThreshold;
       }
       if (!(scalar::isfinite(resync_period_s) && !(resync_period_s < S(0)))) bits |= fault::kBadThreshold;
@@ -328,18 +286,14 @@ class ParallelSimulationDetector {
           !estimation::DriveFriction<Robot, S>::kParametersValid) {
         bits |= fault::kBadGain;
       }
-      faults.set(bits);
-      return bits == 0u ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(bits, faults);
     }
   };
 
   ParallelSimulationDetector() { set_params(Params{}); }
   explicit ParallelSimulationDetector(const Params& p) { set_params(p); }
-  Status set_params(const Params& p) {
-    params_ = p;
-    FaultWord bits;
-    const Status st = p.validate(bits);
-    params_faults_ = bits.raw;
+  Status set_params(const Params& p, FaultWord* faults = nullptr) {
+    const Status st = contract::store_params(params_, params_faults_, p, faults);
     anchored_ = false;
     return st;
   }
@@ -352,18 +306,9 @@ class ParallelSimulationDetector {
 
   Status update(const Vector& q, const Vector& qd, const Vector& tau_Nm, S dt_s, FaultWord& faults) {
     using estimation::detail::all_finite;
-    if (params_faults_ != 0u) {
-      faults.set(params_faults_);
-      return Status::kInvalidParameter;
-    }
-    if (!estimation::detail::sample_time_ok(dt_s)) {
-      faults.set(fault::kBadSampleTime);
-      return Status::kInvalidParameter;
-    }
-    if (!all_finite(q) || !all_finite(qd) || !all_finite(tau_Nm)) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    const Status gate = contract::gate_params_time_finite(
+        params_faults_, dt_s, all_finite(q) && all_finite(qd) && all_finite(tau_Nm), faults);
+    if (gate != Status::kOk) return gate;
     if (anchored_ && estimation::detail::position_jump(q, q_prev_, params_.max_joint_speed_rad_s * dt_s)) {
       faults.set(fault::kPositionJump);
       return Status::kInvalidInput;

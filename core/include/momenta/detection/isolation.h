@@ -19,6 +19,7 @@
 // NaN/Inf in r -> kInvalidInput + fault::kNonFiniteInput; on both the last result is held.
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/fixed_point.h>
 #include <momenta/scalar.h>
@@ -51,19 +52,15 @@ class CollisionIsolator {
       for (int j = 0; j < kDof; ++j) {
         ok = ok && scalar::isfinite(significance_threshold(j)) && S(0) < significance_threshold(j);
       }
-      if (!ok && faults != nullptr) faults->set(fault::kBadThreshold);
-      return ok ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(ok ? 0u : fault::kBadThreshold, faults);
     }
   };
 
   MOMENTA_CONFIGURATION CollisionIsolator() { set_params(Params{}); }
   MOMENTA_CONFIGURATION explicit CollisionIsolator(const Params& params) { set_params(params); }
 
-  MOMENTA_CONFIGURATION Status set_params(const Params& params) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    params_faults_ = bits.raw;
+  MOMENTA_CONFIGURATION Status set_params(const Params& params, FaultWord* faults = nullptr) {
+    const Status status = contract::store_params(params_, params_faults_, params, faults);
     return status;
   }
 

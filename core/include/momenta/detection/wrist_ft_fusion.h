@@ -33,7 +33,7 @@
 // Per cycle: update(q, F_m, dt) (then feed known_external_torque() to the residual), then
 // classify(residual). Failures (outputs held; bits only ever set in the caller's word):
 //   parameters invalid             kInvalidParameter; kBadThreshold / kBadGain
-//   dt_s <= 0 or not finite        kInvalidParameter; kBadSampleTime
+//   dt_s <= 0 or not finite        kInvalidInput;     kBadSampleTime
 //   NaN/Inf in q, F_m or residual  kInvalidInput;     kNonFiniteInput
 //   |f_m| or |m_m| beyond the sensor range  kInvalidInput; kSensorRange
 //   classify() before an accepted update()  kNotInitialised; kNotInitialised
@@ -44,6 +44,7 @@
 #include <momenta/fixed_point.h>  // first: Fixed's scalar:: overloads bind here
 
 #include <momenta/estimation/input_checks.h>
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/scalar.h>
 
@@ -75,7 +76,7 @@ class WristFtFusion {
     S max_moment_Nm = S(0);                         // sensor range, > moment_threshold
     Vector residual_gain_per_s = Vector::Zero();    // K_I of the residual (kUncompensated), > 0
 
-    Status validate(FaultWord& faults) const {
+    Status validate(FaultWord* faults = nullptr) const {
       std::uint32_t bits = 0u;
       bool thresholds_ok = true;
       for (int i = 0; i < Robot::kDof; ++i) {
@@ -92,8 +93,7 @@ class WristFtFusion {
         }
         if (!gains_ok) bits |= fault::kBadGain;
       }
-      faults.set(bits);
-      return bits == 0u ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(bits, faults);
     }
 
    private:
@@ -104,11 +104,8 @@ class WristFtFusion {
 
   WristFtFusion() { set_params(Params{}); }
   explicit WristFtFusion(const Params& p) { set_params(p); }
-  Status set_params(const Params& p) {
-    params_ = p;
-    FaultWord bits;
-    const Status st = p.validate(bits);
-    params_faults_ = bits.raw;
+  Status set_params(const Params& p, FaultWord* faults = nullptr) {
+    const Status st = contract::store_params(params_, params_faults_, p, faults);
     return st;
   }
   void reset() {
@@ -124,18 +121,9 @@ class WristFtFusion {
   // tau_EE = J_EE^T(q) F_m (and its residual-matched filtered copy).
   Status update(const Vector& q, const Wrench& wrench_m, S dt_s, FaultWord& faults) {
     using estimation::detail::all_finite;
-    if (params_faults_ != 0u) {
-      faults.set(params_faults_);
-      return Status::kInvalidParameter;
-    }
-    if (!estimation::detail::sample_time_ok(dt_s)) {
-      faults.set(fault::kBadSampleTime);
-      return Status::kInvalidParameter;
-    }
-    if (!all_finite(q) || !all_finite(wrench_m)) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    const Status gate =
+        contract::gate_params_time_finite(params_faults_, dt_s, all_finite(q) && all_finite(wrench_m), faults);
+    if (gate != Status::kOk) return gate;
     const S f_sq = wrench_m.template head<3>().squaredNorm();
     const S m_sq = wrench_m.template tail<3>().squaredNorm();
     if (params_.max_force_N * params_.max_force_N < f_sq ||
@@ -174,18 +162,13 @@ class WristFtFusion {
 
   // residual: the compensated residual (kCompensated) or an ordinary one (kUncompensated).
   Status classify(const Vector& residual_Nm, FaultWord& faults) {
-    if (params_faults_ != 0u) {
-      faults.set(params_faults_);
-      return Status::kInvalidParameter;
-    }
+    if (contract::gate_params(params_faults_, faults) != Status::kOk) return Status::kInvalidParameter;
     if (!anchored_) {
       faults.set(fault::kNotInitialised);
       return Status::kNotInitialised;
     }
-    if (!estimation::detail::all_finite(residual_Nm)) {
-      faults.set(fault::kNonFiniteInput);
+    if (contract::gate_finite(estimation::detail::all_finite(residual_Nm), faults) != Status::kOk)
       return Status::kInvalidInput;
-    }
     residual_link_ = residual_Nm - tau_ee_filtered_;  // filtered part is zero when compensated
     mask_ = estimation::detail::exceed_mask(residual_link_, params_.residual_threshold_Nm);
     const bool elsewhere = mask_ != 0u;

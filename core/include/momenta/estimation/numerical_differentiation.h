@@ -16,7 +16,7 @@
 // Timing and failures as ReducedOrderVelocityObserver (outputs held):
 //   parameters invalid (set_params)     kInvalidParameter; kBadGain / kBadThreshold
 //   update before reset()               kNotInitialised;   kNotInitialised
-//   dt_s <= 0 or not finite             kInvalidParameter; kBadSampleTime
+//   dt_s <= 0 or not finite             kInvalidInput;     kBadSampleTime
 //   NaN/Inf in q                        kInvalidInput;     kNonFiniteInput
 //   |q_k - q_{k-1}| > max_joint_speed*h kInvalidInput;     kPositionJump
 //   (a rejected sample's dt is carried over; a gap > max_gap_s needs reset():
@@ -28,7 +28,9 @@
 
 #include <momenta/fixed_point.h>  // first: Fixed's scalar:: overloads bind here
 
+#include <momenta/estimation/estimator_gate.h>
 #include <momenta/estimation/input_checks.h>
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/scalar.h>
 
@@ -48,19 +50,14 @@ class NumericalDifferentiation {
     S max_gap_s = scalar::from_double<S>(0.1);
 
     // kOk, or kInvalidParameter with kBadGain (cutoff) / kBadThreshold (limits).
-    Status validate(FaultWord& faults) const {
+    Status validate(FaultWord* faults = nullptr) const {
       std::uint32_t bits = 0u;
       if (low_pass && !estimation::detail::positive_finite(cutoff_rad_s)) bits |= fault::kBadGain;
       if (!estimation::detail::positive_finite(max_joint_speed_rad_s) ||
           !estimation::detail::positive_finite(max_gap_s)) {
         bits |= fault::kBadThreshold;
       }
-      faults.set(bits);
-      return bits == 0u ? Status::kOk : Status::kInvalidParameter;
-    }
-    Status validate() const {
-      FaultWord ignored;
-      return validate(ignored);
+      return contract::report(bits, faults);
     }
   };
 
@@ -69,28 +66,18 @@ class NumericalDifferentiation {
 
   // Validates and stores the parameters (invalid ones: every update fails with
   // kInvalidParameter and their bits). A valid change needs a reset() before the next update.
-  Status set_params(const Params& params) {
+  Status set_params(const Params& params, FaultWord* faults = nullptr) {
     initialised_ = false;
-    FaultWord bits;
-    const Status st = params.validate(bits);
-    params_faults_ = bits.raw;
-    params_ = params;
-    if (st != Status::kOk) return st;
-    return Status::kOk;
+    return contract::store_params(params_, params_faults_, params, faults);
   }
   const Params& params() const { return params_; }
 
   // Starts at encoder reading q0 with velocity qd0. Fails (nothing changed) with
   // kInvalidParameter (+ the parameters' bits) or kInvalidInput + kNonFiniteInput.
   Status reset(const Vector& q0_rad, const Vector& qd0_rad_s, FaultWord& faults) {
-    if (params_faults_ != 0u) {
-      faults.set(params_faults_);
-      return Status::kInvalidParameter;
-    }
-    if (!estimation::detail::all_finite(q0_rad) || !estimation::detail::all_finite(qd0_rad_s)) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    const Status gate = contract::gate_params_finite(
+        params_faults_, estimation::detail::all_finite(q0_rad) && estimation::detail::all_finite(qd0_rad_s), faults);
+    if (gate != Status::kOk) return gate;
     q_prev_ = q0_rad;
     qd_ = qd0_rad_s;
     difference_ = qd0_rad_s;
@@ -101,34 +88,11 @@ class NumericalDifferentiation {
 
   // One sample; fault bits are only ever set in `faults`.
   Status update(const Vector& q_rad, S dt_s, FaultWord& faults) {
-    if (params_faults_ != 0u) {
-      faults.set(params_faults_);
-      return Status::kInvalidParameter;
-    }
-    if (!initialised_) {
-      faults.set(fault::kNotInitialised);
-      return Status::kNotInitialised;
-    }
-    if (!estimation::detail::sample_time_ok(dt_s)) {
-      faults.set(fault::kBadSampleTime);
-      return Status::kInvalidParameter;
-    }
-    const S h = pending_s_ + dt_s;
-    if (params_.max_gap_s < h) {
-      initialised_ = false;
-      faults.set(fault::kNotInitialised);
-      return Status::kNotInitialised;
-    }
-    if (!estimation::detail::all_finite(q_rad)) {
-      faults.set(fault::kNonFiniteInput);
-      pending_s_ = h;
-      return Status::kInvalidInput;
-    }
-    if (estimation::detail::position_jump(q_rad, q_prev_, params_.max_joint_speed_rad_s * h)) {
-      faults.set(fault::kPositionJump);
-      pending_s_ = h;
-      return Status::kInvalidInput;
-    }
+    S h = S(0);
+    const Status gate = estimation::detail::estimator_gate(
+        params_faults_, initialised_, pending_s_, params_.max_gap_s, params_.max_joint_speed_rad_s, dt_s,
+        estimation::detail::all_finite(q_rad), q_rad, q_prev_, h, faults);
+    if (gate != Status::kOk) return gate;
     const S one = scalar::from_double<S>(1.0);
     const S beta = params_.low_pass ? scalar::exp(-(params_.cutoff_rad_s * h)) : S(0);
     const S inv_h = one / h;

@@ -63,7 +63,7 @@
 // Failures (status; fault bit; what happens) — outputs are held in every case:
 //   parameters invalid (set_params)        kInvalidParameter; kBadGain / kBadThreshold
 //   update before reset()                  kNotInitialised;  kNotInitialised
-//   dt_s <= 0 or not finite                kInvalidParameter; kBadSampleTime
+//   dt_s <= 0 or not finite                kInvalidInput;    kBadSampleTime
 //   NaN/Inf in q or tau                    kInvalidInput;    kNonFiniteInput
 //   |q_k - q_{k-1}| > max_joint_speed * h  kInvalidInput;    kPositionJump
 //   (a rejected sample's dt is carried over so the next good sample spans the gap; a gap
@@ -81,7 +81,9 @@
 #include <momenta/fixed_point.h>
 
 #include <momenta/estimation/drive_friction.h>
+#include <momenta/estimation/estimator_gate.h>
 #include <momenta/estimation/input_checks.h>
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/scalar.h>
 
@@ -117,7 +119,7 @@ class ReducedOrderVelocityObserver {
 
     // kOk, or kInvalidParameter with kBadGain (gains, ratio, levels, friction data) and/or
     // kBadThreshold (speeds, windows, thresholds) set in `faults`.
-    MOMENTA_CONFIGURATION Status validate(FaultWord& faults) const {
+    MOMENTA_CONFIGURATION Status validate(FaultWord* faults = nullptr) const {
       using estimation::detail::non_negative_finite;
       using estimation::detail::positive_finite;
       std::uint32_t bits = 0u;
@@ -140,12 +142,7 @@ class ReducedOrderVelocityObserver {
       if (friction == FrictionCompensation::kDriveModel && !estimation::DriveFriction<Robot, S>::kParametersValid) {
         bits |= fault::kBadGain;
       }
-      faults.set(bits);
-      return bits == 0u ? Status::kOk : Status::kInvalidParameter;
-    }
-    Status validate() const {
-      FaultWord ignored;
-      return validate(ignored);
+      return contract::report(bits, faults);
     }
 
    private:
@@ -163,12 +160,9 @@ class ReducedOrderVelocityObserver {
   // Validates and stores the parameters. Invalid ones make every update fail with
   // kInvalidParameter and their fault bits until valid ones are set. A valid change
   // needs a reset() before the next update (kNotInitialised until then).
-  MOMENTA_CONFIGURATION Status set_params(const Params& params) {
+  MOMENTA_CONFIGURATION Status set_params(const Params& params, FaultWord* faults = nullptr) {
     initialised_ = false;
-    FaultWord bits;
-    const Status st = params.validate(bits);
-    params_faults_ = bits.raw;
-    params_ = params;
+    const Status st = contract::store_params(params_, params_faults_, params, faults);
     if (st != Status::kOk) return st;
     levels_ = params.gain_mode == ObserverGainMode::kSwitching ? params.gain_levels : 1;
     S k = params.gain_per_s;
@@ -201,14 +195,9 @@ class ReducedOrderVelocityObserver {
   // robot is known to be at rest), at the lowest gain. Fails (nothing changed) with
   // kInvalidParameter (+ the parameters' bits) or kInvalidInput + kNonFiniteInput.
   Status reset(const Vector& q0_rad, const Vector& qd0_rad_s, FaultWord& faults) {
-    if (params_faults_ != 0u) {
-      faults.set(params_faults_);
-      return Status::kInvalidParameter;
-    }
-    if (!estimation::detail::all_finite(q0_rad) || !estimation::detail::all_finite(qd0_rad_s)) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    const Status gate = contract::gate_params_finite(
+        params_faults_, estimation::detail::all_finite(q0_rad) && estimation::detail::all_finite(qd0_rad_s), faults);
+    if (gate != Status::kOk) return gate;
     q_prev_ = q0_rad;
     qd_hat_ = qd0_rad_s;
     pending_s_ = S(0);
@@ -246,34 +235,11 @@ class ReducedOrderVelocityObserver {
   Status update_impl(const Vector& q_rad, const Vector& tau_Nm, S dt_s, FaultWord& faults,
                      const typename Robot::template CycleTerms<S>* terms) {
     using estimation::detail::all_finite;
-    if (params_faults_ != 0u) {
-      faults.set(params_faults_);
-      return Status::kInvalidParameter;
-    }
-    if (!initialised_) {
-      faults.set(fault::kNotInitialised);
-      return Status::kNotInitialised;
-    }
-    if (!estimation::detail::sample_time_ok(dt_s)) {
-      faults.set(fault::kBadSampleTime);
-      return Status::kInvalidParameter;
-    }
-    const S h = pending_s_ + dt_s;
-    if (params_.max_gap_s < h) {
-      initialised_ = false;
-      faults.set(fault::kNotInitialised);
-      return Status::kNotInitialised;
-    }
-    if (!all_finite(q_rad) || !all_finite(tau_Nm)) {
-      faults.set(fault::kNonFiniteInput);
-      pending_s_ = h;
-      return Status::kInvalidInput;
-    }
-    if (estimation::detail::position_jump(q_rad, q_prev_, params_.max_joint_speed_rad_s * h)) {
-      faults.set(fault::kPositionJump);
-      pending_s_ = h;
-      return Status::kInvalidInput;
-    }
+    S h = S(0);
+    const Status gate = estimation::detail::estimator_gate(
+        params_faults_, initialised_, pending_s_, params_.max_gap_s, params_.max_joint_speed_rad_s, dt_s,
+        all_finite(q_rad) && all_finite(tau_Nm), q_rad, q_prev_, h, faults);
+    if (gate != Status::kOk) return gate;
 
     // a_{k-1} = M^-1(q_{k-1}) (tau - S(q_{k-1}, v) v - g(q_{k-1}) - f(v))
     Vector tau_rigid = tau_Nm;

@@ -28,6 +28,7 @@
 // Fixed capacity (kMaxSegments per joint), no heap; overflow is counted, never written.
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/scalar.h>
@@ -57,21 +58,23 @@ class CurrentSignRetrieval {
   struct Params {
     Vector zero_level_Nm = Vector::Zero();   // ε_off,j > 0: |τ_m,j| below it closes a segment
     Vector start_level_Nm = Vector::Zero();  // ε_on,j >= ε_off,j: |τ_m,j| at or above it opens one
+    // kOk, or kInvalidParameter + kBadThreshold.
+    Status validate(FaultWord* faults = nullptr) const {
+      bool ok = true;
+      for (int j = 0; j < kDof; ++j)
+        ok = checks::positive_finite(zero_level_Nm(j)) && scalar::isfinite(start_level_Nm(j)) &&
+             !(start_level_Nm(j) < zero_level_Nm(j)) && ok;
+      return contract::report(ok ? 0u : fault::kBadThreshold, faults);
+    }
   };
 
   CurrentSignRetrieval() { set_params(Params{}); }
   explicit CurrentSignRetrieval(const Params& p) { set_params(p); }
 
   Status set_params(const Params& p, FaultWord* faults = nullptr) {
-    params_ = p;
-    bool ok = true;
-    for (int j = 0; j < kDof; ++j)
-      ok = checks::positive_finite(p.zero_level_Nm(j)) && scalar::isfinite(p.start_level_Nm(j)) &&
-           !(p.start_level_Nm(j) < p.zero_level_Nm(j)) && ok;
-    valid_ = ok;
-    if (!ok && faults != nullptr) faults->set(fault::kBadThreshold);
+    const Status st = contract::store_params(params_, param_bits_, p, faults);
     reset();
-    return ok ? Status::kOk : Status::kInvalidParameter;
+    return st;
   }
 
   void reset() {
@@ -83,14 +86,9 @@ class CurrentSignRetrieval {
 
   // One sample: |τ_m| (from |i|) and the total torque w at the same instant.
   Status update(const Vector& abs_tau_m, const Vector& total_torque, FaultWord& faults) {
-    if (!valid_) {
-      faults.set(fault::kBadThreshold);
-      return Status::kInvalidParameter;
-    }
-    if (!checks::all_finite(abs_tau_m) || !checks::all_finite(total_torque)) {
-      faults.set(fault::kNonFiniteInput);
+    if (contract::gate_params(param_bits_, faults) != Status::kOk) return Status::kInvalidParameter;
+    if (contract::gate_finite(checks::all_finite(abs_tau_m) && checks::all_finite(total_torque), faults) != Status::kOk)
       return Status::kInvalidInput;
-    }
     for (int j = 0; j < kDof; ++j) {
       const auto u = static_cast<std::size_t>(j);
       const S a = scalar::abs(abs_tau_m(j));
@@ -136,7 +134,7 @@ class CurrentSignRetrieval {
 
  private:
   Params params_;
-  bool valid_ = false;
+  std::uint32_t param_bits_ = fault::kBadThreshold;  // until set_params
   std::array<std::array<Segment, static_cast<std::size_t>(kMaxSegments)>, static_cast<std::size_t>(kDof)> segments_{};
   std::array<int, static_cast<std::size_t>(kDof)> count_{};
   std::array<bool, static_cast<std::size_t>(kDof)> open_{};

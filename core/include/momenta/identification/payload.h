@@ -42,6 +42,7 @@
 //     in q̈ is small; the rotational inertia stays neglected (it is not identified).
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/fixed_point.h>
 #include <momenta/identification/symmetric_eigen.h>
@@ -78,8 +79,7 @@ class PayloadEstimator {
       ok = ok && positive(max_static_speed) && scalar::isfinite(min_mass) && S(0) <= min_mass;
       ok = ok && scalar::isfinite(max_mass) && min_mass < max_mass;
       ok = ok && positive(max_com_distance) && positive(max_fit_rms) && positive(min_excitation);
-      if (!ok && faults != nullptr) faults->set(fault::kBadThreshold);
-      return ok ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(ok ? 0u : fault::kBadThreshold, faults);
     }
 
    private:
@@ -99,11 +99,8 @@ class PayloadEstimator {
   PayloadEstimator() { set_params(Params{}); }
   explicit PayloadEstimator(const Params& params) { set_params(params); }
 
-  Status set_params(const Params& params) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    params_faults_ = bits.raw;
+  Status set_params(const Params& params, FaultWord* faults = nullptr) {
+    const Status status = contract::store_params(params_, params_faults_, params, faults);
     reset();
     return status;
   }
@@ -160,10 +157,7 @@ class PayloadEstimator {
   // Solve and check (header comment). The estimate is stored in every case but
   // "accepted" only on kOk.
   Status estimate(FaultWord& faults) {
-    if (params_faults_ != 0u) {
-      faults.set(params_faults_);
-      return Status::kInvalidParameter;
-    }
+    if (contract::gate_params(params_faults_, faults) != Status::kOk) return Status::kInvalidParameter;
     Estimate e;
     e.samples = count_;
     if (count_ < params_.min_samples) {

@@ -45,7 +45,7 @@
 //   parameters invalid (set_params)   kInvalidParameter; every stage's bits, kBadSampleTime
 //                                     for T; every step() fails the same way until valid
 //                                     parameters are set
-//   periods < 1                       kInvalidParameter; kBadSampleTime
+//   periods < 1 (the dt argument)     kInvalidInput; kBadSampleTime
 //   a stage's own failure             that stage's status and bits (its header); the
 //                                     Output holds each stage's status, status = the first
 //                                     failing one in pipeline order
@@ -56,6 +56,7 @@
 #include <momenta/detection/collision_detector.h>
 #include <momenta/detection/isolation.h>
 #include <momenta/estimation/reduced_order_velocity_observer.h>
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/residuals/momentum_residual.h>
@@ -92,20 +93,19 @@ struct CollisionPipelineParams {
 
   // kOk, or kInvalidParameter with every stage's reasons set in `faults`
   // (kBadSampleTime for T, the stages' own bits for theirs).
-  MOMENTA_CONFIGURATION Status validate(FaultWord& faults) const {
+  MOMENTA_CONFIGURATION Status validate(FaultWord* faults = nullptr) const {
     std::uint32_t bits = 0u;
     if (!checks::positive_finite(period_s)) bits |= fault::kBadSampleTime;
     FaultWord stage;
     const typename Observer::Params o = with_period(observer);
     const typename Residual::Params r = with_period(residual);
-    bool ok = o.validate(stage) == Status::kOk;
-    ok = r.validate(&stage) == Status::kOk && ok;
-    ok = detector.validate(&stage) == Status::kOk && ok;
-    ok = isolator.validate(&stage) == Status::kOk && ok;
+    // Every stage's reasons: a stage that fails names one (faults.h), so the bits decide.
+    o.validate(&stage);
+    r.validate(&stage);
+    detector.validate(&stage);
+    isolator.validate(&stage);
     if (phase != MotionPhase::kCruising && phase != MotionPhase::kAccelerating) bits |= fault::kBadThreshold;
-    bits |= stage.raw;
-    faults.set(bits);
-    return ok && bits == 0u ? Status::kOk : Status::kInvalidParameter;
+    return contract::report(bits | stage.raw, faults);
   }
   // The stage parameters as the pipeline installs them (period_s = T; an invalid T is
   // passed as 0 = "no fixed period", so it is reported once, as kBadSampleTime above).
@@ -157,12 +157,8 @@ class CollisionPipeline {
   // Validates and installs the parameters of every stage, resets every stage (decision
   // state included); the next step() is the initial sample. Invalid parameters are
   // stored too: every step() then fails with kInvalidParameter and their bits.
-  MOMENTA_CONFIGURATION Status set_params(const Params& params, FaultWord& faults) {
-    params_ = params;
-    FaultWord bits;
-    const Status st = params.validate(bits);
-    params_faults_ = st == Status::kOk ? 0u : (bits.raw != 0u ? bits.raw : fault::kBadThreshold);
-    faults.set(bits.raw);
+  MOMENTA_CONFIGURATION Status set_params(const Params& params, FaultWord* faults = nullptr) {
+    const Status st = contract::store_params(params_, params_faults_, params, faults);
     observer_.set_params(params.with_period(params.observer));
     residual_.set_params(params.with_period(params.residual));
     detector_.set_params(params.detector);
@@ -175,23 +171,23 @@ class CollisionPipeline {
   // Runtime retuning (e.g. a configuration write) of one stage, keeping the others' state:
   // the residual keeps r and re-anchors; the detector restarts its decision state. The
   // stage refuses invalid parameters (kInvalidParameter, its bits) and keeps the old ones.
-  MOMENTA_CONFIGURATION Status set_residual_params(const typename Residual::Params& p, FaultWord& faults) {
+  MOMENTA_CONFIGURATION Status set_residual_params(const typename Residual::Params& p, FaultWord* faults = nullptr) {
     const typename Residual::Params installed = params_.with_period(p);
-    const Status st = installed.validate(&faults);
+    const Status st = installed.validate(faults);
     if (st != Status::kOk) return st;
     residual_.set_params(installed);
     params_.residual = p;
     return Status::kOk;
   }
-  MOMENTA_CONFIGURATION Status set_detector_params(const typename Detector::Params& p, FaultWord& faults) {
-    const Status st = p.validate(&faults);
+  MOMENTA_CONFIGURATION Status set_detector_params(const typename Detector::Params& p, FaultWord* faults = nullptr) {
+    const Status st = p.validate(faults);
     if (st != Status::kOk) return st;
     detector_.set_params(p);
     params_.detector = p;
     return Status::kOk;
   }
-  MOMENTA_CONFIGURATION Status set_isolator_params(const typename Isolator::Params& p, FaultWord& faults) {
-    const Status st = p.validate(&faults);
+  MOMENTA_CONFIGURATION Status set_isolator_params(const typename Isolator::Params& p, FaultWord* faults = nullptr) {
+    const Status st = p.validate(faults);
     if (st != Status::kOk) return st;
     isolator_.set_params(p);
     params_.isolator = p;
@@ -249,9 +245,14 @@ class CollisionPipeline {
     FaultWord f;
     out.observer = out.residual = out.detector = out.isolator = Status::kOk;
     out.decided = false;
+    // The table of faults.h: stored parameters invalid, then a bad `periods` (this
+    // class's dt argument: kInvalidInput + kBadSampleTime).
     if (params_faults_ != 0u || periods < 1) {
-      f.set(params_faults_ != 0u ? params_faults_ : fault::kBadSampleTime);
-      out.status = Status::kInvalidParameter;
+      out.status = contract::gate_params(params_faults_, f);
+      if (out.status == Status::kOk) {
+        f.set(fault::kBadSampleTime);
+        out.status = Status::kInvalidInput;
+      }
       return finish(out, f, faults);
     }
     // dt = T exactly for one period (the coefficients precomputed for T apply).

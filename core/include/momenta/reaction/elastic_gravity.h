@@ -31,6 +31,7 @@
 // (the elastic-joint PD's reference, control/joint_controllers.h).
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/model_types.h>
@@ -76,6 +77,13 @@ class ElasticGravity {
       p.iterations = iterations;
       return p;
     }
+    // kOk, or kInvalidParameter + kBadGain (K <= 0 / not finite, iterations outside
+    // 1..kMaxIterations). The contraction condition is set_params' (it needs the model).
+    Status validate(FaultWord* faults = nullptr) const {
+      const bool ok =
+          iterations >= 1 && iterations <= kMaxIterations && checks::all_positive_finite(stiffness_Nm_per_rad);
+      return contract::report(ok ? 0u : fault::kBadGain, faults);
+    }
   };
 
   ElasticGravity() { set_params(Params{}); }
@@ -86,13 +94,9 @@ class ElasticGravity {
   // ρ < 1 fails (or a prismatic joint without a given bound). Stored either way; compute
   // functions then fail with the same status.
   Status set_params(const Params& params, FaultWord* faults = nullptr) {
-    params_ = params;
     std::uint32_t bits = 0;
-    bool gains_ok = params.iterations >= 1 && params.iterations <= kMaxIterations;
-    for (int j = 0; j < kDof; ++j) gains_ok = checks::positive_finite(params.stiffness_Nm_per_rad(j)) && gains_ok;
-    if (!gains_ok) bits |= fault::kBadGain;
+    status_ = contract::store_params(params_, bits, params, nullptr);
     contraction_ = S(0);
-    status_ = Status::kOk;
     if (bits == 0u) {
       Vector row_bound;
       const bool bound_ok = gradient_row_bound(params, row_bound);
@@ -104,8 +108,6 @@ class ElasticGravity {
         bits |= fault::kIllConditioned;
         status_ = Status::kIllConditioned;
       }
-    } else {
-      status_ = Status::kInvalidParameter;
     }
     param_bits_ = bits;
     if (faults != nullptr) faults->set(bits);
@@ -121,10 +123,7 @@ class ElasticGravity {
       faults.set(param_bits_);
       return status_;
     }
-    if (!checks::all_finite(theta)) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    if (contract::gate_finite(checks::all_finite(theta), faults) != Status::kOk) return Status::kInvalidInput;
     q_bar = theta;
     Vector g;
     for (int k = 0; k < params_.iterations; ++k) {
@@ -145,10 +144,7 @@ class ElasticGravity {
       faults.set(param_bits_);
       return status_;
     }
-    if (!checks::all_finite(q_d)) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    if (contract::gate_finite(checks::all_finite(q_d), faults) != Status::kOk) return Status::kInvalidInput;
     Vector g;
     Robot::gravity_torque(q_d, g);
     theta_d = q_d + inv_stiffness_.cwiseProduct(g);

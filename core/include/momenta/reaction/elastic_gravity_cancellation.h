@@ -33,6 +33,7 @@
 // for the identity.
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/model_types.h>
@@ -66,6 +67,14 @@ class ElasticGravityCancellation {
       }
       return p;
     }
+    // kOk, or kInvalidParameter + kBadGain (K or B not > 0 and finite, a damping < 0).
+    Status validate(FaultWord* faults = nullptr) const {
+      const bool ok = checks::all_positive_finite(stiffness_Nm_per_rad) &&
+                      checks::all_positive_finite(motor_inertia_kgm2) &&
+                      checks::all_non_negative_finite(motor_damping_Nms_per_rad) &&
+                      checks::all_non_negative_finite(link_damping_Nms_per_rad);
+      return contract::report(ok ? 0u : fault::kBadGain, faults);
+    }
   };
 
   // What one evaluation gives: τ_g (4), the gravity-free motor state θ₀, θ̇₀ for τ₀, and the
@@ -86,18 +95,8 @@ class ElasticGravityCancellation {
   // kOk; kInvalidParameter + kBadGain when K or B is not > 0 and finite or a damping is
   // negative / not finite (stored either way; compute then fails with the same status).
   Status set_params(const Params& params, FaultWord* faults = nullptr) {
-    params_ = params;
-    bool ok = true;
-    for (int j = 0; j < kDof; ++j) {
-      ok = checks::positive_finite(params.stiffness_Nm_per_rad(j)) && ok;
-      ok = checks::positive_finite(params.motor_inertia_kgm2(j)) && ok;
-      ok = scalar::isfinite(params.motor_damping_Nms_per_rad(j)) && !(params.motor_damping_Nms_per_rad(j) < S(0)) && ok;
-      ok = scalar::isfinite(params.link_damping_Nms_per_rad(j)) && !(params.link_damping_Nms_per_rad(j) < S(0)) && ok;
-    }
-    param_bits_ = ok ? 0u : fault::kBadGain;
-    status_ = ok ? Status::kOk : Status::kInvalidParameter;
-    if (ok) inv_stiffness_ = params.stiffness_Nm_per_rad.cwiseInverse();
-    if (!ok && faults != nullptr) faults->set(param_bits_);
+    status_ = contract::store_params(params_, param_bits_, params, faults);
+    if (status_ == Status::kOk) inv_stiffness_ = params.stiffness_Nm_per_rad.cwiseInverse();
     return status_;
   }
   const Params& params() const { return params_; }
@@ -118,10 +117,7 @@ class ElasticGravityCancellation {
                                    const Vector& theta_dot, Output& out, FaultWord& faults) const {
     const Status s = check(q, qd, theta, theta_dot, faults);
     if (s != Status::kOk) return s;
-    if (!checks::all_finite(qdd)) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    if (contract::gate_finite(checks::all_finite(qdd), faults) != Status::kOk) return Status::kInvalidInput;
     out.q_ddot = qdd;
     finish(q, qd, theta, theta_dot, out);
     return Status::kOk;
@@ -133,10 +129,10 @@ class ElasticGravityCancellation {
       faults.set(param_bits_);
       return status_;
     }
-    if (!checks::all_finite(q) || !checks::all_finite(qd) || !checks::all_finite(theta) || !checks::all_finite(theta_dot)) {
-      faults.set(fault::kNonFiniteInput);
+    if (contract::gate_finite(checks::all_finite(q) && checks::all_finite(qd) && checks::all_finite(theta) &&
+                                  checks::all_finite(theta_dot),
+                              faults) != Status::kOk)
       return Status::kInvalidInput;
-    }
     return Status::kOk;
   }
 

@@ -38,6 +38,7 @@
 #pragma once
 
 #include <momenta/control/joint_controllers.h>
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/reaction/strategies.h>
@@ -202,21 +203,14 @@ class ReactionManager {
   // One cycle: latch/escalate/release, then the command of the active strategy, then one
   // step of the timing law. On any failure: out = brake, status and fault bits.
   Status compute(const Inputs& in, S dt_s, CommandType& out, FaultWord& faults) {
-    if (param_bits_ != 0u) {
-      faults.set(param_bits_);
+    const Status gate = contract::gate_params_time_finite(param_bits_, dt_s,
+                                                          checks::all_finite(in.q) && checks::all_finite(in.qd) &&
+                                                              checks::all_finite(in.residual_Nm) &&
+                                                              checks::all_finite(in.nominal.value),
+                                                          faults);
+    if (gate != Status::kOk) {
       out = reaction::brake<Robot, S>();
-      return Status::kInvalidParameter;
-    }
-    if (!checks::sample_time_ok(dt_s)) {
-      faults.set(fault::kBadSampleTime);
-      out = reaction::brake<Robot, S>();
-      return Status::kInvalidInput;
-    }
-    if (!(checks::all_finite(in.q) && checks::all_finite(in.qd) && checks::all_finite(in.residual_Nm) &&
-          checks::all_finite(in.nominal.value))) {
-      faults.set(fault::kNonFiniteInput);
-      out = reaction::brake<Robot, S>();
-      return Status::kInvalidInput;
+      return gate;
     }
     update_latch(in, dt_s, faults);
     const Status status = command_for(state_.strategy, in, dt_s, out, faults);

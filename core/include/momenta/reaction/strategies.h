@@ -30,6 +30,7 @@
 #pragma once
 
 #include <momenta/control/joint_controllers.h>
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/reaction/elastic_gravity.h>
@@ -109,10 +110,7 @@ Command<Robot, S> brake() {
 // τ = g(q). Cannot fail for finite q (the caller gates q); kInvalidInput otherwise.
 template <class Robot, class S>
 Status zero_gravity(const typename Robot::template Vector<S>& q, Command<Robot, S>& out, FaultWord& faults) {
-  if (!checks::all_finite(q)) {
-    faults.set(fault::kNonFiniteInput);
-    return Status::kInvalidInput;
-  }
+  if (contract::gate_finite(checks::all_finite(q), faults) != Status::kOk) return Status::kInvalidInput;
   out.kind = Command<Robot, S>::kTorque;
   Robot::gravity_torque(q, out.value);
   return Status::kOk;
@@ -126,10 +124,8 @@ Status reflex(const typename Robot::template Vector<S>& q, const typename Robot:
     faults.set(fault::kBadGain);
     return Status::kInvalidParameter;
   }
-  if (!(checks::all_finite(q) && checks::all_finite(residual_Nm))) {
-    faults.set(fault::kNonFiniteInput);
+  if (contract::gate_finite(checks::all_finite(q) && checks::all_finite(residual_Nm), faults) != Status::kOk)
     return Status::kInvalidInput;
-  }
   typename Robot::template Vector<S> g;
   Robot::gravity_torque(q, g);
   out.kind = Command<Robot, S>::kTorque;
@@ -146,10 +142,8 @@ Status collaboration(const typename Robot::template Vector<S>& q, const typename
     faults.set(fault::kBadGain);
     return Status::kInvalidParameter;
   }
-  if (!(checks::all_finite(q) && checks::all_finite(qd))) {
-    faults.set(fault::kNonFiniteInput);
+  if (contract::gate_finite(checks::all_finite(q) && checks::all_finite(qd), faults) != Status::kOk)
     return Status::kInvalidInput;
-  }
   typename Robot::template Vector<S> g;
   Robot::gravity_torque(q, g);
   out.kind = Command<Robot, S>::kTorque;
@@ -172,10 +166,7 @@ class StopHold {
   Status set_params(const Params& params, FaultWord* faults = nullptr) { return pd_.set_params(params, faults); }
 
   Status engage(const Vector& q_hold, FaultWord& faults) {
-    if (!checks::all_finite(q_hold)) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    if (contract::gate_finite(checks::all_finite(q_hold), faults) != Status::kOk) return Status::kInvalidInput;
     hold_ = q_hold;
     engaged_ = true;
     return Status::kOk;
@@ -248,8 +239,7 @@ class ElasticReaction {
                       control_detail::all_positive_finite(reflex_gain) &&
                       control_detail::all_positive_finite(admittance_gain) &&
                       control_detail::all_positive_finite(torque_limit_Nm);
-      if (!ok && faults != nullptr) faults->set(fault::kBadGain);
-      return ok ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(ok ? 0u : fault::kBadGain, faults);
     }
   };
 
@@ -275,23 +265,15 @@ class ElasticReaction {
   // One cycle of strategy kFloating, kReflexTorque or kAdmittance (dt_s used by 4 only).
   // Any other strategy: kInvalidParameter + kBadThreshold.
   Status compute(Strategy strategy, const State& x, S dt_s, Command<Robot, S>& out, FaultWord& faults) {
-    if (param_bits_ != 0u) {
-      faults.set(param_bits_);
-      return Status::kInvalidParameter;
-    }
+    if (contract::gate_params(param_bits_, faults) != Status::kOk) return Status::kInvalidParameter;
     if (!needs_elastic_joints(strategy)) {
       faults.set(fault::kBadThreshold);
       return Status::kInvalidParameter;
     }
-    if (!checks::sample_time_ok(dt_s)) {
-      faults.set(fault::kBadSampleTime);
-      return Status::kInvalidInput;
-    }
-    if (!(checks::all_finite(x.theta) && checks::all_finite(x.theta_dot) && checks::all_finite(x.tau_J) &&
-          checks::all_finite(x.tau_J_dot) && checks::all_finite(x.residual_EJ))) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    if (contract::gate_sample_time(dt_s, faults) != Status::kOk) return Status::kInvalidInput;
+    const bool finite = checks::all_finite(x.theta) && checks::all_finite(x.theta_dot) && checks::all_finite(x.tau_J) &&
+                        checks::all_finite(x.tau_J_dot) && checks::all_finite(x.residual_EJ);
+    if (contract::gate_finite(finite, faults) != Status::kOk) return Status::kInvalidInput;
     Vector g_bar;
     const Status status = gravity_.gravity_bar(x.theta, g_bar, faults);
     if (status != Status::kOk) return status;

@@ -27,6 +27,7 @@
 
 #include <momenta/control/joint_controllers.h>
 #include <momenta/control/null_space.h>
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/reaction/strategies.h>
@@ -76,20 +77,14 @@ class TaskPreservingReflex {
       ok = ok && relax_off_Nm < relax_on_Nm && !(abort_on_Nm < relax_on_Nm) && abort_off_Nm < abort_on_Nm &&
            abort_task_error_off_m < abort_task_error_m;
       if (!ok) bits |= fault::kBadThreshold;
-      if (faults != nullptr) faults->set(bits);
-      return bits == 0u ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(bits, faults);
     }
   };
 
   TaskPreservingReflex() { set_params(Params{}); }
   explicit TaskPreservingReflex(const Params& params) { set_params(params); }
   Status set_params(const Params& params, FaultWord* faults = nullptr) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    param_bits_ = bits.raw;
-    if (faults != nullptr) faults->set(bits.raw);
-    return status;
+    return contract::store_params(params_, param_bits_, params, faults);
   }
   const Params& params() const { return params_; }
   void reset() { state_ = TaskSupervisorState::kIdle; }
@@ -125,15 +120,12 @@ class TaskPreservingReflex {
   // singularity): falls back to the plain reflex (abort) for this cycle, fault bit set.
   Status compute(const Vector& q, const Vector& residual_Nm, const Vector& tau_task_Nm, S task_error_m,
                  Command<Robot, S>& out, FaultWord& faults) {
-    if (param_bits_ != 0u) {
-      faults.set(param_bits_);
-      return Status::kInvalidParameter;
-    }
-    if (!(checks::all_finite(q) && checks::all_finite(residual_Nm) && checks::all_finite(tau_task_Nm) &&
-          scalar::isfinite(task_error_m))) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    const Status gate =
+        contract::gate_params_finite(param_bits_,
+                                     checks::all_finite(q) && checks::all_finite(residual_Nm) &&
+                                         checks::all_finite(tau_task_Nm) && scalar::isfinite(task_error_m),
+                                     faults);
+    if (gate != Status::kOk) return gate;
     update_supervisor(residual_Nm.norm(), task_error_m);
     const Vector reflex_torque = params_.reflex_gain.cwiseProduct(residual_Nm);
     Status status = Status::kOk;

@@ -21,6 +21,7 @@
 // step() rejects dt <= 0 (kBadSampleTime); then nothing changes.
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/scalar.h>
@@ -55,8 +56,7 @@ class TimeScaling {
       ok = ok && checks::positive_finite(slow_ratio) && slow_ratio < S(1);
       ok = ok && checks::positive_finite(reverse_ratio) && !(S(1) < reverse_ratio);
       ok = ok && checks::non_negative_finite(s_end);
-      if (!ok && faults != nullptr) faults->set(fault::kBadGain);
-      return ok ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(ok ? 0u : fault::kBadGain, faults);
     }
   };
 
@@ -64,12 +64,7 @@ class TimeScaling {
   explicit TimeScaling(const Params& params) { set_params(params); }
   // Stores and validates; keeps s, ṡ (a new s_end clamps s on the next step).
   Status set_params(const Params& params, FaultWord* faults = nullptr) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    param_bits_ = bits.raw;
-    if (faults != nullptr) faults->set(bits.raw);
-    return status;
+    return contract::store_params(params_, param_bits_, params, faults);
   }
   const Params& params() const { return params_; }
 
@@ -101,14 +96,8 @@ class TimeScaling {
 
   // One step of dt_s; returns kOk (s, ṡ, s̈ updated) or kInvalidParameter/kInvalidInput.
   Status step(S dt_s, FaultWord& faults) {
-    if (param_bits_ != 0u) {
-      faults.set(param_bits_);
-      return Status::kInvalidParameter;
-    }
-    if (!checks::sample_time_ok(dt_s)) {
-      faults.set(fault::kBadSampleTime);
-      return Status::kInvalidInput;
-    }
+    if (contract::gate_params(param_bits_, faults) != Status::kOk) return Status::kInvalidParameter;
+    if (contract::gate_sample_time(dt_s, faults) != Status::kOk) return Status::kInvalidInput;
     const S target = target_rate();
     const S max_change = params_.max_acceleration_per_s * dt_s;
     S change = target - s_dot_;

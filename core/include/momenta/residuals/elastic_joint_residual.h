@@ -14,6 +14,7 @@
 // constant β and a step of τ_K at a sample instant. Anchors without a kick.
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/residuals/momentum_residual.h>
 #include <momenta/residuals/residual_common.h>
@@ -48,8 +49,7 @@ class ElasticJointResidual {
       if (!residual_detail::all_positive_finite(gain_per_s)) bits |= fault::kBadGain;
       if (!residual_detail::all_positive_finite(max_position_step)) bits |= fault::kBadThreshold;
       if (!residual_detail::all_positive_finite(max_velocity)) bits |= fault::kBadThreshold;
-      if (faults != nullptr) faults->set(bits);
-      return bits == 0u ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(bits, faults);
     }
   };
 
@@ -57,11 +57,8 @@ class ElasticJointResidual {
   explicit ElasticJointResidual(const Params& params) { set_params(params); }
 
   // As MomentumResidual::set_params: stores, validates, keeps r, re-anchors.
-  Status set_params(const Params& params) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    params_faults_ = bits.raw;
+  Status set_params(const Params& params, FaultWord* faults = nullptr) {
+    const Status status = contract::store_params(params_, params_faults_, params, faults);
     filter_.unanchor();
     return status;
   }
@@ -91,7 +88,7 @@ class ElasticJointResidual {
     filter_.step(q, qd, tau_J_Nm, known_tau_Nm, TorqueSampling::kSampledAtInstant, params_.gain_per_s,
                  dt_s, r_next);
     if (!residual_detail::all_finite(r_next)) {
-      faults.set(fault::kSensorRange);
+      faults.set(fault::kResultOverflow);
       filter_.unanchor();
       return Status::kInvalidInput;
     }

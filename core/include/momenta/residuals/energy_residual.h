@@ -24,6 +24,7 @@
 // Anchors without a kick. Per cycle: T(q,q̇) and U(q) (total) or g(q) (kinetic), one exp().
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/residuals/residual_common.h>
 #include <momenta/scalar.h>
@@ -66,8 +67,7 @@ class EnergyResidual {
       if (!residual_detail::positive_finite(gain_per_s)) bits |= fault::kBadGain;
       if (!residual_detail::all_positive_finite(max_position_step)) bits |= fault::kBadThreshold;
       if (!residual_detail::all_positive_finite(max_velocity)) bits |= fault::kBadThreshold;
-      if (faults != nullptr) faults->set(bits);
-      return bits == 0u ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(bits, faults);
     }
   };
 
@@ -76,11 +76,8 @@ class EnergyResidual {
 
   // Stores and validates; keeps σ; the next accepted update re-anchors (so a change of form
   // or torque_sampling is safe).
-  Status set_params(const Params& params) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    params_faults_ = bits.raw;
+  Status set_params(const Params& params, FaultWord* faults = nullptr) {
+    const Status status = contract::store_params(params_, params_faults_, params, faults);
     anchored_ = false;
     return status;
   }
@@ -133,7 +130,7 @@ class EnergyResidual {
                                                      residual_detail::one<S>() / dt_s, energy - energy_prev_ - work);
     }
     if (!scalar::isfinite(sigma_next) || !scalar::isfinite(energy) || !scalar::isfinite(power)) {
-      faults.set(fault::kSensorRange);
+      faults.set(fault::kResultOverflow);
       anchored_ = false;
       return Status::kInvalidInput;
     }

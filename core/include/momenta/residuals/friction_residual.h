@@ -19,6 +19,7 @@
 // θ enters only the jump check (motor encoder glitches); the recursion needs θ̇ alone.
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/residuals/residual_common.h>
 #include <momenta/scalar.h>
@@ -57,8 +58,7 @@ class FrictionResidual {
       if (!residual_detail::all_positive_finite(motor_inertia)) bits |= fault::kBadGain;
       if (!residual_detail::all_positive_finite(max_position_step)) bits |= fault::kBadThreshold;
       if (!residual_detail::all_positive_finite(max_velocity)) bits |= fault::kBadThreshold;
-      if (faults != nullptr) faults->set(bits);
-      return bits == 0u ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(bits, faults);
     }
   };
 
@@ -66,11 +66,8 @@ class FrictionResidual {
   explicit FrictionResidual(const Params& params) { set_params(params); }
 
   // Stores and validates; keeps r_F; the next accepted update re-anchors.
-  Status set_params(const Params& params) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    params_faults_ = bits.raw;
+  Status set_params(const Params& params, FaultWord* faults = nullptr) {
+    const Status status = contract::store_params(params_, params_faults_, params, faults);
     anchored_ = false;
     return status;
   }
@@ -115,7 +112,7 @@ class FrictionResidual {
       }
     }
     if (!residual_detail::all_finite(r_next) || !residual_detail::all_finite(momentum)) {
-      faults.set(fault::kSensorRange);
+      faults.set(fault::kResultOverflow);
       anchored_ = false;
       return Status::kInvalidInput;
     }

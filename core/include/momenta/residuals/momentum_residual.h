@@ -29,6 +29,7 @@
 // set_params); no allocation.
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/residuals/residual_common.h>
 #include <momenta/scalar.h>
@@ -160,8 +161,7 @@ class MomentumResidual {
       if (!residual_detail::all_positive_finite(max_position_step)) bits |= fault::kBadThreshold;
       if (!residual_detail::all_positive_finite(max_velocity)) bits |= fault::kBadThreshold;
       if (!checks::non_negative_finite(period_s)) bits |= fault::kBadSampleTime;
-      if (faults != nullptr) faults->set(bits);
-      return bits == 0u ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(bits, faults);
     }
   };
 
@@ -172,11 +172,8 @@ class MomentumResidual {
   // Validates and stores the parameters (also invalid ones: then every update fails with
   // kInvalidParameter and their fault bits until valid ones are set). Keeps r; the next
   // accepted update re-anchors (so a change of torque_sampling is safe).
-  MOMENTA_CONFIGURATION Status set_params(const Params& params) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    params_faults_ = bits.raw;
+  MOMENTA_CONFIGURATION Status set_params(const Params& params, FaultWord* faults = nullptr) {
+    const Status status = contract::store_params(params_, params_faults_, params, faults);
     fixed_valid_ = status == Status::kOk && S(0) < params.period_s;
     if (fixed_valid_) fixed_.compute(params.gain_per_s, params.period_s);
     filter_.unanchor();
@@ -237,7 +234,7 @@ class MomentumResidual {
     filter_.template step<kTerms>(q, qd, tau_Nm, known_tau_Nm, params_.torque_sampling, params_.gain_per_s, dt_s,
                                   r_next, fixed ? &fixed_ : nullptr, terms);
     if (!residual_detail::all_finite(r_next)) {
-      faults.set(fault::kSensorRange);
+      faults.set(fault::kResultOverflow);
       filter_.unanchor();
       return Status::kInvalidInput;
     }

@@ -31,7 +31,7 @@
 // the checks on the inputs run only with valid parameters, whose limits they use):
 //   parameters invalid (validate() failed)   -> Status::kInvalidParameter, fault::kBadGain /
 //                                               fault::kBadThreshold
-//   dt_s not finite or <= 0                   -> Status::kInvalidParameter, fault::kBadSampleTime
+//   dt_s not finite or <= 0                   -> Status::kInvalidInput, fault::kBadSampleTime
 //   NaN/Inf in any input vector               -> Status::kInvalidInput, fault::kNonFiniteInput
 //   |q_k,j − q_prev,j| > max_position_step_j  -> Status::kInvalidInput, fault::kPositionJump
 //     q_prev is the last ACCEPTED position: a glitch is rejected once, a real offset (e.g. a
@@ -39,13 +39,14 @@
 //   |q̇_j| > max_velocity_j                   -> Status::kInvalidInput, fault::kSensorRange
 //     a velocity glitch (e.g. from numerical differentiation): the residuals are linear in q̇
 //     or p, so an absurd but finite velocity would otherwise give an absurd finite residual.
-//   result not finite (overflow)              -> Status::kInvalidInput, fault::kSensorRange
+//   result not finite (overflow)              -> Status::kInvalidInput, fault::kResultOverflow
 // On any of these the output is held at its last valid value (zero before the first), the
 // internal memory is not advanced, and the next accepted sample re-anchors the memory at
 // its own state without updating the output (no kick from the gap; it returns kOk).
 // Fault bits are only ever set, never cleared: the caller owns the fault word.
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/scalar.h>
@@ -74,43 +75,19 @@ template <class S> S one() { return scalar::from_double<S>(1.0); }
 
 // Shared with the estimators and detectors (momenta/input_checks.h).
 using checks::all_finite;
+using checks::all_positive_finite;
+using checks::position_jump;
 using checks::positive_finite;
-
-// True when every entry is finite and > 0.
-template <class V>
-bool all_positive_finite(const V& v) {
-  bool ok = true;
-  for (int i = 0; i < v.size(); ++i) {
-    ok = ok && scalar::isfinite(v(i));  // checked first: comparing a NaN raises FE_INVALID
-    ok = ok && v(i) > zero<typename V::Scalar>();
-  }
-  return ok;
-}
-
-
-// |q − q_prev| > max_step for any joint. Inputs must be finite.
-template <class V>
-bool position_jump(const V& q, const V& q_prev, const V& max_step) {
-  bool jump = false;
-  for (int i = 0; i < q.size(); ++i) jump = jump || scalar::abs(q(i) - q_prev(i)) > max_step(i);
-  return jump;
-}
 
 // The checks every residual makes before it computes anything (header comment "Input
 // gate"). params_faults: the bits validate() reported (0 = valid). Returns kOk when the
 // sample may be used; otherwise sets the fault bits and returns the status to report.
+// Both gates run (all detected bits are set); the status is the first one's (faults.h).
 template <class S>
 Status gate_parameters_and_time(std::uint32_t params_faults, S dt_s, FaultWord& faults) {
-  Status status = Status::kOk;
-  if (params_faults != 0u) {
-    faults.set(params_faults);
-    status = Status::kInvalidParameter;
-  }
-  if (!positive_finite(dt_s)) {
-    faults.set(fault::kBadSampleTime);
-    status = Status::kInvalidParameter;
-  }
-  return status;
+  const Status params = contract::gate_params(params_faults, faults);
+  const Status time = contract::gate_sample_time(dt_s, faults);
+  return params != Status::kOk ? params : time;
 }
 
 // Default plausibility limits of the Params::uniform() helpers: 0.1 rad per update (100 rad/s

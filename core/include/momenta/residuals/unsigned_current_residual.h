@@ -31,6 +31,7 @@
 // No heap; status and fault bits as MomentumResidual (residual_common.h gate).
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/residuals/momentum_residual.h>
@@ -70,11 +71,8 @@ class UnsignedCurrentResidual {
   UnsignedCurrentResidual() { set_params(Params{}); }
   explicit UnsignedCurrentResidual(const Params& p) { set_params(p); }
 
-  Status set_params(const Params& p) {
-    params_ = p;
-    FaultWord bits;
-    status_ = p.validate(&bits);
-    param_bits_ = bits.raw;
+  Status set_params(const Params& p, FaultWord* faults = nullptr) {
+    status_ = contract::store_params(params_, param_bits_, p, faults);
     total_.set_params(p.residual);
     return status_;
   }
@@ -94,10 +92,7 @@ class UnsignedCurrentResidual {
       faults.set(param_bits_);
       return status_;
     }
-    if (!checks::all_finite(abs_tau_m)) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    if (contract::gate_finite(checks::all_finite(abs_tau_m), faults) != Status::kOk) return Status::kInvalidInput;
     const Status s = total_.update(q, qd, Vector::Zero(), known_tau, dt_s, faults);  // (1): τ left out
     if (s != Status::kOk) {
       anchored_ = false;  // the residual re-anchors at the next accepted sample: so does m

@@ -51,7 +51,7 @@ class CollisionStage {
   Status configure(const Config& c, FaultWord& bits) {
     Status st = Status::kOk;
     FaultWord pipeline_bits;
-    if (pipeline_.set_params(c.pipeline_params(), pipeline_bits) != Status::kOk) st = Status::kInvalidParameter;
+    if (pipeline_.set_params(c.pipeline_params(), &pipeline_bits) != Status::kOk) st = Status::kInvalidParameter;
     if (manager_.set_params(c.reaction, &bits) != Status::kOk) st = Status::kInvalidParameter;
     if (hold_.set_params(c.hold_gains, &bits) != Status::kOk) st = Status::kInvalidParameter;
     energy_on_ = c.energy_residual;
@@ -129,12 +129,12 @@ class CollisionStage {
 
   // Run-time parameter changes (ConfigWrite), each validated by its component.
   Status set_residual_params(const typename MomentumResidual<Robot, S>::Params& p, FaultWord& refused) {
-    return pipeline_.set_residual_params(p, refused);
+    return pipeline_.set_residual_params(p, &refused);
   }
   // Restarts the debounce state: call when no event is active.
   Status set_detection_params(const Config& c, FaultWord& refused) {
-    const Status st = pipeline_.set_detector_params(c.detector, refused);
-    pipeline_.set_isolator_params(c.isolation_params(), refused);
+    const Status st = pipeline_.set_detector_params(c.detector, &refused);
+    pipeline_.set_isolator_params(c.isolation_params(), &refused);
     return st;
   }
   Status set_reaction_params(const typename Manager::Params& p) { return manager_.set_params(p); }

@@ -73,7 +73,7 @@ class ClosedArchitecture {
                            10.0 * spec_.current_noise_std_A;
     }
     FaultWord faults;
-    if (detector_.set_params(p) != Status::kOk || p.validate(faults) != Status::kOk) {
+    if (detector_.set_params(p) != Status::kOk || p.validate(&faults) != Status::kOk) {
       error = "closed_architecture: CurrentSignalDetector rejected its parameters (fault word " +
               std::to_string(faults.raw) + ")";
       return false;

@@ -1,0 +1,50 @@
+// The input gate both velocity estimators (reduced-order observer, numerical
+// differentiation) run before a step, in the order of their failure tables and of
+// faults.h: parameters -> initialisation -> dt_s -> the gap to bridge -> NaN -> jump.
+#pragma once
+
+#include <cstdint>
+
+#include <momenta/fixed_point.h>  // first: Fixed's scalar:: overloads bind here
+
+#include <momenta/contract.h>
+#include <momenta/faults.h>
+#include <momenta/input_checks.h>
+
+namespace momenta {
+namespace estimation {
+namespace detail {
+
+// pending_s: the time of the rejected samples carried over (the next good sample spans it);
+// on kOk, h is the interval this step spans (pending_s + dt_s). A gap longer than
+// max_gap_s cannot be bridged: initialised := false, kNotInitialised (reset() needed).
+// `finite`: every input of the step is finite. Rejected samples add their dt_s to pending_s.
+template <class V, class S>
+Status estimator_gate(std::uint32_t params_faults, bool& initialised, S& pending_s, S max_gap_s,
+                      S max_joint_speed_rad_s, S dt_s, bool finite, const V& q, const V& q_prev, S& h,
+                      FaultWord& faults) {
+  if (contract::gate_params(params_faults, faults) != Status::kOk) return Status::kInvalidParameter;
+  if (!initialised) {
+    faults.set(fault::kNotInitialised);
+    return Status::kNotInitialised;
+  }
+  if (contract::gate_sample_time(dt_s, faults) != Status::kOk) return Status::kInvalidInput;
+  h = pending_s + dt_s;
+  if (max_gap_s < h) {
+    initialised = false;
+    faults.set(fault::kNotInitialised);
+    return Status::kNotInitialised;
+  }
+  std::uint32_t bad = finite ? 0u : fault::kNonFiniteInput;
+  if (bad == 0u && checks::position_jump(q, q_prev, max_joint_speed_rad_s * h)) bad = fault::kPositionJump;
+  if (bad != 0u) {
+    faults.set(bad);
+    pending_s = h;
+    return Status::kInvalidInput;
+  }
+  return Status::kOk;
+}
+
+}  // namespace detail
+}  // namespace estimation
+}  // namespace momenta
