@@ -7,6 +7,8 @@
 //                     kInvalidParameter + their bits.
 //   gate_sample_time  the dt_s argument <= 0 or not finite -> kInvalidInput + kBadSampleTime.
 //   gate_finite       NaN/Inf in an input -> kInvalidInput + kNonFiniteInput.
+//   gate_position_jump, gate_result  the jump and the overflow rows (kPositionJump,
+//                     kResultOverflow; both kInvalidInput).
 //   gate_params_time_finite  the three in the table's priority order (parameters -> dt_s ->
 //                     inputs), returning at the first failure.
 // Each returns kOk when the update may go on, otherwise the Status to report (the caller
@@ -59,6 +61,20 @@ Status gate_sample_time(S dt_s, FaultWord& faults) {
 inline Status gate_finite(bool finite, FaultWord& faults) {
   if (finite) return Status::kOk;
   faults.set(fault::kNonFiniteInput);
+  return Status::kInvalidInput;
+}
+
+// Row "|q_k - q_{k-1}| beyond the jump limit"; `jump`: the class's jump test.
+inline Status gate_position_jump(bool jump, FaultWord& faults) {
+  if (!jump) return Status::kOk;
+  faults.set(fault::kPositionJump);
+  return Status::kInvalidInput;
+}
+
+// Row "finite inputs whose result overflows"; `finite`: the result is finite.
+inline Status gate_result(bool finite, FaultWord& faults) {
+  if (finite) return Status::kOk;
+  faults.set(fault::kResultOverflow);
   return Status::kInvalidInput;
 }
 

@@ -48,6 +48,14 @@ namespace momenta {
 
 namespace baseline_detail {
 
+// kBadGain when the drive friction model is asked for and the robot has no valid data.
+template <class Robot, class S>
+std::uint32_t friction_data_bits(FrictionCompensation mode) {
+  return mode == FrictionCompensation::kDriveModel && !estimation::DriveFriction<Robot, S>::kParametersValid
+             ? fault::kBadGain
+             : 0u;
+}
+
 template <class Robot, class S>
 void friction_torque(FrictionCompensation mode, const typename Robot::template Vector<S>& qd,
                      typename Robot::template Vector<S>& tau_F) {
@@ -122,10 +130,7 @@ class NominalTorqueDetector {
     Status validate(FaultWord* faults = nullptr) const {
       std::uint32_t bits = 0u;
       if (!checks::all_positive_finite(threshold_Nm)) bits |= fault::kBadThreshold;
-      if (friction == FrictionCompensation::kDriveModel &&
-          !estimation::DriveFriction<Robot, S>::kParametersValid) {
-        bits |= fault::kBadGain;
-      }
+      bits |= baseline_detail::friction_data_bits<Robot, S>(friction);
       return contract::report(bits, faults);
     }
   };
@@ -186,14 +191,9 @@ class ModelTorqueDetector {
     Status validate(FaultWord* faults = nullptr) const {
       std::uint32_t bits = 0u;
       if (!checks::all_positive_finite(threshold_Nm)) bits |= fault::kBadThreshold;
-      if (!(scalar::isfinite(max_joint_speed_rad_s) && S(0) < max_joint_speed_rad_s)) {
-        bits |= fault::kBadThreshold;
-      }
+      if (!checks::positive_finite(max_joint_speed_rad_s)) bits |= fault::kBadThreshold;
       if (low_pass && !(scalar::isfinite(cutoff_rad_s) && S(0) < cutoff_rad_s)) bits |= fault::kBadGain;
-      if (friction == FrictionCompensation::kDriveModel &&
-          !estimation::DriveFriction<Robot, S>::kParametersValid) {
-        bits |= fault::kBadGain;
-      }
+      bits |= baseline_detail::friction_data_bits<Robot, S>(friction);
       return contract::report(bits, faults);
     }
   };
@@ -218,10 +218,10 @@ class ModelTorqueDetector {
     const Status gate = contract::gate_params_time_finite(
         params_faults_, dt_s, all_finite(q) && all_finite(qd) && all_finite(tau_Nm), faults);
     if (gate != Status::kOk) return gate;
-    if (anchored_ && estimation::detail::position_jump(q, q_prev_, params_.max_joint_speed_rad_s * dt_s)) {
-      faults.set(fault::kPositionJump);
+    if (contract::gate_position_jump(
+            anchored_ && estimation::detail::position_jump(q, q_prev_, params_.max_joint_speed_rad_s * dt_s), faults) !=
+        Status::kOk)
       return Status::kInvalidInput;
-    }
     if (anchored_) {
       const S half = scalar::from_double<S>(0.5);
       const Vector q_mid = half * (q + q_prev_);
@@ -279,13 +279,8 @@ class ParallelSimulationDetector {
         bits |= fault::kBadThreshold;
       }
       if (!(scalar::isfinite(resync_period_s) && !(resync_period_s < S(0)))) bits |= fault::kBadThreshold;
-      if (!(scalar::isfinite(max_joint_speed_rad_s) && S(0) < max_joint_speed_rad_s)) {
-        bits |= fault::kBadThreshold;
-      }
-      if (friction == FrictionCompensation::kDriveModel &&
-          !estimation::DriveFriction<Robot, S>::kParametersValid) {
-        bits |= fault::kBadGain;
-      }
+      if (!checks::positive_finite(max_joint_speed_rad_s)) bits |= fault::kBadThreshold;
+      bits |= baseline_detail::friction_data_bits<Robot, S>(friction);
       return contract::report(bits, faults);
     }
   };
@@ -309,10 +304,10 @@ class ParallelSimulationDetector {
     const Status gate = contract::gate_params_time_finite(
         params_faults_, dt_s, all_finite(q) && all_finite(qd) && all_finite(tau_Nm), faults);
     if (gate != Status::kOk) return gate;
-    if (anchored_ && estimation::detail::position_jump(q, q_prev_, params_.max_joint_speed_rad_s * dt_s)) {
-      faults.set(fault::kPositionJump);
+    if (contract::gate_position_jump(
+            anchored_ && estimation::detail::position_jump(q, q_prev_, params_.max_joint_speed_rad_s * dt_s), faults) !=
+        Status::kOk)
       return Status::kInvalidInput;
-    }
     if (!anchored_) {
       resync(q, qd);
     } else {

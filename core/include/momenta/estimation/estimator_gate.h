@@ -18,27 +18,37 @@ namespace detail {
 // pending_s: the time of the rejected samples carried over (the next good sample spans it);
 // on kOk, h is the interval this step spans (pending_s + dt_s). A gap longer than
 // max_gap_s cannot be bridged: initialised := false, kNotInitialised (reset() needed).
-// `finite`: every input of the step is finite. Rejected samples add their dt_s to pending_s.
-template <class V, class S>
+// `finite()`: every input of the step is finite (evaluated after the gap check, as the
+// estimators' tables order it). Rejected samples add their dt_s to pending_s.
+template <class V, class S, class Finite>
 Status estimator_gate(std::uint32_t params_faults, bool& initialised, S& pending_s, S max_gap_s,
-                      S max_joint_speed_rad_s, S dt_s, bool finite, const V& q, const V& q_prev, S& h,
+                      S max_joint_speed_rad_s, S dt_s, const Finite& finite, const V& q, const V& q_prev, S& h,
                       FaultWord& faults) {
-  if (contract::gate_params(params_faults, faults) != Status::kOk) return Status::kInvalidParameter;
+  if (params_faults != 0u) {
+    faults.set(params_faults);
+    return Status::kInvalidParameter;
+  }
   if (!initialised) {
     faults.set(fault::kNotInitialised);
     return Status::kNotInitialised;
   }
-  if (contract::gate_sample_time(dt_s, faults) != Status::kOk) return Status::kInvalidInput;
+  if (!checks::sample_time_ok(dt_s)) {
+    faults.set(fault::kBadSampleTime);
+    return Status::kInvalidInput;
+  }
   h = pending_s + dt_s;
   if (max_gap_s < h) {
     initialised = false;
     faults.set(fault::kNotInitialised);
     return Status::kNotInitialised;
   }
-  std::uint32_t bad = finite ? 0u : fault::kNonFiniteInput;
-  if (bad == 0u && checks::position_jump(q, q_prev, max_joint_speed_rad_s * h)) bad = fault::kPositionJump;
-  if (bad != 0u) {
-    faults.set(bad);
+  if (!finite()) {
+    faults.set(fault::kNonFiniteInput);
+    pending_s = h;
+    return Status::kInvalidInput;
+  }
+  if (checks::position_jump(q, q_prev, max_joint_speed_rad_s * h)) {
+    faults.set(fault::kPositionJump);
     pending_s = h;
     return Status::kInvalidInput;
   }

@@ -91,7 +91,7 @@ class NumericalDifferentiation {
     S h = S(0);
     const Status gate = estimation::detail::estimator_gate(
         params_faults_, initialised_, pending_s_, params_.max_gap_s, params_.max_joint_speed_rad_s, dt_s,
-        estimation::detail::all_finite(q_rad), q_rad, q_prev_, h, faults);
+        [&] { return estimation::detail::all_finite(q_rad); }, q_rad, q_prev_, h, faults);
     if (gate != Status::kOk) return gate;
     const S one = scalar::from_double<S>(1.0);
     const S beta = params_.low_pass ? scalar::exp(-(params_.cutoff_rad_s * h)) : S(0);

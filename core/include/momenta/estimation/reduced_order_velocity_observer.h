@@ -238,7 +238,7 @@ class ReducedOrderVelocityObserver {
     S h = S(0);
     const Status gate = estimation::detail::estimator_gate(
         params_faults_, initialised_, pending_s_, params_.max_gap_s, params_.max_joint_speed_rad_s, dt_s,
-        all_finite(q_rad) && all_finite(tau_Nm), q_rad, q_prev_, h, faults);
+        [&] { return all_finite(q_rad) && all_finite(tau_Nm); }, q_rad, q_prev_, h, faults);
     if (gate != Status::kOk) return gate;
 
     // a_{k-1} = M^-1(q_{k-1}) (tau - S(q_{k-1}, v) v - g(q_{k-1}) - f(v))

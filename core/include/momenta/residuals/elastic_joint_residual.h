@@ -72,14 +72,15 @@ class ElasticJointResidual {
   Status update(const Vector& q, const Vector& qd, const Vector& tau_J_Nm, S dt_s, FaultWord& faults) {
     return update(q, qd, tau_J_Nm, Vector::Zero(), dt_s, faults);
   }
-  Status update(const Vector& q, const Vector& qd, const Vector& tau_J_Nm, const Vector& known_tau_Nm,
-                S dt_s, FaultWord& faults) {
-    Status status = residual_detail::gate_parameters_and_time(params_faults_, dt_s, faults);
-    const bool finite = residual_detail::all_finite(q) && residual_detail::all_finite(qd) &&
-                        residual_detail::all_finite(tau_J_Nm) && residual_detail::all_finite(known_tau_Nm);
-    if (params_faults_ == 0u)  // the limits are meaningless (maybe NaN) otherwise
-      status = residual_detail::gate_state(status, finite, q, filter_.has_position(), filter_.last_position(),
-                                           params_.max_position_step, qd, params_.max_velocity, faults);
+  Status update(const Vector& q, const Vector& qd, const Vector& tau_J_Nm, const Vector& known_tau_Nm, S dt_s,
+                FaultWord& faults) {
+    const auto finite = [&] {  // evaluated by the gate, after the parameter/time checks
+      return residual_detail::all_finite(q) && residual_detail::all_finite(qd) &&
+             residual_detail::all_finite(tau_J_Nm) && residual_detail::all_finite(known_tau_Nm);
+    };
+    Status status =
+        residual_detail::gate(params_faults_, dt_s, finite, q, filter_.has_position(), filter_.last_position(),
+                              params_.max_position_step, qd, params_.max_velocity, faults);
     if (status != Status::kOk) {
       filter_.unanchor();
       return status;
@@ -87,8 +88,7 @@ class ElasticJointResidual {
     Vector r_next;
     filter_.step(q, qd, tau_J_Nm, known_tau_Nm, TorqueSampling::kSampledAtInstant, params_.gain_per_s,
                  dt_s, r_next);
-    if (!residual_detail::all_finite(r_next)) {
-      faults.set(fault::kResultOverflow);
+    if (contract::gate_result(residual_detail::all_finite(r_next), faults) != Status::kOk) {
       filter_.unanchor();
       return Status::kInvalidInput;
     }

@@ -95,14 +95,14 @@ class EnergyResidual {
   Status update(const Vector& q, const Vector& qd, const Vector& tau_Nm, S dt_s, FaultWord& faults) {
     return update(q, qd, tau_Nm, Vector::Zero(), dt_s, faults);
   }
-  Status update(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm,
-                S dt_s, FaultWord& faults) {
-    Status status = residual_detail::gate_parameters_and_time(params_faults_, dt_s, faults);
-    const bool finite = residual_detail::all_finite(q) && residual_detail::all_finite(qd) &&
-                        residual_detail::all_finite(tau_Nm) && residual_detail::all_finite(known_tau_Nm);
-    if (params_faults_ == 0u)  // the limits are meaningless (maybe NaN) otherwise
-      status = residual_detail::gate_state(status, finite, q, has_position_, q_prev_, params_.max_position_step, qd,
-                                           params_.max_velocity, faults);
+  Status update(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm, S dt_s,
+                FaultWord& faults) {
+    const auto finite = [&] {  // evaluated by the gate, after the parameter/time checks
+      return residual_detail::all_finite(q) && residual_detail::all_finite(qd) && residual_detail::all_finite(tau_Nm) &&
+             residual_detail::all_finite(known_tau_Nm);
+    };
+    Status status = residual_detail::gate(params_faults_, dt_s, finite, q, has_position_, q_prev_,
+                                          params_.max_position_step, qd, params_.max_velocity, faults);
     if (status != Status::kOk) {
       anchored_ = false;
       return status;
@@ -129,8 +129,8 @@ class EnergyResidual {
       sigma_next = residual_detail::first_order_step(sigma_, params_.gain_per_s, dt_s,
                                                      residual_detail::one<S>() / dt_s, energy - energy_prev_ - work);
     }
-    if (!scalar::isfinite(sigma_next) || !scalar::isfinite(energy) || !scalar::isfinite(power)) {
-      faults.set(fault::kResultOverflow);
+    if (contract::gate_result(scalar::isfinite(sigma_next) && scalar::isfinite(energy) && scalar::isfinite(power),
+                              faults) != Status::kOk) {
       anchored_ = false;
       return Status::kInvalidInput;
     }

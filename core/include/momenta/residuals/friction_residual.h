@@ -83,14 +83,14 @@ class FrictionResidual {
   // One sample: motor position theta and velocity theta_dot (link side), motor torque tau_Nm
   // (held or sampled: Params::torque_sampling), measured joint torque tau_J_Nm (sampled now),
   // dt_s. Statuses and faults: residual_common.h "Input gate"; residual() held on failure.
-  Status update(const Vector& theta, const Vector& theta_dot, const Vector& tau_Nm, const Vector& tau_J_Nm,
-                S dt_s, FaultWord& faults) {
-    Status status = residual_detail::gate_parameters_and_time(params_faults_, dt_s, faults);
-    const bool finite = residual_detail::all_finite(theta) && residual_detail::all_finite(theta_dot) &&
-                        residual_detail::all_finite(tau_Nm) && residual_detail::all_finite(tau_J_Nm);
-    if (params_faults_ == 0u)  // the limits are meaningless (maybe NaN) otherwise
-      status = residual_detail::gate_state(status, finite, theta, has_position_, theta_prev_,
-                                           params_.max_position_step, theta_dot, params_.max_velocity, faults);
+  Status update(const Vector& theta, const Vector& theta_dot, const Vector& tau_Nm, const Vector& tau_J_Nm, S dt_s,
+                FaultWord& faults) {
+    const auto finite = [&] {  // evaluated by the gate, after the parameter/time checks
+      return residual_detail::all_finite(theta) && residual_detail::all_finite(theta_dot) &&
+             residual_detail::all_finite(tau_Nm) && residual_detail::all_finite(tau_J_Nm);
+    };
+    Status status = residual_detail::gate(params_faults_, dt_s, finite, theta, has_position_, theta_prev_,
+                                          params_.max_position_step, theta_dot, params_.max_velocity, faults);
     if (status != Status::kOk) {
       anchored_ = false;
       return status;
@@ -111,8 +111,8 @@ class FrictionResidual {
                                                       momentum(i) - momentum_prev_(i) - integral);
       }
     }
-    if (!residual_detail::all_finite(r_next) || !residual_detail::all_finite(momentum)) {
-      faults.set(fault::kResultOverflow);
+    if (contract::gate_result(residual_detail::all_finite(r_next) && residual_detail::all_finite(momentum), faults) !=
+        Status::kOk) {
       anchored_ = false;
       return Status::kInvalidInput;
     }

@@ -216,14 +216,15 @@ class MomentumResidual {
   // kTerms: p, g, S^T qd from `terms`, else from Robot::residual_terms (compile-time, so
   // one form does not link the other's model function).
   template <bool kTerms>
-  Status update_impl(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm,
-                     S dt_s, FaultWord& faults, const typename Robot::template CycleTerms<S>* terms) {
-    Status status = residual_detail::gate_parameters_and_time(params_faults_, dt_s, faults);
-    const bool finite = residual_detail::all_finite(q) && residual_detail::all_finite(qd) &&
-                        residual_detail::all_finite(tau_Nm) && residual_detail::all_finite(known_tau_Nm);
-    if (params_faults_ == 0u)  // the limits are meaningless (maybe NaN) otherwise
-      status = residual_detail::gate_state(status, finite, q, filter_.has_position(), filter_.last_position(),
-                                           params_.max_position_step, qd, params_.max_velocity, faults);
+  Status update_impl(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm, S dt_s,
+                     FaultWord& faults, const typename Robot::template CycleTerms<S>* terms) {
+    const auto finite = [&] {  // evaluated by the gate, after the parameter/time checks
+      return residual_detail::all_finite(q) && residual_detail::all_finite(qd) && residual_detail::all_finite(tau_Nm) &&
+             residual_detail::all_finite(known_tau_Nm);
+    };
+    Status status =
+        residual_detail::gate(params_faults_, dt_s, finite, q, filter_.has_position(), filter_.last_position(),
+                              params_.max_position_step, qd, params_.max_velocity, faults);
     if (status != Status::kOk) {
       filter_.unanchor();
       return status;
@@ -233,8 +234,7 @@ class MomentumResidual {
     const bool fixed = fixed_valid_ && dt_s == params_.period_s;
     filter_.template step<kTerms>(q, qd, tau_Nm, known_tau_Nm, params_.torque_sampling, params_.gain_per_s, dt_s,
                                   r_next, fixed ? &fixed_ : nullptr, terms);
-    if (!residual_detail::all_finite(r_next)) {
-      faults.set(fault::kResultOverflow);
+    if (contract::gate_result(residual_detail::all_finite(r_next), faults) != Status::kOk) {
       filter_.unanchor();
       return Status::kInvalidInput;
     }

@@ -85,9 +85,16 @@ using checks::positive_finite;
 // Both gates run (all detected bits are set); the status is the first one's (faults.h).
 template <class S>
 Status gate_parameters_and_time(std::uint32_t params_faults, S dt_s, FaultWord& faults) {
-  const Status params = contract::gate_params(params_faults, faults);
-  const Status time = contract::gate_sample_time(dt_s, faults);
-  return params != Status::kOk ? params : time;
+  Status status = Status::kOk;
+  if (params_faults != 0u) {
+    faults.set(params_faults);
+    status = Status::kInvalidParameter;
+  }
+  if (!positive_finite(dt_s)) {
+    faults.set(fault::kBadSampleTime);
+    if (status == Status::kOk) status = Status::kInvalidInput;
+  }
+  return status;
 }
 
 // Default plausibility limits of the Params::uniform() helpers: 0.1 rad per update (100 rad/s
@@ -113,6 +120,19 @@ Status gate_state(Status status, bool finite, const V& q, bool has_prev, const V
   bool in_range = true;
   for (int i = 0; i < qd.size(); ++i) in_range = in_range && !(scalar::abs(qd(i)) > max_velocity(i));
   if (!in_range) fail(fault::kSensorRange);
+  return status;
+}
+
+// The whole input gate (header comment), for every residual: parameters and dt_s, then, with
+// valid parameters only (the limits are meaningless, maybe NaN, otherwise), the state checks.
+// `finite()`: every input is finite (evaluated after the parameter and time checks).
+template <class S, class V, class Finite>
+Status gate(std::uint32_t params_faults, S dt_s, const Finite& finite, const V& q, bool has_prev, const V& q_prev,
+            const V& max_step, const V& qd, const V& max_velocity, FaultWord& faults) {
+  Status status = gate_parameters_and_time(params_faults, dt_s, faults);
+  const bool all_finite_inputs = finite();
+  if (params_faults == 0u)
+    status = gate_state(status, all_finite_inputs, q, has_prev, q_prev, max_step, qd, max_velocity, faults);
   return status;
 }
 
