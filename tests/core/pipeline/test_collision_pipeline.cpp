@@ -431,8 +431,8 @@ TEST(CollisionPipeline, KnownExternalTorqueIsNotACollision) {
   const auto s = script();
   Pipe plain, informed;
   FaultWord f;
-  CHECK(plain.set_params(momenta::default_params<Panda, double>(), f) == Status::kOk);
-  CHECK(informed.set_params(momenta::default_params<Panda, double>(), f) == Status::kOk);
+  CHECK(plain.set_params(momenta::default_params<Panda, double>(), &f) == Status::kOk);
+  CHECK(informed.set_params(momenta::default_params<Panda, double>(), &f) == Status::kOk);
   Pipe::Output a, b;
   const V zero = V::Zero();
   int rejected = 0;
