@@ -24,6 +24,7 @@
 // Anchors without a kick. Per cycle: T(q,q̇) and U(q) (total) or g(q) (kinetic), one exp().
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/residuals/residual_common.h>
 #include <momenta/scalar.h>
@@ -66,8 +67,7 @@ class EnergyResidual {
       if (!residual_detail::positive_finite(gain_per_s)) bits |= fault::kBadGain;
       if (!residual_detail::all_positive_finite(max_position_step)) bits |= fault::kBadThreshold;
       if (!residual_detail::all_positive_finite(max_velocity)) bits |= fault::kBadThreshold;
-      if (faults != nullptr) faults->set(bits);
-      return bits == 0u ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(bits, faults);
     }
   };
 
@@ -76,11 +76,8 @@ class EnergyResidual {
 
   // Stores and validates; keeps σ; the next accepted update re-anchors (so a change of form
   // or torque_sampling is safe).
-  Status set_params(const Params& params) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    params_faults_ = bits.raw;
+  Status set_params(const Params& params, FaultWord* faults = nullptr) {
+    const Status status = contract::store_params(params_, params_faults_, params, faults);
     anchored_ = false;
     return status;
   }
@@ -98,14 +95,14 @@ class EnergyResidual {
   Status update(const Vector& q, const Vector& qd, const Vector& tau_Nm, S dt_s, FaultWord& faults) {
     return update(q, qd, tau_Nm, Vector::Zero(), dt_s, faults);
   }
-  Status update(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm,
-                S dt_s, FaultWord& faults) {
-    Status status = residual_detail::gate_parameters_and_time(params_faults_, dt_s, faults);
-    const bool finite = residual_detail::all_finite(q) && residual_detail::all_finite(qd) &&
-                        residual_detail::all_finite(tau_Nm) && residual_detail::all_finite(known_tau_Nm);
-    if (params_faults_ == 0u)  // the limits are meaningless (maybe NaN) otherwise
-      status = residual_detail::gate_state(status, finite, q, has_position_, q_prev_, params_.max_position_step, qd,
-                                           params_.max_velocity, faults);
+  Status update(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm, S dt_s,
+                FaultWord& faults) {
+    const auto finite = [&] {  // evaluated by the gate, after the parameter/time checks
+      return residual_detail::all_finite(q) && residual_detail::all_finite(qd) && residual_detail::all_finite(tau_Nm) &&
+             residual_detail::all_finite(known_tau_Nm);
+    };
+    Status status = residual_detail::gate(params_faults_, dt_s, finite, q, has_position_, q_prev_,
+                                          params_.max_position_step, qd, params_.max_velocity, faults);
     if (status != Status::kOk) {
       anchored_ = false;
       return status;
@@ -132,8 +129,8 @@ class EnergyResidual {
       sigma_next = residual_detail::first_order_step(sigma_, params_.gain_per_s, dt_s,
                                                      residual_detail::one<S>() / dt_s, energy - energy_prev_ - work);
     }
-    if (!scalar::isfinite(sigma_next) || !scalar::isfinite(energy) || !scalar::isfinite(power)) {
-      faults.set(fault::kSensorRange);
+    if (contract::gate_result(scalar::isfinite(sigma_next) && scalar::isfinite(energy) && scalar::isfinite(power),
+                              faults) != Status::kOk) {
       anchored_ = false;
       return Status::kInvalidInput;
     }

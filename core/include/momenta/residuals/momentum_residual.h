@@ -29,6 +29,7 @@
 // set_params); no allocation.
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/residuals/residual_common.h>
 #include <momenta/scalar.h>
@@ -160,8 +161,7 @@ class MomentumResidual {
       if (!residual_detail::all_positive_finite(max_position_step)) bits |= fault::kBadThreshold;
       if (!residual_detail::all_positive_finite(max_velocity)) bits |= fault::kBadThreshold;
       if (!checks::non_negative_finite(period_s)) bits |= fault::kBadSampleTime;
-      if (faults != nullptr) faults->set(bits);
-      return bits == 0u ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(bits, faults);
     }
   };
 
@@ -172,11 +172,8 @@ class MomentumResidual {
   // Validates and stores the parameters (also invalid ones: then every update fails with
   // kInvalidParameter and their fault bits until valid ones are set). Keeps r; the next
   // accepted update re-anchors (so a change of torque_sampling is safe).
-  MOMENTA_CONFIGURATION Status set_params(const Params& params) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    params_faults_ = bits.raw;
+  MOMENTA_CONFIGURATION Status set_params(const Params& params, FaultWord* faults = nullptr) {
+    const Status status = contract::store_params(params_, params_faults_, params, faults);
     fixed_valid_ = status == Status::kOk && S(0) < params.period_s;
     if (fixed_valid_) fixed_.compute(params.gain_per_s, params.period_s);
     filter_.unanchor();
@@ -219,14 +216,15 @@ class MomentumResidual {
   // kTerms: p, g, S^T qd from `terms`, else from Robot::residual_terms (compile-time, so
   // one form does not link the other's model function).
   template <bool kTerms>
-  Status update_impl(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm,
-                     S dt_s, FaultWord& faults, const typename Robot::template CycleTerms<S>* terms) {
-    Status status = residual_detail::gate_parameters_and_time(params_faults_, dt_s, faults);
-    const bool finite = residual_detail::all_finite(q) && residual_detail::all_finite(qd) &&
-                        residual_detail::all_finite(tau_Nm) && residual_detail::all_finite(known_tau_Nm);
-    if (params_faults_ == 0u)  // the limits are meaningless (maybe NaN) otherwise
-      status = residual_detail::gate_state(status, finite, q, filter_.has_position(), filter_.last_position(),
-                                           params_.max_position_step, qd, params_.max_velocity, faults);
+  Status update_impl(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm, S dt_s,
+                     FaultWord& faults, const typename Robot::template CycleTerms<S>* terms) {
+    const auto finite = [&] {  // evaluated by the gate, after the parameter/time checks
+      return residual_detail::all_finite(q) && residual_detail::all_finite(qd) && residual_detail::all_finite(tau_Nm) &&
+             residual_detail::all_finite(known_tau_Nm);
+    };
+    Status status =
+        residual_detail::gate(params_faults_, dt_s, finite, q, filter_.has_position(), filter_.last_position(),
+                              params_.max_position_step, qd, params_.max_velocity, faults);
     if (status != Status::kOk) {
       filter_.unanchor();
       return status;
@@ -236,8 +234,7 @@ class MomentumResidual {
     const bool fixed = fixed_valid_ && dt_s == params_.period_s;
     filter_.template step<kTerms>(q, qd, tau_Nm, known_tau_Nm, params_.torque_sampling, params_.gain_per_s, dt_s,
                                   r_next, fixed ? &fixed_ : nullptr, terms);
-    if (!residual_detail::all_finite(r_next)) {
-      faults.set(fault::kSensorRange);
+    if (contract::gate_result(residual_detail::all_finite(r_next), faults) != Status::kOk) {
       filter_.unanchor();
       return Status::kInvalidInput;
     }
