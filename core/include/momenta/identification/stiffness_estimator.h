@@ -38,7 +38,7 @@
 // the data do not excite (e.g. k₃ while δ stays constant) cannot wind up under forgetting.
 //
 // Checks (update): invalid Params -> kInvalidParameter (+ the validate() bits); dt_s <= 0 or
-// not finite -> kInvalidParameter + kBadSampleTime; NaN/Inf input -> kInvalidInput +
+// not finite -> kInvalidInput + kBadSampleTime (faults.h contract); NaN/Inf input -> kInvalidInput +
 // kNonFiniteInput; |θ − q| > max_deflection_rad, or the residual's own gate (motor position
 // jump, motor speed) -> kInvalidInput + kSensorRange / kPositionJump. k̂, k̂₃, P held then; the
 // residual (r := 0, so τ̂_e restarts too) and the regressor filters re-anchor together at the
@@ -106,11 +106,12 @@ class StiffnessEstimator {
   explicit StiffnessEstimator(const Params& p) { set_params(p); }
 
   // Stores and validates; restarts the estimate from the prior (reset()).
-  Status set_params(const Params& p) {
+  Status set_params(const Params& p, FaultWord* faults = nullptr) {
     params_ = p;
     FaultWord bits;
     const Status status = p.validate(&bits);
     params_faults_ = bits.raw;
+    if (faults != nullptr) faults->set(bits.raw);
     typename FrictionResidual<Robot, S>::Params rp;
     rp.gain_per_s = p.residual_gain_per_s;
     rp.motor_inertia = p.motor_inertia;
