@@ -25,7 +25,7 @@
 #include <momenta/identification/current_sign_retrieval.h>
 #include <momenta/identification/payload.h>
 #include <momenta/pipeline/collision_pipeline.h>
-#include <momenta/reaction/elastic_gravity.h>
+#include <momenta/control/elastic_gravity.h>
 #include <momenta/reaction/elastic_gravity_cancellation.h>
 #include <momenta/reaction/reaction_manager.h>
 #include <momenta/reaction/strategies.h>
