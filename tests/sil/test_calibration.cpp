@@ -233,7 +233,7 @@ TEST(Calibration, ContactsAreRemovedAndCountedAndInputErrorsAreClear) {
   std::vector<std::string> errors;
   CHECK(load_scenario(kScenario, s, errors));
   ContactSpec c;
-  c.type = "force";
+  c.type = ContactType::kForce;
   s.contacts.push_back(c);
   LONGS_EQUAL(1, prepare_calibration_run(s));
   CHECK(s.contacts.empty());

@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <unistd.h>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -121,7 +122,10 @@ TEST(SilLoader, ForcePointIsInTheLinkFrameAndThresholdsFromRatedTorque) {
 TEST_GROUP(SilExpectations){};
 
 TEST(SilExpectations, EachFailedExpectationIsNamedWithExpectedAndActual) {
-  Scenario s;
+  // on the heap: GCC 12 at -O1 reports a false maybe-uninitialized for an optional<string>
+  // member of a large local Scenario being assigned
+  auto owned = std::make_unique<Scenario>();
+  Scenario& s = *owned;
   s.expect.detected = true;
   s.expect.isolated_link = "link2";
   s.expect.max_delay_ms = 20.0;
@@ -210,7 +214,7 @@ TEST(SilRun, DetectionDelayWithNumericalDifferentiationIsTheFirstOrderResidualRe
   Scenario s;
   std::vector<std::string> errors;
   CHECK(load_scenario(std::string(MOMENTA_SIL_GOOD_DIR) + "/planar2r_step_force.json", s, errors));
-  s.estimator.type = "numerical_differentiation";
+  s.estimator.type = VelocitySource::kNumericalDifferentiation;
   s.estimator.low_pass = false;  // raw backward difference: exact for ideal encoders up to T/2
   check_delay(s, 0.0);
 }
@@ -219,7 +223,7 @@ TEST(SilRun, DetectionDelayWithTheObserverIsTheCascadeResponse) {
   Scenario s;
   std::vector<std::string> errors;
   CHECK(load_scenario(std::string(MOMENTA_SIL_GOOD_DIR) + "/planar2r_step_force.json", s, errors));
-  CHECK(s.estimator.type == "observer");
+  CHECK(s.estimator.type == VelocitySource::kObserver);
   check_delay(s, s.estimator.gain_per_s);
 }
 
@@ -443,7 +447,7 @@ TEST(SilEvents, DelaysArePerEventAndTheFirstEventsOwnAtTopLevel) {
   // a 0.5 N, 0.1 s push first (|tau_K| <= 0.65 Nm < 1 Nm: undetectable), episode over by
   // 0.3 + 5/K_I + 0.1 = 0.6 s; then the file's 10 N step moved to 0.8 s
   ContactSpec light = s.contacts[0];
-  light.profile.shape = "pulse";
+  light.profile.shape = ProfileShape::kPulse;
   light.profile.t0_s = 0.2;
   light.profile.peak_N = 0.5;
   light.profile.duration_s = 0.1;
@@ -546,7 +550,7 @@ TEST(SilOutputs, HostileScenarioNameRunsNothingAndStaysReadable) {
   CHECK(load_scenario(std::string(MOMENTA_SIL_GOOD_DIR) + "/planar2r_step_force.json", s, errors));
   s.name = "demo\nsystem \"id > " + marker.string() + "\"\n#";
   s.output.plots = true;
-  s.output.plot_format = "svg";
+  s.output.plot_format = PlotFormat::kSvg;
   s.duration_s = 0.6;  // the contact starts at 0.5 s: enough for a plot, cheap
   s.expect = ExpectSpec{};
   const fs::path out = dir / "run";

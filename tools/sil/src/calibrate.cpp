@@ -1,5 +1,6 @@
 // momenta-sil — threshold calibration (calibrate.h has the method and the bound's formula).
 #include <momenta/sil_runner/calibrate.h>
+#include <momenta/sil_runner/text_format.h>
 #include <momenta/sil_runner/quality.h>
 #include <momenta/sil_runner/run.h>
 
@@ -24,11 +25,7 @@ namespace fs = std::filesystem;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kEulerGamma = 0.57721566490153286061;  // mean of the standard Gumbel
 
-std::string fmt(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
+using text::fmt;  // text_format.h
 
 // Fits one channel and sets its threshold for the share q.
 void fit_channel(ChannelCalibration& c, double q, std::vector<std::string>& warnings, const std::string& where) {
@@ -121,9 +118,10 @@ int prepare_calibration_run(Scenario& s) {
   s.contacts.clear();
   for (double& c : s.detector.contact_Nm) c = 1e6;  // no flag: the motion is not changed by a reaction
   for (double& c : s.detector.collision_Nm) c = 2e6;
-  s.reaction.strategy = "none";
-  s.reaction.by_severity.fill("none");
-  s.reaction.intentional = "none";
+  s.reaction.portfolio = false;
+  s.reaction.strategy = Strategy::kNone;
+  s.reaction.by_severity.fill(Strategy::kNone);
+  s.reaction.intentional = Strategy::kNone;
   s.expect = ExpectSpec{};
   s.output.plots = false;
   return removed;
@@ -159,7 +157,7 @@ bool calibrate(const CalibrationOptions& o, Calibration& out, std::string& error
       for (const std::string& e : errors) error += (error.empty() ? "" : "\n") + e;
       return false;
     }
-    if (s.controller.type == "position_loop") {
+    if (s.controller.type == ControllerType::kPositionLoop) {
       error = f + ": closed architecture: its detector works on motor currents, not on thresholds of r";
       return false;
     }
@@ -211,7 +209,7 @@ bool calibrate(const CalibrationOptions& o, Calibration& out, std::string& error
       Scenario s = base;
       const unsigned seed = o.first_seed + static_cast<unsigned>(k);
       if (o.draw_plant) {
-        apply_plant_draw(s, draw_plant(seed, s.trajectory.type == "joint_sinusoid"));
+        apply_plant_draw(s, draw_plant(seed, s.trajectory.type == TrajectoryType::kJointSinusoid));
       } else {
         seed_draw(s, seed);
       }

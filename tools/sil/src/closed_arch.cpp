@@ -1,5 +1,6 @@
 // momenta-sil — closed architecture: expectation check and summary (closed_arch.h).
 #include <momenta/sil_runner/closed_arch.h>
+#include <momenta/sil_runner/text_format.h>
 
 #include <nlohmann/json.hpp>
 
@@ -8,11 +9,7 @@
 namespace momenta::sil_runner {
 namespace {
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+using text::fmt;  // text_format.h
 
 }  // namespace
 

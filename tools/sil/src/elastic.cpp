@@ -2,6 +2,7 @@
 // the "versus" comparison run, the summary fields and the extra plot (elastic.h,
 // elastic_spec.h, tests/sil/SCENARIO_FORMAT.md "Elastic joints").
 #include <momenta/sil_runner/elastic.h>
+#include <momenta/sil_runner/text_format.h>
 #include <momenta/sil_runner/elastic_outputs.h>
 #include <momenta/sil_runner/outputs.h>
 
@@ -13,11 +14,7 @@
 namespace momenta::sil_runner {
 namespace {
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+using text::fmt;  // text_format.h
 
 // a / b for "this run vs the versus run"; +inf when b is 0 and a is not (nothing to lower).
 double ratio(double a, double b) {
@@ -190,7 +187,7 @@ bool run_versus(const Scenario& s, RunResult& r, std::string& error) {
   if (!s.expect.elastic.versus_reaction) return true;
   Scenario v = s;
   v.reaction.strategy = *s.expect.elastic.versus_reaction;  // the loader refuses a portfolio here
-  for (std::string& by : v.reaction.by_severity) by = v.reaction.strategy;
+  for (Strategy& by : v.reaction.by_severity) by = v.reaction.strategy;
   v.reaction.intentional = v.reaction.strategy;
   // Only the numbers are wanted: no expectations (no recursion), no trace, no plots. The
   // watched joint stays so that its metrics are measured the same way.
@@ -203,11 +200,11 @@ bool run_versus(const Scenario& s, RunResult& r, std::string& error) {
   v.output.plots = false;
   RunResult vr;
   if (!run_scenario(v, nullptr, vr, error)) {
-    error = "expect.elastic.versus (reaction " + v.reaction.strategy + "): " + error;
+    error = std::string("expect.elastic.versus (reaction ") + to_string(v.reaction.strategy) + "): " + error;
     return false;
   }
   r.versus.ran = true;
-  r.versus.reaction = v.reaction.strategy;
+  r.versus.reaction = to_string(v.reaction.strategy);
   r.versus.metrics = vr.elastic;
   r.versus.peak_contact_force_N = vr.peak_contact_force_N;
   r.versus.t_detect_s = vr.t_detect_s;
@@ -276,7 +273,7 @@ std::string elastic_plot_script(const Scenario& s, const RunResult& r, const std
   const bool head = r.elastic.has_head;
   const int panels = head ? 3 : 2;
   g << "\n# elastic joints: residual, link/motor velocity of the watched joint, contact (elastic.cpp)\n";
-  g << "set terminal " << (ext == "png" ? "pngcairo noenhanced" : "svg noenhanced dynamic") << " size 1100,"
+  g << "set terminal " << (s.output.plot_format == PlotFormat::kPng ? "pngcairo noenhanced" : "svg noenhanced dynamic") << " size 1100,"
     << 300 * panels + 80 << "\nset output " << gnuplot_string_literal("plots/elastic_joint" + j + "." + ext) << "\n";
   // strings from the scenario/run reach gnuplot only as literals (outputs.h)
   g << "set multiplot layout " << panels << ",1 title title_base." << gnuplot_string_literal(": joint " + j + " (" + r.reaction + " after the detection)") << "\n";
@@ -288,7 +285,7 @@ std::string elastic_plot_script(const Scenario& s, const RunResult& r, const std
   g << "set ylabel 'velocity [rad/s]'\n";
   g << "plot 'trace.csv' using 't_s':'qd" << j << "' with lines lw 1.5 lc rgb 'dark-green' title 'qd_" << j
     << " (link)', '' using 't_s':'thetad" << j << "' with lines lc rgb 'orange' title 'thetad_" << j << " (motor)'";
-  if (r.reaction == "admittance" && s.reaction.admittance_gain > 0.0) {
+  if (r.reaction_strategy == Strategy::kAdmittance && s.reaction.admittance_gain > 0.0) {
     g << ", '' using 't_s':(" << s.reaction.admittance_gain << "*column('r" << j
       << "')*column('reaction_active')) with lines dt 2 lc rgb 'red' title 'K_R,theta r_" << j << "'";
   }

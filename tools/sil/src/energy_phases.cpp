@@ -1,5 +1,6 @@
 // momenta-sil — phases and energy residual: expectation check and summary (energy_phases.h).
 #include <momenta/sil_runner/energy_phases.h>
+#include <momenta/sil_runner/text_format.h>
 
 #include <nlohmann/json.hpp>
 
@@ -10,11 +11,7 @@ namespace {
 
 std::string yes_no(bool b) { return b ? "true" : "false"; }
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+using text::fmt;  // text_format.h
 
 }  // namespace
 
@@ -59,7 +56,7 @@ void add_phase_summary(const EnergyResidualSpec& energy, const std::vector<Phase
   if (energy.enabled) {
     summary["energy_residual"] = {{"gain_per_s", energy.gain_per_s},
                                   {"threshold_W", energy.threshold_W},
-                                  {"form", energy.form}};
+                                  {"form", name_of(energy.form)}};
   }
   if (results.empty()) return;
   json phases = json::array();

@@ -167,7 +167,7 @@ std::string markers(const RunResult& r) {
 // gnuplot script for the three plots; column numbers follow run.cpp's trace layout.
 std::string plot_script(const Scenario& s, const RunResult& r, int dof, const std::string& ext) {
   std::ostringstream g;
-  const std::string term = ext == "png" ? "pngcairo noenhanced size 1100,%d" : "svg noenhanced size 1100,%d dynamic";
+  const std::string term = s.output.plot_format == PlotFormat::kPng ? "pngcairo noenhanced size 1100,%d" : "svg noenhanced size 1100,%d dynamic";
   auto terminal = [&](int height) {
     char buf[80];
     std::snprintf(buf, sizeof buf, term.c_str(), height);
@@ -331,8 +331,8 @@ std::string summary_json(const Scenario& s, const RunResult& r, const std::strin
   j["max_residual_over_contact_threshold"] = r.max_abs_residual_ratio;
   j["fault_word"] = r.fault_word;
   j["rejected_core_updates"] = r.rejected_updates;
-  if (s.sensors.through_can != "off") {
-    j["through_can"] = {{"mode", s.sensors.through_can}, {"frames", r.can_frames},
+  if (s.sensors.through_can != CanBus::kOff) {
+    j["through_can"] = {{"mode", name_of(s.sensors.through_can)}, {"frames", r.can_frames},
                         {"rejected_samples", r.can_rejected_samples}, {"first_rejection", r.can_first_rejection}};
   }
   j["control_cycles"] = r.cycles;
@@ -360,7 +360,7 @@ bool OutputStage::commit(const Scenario& s, const RunResult& result, std::string
   std::string plots_reason = s.output.plots ? "" : "disabled (output.plots = false)";
   if (s.output.plots) {
     const RobotInfo* robot = find_robot(s.robot);
-    const std::string ext = s.output.plot_format;
+    const std::string ext = name_of(s.output.plot_format);
     std::vector<std::string> extra_plots;  // elastic joints: plots/elastic_joint<j> (elastic_outputs.h)
     const std::string script =
         plot_script(s, result, robot->dof, ext) + elastic_plot_script(s, result, ext, extra_plots);

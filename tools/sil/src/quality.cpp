@@ -97,7 +97,7 @@ bool make_draw(const Scenario& base, int k, unsigned long long master, QualityDr
   d.seed = draw_seed(master, k);
   Rng rng(d.seed);
   // motion speed, plant and sensors (a stream of their own: draw_plant)
-  const PlantDraw pd = draw_plant(d.seed ^ 0x5DEECE66DULL, base.trajectory.type == "joint_sinusoid");
+  const PlantDraw pd = draw_plant(d.seed ^ 0x5DEECE66DULL, base.trajectory.type == TrajectoryType::kJointSinusoid);
   d.speed_factor = pd.speed_factor;
   d.mass_scale = pd.mass_scale;
   d.friction = pd.friction;
@@ -179,7 +179,7 @@ bool make_draw(const Scenario& base, int k, unsigned long long master, QualityDr
   TrajectorySpec t = base.trajectory;
   for (double& T : t.period_s) T /= d.speed_factor;
   V q;
-  const std::vector<double> qv = t.type == "joint_sinusoid" ? sinusoid_at(t, d.t0_s) : t.q0;
+  const std::vector<double> qv = t.type == TrajectoryType::kJointSinusoid ? sinusoid_at(t, d.t0_s) : t.q0;
   for (int j = 0; j < Robot::kDof; ++j) q(j) = qv[static_cast<std::size_t>(j)];
   typename Robot::template BodyPoses<double> poses;
   Robot::forward_kinematics(q, poses);
@@ -196,7 +196,7 @@ bool make_draw(const Scenario& base, int k, unsigned long long master, QualityDr
     // reference joint velocity at t0 (d/dt of sinusoid_at; periods already / speed factor);
     // other paths: taken at rest (no impact)
     V qd = V::Zero();
-    if (t.type == "joint_sinusoid") {
+    if (t.type == TrajectoryType::kJointSinusoid) {
       for (int j = 0; j < Robot::kDof; ++j) {
         const auto jj = static_cast<std::size_t>(j);
         const double w = 2.0 * kPi / t.period_s[jj];
@@ -285,7 +285,7 @@ void apply_plant_draw(Scenario& s, const PlantDraw& p) {
   s.sensors.encoder_noise_counts = p.noise_counts;
   s.plant.mass_scale = p.mass_scale;
   s.plant.friction = p.friction;
-  if (s.trajectory.type == "joint_sinusoid") {
+  if (s.trajectory.type == TrajectoryType::kJointSinusoid) {
     for (double& T : s.trajectory.period_s) T /= p.speed_factor;
   }
 }
@@ -294,21 +294,23 @@ namespace {
 
 bool make_draw_any(const Scenario& base, int k, unsigned long long master, QualityDraw& d, std::string& error) {
 #ifdef MOMENTA_SIL_EXTRA_ROBOT
-  if (!base.robot_description.urdf.empty() && base.robot == robots::MOMENTA_SIL_EXTRA_ROBOT::kName)
-    return make_draw<robots::MOMENTA_SIL_EXTRA_ROBOT>(base, k, master, d, error);
+  if (base.robot_id == RobotId::kUrdf) return make_draw<robots::MOMENTA_SIL_EXTRA_ROBOT>(base, k, master, d, error);
 #elif defined(MOMENTA_SIL_PLANAR2R_ONLY)
-  if (base.robot == "planar2r") return make_draw<robots::planar2r>(base, k, master, d, error);
+  if (base.robot_id == RobotId::kPlanar2r) return make_draw<robots::planar2r>(base, k, master, d, error);
 #else
-  if (base.robot == "panda") return make_draw<robots::panda>(base, k, master, d, error);
-  if (base.robot == "ur5") return make_draw<robots::ur5>(base, k, master, d, error);
-  if (base.robot == "planar2r") return make_draw<robots::planar2r>(base, k, master, d, error);
+  switch (base.robot_id) {
+    case RobotId::kPanda: return make_draw<robots::panda>(base, k, master, d, error);
+    case RobotId::kUr5: return make_draw<robots::ur5>(base, k, master, d, error);
+    case RobotId::kPlanar2r: return make_draw<robots::planar2r>(base, k, master, d, error);
+    case RobotId::kUrdf: break;
+  }
 #endif
   error = "robot " + base.robot + " is not known to the quality report";
   return false;
 }
 
 // The draw applied to the base scenario (the plant block is what varies per draw).
-Scenario apply_draw(const Scenario& base, const QualityDraw& d, const std::string& estimator) {
+Scenario apply_draw(const Scenario& base, const QualityDraw& d, VelocitySource estimator) {
   Scenario s = base;
   PlantDraw p;
   p.speed_factor = d.speed_factor;
@@ -318,13 +320,13 @@ Scenario apply_draw(const Scenario& base, const QualityDraw& d, const std::strin
   p.sensor_seed = d.sensor_seed;
   apply_plant_draw(s, p);
   ContactSpec c;
-  c.type = "force";
+  c.type = ContactType::kForce;
   c.link = d.link;
   c.body = d.body;
   c.point_in_link = d.point_in_link;
-  c.direction_mode = "fixed";
+  c.direction_mode = DirectionMode::kFixed;
   c.direction = d.direction_root;
-  c.profile.shape = "pulse";
+  c.profile.shape = ProfileShape::kPulse;
   c.profile.t0_s = d.t0_s;
   c.profile.peak_N = d.magnitude_N;
   c.profile.duration_s = d.duration_s;
@@ -378,8 +380,8 @@ class SigmaWatcher : public TraceSink {
   int false_positives_ = 0;
 };
 
-const std::array<const char*, 2>& estimators() {
-  static constexpr std::array<const char*, 2> e = {{"observer", "numerical_differentiation"}};
+const std::array<VelocitySource, 2>& estimators() {
+  static constexpr std::array<VelocitySource, 2> e = {{VelocitySource::kObserver, VelocitySource::kNumericalDifferentiation}};
   return e;
 }
 
@@ -482,7 +484,7 @@ bool run_quality_shard(const QualityOptions& o, QualityShard& out, std::string& 
     error = o.base_file + ": energy_residual: required (the report compares momentum and energy residuals)";
     return false;
   }
-  if (base.controller.type == "position_loop" || base.plant.elastic) {
+  if (base.controller.type == ControllerType::kPositionLoop || base.plant.elastic) {
     error = o.base_file + ": a rigid, torque-controlled base is required (closed architecture / elastic joints not drawn)";
     return false;
   }
@@ -521,9 +523,9 @@ bool run_quality_shard(const QualityOptions& o, QualityShard& out, std::string& 
       input_error = true;
       return false;
     }
-    for (const char* est_name : estimators()) {
-      const std::string est = est_name;
-      const Scenario s = apply_draw(base, rec.draw, est);
+    for (const VelocitySource source : estimators()) {
+      const std::string est = name_of(source);
+      const Scenario s = apply_draw(base, rec.draw, source);
       SigmaWatcher sigma(s.detector.ignore_before_s, episode_window_s(s));
       RunResult r;
       if (!run_scenario(s, &sigma, r, error)) {
@@ -732,8 +734,8 @@ QualityAggregate aggregate_quality(const QualityShard& s) {
   a.runs_total = s.runs_total;
   a.force_bin_edges_N = {0.0, 5.0, 10.0, 20.0, 40.0, 80.0, 1e9};
   a.delay_bin_edges_ms = {0.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 1e9};
-  for (const char* est_name : estimators()) {
-    const std::string est = est_name;
+  for (const VelocitySource source : estimators()) {
+    const std::string est = name_of(source);
     for (const char* res : {"momentum", "energy"}) {
       DetectorAggregate d;
       d.name = std::string(res) + "/" + est;

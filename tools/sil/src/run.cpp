@@ -57,12 +57,12 @@
 // Top level: delay_ms / t_detect_s / min_delay_ms / isolated_link are the FIRST event's own
 // (null when it was not detected); worst_delay_ms, median_delay_ms over the detected events.
 #include <momenta/sil_runner/run.h>
-#include <momenta/sil_runner/closed_arch_loop.h>
-#include <momenta/sil_runner/elastic.h>
-#include <momenta/sil_runner/energy_phases_monitor.h>
+#include <momenta/sil_runner/episode_tracker.h>
+#include <momenta/sil_runner/extension.h>
 #include <momenta/sil_runner/isolable.h>
-#include <momenta/sil_runner/payload_id_monitor.h>
 #include <momenta/sil_runner/suite_control.h>
+#include <momenta/sil_runner/text_format.h>
+#include <momenta/sil_runner/trace_writer.h>
 
 #include <momenta/control/trajectory.h>
 #include <momenta/detection/collision_detector.h>
@@ -155,12 +155,12 @@ class Reference {
     spec_ = t;
     dt_ = control_dt_s;
     FaultWord faults;
-    if (t.type == "joint_quintic") {
+    if (t.type == TrajectoryType::kJointQuintic) {
       if (quintic_.set(to_vec<Robot>(t.q0), to_vec<Robot>(t.q_goal), t.duration_s, &faults) != Status::kOk) {
         error = "trajectory: JointQuintic rejected the path (fault word " + std::to_string(faults.raw) + ")";
         return false;
       }
-    } else if (t.type == "joint_waypoints") {
+    } else if (t.type == TrajectoryType::kJointWaypoints) {
       waypoints_.reset(to_vec<Robot>(t.waypoints.front().q), &faults);
       for (std::size_t i = 1; i < t.waypoints.size(); ++i) {
         if (waypoints_.append(to_vec<Robot>(t.waypoints[i].q), t.waypoints[i].t_s - t.waypoints[i - 1].t_s, &faults) !=
@@ -170,7 +170,7 @@ class Reference {
           return false;
         }
       }
-    } else if (t.type == "cartesian_line") {
+    } else if (t.type == TrajectoryType::kCartesianLine) {
       // Resolved-rate tracking of the line: q̇_d = J⁺ (ẋ_d + K_ik e), 6-D (position and the
       // held orientation), damped least squares so a near-singular pose stays bounded.
       q_line_ = to_vec<Robot>(t.q0);
@@ -191,33 +191,39 @@ class Reference {
   void eval(double t, V& q, V& qd, V& qdd) {
     FaultWord faults;
     const TrajectorySpec& s = spec_;
-    if (s.type == "hold") {
-      q = to_vec<Robot>(s.q0);
-      qd.setZero();
-      qdd.setZero();
-    } else if (s.type == "joint_sinusoid") {
-      for (int j = 0; j < Robot::kDof; ++j) {
-        const auto u = static_cast<std::size_t>(j);
-        const double w = 2.0 * kPi / s.period_s[u];
-        const double a = w * t + s.phase_rad[u];
-        q(j) = s.q0[u] + s.amplitude_rad[u] * std::sin(a);
-        qd(j) = s.amplitude_rad[u] * w * std::cos(a);
-        qdd(j) = -s.amplitude_rad[u] * w * w * std::sin(a);
+    switch (s.type) {
+      case TrajectoryType::kHold:
+        q = to_vec<Robot>(s.q0);
+        qd.setZero();
+        qdd.setZero();
+        return;
+      case TrajectoryType::kJointSinusoid:
+        for (int j = 0; j < Robot::kDof; ++j) {
+          const auto u = static_cast<std::size_t>(j);
+          const double w = 2.0 * kPi / s.period_s[u];
+          const double a = w * t + s.phase_rad[u];
+          q(j) = s.q0[u] + s.amplitude_rad[u] * std::sin(a);
+          qd(j) = s.amplitude_rad[u] * w * std::cos(a);
+          qdd(j) = -s.amplitude_rad[u] * w * w * std::sin(a);
+        }
+        return;
+      case TrajectoryType::kJointQuintic: {
+        typename JointQuintic<Robot>::Sample p;
+        quintic_.evaluate(t - s.t_start_s, p, faults);
+        q = p.position;
+        qd = p.d_ds;
+        qdd = p.d2_ds2;
+        return;
       }
-    } else if (s.type == "joint_quintic") {
-      typename JointQuintic<Robot>::Sample p;
-      quintic_.evaluate(t - s.t_start_s, p, faults);
-      q = p.position;
-      qd = p.d_ds;
-      qdd = p.d2_ds2;
-    } else if (s.type == "joint_waypoints") {
-      typename JointWaypoints<Robot, double, kWaypointCapacity>::Sample p;
-      waypoints_.evaluate(t - s.waypoints.front().t_s, p, faults);
-      q = p.position;
-      qd = p.d_ds;
-      qdd = p.d2_ds2;
-    } else {
-      cartesian_step(t, q, qd, qdd);
+      case TrajectoryType::kJointWaypoints: {
+        typename JointWaypoints<Robot, double, kWaypointCapacity>::Sample p;
+        waypoints_.evaluate(t - s.waypoints.front().t_s, p, faults);
+        q = p.position;
+        qd = p.d_ds;
+        qdd = p.d2_ds2;
+        return;
+      }
+      case TrajectoryType::kCartesianLine: cartesian_step(t, q, qd, qdd); return;
     }
   }
 
@@ -262,7 +268,8 @@ class Reference {
 
 // Plant options and contacts from the scenario (platform/sil: momenta::sil::Plant).
 template <class Robot>
-bool setup_plant(const Scenario& s, const Reference<Robot>& reference, sil::Plant<Robot>& plant, std::string& error) {
+bool setup_plant(const Scenario& s, const Reference<Robot>& reference, const Extensions<Robot>& extensions,
+                 sil::Plant<Robot>& plant, std::string& error) {
   using V = Vec<Robot>;
   typename sil::Plant<Robot>::Options o;
   o.integration_dt_s = s.plant.integration_dt_s;
@@ -296,7 +303,7 @@ bool setup_plant(const Scenario& s, const Reference<Robot>& reference, sil::Plan
     }
   }
   if (!s.plant.torque_limits) o.torque_limit_Nm.setZero();
-  ElasticArm<Robot>::plant_options(s, o);  // elastic joints K, D, B (elastic.h)
+  for (const auto& e : extensions) e->plant_options(s, o);  // elastic joints K, D, B (elastic.h)
   if (!plant.init(o, &error)) {
     error = "plant: " + error;
     return false;
@@ -308,12 +315,12 @@ bool setup_plant(const Scenario& s, const Reference<Robot>& reference, sil::Plan
     int id = -1;
     const Eigen::Vector3d center(c.center[0], c.center[1], c.center[2]);
     const sil::Penalty penalty{c.stiffness_N_m, c.damping_Ns_m};
-    if (c.type == "force") {
+    if (c.type == ContactType::kForce) {
       sil::ScriptedForce f;
       f.link = c.link;
       f.point_in_body_m = Eigen::Vector3d(c.point_in_link[0], c.point_in_link[1], c.point_in_link[2]);
       f.direction_root = Eigen::Vector3d(c.direction[0], c.direction[1], c.direction[2]);
-      if (c.direction_mode == "loading") {
+      if (c.direction_mode == DirectionMode::kLoading) {
         // The direction that loads joint `body` most from the point: the point's velocity
         // direction for that joint (Jacobian column), at the reference pose at t0.
         Reference<Robot> ahead = reference;
@@ -348,19 +355,21 @@ bool setup_plant(const Scenario& s, const Reference<Robot>& reference, sil::Plan
       f.profile.start_s = p.t0_s;
       f.profile.duration_s = p.duration_s;
       f.profile.rise_s = p.rise_s;
-      if (p.shape == "step") f.profile.kind = sil::ProfileKind::kStep;
-      if (p.shape == "ramp") f.profile.kind = sil::ProfileKind::kRamp;
-      if (p.shape == "pulse") f.profile.kind = sil::ProfileKind::kPulse;
-      if (p.shape == "table") {
-        f.profile.kind = sil::ProfileKind::kTable;
-        for (const auto& pt : p.table) f.profile.table.emplace_back(pt[0], pt[1]);
+      switch (p.shape) {
+        case ProfileShape::kStep: f.profile.kind = sil::ProfileKind::kStep; break;
+        case ProfileShape::kRamp: f.profile.kind = sil::ProfileKind::kRamp; break;
+        case ProfileShape::kPulse: f.profile.kind = sil::ProfileKind::kPulse; break;
+        case ProfileShape::kTable:
+          f.profile.kind = sil::ProfileKind::kTable;
+          for (const auto& pt : p.table) f.profile.table.emplace_back(pt[0], pt[1]);
+          break;
       }
       id = plant.contacts().add_scripted_force(f, &why);
-    } else if (c.type == "dummy_head" || c.type == "balloon") {
+    } else if (c.type == ContactType::kDummyHead || c.type == ContactType::kBalloon) {
       id = ElasticArm<Robot>::add_contact(c, plant.contacts(), &why);
-    } else if (c.type == "human") {
+    } else if (c.type == ContactType::kHuman) {
       sil::HumanBody h;
-      sil::body_region_from_name(c.region.c_str(), h.region);  // validated by the loader
+      h.region = static_cast<sil::BodyRegion>(c.region_index);  // validated by the loader
       h.rest_position_m = center;
       h.radius_m = c.radius_m;
       h.clamped = c.clamped;
@@ -373,9 +382,9 @@ bool setup_plant(const Scenario& s, const Reference<Robot>& reference, sil::Plan
       h.push_start_s = c.push_start_s;
       h.push_duration_s = c.push_duration_s;
       id = plant.contacts().add_human_body(h, &why);
-    } else if (c.shape == "sphere") {
+    } else if (c.shape == ObstacleShape::kSphere) {
       id = plant.contacts().add_sphere_obstacle(center, c.radius_m, penalty, &why);
-    } else if (c.shape == "box") {
+    } else if (c.shape == ObstacleShape::kBox) {
       const Eigen::Matrix3d R = (Eigen::AngleAxisd(c.rpy_rad[2], Eigen::Vector3d::UnitZ()) *
                                  Eigen::AngleAxisd(c.rpy_rad[1], Eigen::Vector3d::UnitY()) *
                                  Eigen::AngleAxisd(c.rpy_rad[0], Eigen::Vector3d::UnitX()))
@@ -412,110 +421,102 @@ void record_block_maxima(const Scenario& s, double t, const V& r, double sigma, 
 }
 
 template <class Robot>
-std::vector<std::string> trace_columns() {
-  std::vector<std::string> c = {"t_s"};
-  const int n = Robot::kDof;
-  auto add = [&](const char* prefix) {
-    for (int j = 1; j <= n; ++j) c.push_back(prefix + std::to_string(j));
-  };
-  add("q");
-  add("qd");
-  add("qd_est");
-  add("tau");
-  add("r");
-  add("th_contact");
-  add("th_collision");
-  c.insert(c.end(), {"detected", "level", "severity", "isolated_body", "reaction_active", "contact_active",
-                     "contact_force_N", "strategy", "intentional", "task_error_m", "supervisor"});
-  return c;
+typename NumericalDifferentiation<Robot>::Params nd_params(bool low_pass, double cutoff_rad_s) {
+  typename NumericalDifferentiation<Robot>::Params p;
+  p.low_pass = low_pass;
+  p.cutoff_rad_s = cutoff_rad_s;
+  return p;
 }
 
+// sensors.through_can (can_path.h): q, q̇ and the held effort through the catalogue's drive
+// frames; a refused sample is a rejected update and the last accepted one stays (no clipping).
 template <class Robot>
-bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string& error) {
+class CanFeed {
+ public:
   using V = Vec<Robot>;
-  const auto wall_start = std::chrono::steady_clock::now();
-  const double T = s.control_dt_s;
-  const long long cycles = static_cast<long long>(std::llround(s.duration_s / T));
-
-  Reference<Robot> reference;
-  if (!reference.init(s.trajectory, T, error)) return false;
-  V q_d, qd_d, qdd_d;
-  reference.eval(0.0, q_d, qd_d, qdd_d);
-  const V q0 = s.q_initial.empty() ? q_d : to_vec<Robot>(s.q_initial);
-  const V qd0 = s.qd_initial.empty() ? qd_d : to_vec<Robot>(s.qd_initial);
-
-  sil::Plant<Robot> plant;
-  if (!setup_plant(s, reference, plant, error)) return false;
-  // Phases + energy residual σ, closed architecture, payload (energy_phases.h, closed_arch.h,
-  // payload_id.h); a closed architecture changes the plant's drive to its position loop.
-  PhaseMonitor<Robot> phases;
-  ClosedArchitecture<Robot> closed;
-  PayloadIdentification<Robot> payload;
-  if (!phases.init(s, error) || !closed.init(s, error) || !payload.init(s, error) ||
-      !payload.add_to_plant(plant, error)) {
-    return false;
-  }
-  if (closed.enabled()) {
-    typename sil::Plant<Robot>::Options o = plant.options();
-    closed.plant_options(o);
-    if (!plant.init(o, &error)) {
-      error = "plant: " + error;
-      return false;
+  explicit CanFeed(CanBus bus)
+      : path_(bus == CanBus::kClassic ? CanPathMode::kClassic : bus == CanBus::kFd ? CanPathMode::kFd : CanPathMode::kOff) {}
+  // Sets c.q_m and c.tau_fed from the true values, through the codec when enabled.
+  void pass(const V& q_true, const V& qd_true, const V& tau_true, double t_s, Cycle<Robot>& c, RunResult& out) {
+    if (!path_.enabled()) {
+      c.q_m = q_true;
+      c.tau_fed = tau_true;
+      return;
     }
+    V q = q_true, qd = qd_true, tau = tau_true;
+    std::string why;
+    if (path_.pass(q, qd, tau, t_s, why)) {
+      c.q_m = q;
+      c.tau_fed = tau;
+    } else {
+      ++out.rejected_updates;
+      ++out.can_rejected_samples;
+      c.faults->set(fault::kSensorRange);
+      if (out.can_first_rejection.empty()) out.can_first_rejection = why + " (first at t = " + std::to_string(t_s) + " s)";
+    }
+    out.can_frames = path_.frames();
   }
-  plant.reset(q0, qd0);
-  // Encoders (platform/sil SensorModel): Gaussian noise of encoder_noise_counts counts, then
-  // quantisation to encoder_resolution_rad, delayed by delay_samples control cycles.
+
+ private:
+  CanSensorPath<Robot::kDof> path_;
+};
+
+// Model-less friction compensation (seed, "Other uses of residuals": with joint torque
+// sensors the residual of the motor side, B thetadd + tau_J = tau + tau_F, gives
+// r_F' = K_F (tau_F - r_F), and tau = tau_any - r_F). Rigid joints (checked by the loader):
+// no separate motor momentum, so tau_F = tau_J - tau_m, the measured joint torque minus what
+// the drive commanded over the interval (it then also absorbs torque-constant errors and
+// ripple); discretised exactly at T: r_F,k = a r_F,k-1 + (1 - a) (tau_J,k - tau_m,k-1),
+// a = exp(-K_F T). K_F = 0: off.
+template <class Robot>
+class FrictionCompensation {
+ public:
+  using V = Vec<Robot>;
+  FrictionCompensation(double gain_per_s, double T) : on_(gain_per_s > 0.0), a_(on_ ? std::exp(-gain_per_s * T) : 1.0) {}
+  void sample(const V& tau_joint, const V& tau_m_prev) {
+    if (on_) r_ = a_ * r_ + (1.0 - a_) * (tau_joint - tau_m_prev);
+  }
+  V compensate(const V& tau) const {
+    V out = tau;
+    if (on_) out -= r_;  // tau = tau_any - r_F
+    return out;
+  }
+
+ private:
+  bool on_;
+  double a_;
+  V r_ = V::Zero();
+};
+
+// The parts of a run (episode_tracker.h, trace_writer.h, extension.h) set up from the
+// scenario; run_robot composes them around the collision pipeline.
+template <class Robot>
+struct Setup {
+  using V = Vec<Robot>;
+  using Pipeline = CollisionPipeline<Robot>;
+  Reference<Robot> reference;
+  sil::Plant<Robot> plant;
   sil::SensorModel<Robot> sensors;
-  typename sil::SensorModel<Robot>::Options so;
-  so.encoder_resolution_rad = s.sensors.encoder_resolution_rad;
-  so.position_noise_std_rad =
-      s.sensors.encoder_noise_counts * (s.sensors.encoder_resolution_rad > 0.0 ? s.sensors.encoder_resolution_rad : 1.0);
-  so.delay_samples = s.sensors.delay_samples;
-  so.seed = s.sensors.seed;
-  so.joint_torque_noise_std_Nm = s.sensors.joint_torque_noise_Nm;
-  closed.sensor_options(so);  // motor currents: k_t, noise, sign (closed_arch.h)
-  if (!sensors.init(so, &error)) {
-    error = "sensors: " + error;
-    return false;
-  }
-  // Controller, reaction portfolio and intent classifier: core's product code (suite_control.h).
   suite::NominalController<Robot> controller;
-  // closed architecture: no torque is ever sent; the drive's PD gains stand for the joint
-  // gains the reaction manager validates (its commands are position references there)
-  ControllerSpec nominal_spec = s.controller;
-  if (closed.enabled()) nominal_spec.type = "pd_gravity";
-  if (!controller.init(nominal_spec, s.trajectory, q0, error)) return false;
   suite::ReactionPath<Robot> reaction;
-  reaction.set_position_controlled(closed.enabled());
-  if (s.plant.elastic && s.controller.type == "elastic_pd") {
-    reaction.set_elastic_joints(ElasticArm<Robot>::reaction_params(s, plant.options()));
-  }
-  if (!reaction.init(s.reaction, controller, s.duration_s, error)) return false;
   suite::IntentClassifier<Robot> intent;
-  if (!intent.init(s.intent, s.detector, error)) return false;
-
-  FaultWord faults;
-  auto count = [&](Status st) { out.rejected_updates += st != Status::kOk ? 1 : 0; };
-
-  // Velocity sources: the estimator under test feeds the residual; the controller has its
-  // own ND + low-pass (a controller's velocity, not the one being evaluated).
-  const bool use_observer = s.estimator.type == "observer";
-  typename NumericalDifferentiation<Robot>::Params np;
-  np.low_pass = s.estimator.low_pass;
-  np.cutoff_rad_s = s.estimator.cutoff_rad_s;
-  NumericalDifferentiation<Robot> nd(np);
-  typename NumericalDifferentiation<Robot>::Params cp;
-  cp.low_pass = true;
-  cp.cutoff_rad_s = s.controller.velocity_filter_rad_s;
-  NumericalDifferentiation<Robot> controller_velocity(cp);
-
-  // Observer -> momentum residual -> detector -> isolator: core's CollisionPipeline
-  // (pipeline/collision_pipeline.h), the same wiring as the controller node and the firmware,
-  // on the scenario's parameters over the seed's defaults at T. Numerical differentiation stays
-  // outside (step_with_velocity). Isolation significance = the contact thresholds: the same
-  // answer as the isolation rule on the detector's contact_joints (isolation.h).
+  Extensions<Robot> extensions;
   typename CollisionDetector<Robot>::Params dp;
+  Pipeline pipeline;
+  V q0 = V::Zero(), qd0 = V::Zero();
+  V q_d = V::Zero(), qd_d = V::Zero(), qdd_d = V::Zero();  // the reference at t = 0
+};
+
+// Observer -> momentum residual -> detector -> isolator: core's CollisionPipeline
+// (pipeline/collision_pipeline.h), the same wiring as the controller node and the firmware,
+// on the scenario's parameters over the seed's defaults at T. Numerical differentiation stays
+// outside (step_with_velocity). Isolation significance = the contact thresholds: the same
+// answer as the isolation rule on the detector's contact_joints (isolation.h).
+template <class Robot>
+bool setup_pipeline(const Scenario& s, Setup<Robot>& u, std::string& error) {
+  using Pipeline = CollisionPipeline<Robot>;
+  const double T = s.control_dt_s;
+  typename CollisionDetector<Robot>::Params& dp = u.dp;
   dp.cruising.contact = to_vec<Robot>(s.detector.contact_Nm);
   dp.cruising.collision = to_vec<Robot>(s.detector.collision_Nm);
   dp.cruising.sigma_contact = 1.0;  // σ unused (momentum only) but validated
@@ -524,425 +525,259 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   dp.hysteresis_ratio = s.detector.hysteresis_ratio;
   dp.debounce_on_samples = s.detector.debounce_on_samples;
   dp.debounce_off_samples = s.detector.debounce_off_samples;
-  using Pipeline = CollisionPipeline<Robot>;
   typename Pipeline::Params pp = default_params<Robot, double>(T);
   pp.observer.gain_per_s = s.estimator.gain_per_s;
   pp.residual = Pipeline::Residual::Params::uniform(s.detector.residual_gain_per_s);
   pp.detector = dp;
   pp.isolator.significance_threshold = dp.cruising.contact;
   pp.phase = MotionPhase::kCruising;
-  Pipeline pipeline;
   FaultWord param_faults;
-  if (pipeline.set_params(pp, param_faults) != Status::kOk) {
+  if (u.pipeline.set_params(pp, param_faults) != Status::kOk) {
     error = "detector: CollisionPipeline rejected the estimator/residual/detector parameters (fault word " +
             std::to_string(param_faults.raw) + ")";
     return false;
   }
-  pipeline.reset(qd0);  // the observer starts at the first sample with the initial velocity
-  typename Pipeline::Output po;
-  // Elastic-joint residual r_EJ (elastic.h): detected by its own detector on the same
-  // thresholds; the pipeline's detector decides on the rigid momentum residual only.
-  CollisionDetector<Robot> elastic_detector;
-  if (elastic_detector.set_params(dp) != Status::kOk) {
-    error = "detector: CollisionDetector rejected the thresholds";  // unreachable: the pipeline accepted dp
+  u.pipeline.reset(u.qd0);  // the observer starts at the first sample with the initial velocity
+  return true;
+}
+
+// Reference, plant (with the extensions' parts), encoders, controller, reaction, intent,
+// pipeline. false + error when a component rejects its parameters.
+template <class Robot>
+bool setup_run(const Scenario& s, Setup<Robot>& u, std::string& error) {
+  const double T = s.control_dt_s;
+  if (!u.reference.init(s.trajectory, T, error)) return false;
+  u.reference.eval(0.0, u.q_d, u.qd_d, u.qdd_d);
+  u.q0 = s.q_initial.empty() ? u.q_d : to_vec<Robot>(s.q_initial);
+  u.qd0 = s.qd_initial.empty() ? u.qd_d : to_vec<Robot>(s.qd_initial);
+  if (!setup_plant(s, u.reference, u.extensions, u.plant, error)) return false;
+  for (auto& e : u.extensions) {
+    if (!e->init(s, error)) return false;
+  }
+  for (auto& e : u.extensions) {
+    if (!e->attach(u.plant, error)) return false;  // payload body; a closed architecture's drive loop
+  }
+  u.plant.reset(u.q0, u.qd0);
+  // Encoders (platform/sil SensorModel): Gaussian noise of encoder_noise_counts counts, then
+  // quantisation to encoder_resolution_rad, delayed by delay_samples control cycles.
+  typename sil::SensorModel<Robot>::Options so;
+  so.encoder_resolution_rad = s.sensors.encoder_resolution_rad;
+  so.position_noise_std_rad =
+      s.sensors.encoder_noise_counts * (s.sensors.encoder_resolution_rad > 0.0 ? s.sensors.encoder_resolution_rad : 1.0);
+  so.delay_samples = s.sensors.delay_samples;
+  so.seed = s.sensors.seed;
+  so.joint_torque_noise_std_Nm = s.sensors.joint_torque_noise_Nm;
+  for (const auto& e : u.extensions) e->sensor_options(so);  // motor currents (closed_arch.h)
+  if (!u.sensors.init(so, &error)) {
+    error = "sensors: " + error;
     return false;
   }
+  // Controller, reaction portfolio and intent classifier: core's product code (suite_control.h).
+  ControllerSpec nominal_spec = s.controller;
+  for (const auto& e : u.extensions) e->controller_spec(nominal_spec);
+  if (!u.controller.init(nominal_spec, s.trajectory, u.q0, error)) return false;
+  for (const auto& e : u.extensions) e->configure_reaction(s, u.plant.options(), u.reaction);
+  if (!u.reaction.init(s.reaction, u.controller, s.duration_s, error)) return false;
+  if (!u.intent.init(s.intent, s.detector, error)) return false;
+  return setup_pipeline(s, u, error);
+}
 
-  sil::Measurement<Robot> meas = sensors.sample(plant);
-  V q_m = meas.q;
+// Reference, nominal controller, then the reaction manager (core ReactionManager: severity →
+// strategy, intentional → collaboration, latching/escalation/release). Flags before
+// detector.ignore_before_s do not reach it (estimator start-up). Fills c.q_d.., c.nominal,
+// c.command, c.strategy, c.reaction_active.
+template <class Robot>
+void command_cycle(const Scenario& s, Setup<Robot>& u, Cycle<Robot>& c, int isolated_body) {
+  suite::ReactionPath<Robot>& reaction = u.reaction;
+  suite::NominalController<Robot>& controller = u.controller;
+  FaultWord& faults = *c.faults;
+  if (reaction.uses_time_scaling()) {
+    // time scaling: the path at s, q̇_d = q′ṡ, q̈_d = q″ṡ² + q′s̈ (reaction/time_scaling.h)
+    const TimeScaling<double>& ts = reaction.manager().time_scaling();
+    u.reference.eval(ts.s(), c.q_d, c.qd_d, c.qdd_d);
+    c.qdd_d = c.qdd_d * ts.s_dot() * ts.s_dot() + c.qd_d * ts.s_ddot();
+    c.qd_d *= ts.s_dot();
+  } else {
+    u.reference.eval(c.t, c.q_d, c.qd_d, c.qdd_d);
+  }
+  c.nominal = Command<Robot>{};
+  c.nominal.kind = Command<Robot>::kTorque;
+  c.count(controller.compute(c.t, c.q_m, c.controller_velocity, c.q_d, c.qd_d, c.qdd_d, c.nominal.value, faults));
+  for (auto& e : u.extensions) e->nominal(c);  // closed architecture: q_d; elastic_pd: motor torque
+  typename suite::ReactionPath<Robot>::Manager::Inputs rin;
+  rin.q = c.q_m;
+  rin.qd = c.controller_velocity;
+  rin.residual_Nm = c.r;
+  rin.nominal = c.nominal;
+  rin.elastic = c.elastic_state;
+  const bool counted = c.t >= s.detector.ignore_before_s;
+  rin.detected = counted && c.d.detected;
+  rin.severity = counted ? c.d.severity : 0;
+  rin.intentional_contact = u.intent.intentional();
+  rin.isolated_link = isolated_body;
+  rin.task_torque_Nm = rin.nominal.value;
+  rin.task_error_m = controller.task_error_m();
+  Command<Robot> command;
+  const Status reaction_status = reaction.compute(rin, c.T, c.t, command, faults);
+  c.command = command;
+  c.strategy = reaction.strategy();
+  for (auto& e : u.extensions) e->adjust_command(c);  // elastic_pd: strategy 1 on the motor side
+  c.count(reaction_status == Status::kIllConditioned ? Status::kOk : reaction_status);
+  // task preservation: the task controller drops its orientation spring in relax/abort
+  controller.relax_orientation(reaction.strategy() == Strategy::kTaskPreserving &&
+                               reaction.supervisor() != TaskSupervisorState::kIdle);
+  c.reaction_active = reaction.active();
+}
+
+template <class Robot>
+bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string& error) {
+  using V = Vec<Robot>;
+  const auto wall_start = std::chrono::steady_clock::now();
+  const double T = s.control_dt_s;
+  const long long cycles = static_cast<long long>(std::llround(s.duration_s / T));
+  auto u = std::make_unique<Setup<Robot>>();
+  if (!setup_run(s, *u, error)) return false;
+  sil::Plant<Robot>& plant = u->plant;
+  Extensions<Robot>& extensions = u->extensions;
+  suite::ReactionPath<Robot>& reaction = u->reaction;
+  CollisionPipeline<Robot>& pipeline = u->pipeline;
+  const V& contact_Nm = u->dp.cruising.contact;
+
+  FaultWord faults;
+  Cycle<Robot> c;
+  c.T = T;
+  c.plant = &plant;
+  c.faults = &faults;
+  c.rejected = &out.rejected_updates;
+  c.q_d = u->q_d;
+  c.qd_d = u->qd_d;
+  c.qdd_d = u->qdd_d;
+  // Velocity sources: the estimator under test feeds the residual; the controller has its
+  // own ND + low-pass (a controller's velocity, not the one being evaluated).
+  const bool use_observer = s.estimator.type == VelocitySource::kObserver;
+  NumericalDifferentiation<Robot> nd(nd_params<Robot>(s.estimator.low_pass, s.estimator.cutoff_rad_s));
+  NumericalDifferentiation<Robot> controller_velocity(nd_params<Robot>(true, s.controller.velocity_filter_rad_s));
+  c.meas = u->sensors.sample(plant);
+  c.q_m = c.meas.q;
   // sensors.through_can: q, the drive's q̇ and the held effort go through the catalogue's
-  // drive frames (can_path.h); a refused sample is a rejected update and the last accepted
-  // one stays (no clipping). The first sample anchors the estimators, so it goes too.
-  CanSensorPath<Robot::kDof> can_path(s.sensors.through_can == "classic" ? CanPathMode::kClassic
-                                      : s.sensors.through_can == "fd"    ? CanPathMode::kFd
-                                                                         : CanPathMode::kOff);
-  V tau_fed = V::Zero();
-  auto through_can = [&](const V& q_true, const V& qd_true, const V& tau_true, double t_s) {
-    if (!can_path.enabled()) {
-      q_m = q_true;
-      tau_fed = tau_true;
-      return;
-    }
-    V q = q_true, qd = qd_true, tau = tau_true;
-    std::string why;
-    if (can_path.pass(q, qd, tau, t_s, why)) {
-      q_m = q;
-      tau_fed = tau;
-    } else {
-      ++out.rejected_updates;
-      ++out.can_rejected_samples;
-      faults.set(fault::kSensorRange);
-      if (out.can_first_rejection.empty()) out.can_first_rejection = why + " (first at t = " + std::to_string(t_s) + " s)";
-    }
-    out.can_frames = can_path.frames();
-  };
-  through_can(meas.q, meas.qd, V::Zero(), 0.0);
-  // elastic joints: motor-side controller and hold, r_EJ, metrics (elastic.h)
-  ElasticArm<Robot> elastic;
-  if (!elastic.init(s, plant.options(), qd0, meas, error)) return false;
-  if (nd.reset(q_m, qd0, faults) != Status::kOk || controller_velocity.reset(q_m, qd0, faults) != Status::kOk) {
+  // drive frames (can_path.h); the first sample anchors the estimators, so it goes too.
+  CanFeed<Robot> can(s.sensors.through_can);
+  can.pass(c.meas.q, c.meas.qd, V::Zero(), 0.0, c, out);
+  for (auto& e : extensions) {
+    if (!e->on_start(s, plant.options(), u->qd0, c, u->dp, error)) return false;  // elastic joints: r_EJ
+  }
+  if (nd.reset(c.q_m, u->qd0, faults) != Status::kOk || controller_velocity.reset(c.q_m, u->qd0, faults) != Status::kOk) {
     error = "estimator: reset rejected (fault word " + std::to_string(faults.raw) + ")";
     return false;
   }
+  TraceWriter<Robot> writer(trace, s.output.trace_decimation, cycles, contact_Nm, u->dp.cruising.collision);
+  writer.columns(extensions);
 
-  if (trace != nullptr) {
-    std::vector<std::string> columns = trace_columns<Robot>();
-    elastic.add_columns(columns);
-    phases.trace_columns(columns);
-    closed.trace_columns(columns);
-    trace->columns(columns);
-  }
-  std::vector<double> row;
-  const int n = Robot::kDof;
-
-  // Episode bookkeeping (header comment).
-  const double window_s = 5.0 / s.detector.residual_gain_per_s + 0.1;
-  // Isolation window: n_iso samples from the detection sample (header comment).
-  const long long n_iso = isolation_window_samples(s.detector.residual_gain_per_s, T);
-  struct Episode {
-    ContactEvent event;
-    long long k_detect = -1;      // detection sample of the detector
-    long long k_min_detect = -1;  // analytic detection sample (ideal residual + debounce)
-    std::uint32_t mask = 0;       // detector contact masks, OR over [k_detect, k_detect + n_iso)
-    std::uint32_t mask_at_detection = 0;
-    std::uint32_t truth_mask = 0;  // |tau_ext,j| >= threshold_j, OR over [k_min_detect, k_min_detect + n_iso)
-    sil::BodyRegionMonitor iso;    // human body region contacts only
-    bool open = true;
-    double last_force_s = 0.0;
-    V r_before = V::Zero();  // residual of the cycle before the contact (the tare)
-  };
-  // The ideal residual on the plant's true external torque (header comment "analytic
-  // minimum delay"): exact ZOH of r' = K_I (tau_ext - r) at T, a = exp(-K_I T), the input of
-  // each interval its trapezoidal mean, an interval that ends at a contact's first sample empty.
-  // Closed architecture: the verdict comes from high-passed motor currents with thresholds in
-  // A (closed_arch.h), not from the residual, so these figures would not bound it: none.
-  const bool analytic = !closed.enabled();
-  const double a_ideal = std::exp(-s.detector.residual_gain_per_s * T);
-  const V threshold = dp.cruising.contact;
-  V r_ideal = V::Zero(), tau_ext_prev = V::Zero();
-  bool contact_prev = false;
-  auto over_mask = [&](const V& x) { return over_threshold_mask<Robot::kDof>(x, threshold); };
-  std::vector<Episode> episodes;
-  std::vector<std::uint32_t> episode_latches;  // per episode: manager event count at its detection
-  std::vector<int> open_episode(s.contacts.size(), -1);
-
-  // Model-less friction compensation (seed, "Other uses of residuals": with joint torque
-  // sensors the residual of the motor side, B thetadd + tau_J = tau + tau_F, gives
-  // r_F' = K_F (tau_F - r_F), and tau = tau_any - r_F). Rigid joints (checked by the loader):
-  // no separate motor momentum, so tau_F = tau_J - tau_m, the measured joint torque minus what
-  // the drive commanded over the interval (it then also absorbs torque-constant errors and
-  // ripple); discretised exactly at T: r_F,k = a r_F,k-1 + (1 - a) (tau_J,k - tau_m,k-1),
-  // a = exp(-K_F T).
-  const double K_F = s.controller.friction_compensation_gain_per_s;
-  const double a_F = K_F > 0.0 ? std::exp(-K_F * T) : 1.0;
-  V r_F = V::Zero(), tau_m_prev = V::Zero();
-
-  // Contact point on the isolated link (core detection/contact_point.h), momentum residual
-  // only (rigid joints, not the closed architecture: there r is not J_pᵀ F).
-  ContactPointEstimator<Robot> contact_point;
-  V r_previous_cycle = V::Zero();
-  auto estimate_contact_point = [&](ContactEvent& ev, const sil::ContactReport& rep, const V& r_tared, int body,
-                                    bool momentum_residual, double t_s) {
-    ev.contact_point_t_s = t_s;
-    ev.contact_point_error_m = -1.0;
-    if (!momentum_residual) {
-      ev.contact_point_outcome = "not_momentum_residual";
-      return;
-    }
-    FaultWord own;  // its refusals are reported in the event, not in the run's fault word
-    contact_point.estimate(r_tared, body, q_m, own);
-    const ContactPointOutcome o = contact_point.result().outcome;
-    static constexpr const char* kNames[] = {"ok", "chain_too_short", "ill_conditioned", "no_force",
-                                             "no_geometry", "misses_geometry", "invalid_input"};
-    ev.contact_point_outcome = kNames[static_cast<int>(o)];
-    if (o != ContactPointOutcome::kOk) return;
-    if (body != rep.body) {
-      ev.contact_point_outcome = "other_link";
-      return;
-    }
-    // the true point in the true body frame (plant's kinematics at its true q)
-    typename Robot::template BodyPoses<double> poses;
-    Robot::forward_kinematics(plant.q(), poses);
-    const auto& pose = poses[static_cast<std::size_t>(rep.body)];
-    const Eigen::Vector3d truth = pose.R.transpose() * (rep.point_root_m - pose.p);
-    ev.contact_point_error_m = (contact_point.result().point_in_body - truth).norm();
-  };
-  V tau_prev = V::Zero();
+  // Contact episodes and the analytic minimum (header comment). Closed architecture: the
+  // verdict comes from high-passed motor currents with thresholds in A (closed_arch.h), not
+  // from the residual, so the analytic figures would not bound it: none.
+  bool analytic = true;
+  for (const auto& e : extensions) analytic = analytic && e->analytic_minimum();
+  EpisodeTracker<Robot> episodes(s, T, isolation_window_samples(s.detector.residual_gain_per_s, T), analytic, contact_Nm);
+  FrictionCompensation<Robot> friction(s.controller.friction_compensation_gain_per_s, T);
+  V tau_prev = V::Zero();  // the torque fed to the residuals over the interval just ended
   bool was_detected = false;
-  bool reaction_active = false;
   Eigen::Vector3d tip_previous = Eigen::Vector3d::Zero();
-  std::uint32_t last_flags = 0;
   for (long long k = 0; k <= cycles; ++k) {
     const double t = static_cast<double>(k) * T;
+    c.k = k;
+    c.t = t;
     // sensors
     if (k > 0) {
-      meas = sensors.sample(plant);
-      through_can(meas.q, meas.qd, tau_prev, t);
-      if (K_F > 0.0) r_F = a_F * r_F + (1.0 - a_F) * (meas.tau_joint - tau_m_prev);
+      c.meas = u->sensors.sample(plant);
+      can.pass(c.meas.q, c.meas.qd, tau_prev, t, c, out);
+      friction.sample(c.meas.tau_joint, c.tau_m_prev);
+      if (!use_observer) c.count(nd.update(c.q_m, T, faults));
+      c.count(controller_velocity.update(c.q_m, T, faults));
     }
+    c.controller_velocity = controller_velocity.velocity();
     // velocity estimate, residual, detection, isolation (the pipeline; the first sample
-    // k = 0 starts the observer and anchors the residual at r = 0)
-    // known torque: the identified payload after the model update (zero before; payload_id.h),
-    // at the velocity the residual uses: ND's of this sample; the observer's of the previous
-    // sample (the pipeline gives the observer tau + known, so known precedes this estimate)
-    if (k > 0) {
-      if (!use_observer) count(nd.update(q_m, T, faults));
-      count(controller_velocity.update(q_m, T, faults));
-    }
-    const V known_tau = payload.known_torque(q_m, use_observer ? pipeline.velocity() : nd.velocity(), qdd_d);
-    count(use_observer ? pipeline.step(q_m, tau_fed, known_tau, po, faults)
-                       : pipeline.step_with_velocity(q_m, nd.velocity(), tau_fed, known_tau, po, faults));
-    const V& v = pipeline.velocity();
-    count(phases.update_sigma(q_m, v, tau_fed, known_tau, T, faults));
-    elastic.update_measurements(meas, q_m, v, known_tau, k == 0, T, out.rejected_updates, faults);
-    const bool rigid = !elastic.elastic_residual();
-    const V& r = rigid ? pipeline.residual() : elastic.residual();
-    count(payload.update(t, q_m, v, r, faults));
-    if (!rigid) count(elastic_detector.update(r, MotionPhase::kCruising, faults));
-    typename CollisionDetector<Robot>::Output d = rigid ? pipeline.detection() : elastic_detector.output();
-    // closed architecture: the verdict comes from the motor currents (thresholds from the
-    // desired motion of the previous cycle: the reference is evaluated below)
-    count(closed.detect(meas.motor_current_A, q_d, qd_d, qdd_d, T, faults));
-    count(closed.unknown_sign_update(t, q_m, controller_velocity.velocity(), meas.motor_current_A, tau_m_prev,
-                                     plant.tau_external(), T, faults));
-    closed.override_detection(d);
+    // k = 0 starts the observer and anchors the residual at r = 0), with the known torque
+    // of the extensions (payload_id.h) at the velocity the residual uses
+    c.v = use_observer ? pipeline.velocity() : nd.velocity();
+    c.known_tau = V::Zero();
+    for (const auto& e : extensions) e->known_torque(c);
+    typename CollisionPipeline<Robot>::Output po;
+    c.count(use_observer ? pipeline.step(c.q_m, c.tau_fed, c.known_tau, po, faults)
+                         : pipeline.step_with_velocity(c.q_m, nd.velocity(), c.tau_fed, c.known_tau, po, faults));
+    c.v = pipeline.velocity();
+    c.r = pipeline.residual();
+    c.d = pipeline.detection();
+    c.residual_replaced = c.detection_replaced = false;
+    for (auto& e : extensions) e->after_pipeline(c);  // σ, r_EJ, payload, motor-current detection
     // the pipeline's isolation when its detection stands (= the rule on d.contact_joints),
     // else the rule on the detection that replaced it (r_EJ, motor currents)
-    const IsolationResult iso = rigid && !closed.enabled() ? pipeline.isolation()
-                                                           : CollisionIsolator<Robot>::isolate_from_mask(d.contact_joints);
-    count(intent.update(q_m, meas.wrist_wrench, r, T, faults));
-    double residual_ratio = 0.0;
-    for (int j = 0; j < n; ++j) residual_ratio = std::max(residual_ratio, std::fabs(r(j)) / dp.cruising.contact(j));
-    out.max_abs_residual_ratio = std::max(out.max_abs_residual_ratio, residual_ratio);
+    const bool pipeline_decides = !c.residual_replaced && !c.detection_replaced;
+    const IsolationResult iso =
+        pipeline_decides ? pipeline.isolation() : CollisionIsolator<Robot>::isolate_from_mask(c.d.contact_joints);
+    c.count(u->intent.update(c.q_m, c.meas.wrist_wrench, c.r, T, faults));
+    c.residual_ratio = 0.0;
+    for (int j = 0; j < Robot::kDof; ++j) c.residual_ratio = std::max(c.residual_ratio, std::fabs(c.r(j)) / contact_Nm(j));
+    out.max_abs_residual_ratio = std::max(out.max_abs_residual_ratio, c.residual_ratio);
 
-    // contact episodes: open at the first force > 0, close W after the force ended
-    double force_now = 0.0;
-    bool any_active = false;
-    for (std::size_t c = 0; c < s.contacts.size(); ++c) {
-      const sil::ContactReport& rep = plant.contacts().report(static_cast<int>(c));
-      force_now += rep.force_N;
-      any_active = any_active || rep.active;
-      if (rep.active && open_episode[c] < 0) {
-        Episode e;
-        e.event.contact_index = static_cast<int>(c);
-        e.event.true_link = Robot::kBodyLinkNames[static_cast<std::size_t>(rep.body)];
-        e.event.t_contact_s = t;
-        e.event.t_release_s = s.duration_s;
-        e.r_before = r_previous_cycle;
-        if (rep.body_region >= 0) {
-          const auto region = static_cast<sil::BodyRegion>(rep.body_region);
-          e.event.body_region = sil::body_region_data(region).name;
-          e.iso.reset(region, s.contacts[c].contact_area_cm2);
-        }
-        open_episode[c] = static_cast<int>(episodes.size());
-        episodes.push_back(e);
-        episode_latches.push_back(~0u);
-      }
-      if (open_episode[c] >= 0) {
-        Episode& e = episodes[static_cast<std::size_t>(open_episode[c])];
-        e.event.peak_force_N = std::max(e.event.peak_force_N, rep.force_N);
-        if (!e.event.body_region.empty()) {
-          e.iso.sample(t, rep.force_N);
-          e.event.iso = e.iso.verdict();
-          e.event.peak_pressure_N_per_cm2 = std::max(e.event.peak_pressure_N_per_cm2, rep.pressure_N_per_cm2);
-        }
-        if (rep.active && e.event.detected && rep.force_N >= e.event.peak_force_N)
-          estimate_contact_point(e.event, rep, V(r - e.r_before), iso.body, rigid && !closed.enabled(), t);
-        if (rep.active) {
-          e.last_force_s = t;
-          e.event.t_release_s = s.duration_s;
-        } else if (e.event.t_release_s >= s.duration_s) {
-          e.event.t_release_s = t;
-        }
-        if (!rep.active && t - e.last_force_s > window_s) {
-          e.open = false;
-          open_episode[c] = -1;
-        }
-      }
-    }
-    r_previous_cycle = r;
-    // the ideal residual at t_k (its input: the true tau_ext over (t_{k-1}, t_k])
-    const V tau_ext = plant.tau_external();
-    if (k > 0) {
-      const V u = contact_prev ? V(0.5 * (tau_ext_prev + tau_ext)) : V(V::Zero());
-      r_ideal = a_ideal * r_ideal + (1.0 - a_ideal) * u;
-    }
-    tau_ext_prev = tau_ext;
-    contact_prev = any_active;
-    const bool ideal_over = over_mask(r_ideal) != 0u;
-    const std::uint32_t truth_over = over_mask(tau_ext);
-    bool in_episode = false;
-    for (Episode& e : episodes) {
-      if (e.open) {
-        in_episode = true;
-        if (d.detected && !e.event.detected) {
-          e.event.detected = true;
-          e.event.t_detect_s = t;
-          e.event.delay_ms = 1e3 * (t - e.event.t_contact_s);
-          e.k_detect = k;
-          e.mask_at_detection = d.contact_joints;
-          e.event.classification = intent.intentional() ? "intentional" : "collision";
-          e.event.reaction = "pending";  // filled after this cycle's reaction (below)
-        }
-        if (analytic && ideal_over && e.k_min_detect < 0) {
-          // first sample over a threshold, then debounce_on - 1 more samples over it
-          e.k_min_detect = k + (s.detector.debounce_on_samples - 1);
-          e.event.t_min_detect_s = static_cast<double>(e.k_min_detect) * T;
-          e.event.min_delay_ms = 1e3 * (e.event.t_min_detect_s - e.event.t_contact_s);
-        }
-      }
-      if (e.k_detect >= 0 && k < e.k_detect + n_iso) e.mask |= d.contact_joints;
-      if (e.k_min_detect >= 0 && k >= e.k_min_detect && k < e.k_min_detect + n_iso) e.truth_mask |= truth_over;
-    }
-    const bool false_positive_onset = d.detected && !was_detected && !in_episode && t >= s.detector.ignore_before_s;
-    if (false_positive_onset) ++out.false_positives;
+    const auto now = episodes.contacts(t, plant, c.r, c.q_m, iso.body, pipeline_decides);
+    c.contact_force_N = now.force_N;
+    const bool in_episode = episodes.detections(k, t, plant.tau_external(), c.d, u->intent.intentional());
+    c.false_positive_onset = c.d.detected && !was_detected && !in_episode && t >= s.detector.ignore_before_s;
+    if (c.false_positive_onset) ++out.false_positives;
     if (t >= s.detector.ignore_before_s) {  // block maxima and collision-free time (run.h)
-      record_block_maxima(s, t, r, phases.sigma(), out);
+      record_block_maxima(s, t, c.r, c.sigma, out);
       if (!in_episode && k < cycles) out.collision_free_s += T;
     }
-    phases.record(t, T, d.detected, false_positive_onset, residual_ratio, plant.qd());
-    was_detected = d.detected;
+    for (auto& e : extensions) e->after_detection(c);
+    was_detected = c.d.detected;
 
-    // controller command, then the reaction manager (core ReactionManager: severity →
-    // strategy, intentional → collaboration, latching/escalation/release). Flags before
-    // detector.ignore_before_s do not reach it (estimator start-up).
-    const bool use_s = reaction.uses_time_scaling();
-    if (use_s) {
-      // time scaling: the path at s, q̇_d = q′ṡ, q̈_d = q″ṡ² + q′s̈ (reaction/time_scaling.h)
-      const TimeScaling<double>& ts = reaction.manager().time_scaling();
-      reference.eval(ts.s(), q_d, qd_d, qdd_d);
-      qdd_d = qdd_d * ts.s_dot() * ts.s_dot() + qd_d * ts.s_ddot();
-      qd_d *= ts.s_dot();
-    } else {
-      reference.eval(t, q_d, qd_d, qdd_d);
-    }
-    typename suite::ReactionPath<Robot>::Manager::Inputs rin;
-    rin.q = q_m;
-    rin.qd = controller_velocity.velocity();
-    rin.residual_Nm = r;
-    rin.nominal.kind = Command<Robot>::kTorque;
-    count(controller.compute(t, q_m, controller_velocity.velocity(), q_d, qd_d, qdd_d, rin.nominal.value, faults));
-    closed.nominal(q_d, rin.nominal);  // closed architecture: the nominal command is q_d
-    elastic.nominal(meas, q_d, rin.nominal, out.rejected_updates, faults);  // elastic_pd: motor torque
-    rin.elastic = elastic.state(meas, r);
-    const bool counted = t >= s.detector.ignore_before_s;
-    rin.detected = counted && d.detected;
-    rin.severity = counted ? d.severity : 0;
-    rin.intentional_contact = intent.intentional();
-    rin.isolated_link = iso.body;
-    rin.task_torque_Nm = rin.nominal.value;
-    rin.task_error_m = controller.task_error_m();
-    Command<Robot> command;
-    const Status reaction_status = reaction.compute(rin, T, t, command, faults);
-    elastic.hold_on_motor_side(reaction.strategy(), meas, command, out.rejected_updates, faults);
-    count(reaction_status == Status::kIllConditioned ? Status::kOk : reaction_status);
-    // task preservation: the task controller drops its orientation spring in relax/abort
-    controller.relax_orientation(reaction.strategy() == Strategy::kTaskPreserving &&
-                                 reaction.supervisor() != TaskSupervisorState::kIdle);
-    const V tau = command.value;  // kTorque (kBrake is emulated as a hold torque in ReactionPath)
-    reaction_active = reaction.active();
-    // closed architecture: the drive gets q_ref (PositionReference following the manager's
-    // position command, frozen by kStopHold), never a torque
-    V plant_command = tau;
-    if (K_F > 0.0) plant_command -= r_F;  // tau = tau_any - r_F
-    if (closed.enabled()) count(closed.to_drive(command, reaction_active, T, plant_command, faults));
-    closed.observe(t, plant.qd(), reaction_active);
-    // An episode's reaction: the strategy latched by the first manager event during the
-    // episode from its detection on (an escalation counts), else the one already engaged.
-    for (std::size_t i = 0; i < episodes.size(); ++i) {
-      Episode& e = episodes[i];
-      if (e.event.reaction == "pending") {
-        e.event.reaction = to_string(reaction.strategy());
-        episode_latches[i] = reaction.manager().state().event_count;
-      } else if (e.open && e.event.detected && episode_latches[i] != ~0u &&
-                 reaction.manager().state().event_count != episode_latches[i]) {
-        e.event.reaction = to_string(reaction.strategy());
-        episode_latches[i] = ~0u;  // settled
-      }
-    }
-    if (reaction_active && controller.cartesian())
-      out.max_task_error_m = std::max(out.max_task_error_m, controller.task_error_m());
-    if (intent.enabled()) {
+    command_cycle(s, *u, c, iso.body);  // reference, controller, reaction (with the extensions' hooks)
+    c.plant_command = friction.compensate(c.command.value);
+    for (auto& e : extensions) e->to_drive(c);  // a closed architecture: q_ref, never a torque
+    episodes.reactions(reaction);
+    if (c.reaction_active && u->controller.cartesian())
+      out.max_task_error_m = std::max(out.max_task_error_m, u->controller.task_error_m());
+    if (u->intent.enabled()) {
       // manual guidance: tip travel along the measured push direction while collaborating
       typename Robot::template Pose<double> tip;
-      Robot::tip_pose(q_m, tip);
-      const double f = meas.wrist_wrench.template head<3>().norm();
-      if (reaction.strategy() == Strategy::kCollaboration && f > 1e-9 && k > 0)
-        out.guided_displacement_m += (tip.p - tip_previous).dot(meas.wrist_wrench.template head<3>() / f);
+      Robot::tip_pose(c.q_m, tip);
+      const double f = c.meas.wrist_wrench.template head<3>().norm();
+      if (c.strategy == Strategy::kCollaboration && f > 1e-9 && k > 0)
+        out.guided_displacement_m += (tip.p - tip_previous).dot(c.meas.wrist_wrench.template head<3>() / f);
       tip_previous = tip.p;
     }
-
-    // trace
-    const std::uint32_t flags = (d.detected ? 1u : 0u) | (reaction_active ? 2u : 0u) | (any_active ? 4u : 0u) |
-                                (static_cast<std::uint32_t>(d.level) << 3);
-    if (trace != nullptr && (k % s.output.trace_decimation == 0 || flags != last_flags || k == cycles)) {
-      row.clear();
-      row.push_back(t);
-      for (int j = 0; j < n; ++j) row.push_back(plant.q()(j));
-      for (int j = 0; j < n; ++j) row.push_back(plant.qd()(j));
-      for (int j = 0; j < n; ++j) row.push_back(v(j));
-      for (int j = 0; j < n; ++j) row.push_back(tau(j));
-      for (int j = 0; j < n; ++j) row.push_back(r(j));
-      for (int j = 0; j < n; ++j) row.push_back(dp.cruising.contact(j));
-      for (int j = 0; j < n; ++j) row.push_back(dp.cruising.collision(j));
-      row.push_back(d.detected ? 1.0 : 0.0);
-      row.push_back(static_cast<double>(d.level));
-      row.push_back(d.severity);
-      row.push_back(iso.body >= 0 ? iso.body + 1 : 0);
-      row.push_back(reaction_active ? 1.0 : 0.0);
-      row.push_back(any_active ? 1.0 : 0.0);
-      row.push_back(force_now);
-      row.push_back(static_cast<double>(reaction.strategy()));  // reaction/strategies.h enum value
-      row.push_back(intent.intentional() ? 1.0 : 0.0);
-      row.push_back(controller.task_error_m());
-      row.push_back(static_cast<double>(reaction.supervisor()));  // 0 idle, 1 relax, 2 abort
-      elastic.add_row(row, plant);
-      phases.trace_row(row);
-      closed.trace_row(plant_command, meas.motor_current_A, row);
-      trace->row(row);
-    }
-    last_flags = flags;
-    elastic.observe(t, T, plant, force_now, r);
+    typename TraceWriter<Robot>::Facts facts;
+    facts.isolated_body = iso.body;
+    facts.contact_active = now.any_active;
+    facts.intentional = u->intent.intentional();
+    facts.task_error_m = u->controller.task_error_m();
+    facts.supervisor = static_cast<int>(reaction.supervisor());
+    writer.cycle(c, facts, extensions);
+    for (auto& e : extensions) e->observe(c);
     if (k == cycles) break;
 
-    // command -> plant
-    plant.set_command(plant_command);
+    // command -> plant; then what the motors produced after the torque limits, held over the
+    // interval (elastic joints: the measured τ_J that drives the link, extension.h)
+    plant.set_command(c.plant_command);
     plant.advance(T);
-    // after the torque limits: what the motors produced; elastic joints: the measured τ_J
-    // that drives the link (elastic.h link_torque), held over the interval
-    tau_prev = elastic.link_torque(s, meas, plant.tau_motor());
-    tau_m_prev = plant.tau_motor();
+    tau_prev = plant.tau_motor();
+    for (const auto& e : extensions) e->link_torque(c, tau_prev);
+    c.tau_m_prev = plant.tau_motor();
   }
 
   // results
   out.cycles = cycles + 1;
   out.fault_word = faults.raw;
   out.reaction = reaction.first_strategy().empty() ? "none" : reaction.first_strategy();
+  out.reaction_strategy = reaction.first();
   out.t_reaction_s = reaction.t_first_s();
   out.strategy_sequence = reaction.sequence();
   out.supervisor_sequence = reaction.supervisor_sequence();
-  auto link_of = [](std::uint32_t mask) { return link_of_mask<Robot>(mask); };
-  for (Episode& e : episodes) {
-    ContactEvent& ev = e.event;
-    ev.isolated_link = ev.detected ? link_of(e.mask) : "none";
-    ev.isolated_link_at_detection = ev.detected ? link_of(e.mask_at_detection) : "none";
-    ev.isolable_link = e.k_min_detect >= 0 ? link_of(e.truth_mask) : "none";
-    ev.false_isolation_vs_true_link = ev.detected && ev.isolated_link != ev.true_link;
-    ev.false_isolation_vs_isolable_link =
-        ev.detected && ev.isolable_link != "none" && ev.isolated_link != ev.isolable_link;
-    ev.false_isolation = ev.isolable_link != "none" ? ev.false_isolation_vs_isolable_link : ev.false_isolation_vs_true_link;
-    out.false_isolations += ev.false_isolation ? 1 : 0;
-    out.false_isolations_vs_true_link += ev.false_isolation_vs_true_link ? 1 : 0;
-    out.detected_events += ev.detected ? 1 : 0;
-    out.peak_contact_force_N = std::max(out.peak_contact_force_N, ev.peak_force_N);
-    out.events.push_back(ev);
-  }
+  episodes.finish(out);
   summarise_events(out);
-  out.phases = phases.results();
-  out.closed_arch = closed.result();
-  out.payload = payload.result();
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  elastic.finish(out);
+  for (auto& e : extensions) e->finish(out);
   evaluate_expectations(s, out);
   // A diverged plant (non-finite state; the plant froze its last finite one) makes every
   // figure above meaningless: the run fails with that reason whatever the expectations say.
@@ -954,11 +789,7 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   return true;
 }
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+using text::fmt;  // text_format.h
 
 // expect.events (SCENARIO_FORMAT.md "Per-event expectations"). Two kinds of failure per
 // event: `physics` (the expectation contradicts the analytic figures: it can never be right,
@@ -1149,31 +980,26 @@ void evaluate_expectations(const Scenario& s, RunResult& out) {
 bool run_scenario(const Scenario& s, TraceSink* trace, RunResult& out, std::string& error) {
   out = RunResult{};
   bool ran = false;
-#ifdef MOMENTA_SIL_EXTRA_ROBOT
-  if (!s.robot_description.urdf.empty() && s.robot == robots::MOMENTA_SIL_EXTRA_ROBOT::kName) {
-    ran = run_robot<robots::MOMENTA_SIL_EXTRA_ROBOT>(s, trace, out, error);
-  } else {
+  switch (s.robot_id) {
+#ifdef MOMENTA_SIL_EXTRA_ROBOT  // a runner built for a URDF robot runs that robot only
+    case RobotId::kUrdf: ran = run_robot<robots::MOMENTA_SIL_EXTRA_ROBOT>(s, trace, out, error); break;
 #elif defined(MOMENTA_SIL_PLANAR2R_ONLY)
-  if (s.robot == "planar2r") {
-    ran = run_robot<robots::planar2r>(s, trace, out, error);
-  } else {
+    case RobotId::kPlanar2r: ran = run_robot<robots::planar2r>(s, trace, out, error); break;
 #else
-  if (s.robot == "panda") {
-    ran = run_robot<robots::panda>(s, trace, out, error);
-  } else if (s.robot == "ur5") {
-    ran = run_robot<robots::ur5>(s, trace, out, error);
-  } else if (s.robot == "planar2r") {
-    ran = run_robot<robots::planar2r>(s, trace, out, error);
-  } else {
+    case RobotId::kPanda: ran = run_robot<robots::panda>(s, trace, out, error); break;
+    case RobotId::kUr5: ran = run_robot<robots::ur5>(s, trace, out, error); break;
+    case RobotId::kPlanar2r: ran = run_robot<robots::planar2r>(s, trace, out, error); break;
 #endif
-    std::string names;
+    default: {
+      std::string names;
 #ifdef MOMENTA_SIL_PLANAR2R_ONLY
-    names = "planar2r only, in the sanitizer build's runner";
+      names = "planar2r only, in the sanitizer build's runner";
 #else
-    for (const auto& r : known_robots()) names += (names.empty() ? "" : ", ") + r.name;
+      for (const auto& r : known_robots()) names += (names.empty() ? "" : ", ") + r.name;
 #endif
-    error = "robot: unknown robot '" + s.robot + "' (known: " + names + ")";
-    return false;
+      error = "robot: unknown robot '" + s.robot + "' (known: " + names + ")";
+      return false;
+    }
   }
   // expect.elastic.versus: the same scenario under another strategy, for the ratios (elastic.cpp)
   if (ran && s.expect.elastic.versus_reaction) {

@@ -129,6 +129,15 @@ class ObjectReader {
     errors_.add(key_path(key), "'" + s + "' is not one of: " + join(options));
     return false;
   }
+  // The same for an enum choice (scenario_enums.h): the allowed values are its name table.
+  template <class E>
+  bool choice(const std::string& key, E& out, bool required) {
+    std::string s;
+    if (!string(key, s, required)) return false;
+    if (parse_name(s, out)) return true;
+    errors_.add(key_path(key), "'" + s + "' is not one of: " + join(names_of<E>()));
+    return false;
+  }
   // An array of exactly `size` finite numbers (size < 0: any non-empty length) in [lo, hi].
   bool vector(const std::string& key, std::vector<double>& out, bool required, int size, double lo = -1e300,
               double hi = 1e300, bool lo_open = false) {
@@ -263,7 +272,7 @@ void read_cartesian_impedance(ObjectReader& o, ControllerSpec& c) {
 }
 
 void read_intent(ObjectReader o, IntentSpec& in) {
-  if (o.choice("method", in.method, true, {"none", "wrist_ft"}) && in.method == "wrist_ft") {
+  if (o.choice("method", in.method, true) && in.method == IntentMethod::kWristFt) {
     o.number("force_threshold_N", in.force_threshold_N, false, 0.0, 1e4, true);
     o.number("moment_threshold_Nm", in.moment_threshold_Nm, false, 0.0, 1e4, true);
     o.number("max_force_N", in.max_force_N, false, 0.0, 1e5, true);
@@ -280,65 +289,68 @@ void read_intent(ObjectReader o, IntentSpec& in) {
 // {severity_1..severity_4, intentional}; then the parameters of the strategies used.
 void read_reaction_elastic(ObjectReader& o, bool floating, bool reflex_torque, bool admittance, ReactionSpec& r);
 
+// A strategy name (reaction/strategies.h to_string) as the core enum.
+bool strategy_choice(ObjectReader& o, const std::string& key, Strategy& out, bool required) {
+  std::string name;
+  return o.choice(key, name, required, suite::strategy_names()) && suite::strategy_from_name(name, out);
+}
+
 void read_reaction_portfolio(ObjectReader& o, const Scenario& s, ReactionSpec& r) {
   const std::vector<std::string>& names = suite::strategy_names();
   std::vector<std::string> strategy_choices = names;
   strategy_choices.push_back("portfolio");
   bool used[32] = {};
-  auto mark = [&](const std::string& n) {
-    for (std::size_t i = 0; i < names.size(); ++i) used[i] = used[i] || names[i] == n;
-  };
-  auto uses = [&](const char* n) {
-    for (std::size_t i = 0; i < names.size(); ++i)
-      if (names[i] == n) return used[i];
-    return false;
-  };
-  if (o.choice("strategy", r.strategy, true, strategy_choices)) {
-    if (r.strategy == "portfolio") {
+  auto mark = [&](Strategy x) { used[static_cast<std::size_t>(x)] = true; };
+  auto uses = [&](Strategy x) { return used[static_cast<std::size_t>(x)]; };
+  std::string top;
+  if (o.choice("strategy", top, true, strategy_choices)) {
+    r.portfolio = top == "portfolio";
+    if (r.portfolio) {
       if (auto p = o.object("portfolio", true)) {
         for (int k = 1; k <= 4; ++k) {
           const std::string key = "severity_" + std::to_string(k);
-          p->choice(key, r.by_severity[static_cast<std::size_t>(k)], true, names);
+          strategy_choice(*p, key, r.by_severity[static_cast<std::size_t>(k)], true);
         }
         r.intentional = r.by_severity[1];
-        p->choice("intentional", r.intentional, false, names);
+        strategy_choice(*p, "intentional", r.intentional, false);
         p->finish();
       }
     } else {
+      suite::strategy_from_name(top, r.strategy);
       for (int k = 1; k <= 4; ++k) r.by_severity[static_cast<std::size_t>(k)] = r.strategy;
       r.intentional = r.strategy;
     }
   }
   for (int k = 1; k <= 4; ++k) mark(r.by_severity[static_cast<std::size_t>(k)]);
   mark(r.intentional);
-  if (uses("collaboration")) {
-    o.choice("after_collaboration", r.after_collaboration, false, names);
-    if (r.after_collaboration == "collaboration" || r.after_collaboration == "time_scaling")
+  if (uses(Strategy::kCollaboration)) {
+    strategy_choice(o, "after_collaboration", r.after_collaboration, false);
+    if (r.after_collaboration == Strategy::kCollaboration || r.after_collaboration == Strategy::kTimeScaling)
       o.errors().add(o.key_path("after_collaboration"), "must be a strategy that holds (not collaboration or time_scaling)");
     mark(r.after_collaboration);
     o.number("collaboration_damping_Nms_rad", r.collaboration_damping_Nms_rad, false, 0.0, 1e4);
     o.number("collaboration_quiet_residual_Nm", r.collaboration_quiet_residual_Nm, false, 0.0, 1e4, true);
     o.number("collaboration_quiet_time_s", r.collaboration_quiet_time_s, false, 0.0, s.duration_s, true);
-    if (s.intent.method == "none")
+    if (s.intent.method == IntentMethod::kNone)
       o.errors().add(o.key_path("strategy"), "collaboration needs an intent classifier (top-level \"intent\": {\"method\": \"wrist_ft\"})");
   }
   // floating / reflex_torque / admittance need an elastic-joint drive: ReactionManager
   // rejects them otherwise (run error naming the strategy), see ReactionPath::init.
-  if (uses("reflex") || uses("task_preserving") || uses("reflex_torque"))
+  if (uses(Strategy::kReflex) || uses(Strategy::kTaskPreserving) || uses(Strategy::kReflexTorque))
     o.number("reflex_gain", r.reflex_gain, false, 0.0, 100.0, true);
-  read_reaction_elastic(o, uses("floating"), uses("reflex_torque"), uses("admittance"), r);  // elastic joints
-  if (uses("stop_hold") || uses("stop_brake")) {
+  read_reaction_elastic(o, uses(Strategy::kFloating), uses(Strategy::kReflexTorque), uses(Strategy::kAdmittance), r);  // elastic joints
+  if (uses(Strategy::kStopHold) || uses(Strategy::kStopBrake)) {
     o.number("hold_kp", r.hold_kp, false, 0.0, 1e7);
     o.number("hold_kd", r.hold_kd, false, 0.0, 1e6);
   }
-  if (uses("time_scaling")) {
-    o.choice("time_scaling_action", r.time_scaling_action, false, {"slow", "stop", "reverse"});
+  if (uses(Strategy::kTimeScaling)) {
+    o.choice("time_scaling_action", r.time_scaling_action, false);
     o.number("time_scaling_quiet_time_s", r.time_scaling_quiet_time_s, false, 0.0, 1e6, true);
     o.number("time_scaling_max_acceleration_per_s", r.time_scaling_max_acceleration_per_s, false, 0.0, 1e6, true);
-    if (s.trajectory.type == "cartesian_line" || s.controller.type == "cartesian_impedance")
+    if (s.trajectory.type == TrajectoryType::kCartesianLine || s.controller.type == ControllerType::kCartesianImpedance)
       o.errors().add(o.key_path("strategy"), "time_scaling needs a joint path (hold, joint_sinusoid, joint_quintic, joint_waypoints) and a joint controller");
   }
-  if (uses("task_preserving")) {
+  if (uses(Strategy::kTaskPreserving)) {
     o.number("task_relax_on_Nm", r.task_relax_on_Nm, false, 0.0, 1e5, true);
     o.number("task_relax_off_Nm", r.task_relax_off_Nm, false, 0.0, 1e5, true);
     o.number("task_abort_on_Nm", r.task_abort_on_Nm, false, 0.0, 1e5, true);
@@ -348,7 +360,7 @@ void read_reaction_portfolio(ObjectReader& o, const Scenario& s, ReactionSpec& r
     if (!(r.task_relax_off_Nm < r.task_relax_on_Nm && r.task_relax_on_Nm <= r.task_abort_on_Nm &&
           r.task_abort_off_Nm < r.task_abort_on_Nm && r.task_abort_error_off_m < r.task_abort_error_m))
       o.errors().add(o.path(), "task thresholds must satisfy relax_off < relax_on <= abort_on, abort_off < abort_on, abort_error_off < abort_error");
-    if (s.controller.type != "cartesian_impedance")
+    if (s.controller.type != ControllerType::kCartesianImpedance)
       o.errors().add(o.key_path("strategy"), "task_preserving needs controller.type cartesian_impedance (the task it preserves)");
   }
   o.finish();
@@ -487,9 +499,10 @@ void read_sensors(ObjectReader o, SensorSpec& p) {
   if (o.has("through_can")) {
     const json* v = o.get("through_can", true);
     if (v != nullptr && v->is_boolean() && !v->get<bool>()) {
-      p.through_can = "off";
+      p.through_can = CanBus::kOff;
     } else if (v != nullptr && v->is_string()) {
-      o.choice("through_can", p.through_can, true, {"classic", "fd"});
+      std::string mode;  // "off" is no spelling of the file (false is)
+      if (o.choice("through_can", mode, true, {"classic", "fd"})) parse_name(mode, p.through_can);
     } else if (v != nullptr) {
       o.errors().add(o.key_path("through_can"), std::string("expected \"classic\", \"fd\" or false, got ") +
                                                     (v->is_boolean() ? "true" : type_name(*v)));
@@ -500,12 +513,12 @@ void read_sensors(ObjectReader o, SensorSpec& p) {
 
 void read_trajectory(ObjectReader o, const RobotInfo& robot, const Scenario& s, TrajectorySpec& t) {
   const int n = robot.dof;
-  if (!o.choice("type", t.type, true, {"hold", "joint_sinusoid", "joint_quintic", "joint_waypoints", "cartesian_line"})) {
+  if (!o.choice("type", t.type, true)) {
     return;  // the other keys depend on the type
   }
-  if (t.type == "hold") {
+  if (t.type == TrajectoryType::kHold) {
     if (o.vector("q", t.q0, true, n)) check_within_limits(robot, t.q0, o.key_path("q"), o.errors());
-  } else if (t.type == "joint_sinusoid") {
+  } else if (t.type == TrajectoryType::kJointSinusoid) {
     if (o.vector("q0", t.q0, true, n)) check_within_limits(robot, t.q0, o.key_path("q0"), o.errors());
     per_joint(o, "amplitude_rad", t.amplitude_rad, true, n, 0.0, 3.2);
     per_joint(o, "period_s", t.period_s, true, n, 0.0, 1e6, true);
@@ -520,12 +533,12 @@ void read_trajectory(ObjectReader o, const RobotInfo& robot, const Scenario& s, 
       check_within_limits(robot, lo, o.key_path("amplitude_rad") + " (q0 - amplitude)", o.errors());
       check_within_limits(robot, hi, o.key_path("amplitude_rad") + " (q0 + amplitude)", o.errors());
     }
-  } else if (t.type == "joint_quintic") {
+  } else if (t.type == TrajectoryType::kJointQuintic) {
     if (o.vector("q_start", t.q0, true, n)) check_within_limits(robot, t.q0, o.key_path("q_start"), o.errors());
     if (o.vector("q_goal", t.q_goal, true, n)) check_within_limits(robot, t.q_goal, o.key_path("q_goal"), o.errors());
     o.number("t_start_s", t.t_start_s, false, 0.0, s.duration_s);
     o.number("duration_s", t.duration_s, true, 0.0, 1e6, true);
-  } else if (t.type == "joint_waypoints") {
+  } else if (t.type == TrajectoryType::kJointWaypoints) {
     const json* w = o.array("waypoints", true);
     if (w != nullptr) {
       if (w->size() < 2) o.errors().add(o.key_path("waypoints"), "needs at least 2 waypoints, got " + std::to_string(w->size()));
@@ -563,12 +576,11 @@ void read_trajectory(ObjectReader o, const RobotInfo& robot, const Scenario& s, 
 
 void read_controller(ObjectReader o, const RobotInfo& robot, ControllerSpec& c) {
   const int n = robot.dof;
-  if (!o.choice("type", c.type, true, {"pd_gravity", "computed_torque", "decentralised", "cartesian_impedance", "elastic_pd",
-                                             "position_loop"})) return;
-  if (c.type == "decentralised") {
+  if (!o.choice("type", c.type, true)) return;
+  if (c.type == ControllerType::kDecentralised) {
     o.number("bandwidth_rad_s", c.bandwidth_rad_s, true, 0.0, 1000.0, true);
     o.number("damping_ratio", c.damping_ratio, false, 0.0, 10.0, true);
-  } else if (c.type == "cartesian_impedance") {
+  } else if (c.type == ControllerType::kCartesianImpedance) {
     read_cartesian_impedance(o, c);
   } else {
     per_joint(o, "kp", c.kp, true, n, 0.0, 1e7, true);
@@ -576,17 +588,17 @@ void read_controller(ObjectReader o, const RobotInfo& robot, ControllerSpec& c) 
     per_joint(o, "kd", c.kd, true, n, 0.0, 1e6, true);
   }
   o.number("velocity_filter_rad_s", c.velocity_filter_rad_s, false, 0.0, 1e5, true);
-  if (o.choice("elastic_gravity", c.elastic_gravity, false, {"model", "quasi_static", "exact"}) &&
-      c.type != "elastic_pd" && c.elastic_gravity != "model") {
-    o.errors().add(o.key_path("elastic_gravity"), "only with type = elastic_pd (got '" + c.type + "')");
+  if (o.choice("elastic_gravity", c.elastic_gravity, false) && c.type != ControllerType::kElasticPd &&
+      c.elastic_gravity != ElasticGravityLaw::kModel) {
+    o.errors().add(o.key_path("elastic_gravity"), std::string("only with type = elastic_pd (got '") + name_of(c.type) + "')");
   }
   o.number("friction_compensation_gain_per_s", c.friction_compensation_gain_per_s, false, 0.0, 1e4, false);
   o.finish();
 }
 
 void read_profile(ObjectReader o, const Scenario& s, ProfileSpec& p) {
-  if (!o.choice("shape", p.shape, true, {"step", "ramp", "pulse", "table"})) return;
-  if (p.shape == "table") {
+  if (!o.choice("shape", p.shape, true)) return;
+  if (p.shape == ProfileShape::kTable) {
     const json* t = o.array("points", true);
     if (t != nullptr) {
       if (t->size() < 2) o.errors().add(o.key_path("points"), "needs at least 2 [t_s, force_N] points");
@@ -606,9 +618,9 @@ void read_profile(ObjectReader o, const Scenario& s, ProfileSpec& p) {
   } else {
     o.number("t0_s", p.t0_s, true, 0.0, s.duration_s);
     o.number("peak_N", p.peak_N, true, 0.0, 1e5, true);
-    const bool pulse = p.shape == "pulse";
+    const bool pulse = p.shape == ProfileShape::kPulse;
     o.number("duration_s", p.duration_s, pulse, 0.0, 1e6, pulse);
-    if (p.shape == "ramp") o.number("rise_s", p.rise_s, true, 0.0, 1e6, true);
+    if (p.shape == ProfileShape::kRamp) o.number("rise_s", p.rise_s, true, 0.0, 1e6, true);
   }
   o.finish();
 }
@@ -644,7 +656,9 @@ constexpr double kMaxContactCoordinate = 100.0;
 void read_human(ObjectReader& o, const Scenario& s, ContactSpec& c) {
   std::vector<std::string> regions;
   for (const auto& r : sil::kBodyRegions) regions.emplace_back(r.name);
-  o.choice("region", c.region, true, regions);
+  if (o.choice("region", c.region, true, regions)) {
+    c.region_index = static_cast<int>(std::find(regions.begin(), regions.end(), c.region) - regions.begin());
+  }
   o.vec3("center", c.center, true, kMaxContactCoordinate);
   c.radius_m = 0.05;
   o.number("radius_m", c.radius_m, false, 0.0, 1.0, true);
@@ -664,12 +678,12 @@ void read_human(ObjectReader& o, const Scenario& s, ContactSpec& c) {
 }
 
 void read_contact(ObjectReader o, const RobotInfo& robot, const Scenario& s, ContactSpec& c) {
-  if (!o.choice("type", c.type, true, {"force", "obstacle", "dummy_head", "balloon", "human"})) return;
-  if (c.type == "dummy_head" || c.type == "balloon") {
+  if (!o.choice("type", c.type, true)) return;
+  if (c.type == ContactType::kDummyHead || c.type == ContactType::kBalloon) {
     read_soft_contact(o, c);  // elastic-joint experiments (below)
-  } else if (c.type == "human") {
+  } else if (c.type == ContactType::kHuman) {
     read_human(o, s, c);
-  } else if (c.type == "force") {
+  } else if (c.type == ContactType::kForce) {
     if (o.string("link", c.link, true)) {
       std::string names;
       const RobotInfo::Link* l = find_moving_link(robot, c.link, names);
@@ -680,8 +694,8 @@ void read_contact(ObjectReader o, const RobotInfo& robot, const Scenario& s, Con
       }
     }
     o.vec3("point", c.point_in_link, true, kMaxContactCoordinate);
-    if (o.choice("direction_mode", c.direction_mode, true, {"fixed", "loading"})) {
-      if (c.direction_mode == "fixed") {
+    if (o.choice("direction_mode", c.direction_mode, true)) {
+      if (c.direction_mode == DirectionMode::kFixed) {
         unit_vector(o, "direction", c.direction);
       } else if (o.number("sign", c.loading_sign, true, -1.0, 1.0) && c.loading_sign != 1.0 && c.loading_sign != -1.0) {
         o.errors().add(o.key_path("sign"), "must be +1 or -1, got " + fmt(c.loading_sign));
@@ -689,11 +703,11 @@ void read_contact(ObjectReader o, const RobotInfo& robot, const Scenario& s, Con
     }
     if (auto p = o.object("profile", true)) read_profile(*p, s, c.profile);
   } else {
-    if (o.choice("shape", c.shape, true, {"sphere", "box", "plane"})) {
-      if (c.shape == "sphere") {
+    if (o.choice("shape", c.shape, true)) {
+      if (c.shape == ObstacleShape::kSphere) {
         o.vec3("center", c.center, true, kMaxContactCoordinate);
         o.number("radius_m", c.radius_m, true, 0.0, 10.0, true);
-      } else if (c.shape == "box") {
+      } else if (c.shape == ObstacleShape::kBox) {
         o.vec3("center", c.center, true, kMaxContactCoordinate);
         std::vector<double> h;
         if (o.vector("half_extents_m", h, true, 3, 0.0, 10.0, true)) c.half_extents_m = {{h[0], h[1], h[2]}};
@@ -711,8 +725,8 @@ void read_contact(ObjectReader o, const RobotInfo& robot, const Scenario& s, Con
 }
 
 void read_estimator(ObjectReader o, EstimatorSpec& e) {
-  if (!o.choice("type", e.type, true, {"observer", "numerical_differentiation"})) return;
-  if (e.type == "observer") {
+  if (!o.choice("type", e.type, true)) return;
+  if (e.type == VelocitySource::kObserver) {
     o.number("gain_per_s", e.gain_per_s, false, 0.0, 1e5, true);
   } else {
     o.boolean("low_pass", e.low_pass, false);
@@ -724,7 +738,7 @@ void read_estimator(ObjectReader o, EstimatorSpec& e) {
 void read_detector(ObjectReader o, const RobotInfo& robot, const std::string& scenario_file, DetectorSpec& d) {
   const int n = robot.dof;
   o.number("residual_gain_per_s", d.residual_gain_per_s, false, 0.0, 1e5, true);
-  o.choice("residual", d.residual, false, {"momentum", "elastic_joint"});
+  o.choice("residual", d.residual, false);
   // Thresholds: absolute per joint, or a fraction of the rated (URDF effort) torque, or a
   // calibration file (calibrate.h; its path relative to the scenario file).
   const bool absolute = o.has("contact_Nm") || o.has("collision_Nm");
@@ -788,7 +802,7 @@ void read_reaction(ObjectReader o, const Scenario& s, ReactionSpec& r) {
 void read_output(ObjectReader o, OutputSpec& out) {
   o.integer("trace_decimation", out.trace_decimation, false, 1, 1000000);
   o.boolean("plots", out.plots, false);
-  o.choice("plot_format", out.plot_format, false, {"svg", "png"});
+  o.choice("plot_format", out.plot_format, false);
   o.finish();
 }
 
@@ -801,7 +815,7 @@ void read_energy_residual(ObjectReader o, EnergyResidualSpec& e) {
   e.enabled = true;
   o.number("gain_per_s", e.gain_per_s, false, 0.0, 1e5, true);
   o.number("threshold_W", e.threshold_W, true, 0.0, 1e6, true);
-  o.choice("form", e.form, false, {"total", "kinetic"});
+  o.choice("form", e.form, false);
   o.finish();
 }
 
@@ -855,7 +869,7 @@ void read_closed_architecture(ObjectReader o, const RobotInfo& robot, ClosedArch
     cur->boolean("absolute_value", c.absolute_value, false);
     cur->finish();
   }
-  o.choice("nominal_current", c.nominal_current, false, {"zero", "gravity_model"});
+  o.choice("nominal_current", c.nominal_current, false);
   per_joint(o, "high_pass_cutoff_rad_s", c.high_pass_cutoff_rad_s, true, n, 0.0, 1e5, true);
   c.low_pass_cutoff_rad_s.assign(static_cast<std::size_t>(n), 2.0);
   per_joint(o, "low_pass_cutoff_rad_s", c.low_pass_cutoff_rad_s, false, n, 0.0, 1e5, true);
@@ -870,7 +884,7 @@ void read_closed_architecture(ObjectReader o, const RobotInfo& robot, ClosedArch
   per_joint(o, "contact_per_velocity_A_s_rad", c.contact_per_velocity_A_s_rad, false, n, 0.0, 1e4);
   per_joint(o, "contact_per_acceleration_A_s2_rad", c.contact_per_acceleration_A_s2_rad, false, n, 0.0, 1e4);
   o.number("collision_hold_s", c.collision_hold_s, false, 0.0, 1e3);
-  o.choice("detect_on", c.detect_on, false, {"collision", "any"});
+  o.choice("detect_on", c.detect_on, false);
   if (auto u = o.object("unknown_sign", false)) {
     c.unknown_sign = true;
     u->number("residual_gain_per_s", c.unknown_sign_gain_per_s, false, 0.0, 1e4, true);
@@ -1130,7 +1144,7 @@ void read_plant_elastic(ObjectReader& o, const RobotInfo& robot, const Scenario&
 }
 
 void read_soft_contact(ObjectReader& o, ContactSpec& c) {
-  const bool head = c.type == "dummy_head";
+  const bool head = c.type == ContactType::kDummyHead;
   // defaults: platform/sil contacts.h (skin/skull penalty of the head; a party balloon)
   c.stiffness_N_m = head ? 1.0e5 : 500.0;
   c.damping_Ns_m = head ? 100.0 : 5.0;
@@ -1176,8 +1190,8 @@ void read_expect_elastic(ObjectReader o, const RobotInfo& robot, ElasticExpect& 
   o.number("tracking_start_s", e.tracking_start_s, false, 0.0, 1e4);
   o.number("tracking_window_s", e.tracking_window_s, false, 0.0, 1e4, true);
   if (auto v = o.object("versus", false)) {
-    std::string r;
-    if (v->choice("reaction", r, true, suite::strategy_names())) e.versus_reaction = r;
+    Strategy r = Strategy::kNone;
+    if (strategy_choice(*v, "reaction", r, true)) e.versus_reaction = r;
     if (v->number("max_peak_head_acceleration_ratio", x, false, 0.0, 1e6)) e.max_peak_head_acceleration_ratio = x;
     if (v->number("max_contact_time_ratio", x, false, 0.0, 1e6)) e.max_contact_time_ratio = x;
     if (v->number("max_contact_impulse_ratio", x, false, 0.0, 1e6)) e.max_contact_impulse_ratio = x;
@@ -1199,36 +1213,38 @@ void read_expect_elastic(ObjectReader o, const RobotInfo& robot, ElasticExpect& 
 
 // Cross-key rules of the elastic-joint keys (after everything was read).
 void check_elastic_consistency(const Scenario& s, const Errors& err) {
-  const bool elastic_pd = s.controller.type == "elastic_pd";
+  const bool elastic_pd = s.controller.type == ControllerType::kElasticPd;
   if (elastic_pd && !s.plant.elastic) {
     err.add("controller.type", "elastic_pd drives the motor side of elastic joints: needs plant.elastic = true");
   }
-  if (s.controller.friction_compensation_gain_per_s > 0.0 && (s.plant.elastic || s.controller.type == "position_loop")) {
+  if (s.controller.friction_compensation_gain_per_s > 0.0 && (s.plant.elastic || s.controller.type == ControllerType::kPositionLoop)) {
     err.add("controller.friction_compensation_gain_per_s",
             "the friction residual here is the rigid-joint form (tau_J - tau_m, no motor momentum B theta_dot): "
             "needs a rigid, torque-controlled plant (no plant.elastic, no position_loop)");
   }
-  auto check_strategy = [&](const std::string& strategy, const std::string& where) {
-    const bool elastic = strategy == "floating" || strategy == "reflex_torque" || strategy == "admittance";
+  auto check_strategy = [&](Strategy strategy, const std::string& where) {
+    const std::string name = to_string(strategy);
+    const bool elastic =
+        strategy == Strategy::kFloating || strategy == Strategy::kReflexTorque || strategy == Strategy::kAdmittance;
     if (elastic && !(s.plant.elastic && elastic_pd)) {
-      err.add(where, "'" + strategy + "' is an elastic-joint strategy (motor torque on the DLR joint-torque loop): "
+      err.add(where, "'" + name + "' is an elastic-joint strategy (motor torque on the DLR joint-torque loop): "
                      "needs plant.elastic = true and controller.type = elastic_pd");
     }
-    if (!elastic && elastic_pd && (strategy == "reflex" || strategy == "zero_gravity")) {
-      err.add(where, "'" + strategy + "' commands link torques (rigid arm); with elastic_pd use floating, "
+    if (!elastic && elastic_pd && (strategy == Strategy::kReflex || strategy == Strategy::kZeroGravity)) {
+      err.add(where, "'" + name + "' commands link torques (rigid arm); with elastic_pd use floating, "
                      "reflex_torque, admittance or stop_hold");
     }
   };
   for (int k = 1; k <= 4; ++k) {
     check_strategy(s.reaction.by_severity[static_cast<std::size_t>(k)],
-                   s.reaction.strategy == "portfolio" ? "reaction.portfolio.severity_" + std::to_string(k)
-                                                      : std::string("reaction.strategy"));
-    if (s.reaction.strategy != "portfolio") break;
+                   s.reaction.portfolio ? "reaction.portfolio.severity_" + std::to_string(k)
+                                        : std::string("reaction.strategy"));
+    if (!s.reaction.portfolio) break;
   }
   const ElasticExpect& e = s.expect.elastic;
   if (e.versus_reaction) {
     check_strategy(*e.versus_reaction, "expect.elastic.versus.reaction");
-    if (s.reaction.strategy == "portfolio") {
+    if (s.reaction.portfolio) {
       err.add("expect.elastic.versus", "compares one strategy with another: give reaction.strategy, not a portfolio");
     } else if (*e.versus_reaction == s.reaction.strategy) {
       err.add("expect.elastic.versus.reaction", "is the scenario's own strategy: the comparison would be with itself");
@@ -1238,11 +1254,11 @@ void check_elastic_consistency(const Scenario& s, const Errors& err) {
                                   e.max_peak_head_acceleration_g || e.versus_reaction;
   if (any_elastic_expect && !s.plant.elastic) err.add("expect.elastic", "needs plant.elastic = true");
   bool head = false;
-  for (const ContactSpec& c : s.contacts) head = head || c.type == "dummy_head";
+  for (const ContactSpec& c : s.contacts) head = head || c.type == ContactType::kDummyHead;
   const bool head_keys = e.min_peak_head_acceleration_g || e.max_peak_head_acceleration_g ||
                          e.max_peak_head_acceleration_ratio;
   if (head_keys && !head) err.add("expect.elastic", "head-acceleration keys need a contact of type dummy_head");
-  if (e.max_admittance_tracking_error && s.reaction.strategy != "admittance") {
+  if (e.max_admittance_tracking_error && (s.reaction.portfolio || s.reaction.strategy != Strategy::kAdmittance)) {
     err.add("expect.elastic.max_admittance_tracking_error", "only defined for reaction.strategy = admittance");
   }
 }
@@ -1253,7 +1269,7 @@ void check_elastic_consistency(const Scenario& s, const Errors& err) {
 void read_rigid_extensions(ObjectReader& top, const RobotInfo& robot, Scenario& s) {
   if (auto o = top.object("energy_residual", false)) read_energy_residual(*o, s.energy_residual);
   if (const json* a = top.array("phases", false)) read_phases(*a, "phases", s, top.errors(), s.phases);
-  const bool position_loop = s.controller.type == "position_loop";
+  const bool position_loop = s.controller.type == ControllerType::kPositionLoop;
   if (position_loop) {
     s.closed_arch.enabled = true;
     s.closed_arch.drive_kp = s.controller.kp;
@@ -1264,17 +1280,18 @@ void read_rigid_extensions(ObjectReader& top, const RobotInfo& robot, Scenario& 
     // core ReactionManager, position_controlled: only a frozen reference (stop_hold) or the
     // path's time scaling can be sent to a position drive (stop_brake needs brakes the SIL
     // plant does not have; the others need torque commands).
-    std::vector<std::string> used(s.reaction.by_severity.begin() + 1, s.reaction.by_severity.end());
+    std::vector<Strategy> used(s.reaction.by_severity.begin() + 1, s.reaction.by_severity.end());
     used.push_back(s.reaction.intentional);
-    for (const std::string& name : used) {
-      if (name != "none" && name != "stop_hold" && name != "time_scaling") {
-        top.errors().add("reaction.strategy", "'" + name + "' cannot run on a closed architecture (controller.type = "
+    for (const Strategy x : used) {
+      if (x != Strategy::kNone && x != Strategy::kStopHold && x != Strategy::kTimeScaling) {
+        top.errors().add("reaction.strategy", std::string("'") + to_string(x) + "' cannot run on a closed architecture (controller.type = "
                                                            "position_loop: only q_ref is sent): use none, stop_hold or time_scaling");
         break;
       }
     }
   } else if (top.has("closed_architecture")) {
-    top.errors().add("closed_architecture", "only with controller.type = position_loop (got '" + s.controller.type + "')");
+    top.errors().add("closed_architecture", std::string("only with controller.type = position_loop (got '") +
+                                                name_of(s.controller.type) + "')");
   }
   if (auto o = top.object("closed_architecture", false)) {
     if (position_loop) read_closed_architecture(*o, robot, s.closed_arch);
@@ -1418,6 +1435,7 @@ bool parse_scenario_checked(const std::string& text, const std::string& file, Sc
   if (auto ro = top.has("robot") && top.get("robot", false)->is_object() ? top.object("robot", true) : std::nullopt) {
     if (read_robot_object(*ro, file, s.robot_description)) {
       s.robot = s.robot_description.name;
+      s.robot_id = RobotId::kUrdf;
       robot = extra_robot();
       if (robot == nullptr || extra_robot_key() != s.robot_description.key) {
         robot = nullptr;
@@ -1428,7 +1446,10 @@ bool parse_scenario_checked(const std::string& text, const std::string& file, Sc
     }
   } else if (top.string("robot", s.robot, true)) {
     robot = find_robot(s.robot);
-    if (robot == nullptr) {
+    if (robot != nullptr && !parse_name(s.robot, s.robot_id)) {
+      err.add("robot", "'" + s.robot + "' has no runner (robots.cpp knows it, scenario_enums.h RobotId does not)");
+      robot = nullptr;
+    } else if (robot == nullptr) {
       std::vector<std::string> names;
       for (const auto& r : known_robots()) names.push_back(r.name);
       err.add("robot", "unknown robot '" + s.robot + "' (known: " + ObjectReader::join(names) + ")");
@@ -1482,7 +1503,7 @@ bool parse_scenario_checked(const std::string& text, const std::string& file, Sc
   // through_can carries what the drives' JointState frames carry: q, q̇ and one effort of kind
   // joint torque (the controller node rejects a motor-current effort); sensors outside the
   // catalogue would bypass the bus, so the scenarios that need them are refused, not half-wired.
-  if (s.sensors.through_can != "off") {
+  if (s.sensors.through_can != CanBus::kOff) {
     if (s.plant.elastic) {
       err.add("sensors.through_can", "the catalogue's joint-state frames carry no motor-side position (elastic joints)");
     }

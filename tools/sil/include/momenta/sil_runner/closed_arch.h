@@ -11,6 +11,8 @@
 // Plain data + the non-template parts; the per-cycle part is closed_arch_loop.h.
 #pragma once
 
+#include <momenta/sil_runner/scenario_enums.h>
+
 #include <nlohmann/json_fwd.hpp>
 
 #include <optional>
@@ -30,13 +32,13 @@ struct ClosedArchSpec {
   double current_noise_std_A = 0.0;
   int current_sign = 1;          // -1: the drive's sign convention is unknown to the detector
   bool absolute_value = false;   // the detector sees |i| only (the KR5 gives absolute values)
-  std::string nominal_current = "zero";  // zero | gravity_model: i_nom = sign g(q_d)/(k_t gear)
+  NominalCurrent nominal_current = NominalCurrent::kZero;  // zero | gravity_model: i_nom = sign g(q_d)/(k_t gear)
   // CurrentSignalDetector (per joint; the velocity/acceleration coefficients are diagonal)
   std::vector<double> high_pass_cutoff_rad_s, low_pass_cutoff_rad_s;
   std::vector<double> collision_base_A, collision_per_velocity_A_s_rad, collision_per_acceleration_A_s2_rad;
   std::vector<double> contact_base_A, contact_per_velocity_A_s_rad, contact_per_acceleration_A_s2_rad;
   double collision_hold_s = 0.2;
-  std::string detect_on = "collision";  // collision (high-pass channel) | any (collision or contact)
+  DetectOn detect_on = DetectOn::kCollision;  // collision (high-pass channel) | any (collision or contact)
   // closed_architecture.unknown_sign (optional; core unsigned_current_residual.h,
   // current_sign_retrieval.h): the sign-free residual on |i| and the per-segment sign
   // retrieval, run beside the current detector (reported, never replacing its verdict).

@@ -152,7 +152,7 @@ class ClosedArchitecture {
     if (!enabled()) return Status::kOk;
     V i = current_A;
     V nominal = V::Zero();
-    if (spec_.nominal_current == "gravity_model") {
+    if (spec_.nominal_current == NominalCurrent::kGravityModel) {
       Robot::gravity_torque(q_d, nominal);
       for (int j = 0; j < N; ++j) {
         const auto u = static_cast<std::size_t>(j);
@@ -184,13 +184,14 @@ class ClosedArchitecture {
     if (!enabled()) return;
     const ContactClass c = detector_.classification();
     const bool collision = c == ContactClass::kCollision;
-    const bool hit = collision || (spec_.detect_on == "any" && c == ContactClass::kIntentionalContact);
+    const bool hit = collision || (spec_.detect_on == DetectOn::kAny && c == ContactClass::kIntentionalContact);
     d.detected = hit;
     d.level = !hit ? ContactLevel::kNone : (collision ? ContactLevel::kCollision : ContactLevel::kContact);
     d.contact_joints = hit ? (detector_.collision_joints() | detector_.contact_joints()) : 0u;
     d.collision_joints = hit ? detector_.collision_joints() : 0u;
     d.severity = hit ? (collision ? 2 : 1) : 0;
-    if (hit && result_.classification == "none") {
+    if (hit && !classified_) {
+      classified_ = true;
       result_.classification = collision ? "collision" : "intentional_contact";
     }
   }
@@ -297,6 +298,7 @@ class ClosedArchitecture {
   ClosedArchSpec spec_;
   ClosedArchExpect expect_;
   mutable ClosedArchResult result_;  // classification is noted when the verdict is read
+  mutable bool classified_ = false;  // result_.classification holds the first detection's class
   V last_free_reference_ = V::Zero();  // q_ref of the last cycle before the stop
   CurrentSignalDetector<Robot> detector_;
   PositionReference<Robot> reference_;

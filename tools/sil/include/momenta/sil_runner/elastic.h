@@ -87,7 +87,7 @@ class ElasticArm {
   // Dummy head or balloon (plant contacts.h). Returns the plant's id, or -1 with *why.
   static int add_contact(const ContactSpec& c, sil::ContactSet<Robot>& contacts, std::string* why) {
     const Eigen::Vector3d center(c.center[0], c.center[1], c.center[2]);
-    if (c.type == "dummy_head") {
+    if (c.type == ContactType::kDummyHead) {
       sil::DummyHead h;
       h.mass_kg = c.head_mass_kg;
       h.stiffness_N_per_m = c.neck_stiffness_N_m;
@@ -110,12 +110,12 @@ class ElasticArm {
   bool init(const Scenario& s, const typename sil::Plant<Robot>::Options& plant, const V& qd0,
             const Measurement& first, std::string& error) {
     s_ = &s;
-    elastic_pd_ = s.controller.type == "elastic_pd";
-    elastic_residual_ = s.detector.residual == "elastic_joint";
+    elastic_pd_ = s.controller.type == ControllerType::kElasticPd;
+    elastic_residual_ = s.detector.residual == ResidualKind::kElasticJoint;
     record_ = s.expect.elastic.joint > 0;
     joint_ = s.expect.elastic.joint - 1;
     for (int c = 0; c < static_cast<int>(s.contacts.size()); ++c) {
-      if (s.contacts[static_cast<std::size_t>(c)].type == "dummy_head") heads_.push_back(c);
+      if (s.contacts[static_cast<std::size_t>(c)].type == ContactType::kDummyHead) heads_.push_back(c);
     }
     metrics_ = ElasticMetrics{};
     metrics_.has_head = !heads_.empty();
@@ -139,8 +139,8 @@ class ElasticArm {
       error = "detector: ElasticJointResidual rejected residual_gain_per_s";
       return false;
     }
-    gravity_law_ = elastic_pd_ ? s.controller.elastic_gravity : std::string("model");
-    if (gravity_law_ != "model") {
+    gravity_law_ = elastic_pd_ ? s.controller.elastic_gravity : ElasticGravityLaw::kModel;
+    if (gravity_law_ != ElasticGravityLaw::kModel) {
       typename ElasticGravityCancellation<Robot>::Params cp;
       cp.stiffness_Nm_per_rad = plant.stiffness_Nm_per_rad;
       cp.motor_inertia_kgm2 = plant.motor_inertia_kgm2;
@@ -226,7 +226,7 @@ class ElasticArm {
     if (!elastic_pd_) return;
     nominal.kind = Command<Robot>::kMotorTorque;
     q_d_ = q_d;
-    if (gravity_law_ != "model") {
+    if (gravity_law_ != ElasticGravityLaw::kModel) {
       if (gravity_command(m, q_d, nominal.value, faults) != Status::kOk) {
         nominal.value.setZero();
         ++rejected;
@@ -294,7 +294,7 @@ class ElasticArm {
     metrics_.peak_head_acceleration_g = std::max(metrics_.peak_head_acceleration_g, head_acceleration_g_);
     if (contact_force_N > 0.0) metrics_.contact_time_s += dt_s;
     metrics_.contact_impulse_Ns += dt_s * contact_force_N;
-    if (gravity_law_ != "model") step_twin(plant, dt_s);
+    if (gravity_law_ != ElasticGravityLaw::kModel) step_twin(plant, dt_s);
     if (record_ && joint_ >= 0 && joint_ < N) {
       samples_.t.push_back(t);
       samples_.qd.push_back(plant.qd()(joint_));
@@ -305,7 +305,7 @@ class ElasticArm {
 
   void finish(RunResult& out) {
     elastic::finish_metrics(s_->expect.elastic, samples_, out.t_detect_s, s_->reaction.admittance_gain,
-                            out.reaction == "admittance", metrics_);
+                            out.reaction_strategy == Strategy::kAdmittance, metrics_);
     out.elastic = metrics_;
   }
 
@@ -315,7 +315,7 @@ class ElasticArm {
   // controller.elastic_gravity's motor torque (header), clamped as ElasticJointPd clamps.
   Status gravity_command(const Measurement& m, const V& q_d, V& tau, FaultWord& faults) const {
     const V theta_dot = motor_velocity_.velocity();
-    if (gravity_law_ == "exact") {
+    if (gravity_law_ == ElasticGravityLaw::kExact) {
       typename ElasticGravityCancellation<Robot>::Output out;
       const Status st = exact_.compute(m.q, link_velocity_, m.theta, theta_dot, out, faults);
       if (st != Status::kOk) return st;
@@ -381,7 +381,7 @@ class ElasticArm {
   ElasticMetrics metrics_;
   elastic::Samples samples_;
   // controller.elastic_gravity
-  std::string gravity_law_ = "model";
+  ElasticGravityLaw gravity_law_ = ElasticGravityLaw::kModel;
   ElasticGravityCancellation<Robot> exact_;
   ElasticGravity<Robot> quasi_;
   sil::Plant<Robot> twin_;

@@ -19,6 +19,8 @@
 // ratios this run / versus run are checked (the seed's comparison of strategies).
 #pragma once
 
+#include <momenta/reaction/strategies.h>
+
 #include <optional>
 #include <string>
 
@@ -39,7 +41,7 @@ struct ElasticExpect {
   std::optional<double> max_gravity_free_deviation_rad, min_gravity_free_deviation_rad;
   double tracking_start_s = 0.02, tracking_window_s = 0.15;
   // comparison with the same scenario under another strategy
-  std::optional<std::string> versus_reaction;
+  std::optional<Strategy> versus_reaction;
   std::optional<double> max_peak_head_acceleration_ratio, max_contact_time_ratio, max_contact_impulse_ratio,
       max_peak_contact_force_ratio, max_reversal_time_ratio, min_reverse_speed_ratio;
 

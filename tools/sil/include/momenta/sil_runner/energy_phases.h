@@ -19,6 +19,8 @@
 // monitor: blind at rest (q̇ = 0) and for forces ⟂ to the contact velocity (seed).
 #pragma once
 
+#include <momenta/sil_runner/scenario_enums.h>
+
 #include <nlohmann/json_fwd.hpp>
 
 #include <optional>
@@ -31,7 +33,7 @@ struct EnergyResidualSpec {
   bool enabled = false;          // "energy_residual" given
   double gain_per_s = 25.0;      // k_D
   double threshold_W = 1.0;      // |σ| >= threshold: σ detects
-  std::string form = "total";    // total (E = T + U) | kinetic (T and −q̇ᵀg)
+  EnergyResidualForm form = EnergyResidualForm::kTotal;  // total (E = T + U) | kinetic (T and −q̇ᵀg)
 };
 
 struct PhaseSpec {

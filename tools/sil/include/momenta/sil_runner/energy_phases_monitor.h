@@ -31,7 +31,7 @@ class PhaseMonitor {
       results_[i].t_end_s = phases_[i].t_end_s;
     }
     if (!energy_.enabled) return true;
-    const EnergyForm form = energy_.form == "kinetic" ? EnergyForm::kKineticEnergy : EnergyForm::kTotalEnergy;
+    const EnergyForm form = energy_.form == EnergyResidualForm::kKinetic ? EnergyForm::kKineticEnergy : EnergyForm::kTotalEnergy;
     auto p = EnergyResidual<Robot>::Params::uniform(energy_.gain_per_s, residual_detail::kDefaultMaxPositionStep, form);
     FaultWord faults;
     if (sigma_.set_params(p) != Status::kOk || p.validate(&faults) != Status::kOk) {

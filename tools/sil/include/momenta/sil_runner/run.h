@@ -86,6 +86,7 @@ struct RunResult {
   std::optional<double> worst_delay_over_min_ms;
   double peak_contact_force_N = 0.0;
   std::string reaction = "none";   // strategy engaged (none when nothing was detected)
+  Strategy reaction_strategy = Strategy::kNone;  // the same as the enum
   double t_reaction_s = -1.0;
   int false_positives = 0;         // detection onsets outside every contact episode
   int false_isolations = 0;               // events with false_isolation (vs the physical answer)

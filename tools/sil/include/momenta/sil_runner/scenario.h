@@ -13,6 +13,9 @@
 #include <momenta/sil_runner/elastic_spec.h>
 #include <momenta/sil_runner/energy_phases.h>
 #include <momenta/sil_runner/payload_id.h>
+#include <momenta/sil_runner/scenario_enums.h>
+
+#include <momenta/reaction/strategies.h>
 
 #include <array>
 #include <optional>
@@ -80,7 +83,7 @@ struct SensorSpec {
   int delay_samples = 0;                // measurement delay in control cycles
   unsigned seed = 1;
   double joint_torque_noise_Nm = 0.0;   // Gaussian sigma of the joint torque sensors (tau_J)
-  std::string through_can = "off";      // "off" | "classic" | "fd": q, qd, effort through the
+  CanBus through_can = CanBus::kOff;    // off | classic | fd: q, qd, effort through the
                                         // catalogue's drive frames (can_path.h)
 };
 
@@ -90,7 +93,7 @@ struct WaypointSpec {
 };
 
 struct TrajectorySpec {
-  std::string type;  // hold, joint_sinusoid, joint_quintic, joint_waypoints, cartesian_line
+  TrajectoryType type = TrajectoryType::kHold;
   std::vector<double> q0;                         // hold / joint_sinusoid / quintic start / line start
   std::vector<double> amplitude_rad, period_s, phase_rad;  // joint_sinusoid
   std::vector<double> q_goal;                      // joint_quintic
@@ -101,14 +104,14 @@ struct TrajectorySpec {
 };
 
 struct ControllerSpec {
-  std::string type;             // pd_gravity, computed_torque, decentralised, cartesian_impedance, elastic_pd,
-                                // position_loop (closed architecture: kp, kd are the drive's; closed_arch.h)
+  // position_loop: a closed architecture (kp, kd are the drive's; closed_arch.h)
+  ControllerType type = ControllerType::kPdGravity;
   std::vector<double> kp, kd;   // per joint (pd_gravity: Nm/rad, Nms/rad; computed_torque: 1/s^2, 1/s)
   double bandwidth_rad_s = 0.0, damping_ratio = 1.0;  // decentralised: Kp = m w^2, Kd = 2 zeta m w
   double velocity_filter_rad_s = 150.0;  // controller's own velocity: ND + low-pass
   // elastic_pd only: the gravity handling (elastic.h): model (g(q_d) feedforward, default) |
   // quasi_static (ḡ(θ), elastic_gravity.h) | exact (De Luca & Flacco, elastic_gravity_cancellation.h)
-  std::string elastic_gravity = "model";
+  ElasticGravityLaw elastic_gravity = ElasticGravityLaw::kModel;
   // Model-less friction compensation (seed, "Other uses of residuals"): K_F [1/s] of the
   // friction residual r_F on the measured joint torques; 0 = off. Rigid torque-controlled
   // plants only (run.cpp).
@@ -120,7 +123,7 @@ struct ControllerSpec {
 };
 
 struct ProfileSpec {
-  std::string shape;          // step, ramp, pulse, table
+  ProfileShape shape = ProfileShape::kStep;
   double t0_s = 0.0;          // start
   double peak_N = 0.0;        // magnitude (step, pulse, ramp end value)
   double rise_s = 0.0;        // ramp: 0 -> peak_N over rise_s
@@ -129,17 +132,17 @@ struct ProfileSpec {
 };
 
 struct ContactSpec {
-  std::string type;     // force, obstacle, dummy_head, balloon, human
+  ContactType type = ContactType::kForce;
   // force: applied at a point fixed on a link
   std::string link;     // URDF link the point is fixed to
   int body = -1;        // its chain body
   Vec3 point_in_link{{0.0, 0.0, 0.0}};
-  std::string direction_mode;  // fixed (root-frame direction), loading (along joint `body`'s motion)
+  DirectionMode direction_mode = DirectionMode::kFixed;  // fixed: root-frame direction; loading: along joint `body`'s motion
   Vec3 direction{{1.0, 0.0, 0.0}};
   double loading_sign = 1.0;
   ProfileSpec profile;
   // obstacle (fixed in the root frame, touched by the robot's collision primitives)
-  std::string shape;    // sphere, box, plane
+  ObstacleShape shape = ObstacleShape::kSphere;
   Vec3 center{{0.0, 0.0, 0.0}};       // sphere/box centre, a point of the plane
   double radius_m = 0.0;              // sphere
   Vec3 half_extents_m{{0.0, 0.0, 0.0}};  // box
@@ -152,6 +155,7 @@ struct ContactSpec {
   // human (platform/sil HumanBody, body_regions.h): an ISO/TS 15066 body region at `center`
   // (sphere of radius_m), free on its mount or clamped; optionally a push towards push_target
   std::string region;                 // body_regions.h names, e.g. hand_finger, chest
+  int region_index = -1;              // its index in sil::kBodyRegions (= the BodyRegion value)
   bool clamped = false;
   double mount_stiffness_N_m = -1.0, mount_damping_Ns_m = -1.0, tissue_damping_Ns_m = -1.0;  // < 0: defaults
   double contact_area_cm2 = 1.0;
@@ -161,7 +165,7 @@ struct ContactSpec {
 };
 
 struct EstimatorSpec {
-  std::string type = "observer";  // observer, numerical_differentiation
+  VelocitySource type = VelocitySource::kObserver;
   double gain_per_s = 50.0;       // observer k0
   bool low_pass = true;           // numerical_differentiation
   double cutoff_rad_s = 50.0;
@@ -169,7 +173,7 @@ struct EstimatorSpec {
 
 struct DetectorSpec {
   double residual_gain_per_s = 25.0;  // K_I
-  std::string residual = "momentum";  // momentum (commanded tau), elastic_joint (measured tau_J: r_EJ)
+  ResidualKind residual = ResidualKind::kMomentum;  // momentum (commanded tau), elastic_joint (measured tau_J: r_EJ)
   std::vector<double> contact_Nm, collision_Nm;  // per joint
   double hysteresis_ratio = 0.8;
   int debounce_on_samples = 1, debounce_off_samples = 1;
@@ -182,10 +186,13 @@ struct DetectorSpec {
 
 struct ReactionSpec {
   // core ReactionManager (reaction/reaction_manager.h); names = reaction/strategies.h to_string
-  std::string strategy = "none";  // one strategy for every severity, or "portfolio"
-  std::array<std::string, 5> by_severity{{"none", "none", "none", "none", "none"}};  // [1..4] used
-  std::string intentional = "none";          // an intentional contact (intent block) -> this
-  std::string after_collaboration = "stop_hold";
+  // one strategy for every severity (strategy = by_severity[1..4] = intentional), or a portfolio
+  bool portfolio = false;
+  Strategy strategy = Strategy::kNone;  // the one strategy (not a portfolio)
+  std::array<Strategy, 5> by_severity{{Strategy::kNone, Strategy::kNone, Strategy::kNone, Strategy::kNone,
+                                       Strategy::kNone}};  // [1..4] used
+  Strategy intentional = Strategy::kNone;  // an intentional contact (intent block) -> this
+  Strategy after_collaboration = Strategy::kStopHold;
   double reflex_gain = 1.0;       // K_R of tau = K_R r + g (reflex, task_preserving), of tau_J,d = K_R r_EJ + g_bar (reflex_torque)
   // elastic strategies 2-4 (ElasticReaction, motor side; elastic.h reaction_params)
   double motor_damping_Nms = 0.0;  // K_D (0: the elastic_pd controller's kd)
@@ -195,7 +202,7 @@ struct ReactionSpec {
   double hold_kp = 0.0, hold_kd = 0.0;  // stop_hold gains (0: the controller's)
   double collaboration_damping_Nms_rad = 5.0;
   double collaboration_quiet_residual_Nm = 1.0, collaboration_quiet_time_s = 0.5;
-  std::string time_scaling_action = "stop";  // slow, stop, reverse
+  TimeScalingAction time_scaling_action = TimeScalingAction::kStop;
   double time_scaling_quiet_time_s = 1.0, time_scaling_max_acceleration_per_s = 2.0;
   // task_preserving supervisor (reaction/task_preservation.h)
   double task_relax_on_Nm = 10.0, task_relax_off_Nm = 5.0, task_abort_on_Nm = 40.0, task_abort_off_Nm = 20.0;
@@ -204,7 +211,7 @@ struct ReactionSpec {
 
 // Intentional contact vs collision (suite_control.h IntentClassifier).
 struct IntentSpec {
-  std::string method = "none";  // none, wrist_ft
+  IntentMethod method = IntentMethod::kNone;
   double force_threshold_N = 5.0, moment_threshold_Nm = 2.0;
   double max_force_N = 1000.0, max_moment_Nm = 200.0;  // sensor range
 };
@@ -212,7 +219,7 @@ struct IntentSpec {
 struct OutputSpec {
   int trace_decimation = 1;     // every n-th control cycle (and every row where a flag changes)
   bool plots = true;
-  std::string plot_format = "svg";  // svg, png
+  PlotFormat plot_format = PlotFormat::kSvg;
 };
 
 // expect.events[i]: one contact episode, in order (tests/sil/SCENARIO_FORMAT.md
@@ -273,6 +280,7 @@ struct Scenario {
   std::string file;
   std::string name, description;
   std::string robot;                   // the robot's name (for a URDF robot: robot_description.name)
+  RobotId robot_id = RobotId::kPanda;  // the same as an enum (what the runner dispatches on)
   RobotDescription robot_description;  // urdf empty: a shipped robot
   double duration_s = 0.0;
   double control_dt_s = 1e-3;

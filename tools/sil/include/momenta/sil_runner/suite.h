@@ -23,6 +23,8 @@ namespace suite {
 // none, stop_brake, stop_hold, reflex, zero_gravity, floating, reflex_torque, admittance,
 // time_scaling, task_preserving, collaboration.
 const std::vector<std::string>& strategy_names();
+// The enum of a strategy name (also declared in suite_control.h); false when unknown.
+bool strategy_from_name(const std::string& name, Strategy& out);
 }  // namespace suite
 
 struct SuiteOptions {

@@ -69,9 +69,10 @@ class NominalController {
     joint_inertia_ = M.diagonal();
     // elastic_pd: the motor-side law lives in elastic.h; its K_P, K_D here give the
     // joint-space hold gains (joint_gains) the manager validates.
-    if (c.type == "pd_gravity" || c.type == "decentralised" || c.type == "elastic_pd") {
+    if (c.type == ControllerType::kPdGravity || c.type == ControllerType::kDecentralised ||
+        c.type == ControllerType::kElasticPd) {
       JointGains<Robot> g;
-      if (c.type == "decentralised") {
+      if (c.type == ControllerType::kDecentralised) {
         // Industrial decentralised joint control (like the seed's robots): Kp = m ω²,
         // Kd = 2ζmω, m_i = 1/(M⁻¹(q0))_ii, the inertia joint i sees when the others move freely.
         const V m = M.inverse().diagonal().cwiseInverse();
@@ -87,7 +88,7 @@ class NominalController {
                 std::to_string(faults.raw) + ")";
         return false;
       }
-    } else if (c.type == "computed_torque") {
+    } else if (c.type == ControllerType::kComputedTorque) {
       const JointGains<Robot> g = gains_from(c.kp, c.kd);
       // The same closed-loop bandwidth expressed as joint-space gains (for the hold):
       // K_P,i = M_ii(q0) kp_i, K_D,i = M_ii(q0) kd_i.
@@ -119,7 +120,7 @@ class NominalController {
       Robot::tip_pose(q0, pose);
       p0_ = pose.p;
       R_d_ = pose.R;
-      line_ = trajectory.type == "cartesian_line";
+      line_ = trajectory.type == TrajectoryType::kCartesianLine;
       line_start_s_ = trajectory.t_start_s;
       if (line_) {
         const Vector3 p1 = p0_ + Vector3(trajectory.displacement_m[0], trajectory.displacement_m[1],
@@ -158,9 +159,9 @@ class NominalController {
       task_error_m_ = impedance_.pose_error().template head<3>().norm();  // ‖p_d − p‖
       return st == Status::kIllConditioned ? Status::kOk : st;
     }
-    if (spec_.type == "computed_torque") return ct_.compute(q, v, q_d, qd_d, qdd_d, tau, faults);
+    if (spec_.type == ControllerType::kComputedTorque) return ct_.compute(q, v, q_d, qd_d, qdd_d, tau, faults);
     const Status st = pd_.compute(q, v, q_d, qd_d, tau, faults);
-    if (st == Status::kOk && spec_.type == "decentralised") {
+    if (st == Status::kOk && spec_.type == ControllerType::kDecentralised) {
       // τ = ID(q_d, q̇_d, q̈_d) + Kp e + Kd ė: the PD + g(q) of JointPdGravity, with g(q)
       // replaced by the model's feedforward on the reference.
       V ff, g;
@@ -215,7 +216,7 @@ class IntentClassifier {
   using Wrench = typename Robot::template Vector6<double>;
 
   bool init(const IntentSpec& spec, const DetectorSpec& detector, std::string& error) {
-    enabled_ = spec.method == "wrist_ft";
+    enabled_ = spec.method == IntentMethod::kWristFt;
     if (!enabled_) return true;
     typename WristFtFusion<Robot>::Params p;
     p.frame = WrenchFrame::kRoot;  // the plant reports the wrench in the root frame
@@ -266,17 +267,10 @@ class ReactionPath {
 
   bool init(const ReactionSpec& r, const NominalController<Robot>& controller, double duration_s, std::string& error) {
     typename Manager::Params p;
-    for (int s = 1; s <= Portfolio::kMaxSeverity; ++s) {
-      if (!strategy_from_name(r.by_severity[static_cast<std::size_t>(s)], p.portfolio.by_severity[static_cast<std::size_t>(s)])) {
-        error = "reaction: unknown strategy '" + r.by_severity[static_cast<std::size_t>(s)] + "'";
-        return false;
-      }
-    }
-    if (!strategy_from_name(r.intentional, p.portfolio.intentional_contact) ||
-        !strategy_from_name(r.after_collaboration, p.after_collaboration)) {
-      error = "reaction: unknown strategy '" + r.intentional + "' / '" + r.after_collaboration + "'";
-      return false;
-    }
+    for (int s = 1; s <= Portfolio::kMaxSeverity; ++s)
+      p.portfolio.by_severity[static_cast<std::size_t>(s)] = r.by_severity[static_cast<std::size_t>(s)];
+    p.portfolio.intentional_contact = r.intentional;
+    p.after_collaboration = r.after_collaboration;
     p.reflex_gain = V::Constant(r.reflex_gain);
     hold_ = controller.joint_gains();
     if (r.hold_kp > 0.0) hold_.kp = V::Constant(r.hold_kp);
@@ -285,9 +279,11 @@ class ReactionPath {
     p.collaboration_damping = V::Constant(r.collaboration_damping_Nms_rad);
     p.collaboration_quiet_residual_Nm = r.collaboration_quiet_residual_Nm;
     p.collaboration_quiet_time_s = r.collaboration_quiet_time_s;
-    p.time_scaling_action = r.time_scaling_action == "slow"      ? TimeScalingMode::kSlow
-                            : r.time_scaling_action == "reverse" ? TimeScalingMode::kReverse
-                                                                 : TimeScalingMode::kStop;
+    switch (r.time_scaling_action) {
+      case TimeScalingAction::kSlow: p.time_scaling_action = TimeScalingMode::kSlow; break;
+      case TimeScalingAction::kReverse: p.time_scaling_action = TimeScalingMode::kReverse; break;
+      case TimeScalingAction::kStop: p.time_scaling_action = TimeScalingMode::kStop; break;
+    }
     p.time_scaling_quiet_time_s = r.time_scaling_quiet_time_s;
     p.time_scaling.max_acceleration_per_s = r.time_scaling_max_acceleration_per_s;
     p.time_scaling.s_end = duration_s;
@@ -344,6 +340,7 @@ class ReactionPath {
     if (s != last_ && manager_.state().latched) {
       if (first_strategy_.empty()) {
         first_strategy_ = to_string(s);
+        first_ = s;
         t_first_s_ = t_s;
       }
       sequence_.push_back(to_string(s));
@@ -360,6 +357,7 @@ class ReactionPath {
   Strategy strategy() const { return manager_.state().latched ? manager_.state().strategy : Strategy::kNone; }
   TaskSupervisorState supervisor() const { return manager_.task_preservation().state(); }
   const std::string& first_strategy() const { return first_strategy_; }  // "" when none latched
+  Strategy first() const { return first_; }                              // kNone when none latched
   double t_first_s() const { return t_first_s_; }
   const std::vector<std::string>& sequence() const { return sequence_; }
   const std::vector<std::string>& supervisor_sequence() const { return supervisor_; }
@@ -378,6 +376,7 @@ class ReactionPath {
   typename ElasticReaction<Robot>::Params elastic_params_;
   Strategy last_ = Strategy::kNone;
   std::string first_strategy_;
+  Strategy first_ = Strategy::kNone;
   double t_first_s_ = -1.0;
   std::vector<std::string> sequence_, supervisor_;
 };
