@@ -5,6 +5,7 @@ set(MOMENTA_SIL_RUNNER_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/scenario_loader.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/robots.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/run.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/expectations.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/outputs.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/suite.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/elastic.cpp
