@@ -219,13 +219,16 @@ class RigidBodyModel {
 
   // Merges a point mass m at point r (body frame) into body i (a rigidly carried payload).
   // Parallel-axis theorem on the sum of the two inertias about their common CoM.
-  void add_point_mass(int i, double m, const Vec3& r) {
+  void add_point_mass(int i, double m, const Vec3& r) { add_rigid_body(i, m, r, Mat3::Zero()); }
+  // The same for a rigid body of mass m, CoM r and inertia I_c about its CoM (body axes):
+  // the two inertias about the common CoM add.
+  void add_rigid_body(int i, double m, const Vec3& r, const Mat3& inertia_com) {
     if (i < 0 || i >= N || !(m > 0.0)) return;
     Body& b = bodies[static_cast<std::size_t>(i)];
     const double mt = b.mass + m;
     const Vec3 c = (b.mass * b.com + m * r) / mt;
     const Vec3 d1 = b.com - c, d2 = r - c;
-    b.inertia_com += b.mass * (d1.squaredNorm() * Mat3::Identity() - d1 * d1.transpose()) +
+    b.inertia_com += inertia_com + b.mass * (d1.squaredNorm() * Mat3::Identity() - d1 * d1.transpose()) +
                      m * (d2.squaredNorm() * Mat3::Identity() - d2 * d2.transpose());
     b.com = c;
     b.mass = mt;

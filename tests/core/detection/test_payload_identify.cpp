@@ -1,19 +1,17 @@
-// Payload identification on the Panda: an unknown point-mass payload on the last body
-// makes the payload-free model trip the detector; ten static poses identify its mass and
-// CoM; with the compensation as known torque the same motions no longer trip it.
-#include <momenta/detection/collision_detector.h>
-#include <momenta/identification/payload.h>
-#include <momenta/residuals/momentum_residual.h>
-#include <momenta/robots/panda.h>
+// Payload identification on the Panda (static, identification/payload.h): an unknown
+// point-mass payload on the last body makes the payload-free model trip the detector; ten
+// static poses identify its mass and CoM; with the compensation as known torque the same
+// motions no longer trip it. (The closed-loop part of the former test_payload.cpp; the
+// checks are in test_payload_checks.cpp, the fixture in payload_test_fixture.h.)
+#include "payload_test_fixture.h"
 
-#include <Eigen/Dense>
+#include <momenta/residuals/momentum_residual.h>
 
 #include <cmath>
 #include <cstdint>
 
 #include <CppUTest/TestHarness.h>
 
-using Panda = momenta::robots::panda;
 using momenta::CollisionDetector;
 using momenta::FaultWord;
 using momenta::MotionPhase;
@@ -21,17 +19,9 @@ using momenta::PayloadCompensation;
 using momenta::PayloadEstimator;
 using momenta::Status;
 namespace fault = momenta::fault;
+using namespace payload_test;
 
 namespace {
-using V = Panda::Vector<double>;
-using M7 = Panda::Matrix<double>;
-
-// The true payload: 1.2 kg, CoM 2 cm / -1 cm / 15 cm from the last body's origin (the
-// flange is at 0.107 m: a gripper-sized tool).
-constexpr double kMass = 1.2;
-const Eigen::Vector3d kCom(0.02, -0.01, 0.15);
-constexpr int kBody = Panda::kTipBody;
-
 // Plant: the Panda carrying a point mass (gravity AND inertia of the payload):
 //   (M + m J_pᵀJ_p) q̈ = τ − c − g + m J_pᵀ (g₀ − J̇_p q̇),    RK4.
 // Not RigidArmSim: its external torque cannot depend on q̈, and the payload's inertia must
@@ -73,32 +63,6 @@ class PayloadPlant {
   }
   V q_, qd_;
 };
-
-V ready_pose() {
-  V q;
-  q << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
-  return q;
-}
-// Ten poses around the ready pose, mostly wrist motions (the wrist orientation is what
-// makes m c observable).
-V pose(int i) {
-  static const double d[10][7] = {
-      {0, 0, 0, 0, 0, 0, 0},           {0, 0, 0, 0, 0.6, 0, 0},         {0, 0, 0, 0, -0.6, 0.3, 0},
-      {0, 0.2, 0, 0.2, 0, -0.5, 0.8},  {0, 0, 0, 0, 1.0, 0.5, -0.8},    {0.3, -0.2, 0, 0, 0, 0.8, 1.2},
-      {0, 0, 0, 0.3, -1.0, -0.4, 0.4}, {0, 0.1, 0, 0, 0.4, 1.0, -1.2},  {-0.3, 0, 0.3, 0, -0.3, -0.8, 0},
-      {0, -0.1, 0, -0.2, 1.2, 0.2, 1.5}};
-  V q = ready_pose();
-  for (int j = 0; j < 7; ++j) q(j) += d[i][j];
-  return q;
-}
-
-using Detector = CollisionDetector<Panda, double>;
-Detector::Params detector_params() {
-  // 5 % / 10 % of the rated torque (the seed's "5-10 % of max rated torque")
-  V rated;
-  for (int j = 0; j < 7; ++j) rated(j) = Panda::kEffortLimit[static_cast<std::size_t>(j)];
-  return Detector::Params::from_rated_torque(rated, 0.05, 0.10, 0.5, 1.0);
-}
 
 struct RunStats {
   std::int64_t false_detections = 0;  // samples with detected == true (there is no collision)
@@ -204,105 +168,4 @@ TEST(Payload, UnknownPayloadTripsTheDetectorIsIdentifiedAndThenCompensated) {
   // what is left is the payload's inertia during the moves (neglected) and the noise:
   // under half of the contact thresholds on this trajectory
   CHECK(after.worst_ratio < 0.5);
-}
-
-// The reference-acceleration form also removes most of the inertial part.
-TEST(Payload, CompensationWithReferenceAccelerationAddsTheInertialTerm) {
-  PayloadCompensation<Panda, double> comp;
-  FaultWord f;
-  CHECK(comp.set(kMass, kCom, kBody, f) == Status::kOk);
-  V q = pose(4), qd = V::Constant(0.3), qdd = V::Constant(1.0);
-  V gravity_only, full;
-  comp.known_torque(q, gravity_only);
-  comp.known_torque(q, qd, qdd, full);
-  Panda::Jacobian<double> J;
-  Panda::Vector6<double> Jdqd;
-  Panda::point_jacobian(kBody, kCom, q, J);
-  Panda::point_jacobian_dot_qd(kBody, kCom, q, qd, Jdqd);
-  const Eigen::Vector3d a = J.topRows<3>() * qdd + Jdqd.head<3>();
-  CHECK((full - (gravity_only - kMass * J.topRows<3>().transpose() * a)).norm() < 1e-12);
-  // gravity-only form at rest equals minus the static torque excess the estimator models
-  PayloadEstimator<Panda, double>::Regressor Y;
-  PayloadEstimator<Panda, double>::regressor(kBody, q, Y);
-  const Eigen::Vector4d theta(kMass, kMass * kCom(0), kMass * kCom(1), kMass * kCom(2));
-  CHECK((Y * theta + gravity_only).norm() < 1e-12);
-}
-
-TEST(Payload, RejectsTooFewPosesPoorExcitationAndImplausibleEstimates) {
-  PayloadCompensation<Panda, double> truth;
-  FaultWord f;
-  truth.set(kMass, kCom, kBody, f);
-  auto excess_at = [&](const V& q) {
-    V hold;
-    truth.holding_torque(q, hold);
-    return hold;
-  };
-  PayloadEstimator<Panda, double> est;
-  for (int i = 0; i < 5; ++i) est.add_static_sample(pose(i), V::Zero(), excess_at(pose(i)), f);
-  FaultWord a;
-  CHECK(est.estimate(a) == Status::kNotInitialised);
-  CHECK(a.has(fault::kNotInitialised));
-  // ten samples of one pose: m c is not observable
-  est.reset();
-  for (int i = 0; i < 10; ++i) est.add_static_sample(pose(3), V::Zero(), excess_at(pose(3)), f);
-  FaultWord b;
-  CHECK(est.estimate(b) == Status::kIllConditioned);
-  CHECK(b.has(fault::kIllConditioned));
-  CHECK(b.has(fault::kEstimateRejected));
-  CHECK_FALSE(est.last_estimate().accepted);
-  // a 12 kg "payload" is beyond max_mass (5 kg)
-  est.reset();
-  for (int i = 0; i < 10; ++i) est.add_static_sample(pose(i), V::Zero(), 10.0 * excess_at(pose(i)), f);
-  FaultWord c;
-  CHECK(est.estimate(c) == Status::kIllConditioned);
-  CHECK(c.has(fault::kEstimateRejected));
-  DOUBLES_EQUAL(10.0 * kMass, est.last_estimate().mass, 1e-9);  // reported, not accepted
-  PayloadCompensation<Panda, double> comp;
-  FaultWord d;
-  CHECK(comp.set(est.last_estimate(), kBody, d) == Status::kIllConditioned);
-  CHECK(d.has(fault::kEstimateRejected));
-  CHECK_EQUAL(-1, comp.body());
-  // torques inconsistent with any payload (noise of 2 Nm): the fit is rejected
-  est.reset();
-  for (int i = 0; i < 10; ++i) {
-    V excess = excess_at(pose(i));
-    excess(i % 7) += (i % 2 == 0 ? 2.0 : -2.0);
-    est.add_static_sample(pose(i), V::Zero(), excess, f);
-  }
-  FaultWord g;
-  CHECK(est.estimate(g) == Status::kIllConditioned);
-  CHECK(g.has(fault::kEstimateRejected));
-  CHECK(est.last_estimate().fit_rms > 0.3);
-}
-
-TEST(Payload, BadSamplesAndParameters) {
-  PayloadEstimator<Panda, double> est;
-  FaultWord a;
-  CHECK(est.add_static_sample(pose(0), V::Constant(0.05), V::Zero(), a) == Status::kInvalidInput);
-  CHECK(a.has(fault::kEstimateRejected));  // moving: not a static sample
-  FaultWord b;
-  V bad = V::Zero();
-  bad(2) = std::nan("");
-  CHECK(est.add_static_sample(pose(0), V::Zero(), bad, b) == Status::kInvalidInput);
-  CHECK(b.has(fault::kNonFiniteInput));
-  CHECK_EQUAL(0, est.samples());
-  PayloadEstimator<Panda, double>::Params p;
-  p.max_mass = p.min_mass;
-  FaultWord c;
-  CHECK(p.validate(&c) == Status::kInvalidParameter);
-  CHECK(c.has(fault::kBadThreshold));
-  p = PayloadEstimator<Panda, double>::Params{};
-  p.body = 7;
-  CHECK(p.validate() == Status::kInvalidParameter);
-  p = PayloadEstimator<Panda, double>::Params{};
-  p.min_samples = 3;
-  CHECK(p.validate() == Status::kInvalidParameter);
-  PayloadCompensation<Panda, double> comp;
-  FaultWord d;
-  CHECK(comp.set(-1.0, kCom, kBody, d) == Status::kInvalidParameter);
-  CHECK(d.has(fault::kBadThreshold));
-  CHECK(comp.set(1.0, Eigen::Vector3d(0.0, std::nan(""), 0.0), kBody, d) == Status::kInvalidParameter);
-  V tau;
-  comp.known_torque(pose(0), tau);
-  CHECK(tau.isZero(0.0));
 }
