@@ -111,7 +111,8 @@ struct RunResult {
 // velocity source is not what this test is about) and the reduced-order observer (k0 = 50/s)
 // on the encoder. payload: nullptr = unknown to the model; else its π as known torque
 // (PayloadDynamics::known_torque_implicit) for both. with_payload = false: the arm alone.
-RunResult run_arm(const P10* payload, bool with_payload, Estimator* est) {
+// residual_on_observer: the residual gets the observer's velocity instead of the true one.
+RunResult run_arm(const P10* payload, bool with_payload, Estimator* est, bool residual_on_observer = false) {
   constexpr double T = 1e-3, delta = 2.3968e-5;
   const Model truth = with_payload ? arm_with_payload() : arm();
   const Eval eval(truth);
@@ -136,7 +137,7 @@ RunResult run_arm(const P10* payload, bool with_payload, Estimator* est) {
     V tau_m = tau_prev;
     for (int j = 0; j < 7; ++j) tau_m(j) += uniform(-0.03, 0.03);
     if (k > 0) CHECK(observer.update(q_m, V(tau_m + known_prev), T, f) == Status::kOk);
-    CHECK(residual.update(q_m, qd, tau_m, known_prev, T, f) == Status::kOk);
+    CHECK(residual.update(q_m, residual_on_observer ? observer.velocity() : qd, tau_m, known_prev, T, f) == Status::kOk);
     if (est != nullptr) CHECK(est->update(q_m, residual.residual(), t >= kFirstRest, f) == Status::kOk);
     if (t >= kFirstRest) {
       out.max_residual = std::fmax(out.max_residual, residual.residual().cwiseAbs().maxCoeff());
@@ -254,6 +255,26 @@ TEST(PayloadDynamic, TenParametersFromElevenSmallMotions) {
   CHECK((e.com - kCom).norm() < 5e-3);
   const double scale = inertia_com().cwiseAbs().maxCoeff();
   CHECK((e.inertia_com - inertia_com()).cwiseAbs().maxCoeff() < 0.1 * scale);
+}
+
+// The residual on the observer's velocity (as in the SIL pipeline): r ≈ K_I/(s+K_I) k0/(s+k0) τ_K
+// (payload_dynamic.h), so the regressor needs the observer's lag too (observer_gain_per_s = k0):
+// with it the seed's figures hold (mass 1 %, CoM 5 mm; inertia 10 % of its largest moment),
+// without it the inertia about the CoM is wrong by more than that (the lag mismatch is taken
+// for inertia).
+TEST(PayloadDynamic, ResidualOnTheObserverVelocityNeedsTheObserverLagInTheRegressor) {
+  Estimator::Params p;
+  p.observer_gain_per_s = 50.0;  // the observer's k0 in run_arm
+  Estimator with_lag(p);
+  const RunResult a = run_arm(nullptr, true, &with_lag, true);
+  CHECK(a.status == Status::kOk);
+  const double scale = inertia_com().cwiseAbs().maxCoeff();
+  DOUBLES_EQUAL(kMass, a.estimate.mass, 0.01 * kMass);
+  CHECK((a.estimate.com - kCom).norm() < 5e-3);
+  CHECK((a.estimate.inertia_com - inertia_com()).cwiseAbs().maxCoeff() < 0.1 * scale);
+  Estimator without_lag;
+  const RunResult b = run_arm(nullptr, true, &without_lag, true);
+  CHECK((b.estimate.inertia_com - inertia_com()).cwiseAbs().maxCoeff() > 0.1 * scale);
 }
 
 // After the model update the residual and the observer see the payload-carrying arm: the

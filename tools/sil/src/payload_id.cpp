@@ -16,8 +16,11 @@ std::string fmt(double v) {
 
 }  // namespace
 
+void evaluate_payload_dynamic_expectations(const PayloadExpect& e, const PayloadResult& r, std::vector<std::string>& failed);
+
 void evaluate_payload_expectations(const PayloadExpect& e, const PayloadResult& r, std::vector<std::string>& failed) {
   if (!r.identify) return;
+  evaluate_payload_dynamic_expectations(e, r, failed);
   if (e.accepted && *e.accepted != r.accepted) {
     failed.push_back(std::string("payload.accepted: expected ") + (*e.accepted ? "true" : "false") + ", got " +
                      (r.accepted ? "true" : "false") + " (" + r.status + ", " + std::to_string(r.samples) +
@@ -41,6 +44,34 @@ void evaluate_payload_expectations(const PayloadExpect& e, const PayloadResult& 
   }
 }
 
+void evaluate_payload_dynamic_expectations(const PayloadExpect& e, const PayloadResult& r, std::vector<std::string>& failed) {
+  if (e.max_inertia_error_kgm2) {
+    if (!r.dynamic || !r.solved) {
+      failed.push_back("payload.max_inertia_error_kgm2: needs the dynamic method's estimate (never solved)");
+    } else if (r.inertia_error_kgm2 > *e.max_inertia_error_kgm2) {
+      failed.push_back("payload.max_inertia_error_kgm2: expected <= " + fmt(*e.max_inertia_error_kgm2) + " kg m^2, got " +
+                       fmt(r.inertia_error_kgm2));
+    }
+  }
+  const double bare = r.velocity_error_rms_bare;
+  auto ratio_check = [&](const std::optional<double>& bound, double value, bool max, const char* key) {
+    if (!bound) return;
+    if (!(bare > 0.0) || value < 0.0) {
+      failed.push_back(std::string("payload.") + key + ": the velocity error windows were not covered (bare " + fmt(bare) +
+                       ", this " + fmt(value) + " rad/s)");
+      return;
+    }
+    const double ratio = value / bare;
+    if (max ? ratio > *bound : ratio < *bound) {
+      failed.push_back(std::string("payload.") + key + ": expected " + (max ? "<= " : ">= ") + fmt(*bound) + ", got " +
+                       fmt(ratio) + " (" + fmt(value) + " / " + fmt(bare) + " rad/s)");
+    }
+  };
+  ratio_check(e.max_velocity_error_ratio_identified, r.velocity_error_rms_identified, true,
+              "max_velocity_error_ratio_identified");
+  ratio_check(e.min_velocity_error_ratio_unknown, r.velocity_error_rms_unknown, false, "min_velocity_error_ratio_unknown");
+}
+
 void add_payload_summary(const PayloadResult& r, nlohmann::ordered_json& summary) {
   using json = nlohmann::ordered_json;
   if (!r.enabled) return;
@@ -59,6 +90,18 @@ void add_payload_summary(const PayloadResult& r, nlohmann::ordered_json& summary
     x["excitation"] = r.excitation;
     x["fit_rms_Nm"] = r.fit_rms_Nm;
     x["t_model_update_s"] = r.t_applied_s >= 0.0 ? json(r.t_applied_s) : json(nullptr);
+    if (r.dynamic) {
+      x["method"] = "dynamic";
+      x["estimated_inertia_com_kgm2"] = r.inertia_com_kgm2;
+      x["inertia_error_kgm2"] = r.solved ? json(r.inertia_error_kgm2) : json(nullptr);
+      x["parameters"] = r.pi;
+      x["true_parameters"] = r.pi_true;
+      x["parameter_sigma"] = r.pi_sigma;
+      auto opt = [](double v) { return v >= 0.0 ? json(v) : json(nullptr); };
+      x["velocity_error_rms_rad_s"] = {{"bare", opt(r.velocity_error_rms_bare)},
+                                       {"unknown", opt(r.velocity_error_rms_unknown)},
+                                       {"identified", opt(r.velocity_error_rms_identified)}};
+    }
   }
   summary["payload"] = x;
 }

@@ -689,7 +689,7 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
       if (!use_observer) count(nd.update(q_m, T, faults));
       count(controller_velocity.update(q_m, T, faults));
     }
-    const V known_tau = payload.known_torque(q_m, use_observer ? pipeline.velocity() : nd.velocity(), qdd_d);
+    const V known_tau = payload.known_torque(q_m, use_observer ? pipeline.velocity() : nd.velocity(), qdd_d, tau_fed);
     count(use_observer ? pipeline.step(q_m, tau_fed, known_tau, po, faults)
                        : pipeline.step_with_velocity(q_m, nd.velocity(), tau_fed, known_tau, po, faults));
     const V& v = pipeline.velocity();
@@ -698,6 +698,7 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
     const bool rigid = !elastic.elastic_residual();
     const V& r = rigid ? pipeline.residual() : elastic.residual();
     count(payload.update(t, q_m, v, r, faults));
+    payload.observe_velocity(t, plant.qd(), v);
     if (!rigid) count(elastic_detector.update(r, MotionPhase::kCruising, faults));
     typename CollisionDetector<Robot>::Output d = rigid ? pipeline.detection() : elastic_detector.output();
     // closed architecture: the verdict comes from the motor currents (thresholds from the

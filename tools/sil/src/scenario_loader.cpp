@@ -1,6 +1,7 @@
 // momenta-sil — scenario loader: JSON (comments allowed) -> Scenario, validated key by key
 // (tests/sil/SCENARIO_FORMAT.md). Every problem is reported as "FILE: key.path: reason";
 // all problems of a file are collected (not only the first) so a user fixes them in one go.
+#include <momenta/identification/symmetric_eigen.h>
 #include <momenta/sil_runner/calibrate.h>
 #include <momenta/sil_runner/scenario.h>
 #include <momenta/sil_runner/suite.h>
@@ -9,7 +10,10 @@
 #include <momenta/strict_json.h>
 #include <nlohmann/json.hpp>
 
+#include <Eigen/Core>
+
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -892,13 +896,75 @@ void read_closed_architecture(ObjectReader o, const RobotInfo& robot, ClosedArch
   o.finish();
 }
 
+// payload.inertia_com_kgm2 {ixx, iyy, izz, ixy, ixz, iyz}: a real mass distribution has
+// principal moments >= 0 and J_a + J_b >= J_c (platform/sil rigid_body_model.h body_valid).
+void read_payload_inertia(ObjectReader& o, PayloadSpec& p) {
+  std::vector<double> v;
+  if (!o.vector("inertia_com_kgm2", v, false, 6, -100.0, 100.0)) return;
+  Eigen::Matrix3d I;
+  I << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
+  const auto e = identification::symmetric_eigen<double, 3>(I);
+  std::array<double, 3> J{{e.values(0), e.values(1), e.values(2)}};
+  std::sort(J.begin(), J.end());
+  const double tol = 1e-9 * std::max(1e-300, std::fabs(J[2]));
+  if (J[0] < -tol || J[0] + J[1] < J[2] - tol) {
+    o.errors().add(o.key_path("inertia_com_kgm2"), "is not the inertia of a body: principal moments " + fmt(J[0]) +
+                                                       ", " + fmt(J[1]) + ", " + fmt(J[2]) +
+                                                       " kg m^2 (each >= 0, the two smaller summing to >= the largest)");
+    return;
+  }
+  for (std::size_t i = 0; i < 6; ++i) p.inertia_com_kgm2[i] = v[i];
+}
+
+// payload.identification with "method": "dynamic" (payload_dynamic_id.h).
+void read_payload_dynamic(ObjectReader& id, const Scenario& s, PayloadSpec& p) {
+  id.number("anchor_s", p.anchor_s, true, 0.0, s.duration_s);
+  std::vector<double> w;
+  if (id.vector("excitation_s", w, true, 2, 0.0, s.duration_s)) {
+    p.excitation_start_s = w[0];
+    p.excitation_end_s = w[1];
+    if (!(w[1] > w[0]) || w[0] < p.anchor_s) {
+      id.errors().add(id.key_path("excitation_s"), "needs anchor_s <= start < end, got [" + fmt(w[0]) + ", " + fmt(w[1]) + "]");
+    }
+  }
+  if (p.anchor_s < p.attach_s) {
+    id.errors().add(id.key_path("anchor_s"), "must not be before attach_s (" + fmt(p.attach_s) +
+                                                 "): the estimator anchors on the resting arm with the payload");
+  }
+  if (id.number("apply_at_s", p.apply_at_s, true, 0.0, s.duration_s) && !(p.apply_at_s >= p.excitation_end_s)) {
+    id.errors().add(id.key_path("apply_at_s"), "must not be before the end of excitation_s (" + fmt(p.excitation_end_s) +
+                                                   "), got " + fmt(p.apply_at_s));
+  }
+  id.number("filter_rad_s", p.filter_rad_s, false, 0.0, 0.5 / s.control_dt_s, true);
+  if (auto v = id.object("velocity_error_windows_s", false)) {
+    const char* names[3] = {"bare", "unknown", "identified"};
+    std::array<double, 2>* spans[3] = {&p.bare_window_s, &p.unknown_window_s, &p.identified_window_s};
+    for (int i = 0; i < 3; ++i) {
+      std::vector<double> x;
+      if (v->vector(names[i], x, true, 2, 0.0, s.duration_s)) {
+        if (!(x[1] > x[0])) v->errors().add(v->key_path(names[i]), "needs start < end");
+        *spans[i] = {{x[0], x[1]}};
+      }
+    }
+    v->finish();
+  }
+}
+
 void read_payload(ObjectReader o, const Scenario& s, PayloadSpec& p) {
   p.enabled = true;
   o.number("mass_kg", p.mass_kg, true, 0.0, 100.0, true);
   o.vec3("com_in_tip_body_m", p.com_m, true);
+  read_payload_inertia(o, p);
   o.number("attach_s", p.attach_s, false, 0.0, s.duration_s);
   if (auto id = o.object("identification", false)) {
     p.identify = true;
+    id->choice("method", p.method, false, {"static", "dynamic"});
+    if (p.method == "dynamic") {
+      read_payload_dynamic(*id, s, p);
+      id->finish();
+      o.finish();
+      return;
+    }
     if (id->vector("sample_times_s", p.sample_times_s, true, -1, 0.0, s.duration_s)) {
       if (p.sample_times_s.size() < 4) {
         id->errors().add(id->key_path("sample_times_s"), "needs at least 4 static samples for 4 unknowns (m, m c), got " +
@@ -995,6 +1061,9 @@ void read_expect_payload(ObjectReader o, PayloadExpect& e) {
   if (o.boolean("accepted", b, false)) e.accepted = b;
   if (o.number("max_mass_error_kg", v, false, 0.0, 1e3)) e.max_mass_error_kg = v;
   if (o.number("max_com_error_mm", v, false, 0.0, 1e6)) e.max_com_error_mm = v;
+  if (o.number("max_inertia_error_kgm2", v, false, 0.0, 1e3)) e.max_inertia_error_kgm2 = v;
+  if (o.number("max_velocity_error_ratio_identified", v, false, 0.0, 1e6)) e.max_velocity_error_ratio_identified = v;
+  if (o.number("min_velocity_error_ratio_unknown", v, false, 0.0, 1e6)) e.min_velocity_error_ratio_unknown = v;
   o.finish();
 }
 

@@ -29,6 +29,14 @@
 // regressor), discretised as the residual is: Y_F,k = a Y_F,k−1 + (1 − a)(Y_k + Y_k−1)/2,
 // a = exp(−K_I T) (the residual's ZOH form on the trapezoidal mean of the interval).
 //
+// Residual fed by the reduced-order observer's velocity v (not the true q̇): the observer
+// error e = q̇ − v obeys M ė ≈ −k0 M e + τ_K (reduced_order_velocity_observer.h, Coriolis terms
+// neglected), and the residual built on v sees τ_K − d/dt(M e) ≈ k0 M e, so
+// r ≈ K_I/(s + K_I) · k0/(s + k0) τ_K: a second first-order lag. Params::observer_gain_per_s = k0
+// puts the same lag in the regressor (Y_O,k = b Y_O,k−1 + (1 − b)(Y_k + Y_k−1)/2, b = exp(−k0 T),
+// the observer's exact per-sample contraction, then F on Y_O); 0 = a residual on a velocity
+// without that lag.
+//
 // Velocity and acceleration: a filtered estimate, not the trajectory reference — before the
 // model update the controller does not know the payload either, so the arm does not follow
 // the reference's acceleration (on a Panda wrist under computed torque the payload's gravity
@@ -234,11 +242,13 @@ class PayloadInertialEstimator {
     S max_com_distance = scalar::from_double<S>(0.3);            // [m] > 0
     S max_fit_rms = scalar::from_double<S>(0.3);                 // [Nm] > 0
     S inertia_tolerance = scalar::from_double<S>(2e-3);          // [kg m²] >= 0
+    S observer_gain_per_s = S(0);                                // k0 of the velocity the residual uses, >= 0 (0: none)
     // kOk or kInvalidParameter + fault::kBadThreshold / kBadGain / kBadSampleTime.
     Status validate(FaultWord* faults = nullptr) const {
       std::uint32_t bits = 0;
       if (!positive(residual_gain_per_s) || !positive(filter_rad_s)) bits |= fault::kBadGain;
       if (!positive(period_s)) bits |= fault::kBadSampleTime;
+      if (!scalar::isfinite(observer_gain_per_s) || observer_gain_per_s < S(0)) bits |= fault::kBadGain;
       if (bits == 0u && !(filter_rad_s * period_s < scalar::from_double<S>(0.5))) bits |= fault::kBadGain;
       bool ok = body >= 0 && body < kDof && min_samples >= kParams && positive(min_excitation);
       ok = ok && scalar::isfinite(min_mass) && !(min_mass < S(0)) && scalar::isfinite(max_mass) && min_mass < max_mass;
@@ -273,7 +283,10 @@ class PayloadInertialEstimator {
     FaultWord bits;
     const Status st = p.validate(&bits);
     params_faults_ = bits.raw;
-    if (st == Status::kOk) a_ = scalar::exp(-p.residual_gain_per_s * p.period_s);
+    if (st == Status::kOk) {
+      a_ = scalar::exp(-p.residual_gain_per_s * p.period_s);
+      b_obs_ = S(0) < p.observer_gain_per_s ? scalar::exp(-p.observer_gain_per_s * p.period_s) : S(0);
+    }
     reset();
     return st;
   }
@@ -309,6 +322,8 @@ class PayloadInertialEstimator {
       r_f_ = r;
       rd_f_.setZero();
       Dyn::regressor(params_.body, q_m, Vector::Zero(), Vector::Zero(), Y_prev_);
+      Y_O_ = Y_prev_;
+      Y_O_prev_ = Y_prev_;
       Y_F_ = Y_prev_;
       anchored_ = true;
     } else {
@@ -317,7 +332,14 @@ class PayloadInertialEstimator {
       Regressor Y;
       Dyn::regressor(params_.body, q_f_, qd_f_, qdd_f, Y);
       const S half = scalar::from_double<S>(0.5);
-      Y_F_ = a_ * Y_F_ + (S(1) - a_) * half * (Y + Y_prev_);
+      if (S(0) < params_.observer_gain_per_s) {
+        Y_O_ = b_obs_ * Y_O_ + (S(1) - b_obs_) * half * (Y + Y_prev_);
+      } else {
+        Y_O_ = half * (Y + Y_prev_);
+      }
+      Y_F_ = S(0) < params_.observer_gain_per_s ? Regressor(a_ * Y_F_ + (S(1) - a_) * half * (Y_O_ + Y_O_prev_))
+                                                 : Regressor(a_ * Y_F_ + (S(1) - a_) * Y_O_);
+      Y_O_prev_ = Y_O_;
       Y_prev_ = Y;
     }
     if (use) {
@@ -414,7 +436,8 @@ class PayloadInertialEstimator {
   int count_ = 0;
   bool anchored_ = false;
   Vector q_f_ = Vector::Zero(), qd_f_ = Vector::Zero(), r_f_ = Vector::Zero(), rd_f_ = Vector::Zero();
-  Regressor Y_F_ = Regressor::Zero(), Y_prev_ = Regressor::Zero();
+  S b_obs_ = S(0);
+  Regressor Y_F_ = Regressor::Zero(), Y_prev_ = Regressor::Zero(), Y_O_ = Regressor::Zero(), Y_O_prev_ = Regressor::Zero();
   Estimate estimate_;
 };
 

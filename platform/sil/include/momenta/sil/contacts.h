@@ -214,6 +214,9 @@ struct Payload {
   double detach_s = std::numeric_limits<double>::infinity();
   double mass_kg = 1.0;
   Eigen::Vector3d com_in_tip_body_m = Eigen::Vector3d::Zero();  // frame of body Robot::kTipBody
+  // Rotational inertia about its CoM [kg m^2], tip-body axes (zero: a point mass). A rigid
+  // body adds its spatial inertia to the tip body (RigidBodyModel::add_rigid_body).
+  Eigen::Matrix3d inertia_com_kgm2 = Eigen::Matrix3d::Zero();
 };
 
 // State of one contact after the last evaluation (end of the last advance()).
@@ -450,6 +453,11 @@ class ContactSet {
     }
     if (!check_positive(payload.mass_kg, "payload mass_kg", error) ||
         !check_vec(payload.com_in_tip_body_m, "payload com_in_tip_body_m", error)) {
+      return -1;
+    }
+    if (!payload.inertia_com_kgm2.allFinite() ||
+        !(payload.inertia_com_kgm2 - payload.inertia_com_kgm2.transpose()).isZero(1e-12)) {
+      set_error(error, "payload inertia_com_kgm2 must be finite and symmetric");
       return -1;
     }
     Entry e;

@@ -467,7 +467,7 @@ class Plant {
     k1_valid_ = false;
     if (payload_state_ != 0U) {
       for_each_active_payload([&](const auto& e) {
-        truth_active_.add_point_mass(Robot::kTipBody, e.payload.mass_kg, e.point_in_body);
+        truth_active_.add_rigid_body(Robot::kTipBody, e.payload.mass_kg, e.point_in_body, e.payload.inertia_com_kgm2);
       });
     }
     truth_active_dyn_ = RigidBodyDynamics<N>(truth_active_);
@@ -598,6 +598,15 @@ class Plant {
       const Vec3 p = tip.p + tip.R * e.point_in_body;
       out_.wrist.template head<3>() += F;
       out_.wrist.template tail<3>() += (p - ps).cross(F);
+      // rotational inertia: the payload's moment on the flange -(I w' + w x I w) (Euler),
+      // I = R I_c R^T in the root frame, w, w' the tip body's (J_w rows: every point of a body
+      // shares them)
+      if (!e.payload.inertia_com_kgm2.isZero(0.0)) {
+        const Eigen::Matrix3d I = tip.R * e.payload.inertia_com_kgm2 * tip.R.transpose();
+        const Vec3 w = J.template bottomRows<3>() * x.qd;
+        const Vec3 wd = J.template bottomRows<3>() * qdd + jdqd.template tail<3>();
+        out_.wrist.template tail<3>() -= I * wd + w.cross(I * w);
+      }
     });
   }
 

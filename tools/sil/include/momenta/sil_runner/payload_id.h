@@ -39,12 +39,24 @@ struct PayloadSpec {
   double apply_at_s = 0.0;               // solve + model update (after the last sample)
   double max_static_speed_rad_s = 0.01;  // PayloadEstimator::Params::max_static_speed
   bool compensate_inertia = true;        // known torque with the desired acceleration
+  // truth: rotational inertia about the CoM [kg m^2], tip-body axes, {ixx, iyy, izz, ixy, ixz, iyz}
+  std::array<double, 6> inertia_com_kgm2{{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}};
+  // "static" (the above, payload.h) or "dynamic" (payload_dynamic_id.h: the ten inertial
+  // parameters from the residual during small motions, core payload_dynamic.h)
+  std::string method = "static";
+  double anchor_s = 0.0;                 // dynamic: the estimator starts (arm resting, r settled)
+  double excitation_start_s = 0.0, excitation_end_s = 0.0;  // dynamic: cycles accumulated
+  double filter_rad_s = 60.0;            // dynamic: state-variable filter ω_f
+  // velocity error RMS windows [start, end] (dynamic): the arm alone, payload unknown, model updated
+  std::array<double, 2> bare_window_s{{-1.0, -1.0}}, unknown_window_s{{-1.0, -1.0}}, identified_window_s{{-1.0, -1.0}};
 };
 
 // expect.payload
 struct PayloadExpect {
   std::optional<bool> accepted;
   std::optional<double> max_mass_error_kg, max_com_error_mm;
+  // dynamic: max |Î_c − I_c| element; velocity error RMS ratios to the bare window's
+  std::optional<double> max_inertia_error_kgm2, max_velocity_error_ratio_identified, min_velocity_error_ratio_unknown;
 };
 
 struct PayloadResult {
@@ -59,6 +71,12 @@ struct PayloadResult {
   double mass_error_kg = -1.0, com_error_mm = -1.0;
   double excitation = 0.0, fit_rms_Nm = 0.0;
   double t_applied_s = -1.0;             // model updated (-1: never)
+  // dynamic method
+  bool dynamic = false;
+  std::array<double, 6> inertia_com_kgm2{{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}};  // estimate, as the spec's
+  double inertia_error_kgm2 = -1.0;      // max |Î_c − I_c| element
+  std::array<double, 10> pi{}, pi_true{}, pi_sigma{};
+  double velocity_error_rms_bare = -1.0, velocity_error_rms_unknown = -1.0, velocity_error_rms_identified = -1.0;
 };
 
 void evaluate_payload_expectations(const PayloadExpect& e, const PayloadResult& r, std::vector<std::string>& failed);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <momenta/identification/payload.h>
+#include <momenta/sil_runner/payload_dynamic_id.h>
 #include <momenta/sil_runner/payload_id.h>
 #include <momenta/sil_runner/scenario.h>
 
@@ -39,6 +40,12 @@ class PayloadIdentification {
     r_sum_.setZero();
     v_sum_.setZero();
     applied_ = false;
+    dynamic_on_ = spec_.identify && spec_.method == "dynamic";
+    result_.dynamic = dynamic_on_;
+    if (dynamic_on_) {
+      const double k0 = s.estimator.type == "observer" ? s.estimator.gain_per_s : 0.0;
+      return dynamic_.init(spec_, s.detector.residual_gain_per_s, s.control_dt_s, k0, error);
+    }
     if (!spec_.identify) return true;
     typename PayloadEstimator<Robot>::Params p;
     p.body = Robot::kTipBody;
@@ -60,6 +67,8 @@ class PayloadIdentification {
     p.attach_s = spec_.attach_s;
     p.mass_kg = spec_.mass_kg;
     p.com_in_tip_body_m = Vector3(spec_.com_m[0], spec_.com_m[1], spec_.com_m[2]);
+    const auto& I = spec_.inertia_com_kgm2;  // {ixx, iyy, izz, ixy, ixz, iyz}
+    p.inertia_com_kgm2 << I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2];
     std::string why;
     if (plant.contacts().add_payload(p, &why) < 0) {
       error = "payload: the plant rejected it: " + why;
@@ -70,6 +79,12 @@ class PayloadIdentification {
 
   // Known external torque of the identified payload for the residuals (zero before the
   // model update). qdd_ref: the desired acceleration (translational inertia, payload.h).
+  // Dynamic method: the payload in the observer's M and h (payload_dynamic_id.h), which needs
+  // the torque fed to the pipeline this cycle (tau_fed), not qdd_ref.
+  V known_torque(const V& q, const V& qd, const V& qdd_ref, const V& tau_fed) const {
+    if (dynamic_on_) return dynamic_.known_torque(q, qd, tau_fed);
+    return known_torque(q, qd, qdd_ref);
+  }
   V known_torque(const V& q, const V& qd, const V& qdd_ref) const {
     V tau = V::Zero();
     if (!applied_) return tau;
@@ -91,6 +106,7 @@ class PayloadIdentification {
   // payload's J_c^T m g alone (the static equations of payload.h, exact for a point mass).
   Status update(double t, const V& q_m, const V& v, const V& r, FaultWord& faults) {
     if (!spec_.identify) return Status::kOk;
+    if (dynamic_on_) return dynamic_.update(t, q_m, r, result_, faults);
     Status status = Status::kOk;
     if (next_tare_ < spec_.tare_times_s.size()) {
       const double tk = spec_.tare_times_s[next_tare_];
@@ -157,6 +173,13 @@ class PayloadIdentification {
     return status;
   }
 
+  // Dynamic method: the observer's velocity error q̇_true − v per window (nothing otherwise).
+  void observe_velocity(double t, const V& qd_true, const V& v) {
+    if (!dynamic_on_) return;
+    dynamic_.observe_velocity(t, qd_true, v);
+    dynamic_.finish(result_);
+  }
+
   bool applied() const { return applied_; }
   const PayloadResult& result() const { return result_; }
 
@@ -173,6 +196,8 @@ class PayloadIdentification {
   V tare_sum_ = V::Zero();
   std::vector<V> tare_;  // the arm's own residual at each sample's pose (host tool: may allocate)
   bool applied_ = false;
+  bool dynamic_on_ = false;
+  PayloadDynamicIdentification<Robot> dynamic_;
 };
 
 }  // namespace momenta::sil_runner
