@@ -226,8 +226,14 @@ class PayloadExtension final : public ScenarioExtension<Robot> {
   bool attach(sil::Plant<Robot>& plant, std::string& error) override { return payload_.add_to_plant(plant, error); }
   // at the velocity the residual uses: ND's of this sample; the observer's of the previous
   // sample (the pipeline gives the observer tau + known, so known precedes this estimate)
-  void known_torque(Cycle<Robot>& c) const override { c.known_tau = payload_.known_torque(c.q_m, c.v, c.qdd_d); }
-  void after_pipeline(Cycle<Robot>& c) override { c.count(payload_.update(c.t, c.q_m, c.v, c.r, *c.faults)); }
+  // identification.method "dynamic" (payload_dynamic_id.h): the implicit known torque from tau_fed
+  void known_torque(Cycle<Robot>& c) const override {
+    c.known_tau = payload_.known_torque(c.q_m, c.v, c.qdd_d, c.tau_fed);
+  }
+  void after_pipeline(Cycle<Robot>& c) override {
+    c.count(payload_.update(c.t, c.q_m, c.v, c.r, *c.faults));
+    payload_.observe_velocity(c.t, c.plant->qd(), c.v);  // velocity error windows (dynamic method)
+  }
   void finish(RunResult& out) override { out.payload = payload_.result(); }
 
  private:
