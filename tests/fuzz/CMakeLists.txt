@@ -62,11 +62,14 @@ momenta_fuzzer(fuzz_scenario_loader SOURCES ${ROOT}/sim/runner/src/scenario_load
 # reaches it through detector.thresholds_file) and small helpers from calibrate.cpp and
 # suite.cpp (strategy names), and those files reference the rest of the SIL runner: the rest is
 # linked from a plain -O1 library (no fuzzer instrumentation: never called by the harness).
-add_library(fuzz_sil_rest STATIC
-  ${ROOT}/sim/runner/src/run.cpp ${ROOT}/sim/runner/src/outputs.cpp ${ROOT}/sim/runner/src/elastic.cpp
-  ${ROOT}/sim/runner/src/energy_phases.cpp ${ROOT}/sim/runner/src/closed_arch.cpp
-  ${ROOT}/sim/runner/src/payload_id.cpp ${ROOT}/sim/runner/src/quality.cpp
-  ${ROOT}/sim/runner/src/staging_cleanup.cpp ${ROOT}/sim/runner/src/can_path.cpp)
+# The rest = the runner's one source list (sim/runner/runner_sources.cmake) minus the four
+# instrumented files above, so a file added to the runner reaches this harness too.
+include(${ROOT}/sim/runner/runner_sources.cmake)
+set(FUZZ_SIL_REST ${MOMENTA_SIL_RUNNER_SOURCES})
+foreach(instrumented scenario_loader robots calibrate suite)
+  list(REMOVE_ITEM FUZZ_SIL_REST ${ROOT}/sim/runner/src/${instrumented}.cpp)
+endforeach()
+add_library(fuzz_sil_rest STATIC ${FUZZ_SIL_REST})
 target_compile_options(fuzz_sil_rest PRIVATE -O1)
 target_include_directories(fuzz_sil_rest PRIVATE
   ${ROOT}/core/include ${ROOT}/hal/include ${ROOT}/robots/panda/generated
