@@ -224,7 +224,7 @@ TEST(StiffnessEstimator, RejectsBadParametersAndInputs) {
   Estimator est(params());
   const V theta = V::Constant(0.02), tau = V::Constant(20.0);
   f = momenta::FaultWord{};
-  CHECK(est.update(theta, V::Zero(), V::Zero(), tau, -kT, f) == momenta::Status::kInvalidParameter);
+  CHECK(est.update(theta, V::Zero(), V::Zero(), tau, -kT, f) == momenta::Status::kInvalidInput);  // a bad dt_s argument is bad input (faults.h contract)
   CHECK((f.raw & momenta::fault::kBadSampleTime) != 0u);
   for (int k = 0; k < 50; ++k) CHECK(est.update(theta, V::Zero(), V::Zero(), tau, kT, f) == momenta::Status::kOk);
   const double k_before = est.stiffness()(0);
