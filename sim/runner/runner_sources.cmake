@@ -18,5 +18,6 @@ set(MOMENTA_SIL_RUNNER_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/robot_variant.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/staging_cleanup.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/can_path.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/methods.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/reaction_checks.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/phase_thresholds.cpp)

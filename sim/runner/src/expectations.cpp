@@ -205,6 +205,7 @@ void evaluate_expectations(const Scenario& s, RunResult& out) {
   evaluate_phase_expectations(e.phases, out.phases, f);              // energy_phases.h
   evaluate_closed_arch_expectations(e.closed_arch, out.closed_arch, f);  // closed_arch.h
   evaluate_payload_expectations(e.payload, out.payload, f);           // payload_id.h
+  evaluate_methods_expectations(e.methods, out.methods, f, out.known_misses);  // methods.h
   evaluate_reaction_checks(e.reaction_checks, out.reaction_checks, f);  // reaction_checks.h
   evaluate_phase_thresholds(e.phase_thresholds, out.phase_thresholds, s.detector.accelerating.enabled, f);
   out.passed = f.empty();

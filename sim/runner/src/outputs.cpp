@@ -342,6 +342,7 @@ std::string summary_json(const Scenario& s, const RunResult& r, const std::strin
   add_phase_summary(s.energy_residual, r.phases, j);                   // "phases", "energy_residual" (energy_phases.h)
   add_closed_arch_summary(s.expect.closed_arch, r.closed_arch, j);    // "closed_architecture" (closed_arch.h)
   add_payload_summary(r.payload, j);                                  // "payload" (payload_id.h)
+  add_methods_summary(r.methods, j);                                  // "methods" (methods.h)
   add_reaction_checks_summary(r.reaction_checks, j);
   add_phase_threshold_summary(r.phase_thresholds, j);  // "phase_thresholds" (phase_thresholds.h)  // "reaction_phases", "floating", "impedance", "time_scaling" (reaction_checks.h)
   add_vsa_summary(r, j);                                              // "missing_terms" (vsa.h)

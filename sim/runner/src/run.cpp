@@ -513,6 +513,7 @@ struct Setup {
 // answer as the isolation rule on the detector's contact_joints (isolation.h).
 template <class Robot>
 bool setup_pipeline(const Scenario& s, Setup<Robot>& u, std::string& error) {
+  using V = Vec<Robot>;
   using Pipeline = CollisionPipeline<Robot>;
   const double T = s.control_dt_s;
   typename CollisionDetector<Robot>::Params& dp = u.dp;
@@ -530,13 +531,25 @@ bool setup_pipeline(const Scenario& s, Setup<Robot>& u, std::string& error) {
   pp.detector = dp;
   pp.isolator.significance_threshold = dp.cruising.contact;
   pp.phase = MotionPhase::kCruising;
+  // the extensions' observer settings (methods.h: Theorem 1's gain or its switching ladder,
+  // an initial estimation error), the reference sampled on a copy (a Cartesian one keeps state)
+  V qd0_offset = V::Zero();
+  {
+    Reference<Robot> sampler = u.reference;
+    const typename ScenarioExtension<Robot>::ReferenceSampler eval = [&sampler](double t, V& q, V& qd, V& qdd) {
+      sampler.eval(t, q, qd, qdd);
+    };
+    for (auto& e : u.extensions) {
+      if (!e->configure_observer(s, dp, eval, pp.observer, qd0_offset, error)) return false;
+    }
+  }
   FaultWord param_faults;
   if (u.pipeline.set_params(pp, &param_faults) != Status::kOk) {
     error = "detector: CollisionPipeline rejected the estimator/residual/detector parameters (fault word " +
             std::to_string(param_faults.raw) + ")";
     return false;
   }
-  u.pipeline.reset(u.qd0);  // the observer starts at the first sample with the initial velocity
+  u.pipeline.reset(V(u.qd0 + qd0_offset));  // the observer starts at the first sample with the initial velocity
   return true;
 }
 
@@ -678,6 +691,14 @@ bool run_robot(const Scenario& s, TraceSink* trace, RunResult& out, std::string&
   bool analytic = true;
   for (const auto& e : extensions) analytic = analytic && e->analytic_minimum();
   EpisodeTracker<Robot> episodes(s, T, isolation_window_samples(s.detector.residual_gain_per_s, T), analytic, contact_Nm);
+  episodes.on_episode_opened = [&extensions](int e, double t_contact) {
+    for (auto& x : extensions) x->episode_opened(e, t_contact);
+  };
+  episodes.on_contact_sample = [&extensions](const EpisodeContactSample<Robot>& sample) {
+    for (auto& x : extensions) x->contact_sample(sample);
+  };
+  c.open_episodes = &episodes.open_episodes();
+  c.observer = &pipeline.observer();
   // elastic plants compensate on the motor side instead (vsa.h, in the elastic extension)
   FrictionCompensation<Robot> friction(s.plant.elastic ? 0.0 : s.controller.friction_compensation_gain_per_s, T);
   // sequence phases, floating, impedance deflection, time-scaling path (reaction_checks.h): a

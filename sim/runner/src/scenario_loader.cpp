@@ -1107,6 +1107,109 @@ void read_expect_payload(ObjectReader o, PayloadExpect& e) {
   o.finish();
 }
 
+// "methods" (methods.h): contact-force identification at the scripted contacts' known
+// points, the four industrial baselines beside the momentum residual. Rigid joints, the
+// momentum residual (not the closed architecture: there is no r = J_Kᵀ F to invert).
+void read_methods(ObjectReader o, const RobotInfo& robot, const Scenario& s, MethodsSpec& m) {
+  o.boolean("contact_force", m.contact_force, false);
+  if (m.contact_force) {
+    bool scripted = false;
+    for (const ContactSpec& c : s.contacts) scripted = scripted || c.type == ContactType::kForce;
+    if (!scripted) o.errors().add(o.key_path("contact_force"), "needs a contact of type force (a known point on a link)");
+  }
+  if (auto b = o.object("baselines", false)) {
+    BaselinesSpec& x = m.baselines;
+    x.enabled = true;
+    b->number("torque_variation_scale", x.torque_variation_scale, false, 0.0, 1e6, true);
+    b->number("nominal_torque_scale", x.nominal_torque_scale, false, 0.0, 1e6, true);
+    b->number("model_torque_scale", x.model_torque_scale, false, 0.0, 1e6, true);
+    b->number("model_torque_cutoff_rad_s", x.model_torque_cutoff_rad_s, false, 0.0, 1e6);
+    b->number("parallel_velocity_rad_s", x.parallel_velocity_rad_s, false, 0.0, 1e3, true);
+    b->number("parallel_position_rad", x.parallel_position_rad, false, 0.0, 10.0, true);
+    b->number("parallel_resync_s", x.parallel_resync_s, false, 0.0, 1e4);
+    b->finish();
+  }
+  o.boolean("combinations", m.combinations, false);
+  if (auto b = o.object("observer", false)) {
+    ObserverTheorem1Spec& x = m.observer;
+    x.enabled = true;
+    b->number("eta", x.eta, false, 0.0, 1e6, true);
+    b->number("v_max_rad_s", x.v_max_rad_s, false, 0.0, 1e3);
+    b->number("pose_step_s", x.pose_step_s, false, 1e-4, 10.0);
+    b->boolean("switching", x.switching, false);
+    b->number("converge_fraction", x.converge_fraction, false, 0.0, 1.0, true);
+    if (b->vector("initial_error_rad_s", x.initial_error_rad_s, false, robot.dof, -100.0, 100.0)) {
+      double sum = 0.0;
+      for (double v : x.initial_error_rad_s) sum += v * v;
+      if (!(sum > 0.0)) b->errors().add(b->key_path("initial_error_rad_s"), "needs a non-zero error to converge from");
+    }
+    if (s.estimator.type != VelocitySource::kObserver) {
+      b->errors().add(b->key_path("switching"), "needs estimator.type = observer (got numerical_differentiation)");
+    }
+    if (s.duration_s / x.pose_step_s > 1e6) b->errors().add(b->key_path("pose_step_s"), "more than 1e6 poses: raise it");
+    b->finish();
+  }
+  if (m.combinations && !s.energy_residual.enabled) {
+    o.errors().add(o.key_path("combinations"), "needs the top-level \"energy_residual\" block (σ and its threshold_W)");
+  }
+  o.finish();
+  if (s.plant.elastic || s.controller.type == ControllerType::kPositionLoop) {
+    o.errors().add("methods", "needs rigid joints and a torque-controlled arm (the momentum residual r = J_Kᵀ F)");
+  }
+}
+
+void read_expect_methods(ObjectReader o, const Scenario& s, MethodsExpect& e) {
+  double v = 0.0;
+  int i = 0;
+  if (o.number("max_contact_force_error_N", v, false, 0.0, 1e6)) e.max_contact_force_error_N = v;
+  if (o.integer("min_contact_force_estimates", i, false, 0, 1000000)) e.min_contact_force_estimates = i;
+  if ((e.max_contact_force_error_N || e.min_contact_force_estimates) && !s.methods.contact_force) {
+    o.errors().add(o.key_path("max_contact_force_error_N"), "needs \"methods\": {\"contact_force\": true}");
+  }
+  if (o.has("observer") && !s.methods.observer.enabled) {
+    o.errors().add(o.key_path("observer"), "needs the top-level \"methods.observer\" block");
+  }
+  if (auto x = o.object("observer", false)) {
+    bool w = false;
+    double v = 0.0;
+    if (x->boolean("within_theorem1_time", w, false)) e.observer_within_theorem1_time = w;
+    if (x->number("max_error_after_rad_s", v, false, 0.0, 1e3)) e.observer_max_error_after_rad_s = v;
+    if (x->boolean("final_gain_meets_theorem1", w, false)) e.observer_final_gain_meets_theorem1 = w;
+    if (e.observer_within_theorem1_time && s.methods.observer.initial_error_rad_s.empty()) {
+      x->errors().add(x->key_path("within_theorem1_time"), "needs methods.observer.initial_error_rad_s");
+    }
+    x->finish();
+  }
+  if (auto b = o.object("detectors", false)) {
+    for (int k = 0; k < kBaselineCount; ++k) {
+      const std::string name = baseline_name(static_cast<Baseline>(k));
+      const bool on = k < kIndustrialBaselineCount ? s.methods.baselines.enabled : s.methods.combinations;
+      if (b->has(name) && !on) {
+        b->errors().add(b->key_path(name), k < kIndustrialBaselineCount ? "needs the top-level \"methods.baselines\" block"
+                                                                       : "needs \"methods\": {\"combinations\": true}");
+      }
+      if (auto d = b->object(name, false)) {
+        MethodsExpect::Detector& x = e.detectors[static_cast<std::size_t>(k)];
+        bool w = false;
+        int i = 0;
+        if (d->boolean("worse_than_momentum", w, false)) x.worse_than_momentum = w;
+        if (d->integer("max_false_positives", i, false, 0, 1000000)) x.max_false_positives = i;
+        if (d->integer("min_false_positives", i, false, 0, 1000000)) x.min_false_positives = i;
+        if (d->integer("min_detected_events", i, false, 0, 1000000)) x.min_detected_events = i;
+        if (d->integer("max_detected_events", i, false, 0, 1000000)) x.max_detected_events = i;
+        std::string why;
+        if (d->string("known_miss", why, false)) {
+          if (why.empty()) d->errors().add(d->key_path("known_miss"), "needs the reason (a non-empty string)");
+          x.known_miss = why;
+        }
+        d->finish();
+      }
+    }
+    b->finish();
+  }
+  o.finish();
+}
+
 // expect.phases / closed_architecture / payload: each needs its top-level block.
 void read_rigid_expectations(ObjectReader& o, const Scenario& s, ExpectSpec& e) {
   if (o.has("phases") && s.phases.empty()) o.errors().add(o.key_path("phases"), "needs the top-level \"phases\" list");
@@ -1119,6 +1222,11 @@ void read_rigid_expectations(ObjectReader& o, const Scenario& s, ExpectSpec& e) 
     o.errors().add(o.key_path("payload"), "needs the top-level \"payload\" block with \"identification\"");
   }
   if (auto p = o.object("payload", false)) read_expect_payload(*p, e.payload);
+  if (o.has("methods") && !s.methods.contact_force && !s.methods.baselines.enabled && !s.methods.combinations &&
+      !s.methods.observer.enabled) {
+    o.errors().add(o.key_path("methods"), "needs the top-level \"methods\" block");
+  }
+  if (auto m = o.object("methods", false)) read_expect_methods(*m, s, e.methods);
 }
 
 // expect.events: an array of objects, one per contact episode (EventExpect, scenario.h).
@@ -1498,6 +1606,7 @@ void read_rigid_extensions(ObjectReader& top, const RobotInfo& robot, Scenario& 
     if (position_loop) read_closed_architecture(*o, robot, s.closed_arch);
   }
   if (auto o = top.object("payload", false)) read_payload(*o, s, s.payload);
+  if (auto o = top.object("methods", false)) read_methods(*o, robot, s, s.methods);
 }
 
 // FNV-1a 64 (Fowler/Noll/Vo): the cache key of a URDF robot. Not a cryptographic hash: it
@@ -1663,7 +1772,7 @@ bool parse_scenario_checked(const std::string& text, const std::string& file, Sc
     // robot error is reported.
     for (const char* k : {"plant", "sensors", "initial", "trajectory", "controller", "contacts", "estimator", "detector",
                           "intent", "reaction", "output", "expect", "energy_residual", "phases",
-                          "closed_architecture", "payload", "variable_stiffness"}) {
+                          "closed_architecture", "payload", "variable_stiffness", "methods"}) {
       top.get(k, false);
     }
     top.finish();

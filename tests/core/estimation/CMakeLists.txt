@@ -20,3 +20,9 @@ momenta_add_cpputest(core_estimation
 # Product code is held to the cross build's warnings (toolchains/target_check).
 set_source_files_properties(strict_flags_check.cpp PROPERTIES COMPILE_OPTIONS
   "-Wconversion;-Wsign-conversion;-Wdouble-promotion;-Wold-style-cast;-Wshadow;-fno-exceptions;-fno-rtti")
+# Theorem 1's gain condition (estimation/observer_gain_bound.h) against the planar 2R by
+# hand: its own small executable, so it does not rebuild the heavy core_estimation TUs.
+momenta_add_cpputest(core_observer_gain
+  SOURCES test_observer_gain_bound.cpp
+  LIBS momenta_robot_planar2r
+  LABELS core)

@@ -24,9 +24,25 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace momenta::sil_runner {
+
+// One sample of an open episode's contact, after the contact-point estimate (the listeners
+// of EpisodeTracker::on_contact_sample; the "methods" contact-force identification).
+template <class Robot>
+struct EpisodeContactSample {
+  using V = typename Robot::template Vector<double>;
+  int contact = 0;            // index into the scenario's contacts
+  double peak_force_N = 0.0;  // the episode's running peak, this sample included
+  const sil::ContactReport* report = nullptr;
+  V r_tared = V::Zero();      // r minus the residual of the cycle before the contact
+  V q_m = V::Zero();          // measured positions (the estimators' Jacobians)
+  V q_true = V::Zero();       // the plant's (the true point in the body frame)
+  bool momentum_residual = false;
+  double t = 0.0;
+};
 
 template <class Robot>
 class EpisodeTracker {
@@ -45,6 +61,13 @@ class EpisodeTracker {
         a_ideal_(std::exp(-s.detector.residual_gain_per_s * T)),
         threshold_(threshold),
         open_episode_(s.contacts.size(), -1) {}
+
+  // Optional listeners (run.cpp forwards them to the extensions, extension.h): an episode
+  // opened (its index in order of opening, its contact time); a sample of an open episode.
+  std::function<void(int, double)> on_episode_opened;
+  std::function<void(const EpisodeContactSample<Robot>&)> on_contact_sample;
+  // The episodes open at the last detections() call (indices in order of opening).
+  const std::vector<int>& open_episodes() const { return open_now_; }
 
   struct ContactsNow {
     double force_N = 0.0;  // sum over the contacts
@@ -73,6 +96,7 @@ class EpisodeTracker {
           e.event.body_region = sil::body_region_data(region).name;
           e.iso.reset(region, s_.contacts[c].contact_area_cm2);
         }
+        if (on_episode_opened) on_episode_opened(static_cast<int>(episodes_.size()), t);
         open_episode_[c] = static_cast<int>(episodes_.size());
         episodes_.push_back(e);
       }
@@ -86,6 +110,18 @@ class EpisodeTracker {
         }
         if (rep.active && e.event.detected && rep.force_N >= e.event.peak_force_N)
           estimate_contact_point(e.event, plant, rep, V(r - e.r_before), q_m, iso_body, momentum_residual, t);
+        if (on_contact_sample) {
+          EpisodeContactSample<Robot> x;
+          x.contact = static_cast<int>(c);
+          x.peak_force_N = e.event.peak_force_N;
+          x.report = &rep;
+          x.r_tared = r - e.r_before;
+          x.q_m = q_m;
+          x.q_true = plant.q();
+          x.momentum_residual = momentum_residual;
+          x.t = t;
+          on_contact_sample(x);
+        }
         if (rep.active) {
           e.last_force_s = t;
           e.event.t_release_s = s_.duration_s;
@@ -116,9 +152,11 @@ class EpisodeTracker {
     const bool ideal_over = over_threshold_mask<Robot::kDof>(r_ideal_, threshold_) != 0u;
     const std::uint32_t truth_over = over_threshold_mask<Robot::kDof>(tau_ext, threshold_);
     bool in_episode = false;
+    open_now_.clear();
     for (Episode& e : episodes_) {
       if (e.open) {
         in_episode = true;
+        open_now_.push_back(static_cast<int>(&e - episodes_.data()));
         if (d.detected && !e.event.detected) {
           e.event.detected = true;
           e.event.t_detect_s = t;
@@ -231,6 +269,7 @@ class EpisodeTracker {
   V threshold_;
   std::vector<Episode> episodes_;
   std::vector<int> open_episode_;  // per contact: its open episode (-1: none)
+  std::vector<int> open_now_;      // the episodes open at the last detections() call
   V r_previous_cycle_ = V::Zero();
   V r_ideal_ = V::Zero(), tau_ext_prev_ = V::Zero();
   bool contact_prev_ = false, contact_now_ = false;

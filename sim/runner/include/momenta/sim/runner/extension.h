@@ -3,7 +3,8 @@
 // An extension is an experiment that needs more than the rigid-arm loop: elastic joints
 // (elastic.h), the energy residual and its phases (energy_phases_monitor.h), the payload
 // identification (payload_id_monitor.h), a closed architecture (closed_arch_loop.h), the
-// phase-dependent thresholds (phase_thresholds.h). Variable-stiffness joints and the motor-side
+// phase-dependent thresholds (phase_thresholds.h), the "methods" block (methods_monitor.h:
+// contact force, industrial baselines, r/σ combinations, Theorem 1's observer gain). Variable-stiffness joints and the motor-side
 // friction compensation (vsa.h) ride in the elastic extension: the stiffness estimate sets the
 // elastic controller's K between two of its steps. Each is
 // a ScenarioExtension: the loop calls every registered extension at each hook, in the
@@ -23,6 +24,8 @@
 #include <momenta/sim/runner/closed_arch_loop.h>
 #include <momenta/sim/runner/elastic.h>
 #include <momenta/sim/runner/energy_phases_monitor.h>
+#include <momenta/sim/runner/episode_tracker.h>
+#include <momenta/sim/runner/methods_monitor.h>
 #include <momenta/sim/runner/payload_id_monitor.h>
 #include <momenta/sim/runner/phase_thresholds.h>
 #include <momenta/sim/runner/run.h>
@@ -31,17 +34,19 @@
 #include <momenta/sim/runner/vsa.h>
 
 #include <momenta/detection/collision_detector.h>
+#include <momenta/estimation/reduced_order_velocity_observer.h>
 #include <momenta/sim/plant/plant.h>
 #include <momenta/sim/plant/sensors.h>
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace momenta::sil_runner {
 
-enum class ExtensionKind { kElastic, kPhases, kPayload, kClosedArchitecture, kPhaseThresholds };
+enum class ExtensionKind { kElastic, kPhases, kPayload, kClosedArchitecture, kPhaseThresholds, kMethods };
 
 // The per-cycle state the loop shares with the extensions (run.cpp owns it).
 template <class Robot>
@@ -73,6 +78,8 @@ struct Cycle {
   bool reaction_active = false;
   V plant_command = V::Zero();
   double contact_force_N = 0.0;
+  const std::vector<int>* open_episodes = nullptr;  // open contact episodes at t (episode_tracker.h)
+  const ReducedOrderVelocityObserver<Robot>* observer = nullptr;  // the pipeline's (gain, switches)
   FaultWord* faults = nullptr;
   long long* rejected = nullptr;  // RunResult::rejected_updates
   void count(Status st) { *rejected += st != Status::kOk ? 1 : 0; }
@@ -85,6 +92,8 @@ class ScenarioExtension {
   using PlantOptions = typename sil::Plant<Robot>::Options;
   using SensorOptions = typename sil::SensorModel<Robot>::Options;
   using Detector = CollisionDetector<Robot>;
+  using ObserverParams = typename ReducedOrderVelocityObserver<Robot>::Params;
+  using ReferenceSampler = std::function<void(double, V&, V&, V&)>;  // t -> q_d, q̇_d, q̈_d
   virtual ~ScenarioExtension() = default;
 
   // ---- set-up, in this order ----
@@ -94,6 +103,12 @@ class ScenarioExtension {
   virtual void sensor_options(SensorOptions&) const {}
   virtual void controller_spec(ControllerSpec&) const {}                  // the nominal controller's spec
   virtual void configure_reaction(const Scenario&, const PlantOptions&, suite::ReactionPath<Robot>&) const {}
+  // Before the pipeline's set_params (run.cpp setup_pipeline): the observer's parameters and
+  // an offset added to the observer's initial estimate q̇(0) (zero unless an extension asks).
+  virtual bool configure_observer(const Scenario&, const typename Detector::Params&, const ReferenceSampler&,
+                                  ObserverParams&, V& /*qd0_offset*/, std::string&) {
+    return true;
+  }
   // After the first sample: the loop's first Cycle (k = 0 not yet run) and the detector's params.
   virtual bool on_start(const Scenario&, const PlantOptions&, const V& /*qd0*/, const Cycle<Robot>&,
                         const typename Detector::Params&, std::string&) {
@@ -114,12 +129,15 @@ class ScenarioExtension {
   virtual void trace_row(const Cycle<Robot>&, std::vector<double>&) const {}
   virtual void observe(Cycle<Robot>&) {}
   virtual void link_torque(const Cycle<Robot>&, V& /*tau*/) const {}
+  // contact episodes (episode_tracker.h listeners), inside EpisodeTracker::contacts()
+  virtual void episode_opened(int /*episode*/, double /*t_contact_s*/) {}
+  virtual void contact_sample(const EpisodeContactSample<Robot>&) {}
 
   // ---- after the run ----
   virtual void finish(RunResult&) {}
 };
 
-// ---- the four extensions -------------------------------------------------------------
+// ---- the extensions -------------------------------------------------------------
 
 // Elastic joints (elastic.h ElasticArm): motor-side controller and hold, r_EJ with its own
 // detector on the same thresholds, metrics. Always registered: on a rigid arm it only
@@ -326,13 +344,53 @@ class PhaseThresholdsExtension final : public ScenarioExtension<Robot> {
   PhaseThresholdResult result_;
 };
 
+// The "methods" block (methods_monitor.h): contact-force identification at the scripted
+// contacts' known points, the four industrial baselines and the r/σ combinations beside the
+// momentum residual, Theorem 1's observer gain. Registered after the phases extension: the
+// combinations read its σ.
+template <class Robot>
+class MethodsExtension final : public ScenarioExtension<Robot> {
+ public:
+  using Base = ScenarioExtension<Robot>;
+  using V = typename Base::V;
+  // the baselines' thresholds are multiples of the detector's contact thresholds
+  bool configure_observer(const Scenario& s, const typename Base::Detector::Params& dp,
+                          const typename Base::ReferenceSampler& reference, typename Base::ObserverParams& op,
+                          V& qd0_offset, std::string& error) override {
+    if (!methods_.init(s, dp.cruising.contact, error) || !methods_.configure_observer(s, reference, op, error))
+      return false;
+    qd0_offset += methods_.initial_observer_offset();  // q̂̇(0) = q̇(0) − e0
+    return true;
+  }
+  void after_pipeline(Cycle<Robot>& c) override {
+    methods_.observe_velocity(c.t, c.plant->qd(), c.v);
+    if (c.observer != nullptr) methods_.observer_gain(c.observer->gain_per_s(), c.observer->switch_count());
+  }
+  // the torque held over the interval just ended and the previous cycle's reference that
+  // produced it (the loop evaluates the reference later in the cycle)
+  void after_detection(Cycle<Robot>& c) override {
+    static const std::vector<int> kNone;
+    methods_.update_baselines(c.t, c.q_m, c.v, c.tau_fed, c.q_d, c.qd_d, c.qdd_d, c.r, c.sigma, c.T,
+                              c.open_episodes != nullptr ? *c.open_episodes : kNone, *c.rejected);
+  }
+  void episode_opened(int episode, double t_contact_s) override { methods_.episode_opened(episode, t_contact_s); }
+  void contact_sample(const EpisodeContactSample<Robot>& x) override {
+    methods_.contact_sample(x.contact, x.peak_force_N, *x.report, x.r_tared, x.q_m, x.q_true, x.momentum_residual,
+                            x.t);
+  }
+  void finish(RunResult& out) override { out.methods = methods_.finish(out); }
+
+ private:
+  MethodsMonitor<Robot> methods_;
+};
+
 // The registry: every extension, keyed by kind, in the order the hooks are called.
 template <class Robot>
 class Extensions {
  public:
-  static constexpr std::array<ExtensionKind, 5> kOrder = {{ExtensionKind::kElastic, ExtensionKind::kPhases,
+  static constexpr std::array<ExtensionKind, 6> kOrder = {{ExtensionKind::kElastic, ExtensionKind::kPhases,
                                                             ExtensionKind::kPayload, ExtensionKind::kClosedArchitecture,
-                                                            ExtensionKind::kPhaseThresholds}};
+                                                            ExtensionKind::kPhaseThresholds, ExtensionKind::kMethods}};
 
   Extensions() {
     for (const ExtensionKind kind : kOrder) all_.push_back(make(kind));
@@ -351,6 +409,7 @@ class Extensions {
       case ExtensionKind::kPayload: return std::make_unique<PayloadExtension<Robot>>();
       case ExtensionKind::kClosedArchitecture: return std::make_unique<ClosedArchitectureExtension<Robot>>();
       case ExtensionKind::kPhaseThresholds: return std::make_unique<PhaseThresholdsExtension<Robot>>();
+      case ExtensionKind::kMethods: return std::make_unique<MethodsExtension<Robot>>();
     }
     return nullptr;  // unreachable: every kind has a case
   }

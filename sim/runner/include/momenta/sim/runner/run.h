@@ -121,6 +121,7 @@ struct RunResult {
   std::vector<PhaseResult> phases;  // per scenario phase (energy_phases.h)
   ClosedArchResult closed_arch;     // closed_arch.h
   PayloadResult payload;            // payload_id.h
+  MethodsResult methods;            // methods.h
   ReactionChecksResult reaction_checks;  // reaction_checks.h
   PhaseThresholdResult phase_thresholds;  // phase_thresholds.h
   VsaResult vsa;                    // vsa.h: stiffness estimate, friction compensation

@@ -12,6 +12,7 @@
 #include <momenta/sim/runner/closed_arch.h>
 #include <momenta/sim/runner/elastic_spec.h>
 #include <momenta/sim/runner/energy_phases.h>
+#include <momenta/sim/runner/methods.h>
 #include <momenta/sim/runner/payload_id.h>
 #include <momenta/sim/runner/phase_thresholds.h>
 #include <momenta/sim/runner/reaction_checks.h>
@@ -270,6 +271,7 @@ struct ExpectSpec {
   std::vector<PhaseExpect> phases;  // expect.phases (energy_phases.h)
   ClosedArchExpect closed_arch;     // expect.closed_architecture (closed_arch.h)
   PayloadExpect payload;            // expect.payload (payload_id.h)
+  MethodsExpect methods;            // expect.methods (methods.h)
   ReactionChecksExpect reaction_checks;
   PhaseThresholdExpect phase_thresholds;  // expect.phase_thresholds (phase_thresholds.h)  // expect.sequence / floating / impedance / time_scaling (reaction_checks.h)
   VsaExpect vsa;                    // expect.missing_terms (vsa_spec.h)
@@ -310,6 +312,7 @@ struct Scenario {
   std::vector<PhaseSpec> phases;       // energy_phases.h
   ClosedArchSpec closed_arch;          // closed_arch.h (controller.type = position_loop)
   PayloadSpec payload;                 // payload_id.h
+  MethodsSpec methods;                 // methods.h
   VsaSpec vsa;                         // variable_stiffness (vsa_spec.h)
 };
 
