@@ -1,7 +1,7 @@
 // momenta-sil — scenario loader: JSON (comments allowed) -> Scenario, validated key by key
 // (tests/sil/SCENARIO_FORMAT.md). Every problem is reported as "FILE: key.path: reason";
 // all problems of a file are collected (not only the first) so a user fixes them in one go.
-#include <momenta/identification/symmetric_eigen.h>
+#include <momenta/symmetric_eigen.h>
 #include <momenta/sim/runner/calibrate.h>
 #include <momenta/sim/runner/scenario.h>
 #include <momenta/sim/runner/suite.h>

@@ -30,7 +30,7 @@
 #pragma once
 
 #include <momenta/faults.h>
-#include <momenta/identification/symmetric_eigen.h>
+#include <momenta/symmetric_eigen.h>
 #include <momenta/scalar.h>
 
 #include <Eigen/Core>

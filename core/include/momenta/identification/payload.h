@@ -45,7 +45,7 @@
 #include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/fixed_point.h>
-#include <momenta/identification/symmetric_eigen.h>
+#include <momenta/symmetric_eigen.h>
 #include <momenta/scalar.h>
 
 #include <Eigen/Core>
