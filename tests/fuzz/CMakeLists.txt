@@ -71,6 +71,10 @@ foreach(instrumented scenario_loader robots calibrate suite)
 endforeach()
 add_library(fuzz_sil_rest STATIC ${FUZZ_SIL_REST})
 target_compile_options(fuzz_sil_rest PRIVATE -O1)
+# robot_variant.cpp (in the shared list) needs the build's paths; the harness never builds a
+# variant, so no code generator (as in the sanitizer subset, tests/sanitize/CMakeLists.txt).
+target_compile_definitions(fuzz_sil_rest PRIVATE MOMENTA_SIL_SOURCE_DIR="${ROOT}" MOMENTA_SIL_CODEGEN=""
+                           MOMENTA_SIL_ROBOT_CACHE="${CMAKE_CURRENT_BINARY_DIR}")
 target_include_directories(fuzz_sil_rest PRIVATE
   ${ROOT}/core/include ${ROOT}/hal/include ${ROOT}/robots/panda/generated
   ${ROOT}/robots/ur5/generated ${ROOT}/robots/planar2r/generated ${ROOT}/sim/runner/include
