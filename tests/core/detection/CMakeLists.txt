@@ -22,8 +22,12 @@ target_compile_options(test_core_stiffness_estimator PRIVATE -Wconversion -Wshad
 
 # Payload identification with inertia from small motions (identification/payload_dynamic.h),
 # against the SIL truth plant's independent RNEA/CRBA (its own executable: small TU).
-momenta_add_cpputest(test_core_payload_dynamic
-  SOURCES test_payload_dynamic.cpp
-  LIBS momenta_core momenta_robot_panda momenta_sil_plant
-  LABELS core)
-target_compile_options(test_core_payload_dynamic PRIVATE -Wconversion -Wshadow)
+# The reference plant is host-only (sim/plant is skipped when MOMENTA_TARGET_ONLY), so this
+# test is too: the aarch64 cross run of the core tests does not build it.
+if(TARGET momenta_sil_plant)
+  momenta_add_cpputest(test_core_payload_dynamic
+    SOURCES test_payload_dynamic.cpp
+    LIBS momenta_core momenta_robot_panda momenta_sil_plant
+    LABELS core)
+  target_compile_options(test_core_payload_dynamic PRIVATE -Wconversion -Wshadow)
+endif()
