@@ -12,6 +12,7 @@
 
 #include "momenta/hal/can_error.h"
 #include "momenta/hal/can_frame.h"
+#include "momenta/hal/interface.h"
 
 namespace momenta {
 namespace platform {
@@ -95,11 +96,7 @@ class CanPort {
   // send them and never receives them).
   virtual bool fd_enabled() const = 0;
 
- protected:
-  CanPort() = default;
-  CanPort(const CanPort&) = default;
-  CanPort& operator=(const CanPort&) = default;
-  ~CanPort() = default;  // see clock.h: no virtual destructor on purpose
+  MOMENTA_HAL_INTERFACE_MEMBERS(CanPort);  // interface.h: no virtual destructor on purpose
 };
 
 // Checks a frame before it is queued; shared by every backend so they refuse the same

@@ -7,6 +7,8 @@
 
 #include <cstdint>
 
+#include "momenta/hal/interface.h"
+
 namespace momenta {
 namespace platform {
 
@@ -15,13 +17,7 @@ class MonotonicClock {
   // Nanoseconds since an arbitrary epoch (boot, power-on). Never decreases; cannot fail.
   virtual std::int64_t now_ns() const = 0;
 
- protected:
-  // Not deleted through the interface: no virtual destructor, so no deleting destructor and
-  // no operator delete is pulled into a bare-metal image.
-  MonotonicClock() = default;
-  MonotonicClock(const MonotonicClock&) = default;
-  MonotonicClock& operator=(const MonotonicClock&) = default;
-  ~MonotonicClock() = default;
+  MOMENTA_HAL_INTERFACE_MEMBERS(MonotonicClock);  // interface.h: no virtual destructor on purpose
 };
 
 }  // namespace platform

@@ -25,11 +25,7 @@ class LoopBody {
   // One control cycle. Return false to stop the loop (e.g. a commanded shutdown).
   virtual bool run_cycle(const LoopTick& tick) = 0;
 
- protected:
-  LoopBody() = default;
-  LoopBody(const LoopBody&) = default;
-  LoopBody& operator=(const LoopBody&) = default;
-  ~LoopBody() = default;
+  MOMENTA_HAL_INTERFACE_MEMBERS(LoopBody);  // interface.h: no virtual destructor on purpose
 };
 
 enum class LoopExit : std::uint8_t {

@@ -39,11 +39,7 @@ class LoopTimer {
   virtual std::uint64_t skipped_deadlines() const = 0;  // deadlines dropped entirely
   virtual std::int64_t period_ns() const = 0;
 
- protected:
-  LoopTimer() = default;
-  LoopTimer(const LoopTimer&) = default;
-  LoopTimer& operator=(const LoopTimer&) = default;
-  ~LoopTimer() = default;  // see clock.h
+  MOMENTA_HAL_INTERFACE_MEMBERS(LoopTimer);  // interface.h: no virtual destructor on purpose
 };
 
 // Sleeps until an absolute time on the same clock as the MonotonicClock it is paired with.
@@ -52,11 +48,7 @@ class AbsoluteSleeper {
  public:
   virtual void sleep_until_ns(std::int64_t t_ns) = 0;
 
- protected:
-  AbsoluteSleeper() = default;
-  AbsoluteSleeper(const AbsoluteSleeper&) = default;
-  AbsoluteSleeper& operator=(const AbsoluteSleeper&) = default;
-  ~AbsoluteSleeper() = default;
+  MOMENTA_HAL_INTERFACE_MEMBERS(AbsoluteSleeper);  // interface.h: no virtual destructor on purpose
 };
 
 class DeadlineLoopTimer final : public LoopTimer {

@@ -11,6 +11,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "momenta/hal/interface.h"
+
 namespace momenta {
 namespace platform {
 
@@ -48,11 +50,7 @@ class ReportSink {
   // Reports refused since start (wraps at 2^32).
   virtual std::uint32_t dropped() const = 0;
 
- protected:
-  ReportSink() = default;
-  ReportSink(const ReportSink&) = default;
-  ReportSink& operator=(const ReportSink&) = default;
-  ~ReportSink() = default;  // see clock.h
+  MOMENTA_HAL_INTERFACE_MEMBERS(ReportSink);  // interface.h: no virtual destructor on purpose
 };
 
 // Fixed-capacity SPSC ring: submit() from one thread, pop() from one other thread.
