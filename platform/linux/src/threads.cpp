@@ -11,32 +11,44 @@ namespace momenta {
 namespace platform {
 namespace linux_rt {
 
-bool RealtimeThread::start(const RealtimeConfig& config, Entry entry, void* context,
-                           ReportSink* sink, std::size_t stack_bytes) {
+bool OwnedPthread::create(const char* who, void* (*body)(void*), void* arg, std::size_t stack_bytes) {
   if (started_) {
-    std::snprintf(error_, sizeof error_, "RealtimeThread::start: already running");
+    std::snprintf(error_, sizeof error_, "%s: already running", who);
     return false;
   }
-  if (entry == nullptr) {
-    std::snprintf(error_, sizeof error_, "RealtimeThread::start: null entry function");
-    return false;
-  }
-  config_ = config;
-  entry_ = entry;
-  context_ = context;
-  sink_ = sink;
   pthread_attr_t attr;
   pthread_attr_init(&attr);
-  int e = pthread_attr_setstacksize(&attr, stack_bytes);
-  if (e == 0) e = pthread_create(&thread_, &attr, &RealtimeThread::trampoline, this);
+  int e = stack_bytes > 0 ? pthread_attr_setstacksize(&attr, stack_bytes) : 0;
+  if (e == 0) e = pthread_create(&thread_, &attr, body, arg);
   pthread_attr_destroy(&attr);
   if (e != 0) {
-    std::snprintf(error_, sizeof error_, "RealtimeThread::start: pthread_create: %s",
-                  std::strerror(e));
+    std::snprintf(error_, sizeof error_, "%s: pthread_create: %s", who, std::strerror(e));
     return false;
   }
   started_ = true;
   return true;
+}
+
+void OwnedPthread::join() {
+  if (!started_) return;
+  pthread_join(thread_, nullptr);
+  started_ = false;
+}
+
+bool OwnedPthread::fail(const char* text) {
+  std::snprintf(error_, sizeof error_, "%s", text);
+  return false;
+}
+
+bool RealtimeThread::start(const RealtimeConfig& config, Entry entry, void* context,
+                           ReportSink* sink, std::size_t stack_bytes) {
+  if (thread_.running()) return thread_.fail("RealtimeThread::start: already running");
+  if (entry == nullptr) return thread_.fail("RealtimeThread::start: null entry function");
+  config_ = config;
+  entry_ = entry;
+  context_ = context;
+  sink_ = sink;
+  return thread_.create("RealtimeThread::start", &RealtimeThread::trampoline, this, stack_bytes);
 }
 
 void* RealtimeThread::trampoline(void* self) {
@@ -47,23 +59,12 @@ void* RealtimeThread::trampoline(void* self) {
   return nullptr;
 }
 
-void RealtimeThread::join() {
-  if (!started_) return;
-  pthread_join(thread_, nullptr);
-  started_ = false;
-}
-
 bool WatchdogThread::start(LoopWatchdog& watchdog, std::int64_t timeout_ns,
                            std::int64_t check_period_ns, Handler handler, void* context,
                            int fifo_priority, ReportSink* sink) {
-  if (started_) {
-    std::snprintf(error_, sizeof error_, "WatchdogThread::start: already running");
-    return false;
-  }
+  if (thread_.running()) return thread_.fail("WatchdogThread::start: already running");
   if (timeout_ns <= 0 || check_period_ns <= 0 || handler == nullptr) {
-    std::snprintf(error_, sizeof error_,
-                  "WatchdogThread::start: timeout and period must be > 0, handler non-null");
-    return false;
+    return thread_.fail("WatchdogThread::start: timeout and period must be > 0, handler non-null");
   }
   watchdog_ = &watchdog;
   timeout_ns_ = timeout_ns;
@@ -75,14 +76,7 @@ bool WatchdogThread::start(LoopWatchdog& watchdog, std::int64_t timeout_ns,
   stop_.store(false);
   const LinuxMonotonicClock clock;
   watchdog.arm(clock.now_ns(), timeout_ns);  // cannot fail: timeout checked above
-  const int e = pthread_create(&thread_, nullptr, &WatchdogThread::trampoline, this);
-  if (e != 0) {
-    std::snprintf(error_, sizeof error_, "WatchdogThread::start: pthread_create: %s",
-                  std::strerror(e));
-    return false;
-  }
-  started_ = true;
-  return true;
+  return thread_.create("WatchdogThread::start", &WatchdogThread::trampoline, this);
 }
 
 void* WatchdogThread::trampoline(void* self) {
@@ -118,10 +112,9 @@ void WatchdogThread::loop() {
 }
 
 void WatchdogThread::stop() {
-  if (!started_) return;
+  if (!thread_.running()) return;
   stop_.store(true);
-  pthread_join(thread_, nullptr);
-  started_ = false;
+  thread_.join();
 }
 
 }  // namespace linux_rt

@@ -25,34 +25,55 @@ namespace momenta {
 namespace platform {
 namespace linux_rt {
 
+// The one pthread each thread class below owns: created once (refused while it runs),
+// joined once, and the reason of the last failure as text. Both classes start, fail and
+// join the same way; only what runs inside differs.
+class OwnedPthread {
+ public:
+  OwnedPthread() = default;
+  OwnedPthread(const OwnedPthread&) = delete;
+  OwnedPthread& operator=(const OwnedPthread&) = delete;
+
+  // false with error() "<who>: already running" when a thread runs, or "<who>:
+  // pthread_create: <strerror>" when it cannot be created. stack_bytes 0: the default stack.
+  bool create(const char* who, void* (*body)(void*), void* arg, std::size_t stack_bytes = 0);
+  // Waits for the thread to end. Safe to call twice or without create().
+  void join();
+  // Records why a start was refused before create(); always false, for `return fail(...)`.
+  bool fail(const char* text);
+  bool running() const { return started_; }
+  const char* error() const { return error_; }
+
+ private:
+  pthread_t thread_{};
+  bool started_ = false;
+  char error_[96] = {};
+};
+
 class RealtimeThread {
  public:
   using Entry = void (*)(void* context, const RealtimeResult& realtime);
 
-  RealtimeThread() = default;
+  // Not copyable (its OwnedPthread is not); the thread ends before the members it reads.
   ~RealtimeThread() { join(); }
-  RealtimeThread(const RealtimeThread&) = delete;
-  RealtimeThread& operator=(const RealtimeThread&) = delete;
 
   // false with last_error() when the thread cannot be created (or one is running).
   bool start(const RealtimeConfig& config, Entry entry, void* context, ReportSink* sink,
              std::size_t stack_bytes = 512 * 1024);
   // Waits for the entry function to return. Safe to call twice or without start().
-  void join();
-  bool running() const { return started_; }
+  void join() { thread_.join(); }
+  bool running() const { return thread_.running(); }
   const RealtimeResult& realtime() const { return result_; }  // valid once entry runs
-  const char* last_error() const { return error_; }
+  const char* last_error() const { return thread_.error(); }
 
  private:
   static void* trampoline(void* self);
-  pthread_t thread_{};
-  bool started_ = false;
+  OwnedPthread thread_;
   RealtimeConfig config_;
   Entry entry_ = nullptr;
   void* context_ = nullptr;
   ReportSink* sink_ = nullptr;
   RealtimeResult result_;
-  char error_[96] = {};
 };
 
 struct WatchdogEvent {
@@ -65,10 +86,8 @@ class WatchdogThread {
  public:
   using Handler = void (*)(void* context, const WatchdogEvent& event);
 
-  WatchdogThread() = default;
+  // Not copyable (its OwnedPthread is not); the thread ends before the members it reads.
   ~WatchdogThread() { stop(); }
-  WatchdogThread(const WatchdogThread&) = delete;
-  WatchdogThread& operator=(const WatchdogThread&) = delete;
 
   // false with last_error() for timeout/period <= 0, a null handler, a running watchdog or
   // a failed pthread_create. fifo_priority > 0 asks for SCHED_FIFO (warned fallback).
@@ -76,13 +95,12 @@ class WatchdogThread {
              Handler handler, void* context, int fifo_priority = 0, ReportSink* sink = nullptr);
   void stop();  // returns after the thread has exited; safe to call twice
   std::uint64_t checks() const { return checks_.load(std::memory_order_relaxed); }
-  const char* last_error() const { return error_; }
+  const char* last_error() const { return thread_.error(); }
 
  private:
   static void* trampoline(void* self);
   void loop();
-  pthread_t thread_{};
-  bool started_ = false;
+  OwnedPthread thread_;
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> checks_{0};
   LoopWatchdog* watchdog_ = nullptr;
@@ -92,7 +110,6 @@ class WatchdogThread {
   void* context_ = nullptr;
   int fifo_priority_ = 0;
   ReportSink* sink_ = nullptr;
-  char error_[96] = {};
 };
 
 }  // namespace linux_rt
