@@ -17,9 +17,7 @@
 //   stall-controller  core 0 stops for good before it publishes sample kStallSample
 // Exit status: 0 when the run did what its mode expects, 1 otherwise, 2 on an input error.
 #include "core1_start.h"
-#include "dual_shared.h"
-#include "momenta_cycle.h"
-#include "momenta_firmware_inputs.h"
+#include "dual_image.h"
 
 #include <momenta/protocol/platform_faults.h>
 #include <momenta/control/joint_controllers.h>
@@ -41,14 +39,10 @@ extern "C" __attribute__((noinline, used)) void momenta_fw_cycle_end();
 
 namespace {
 using namespace momenta::dual;
-using S = float;
-using Vector = Robot::Vector<S>;
-namespace inputs = momenta_firmware_inputs;
-static_assert(inputs::kDof == N, "momenta_firmware_inputs.h was generated for another robot");
 static_assert(inputs::kSamples >= 2, "at least one cycle after the initial sample");
 
 std::atomic<std::uint32_t> g_marker{0};
-momenta::firmware::CycleRecord<Robot, S> g_record;
+Record g_record;
 momenta::firmware::LineWriter g_line;
 std::uint32_t g_latency_sample[inputs::kSamples];
 std::uint32_t g_latency_report[inputs::kSamples];
@@ -162,20 +156,7 @@ int main() {
       g_latency_sample[n_latency] = report.sample_latency_ticks;
       g_latency_report[n_latency] = t - report.published_ticks;
       if (n_latency + 1 < inputs::kSamples) ++n_latency;
-      g_record.sample = report.k;
-      g_record.observer = static_cast<momenta::Status>(report.status[0]);
-      g_record.residual = static_cast<momenta::Status>(report.status[1]);
-      g_record.detector = static_cast<momenta::Status>(report.status[2]);
-      g_record.isolator = static_cast<momenta::Status>(report.status[3]);
-      g_record.faults = report.faults;
-      g_record.level = static_cast<momenta::ContactLevel>(report.level);
-      g_record.severity = report.severity;
-      g_record.isolated_body = report.isolated_body;
-      g_record.contact_joints = report.contact_joints;
-      for (int j = 0; j < N; ++j) {
-        g_record.r(j) = report.r[j];
-        g_record.qd_hat(j) = report.qd_hat[j];
-      }
+      report_to_record(report, g_record);
       failed += g_record.ok() ? 0 : 1;
       pipeline_faults |= g_record.faults;
       ++reports;
@@ -221,10 +202,7 @@ int main() {
     sample.k = k;
     load(k, sample.q, sample.tau);
     momenta_fw_cycle_begin();
-    for (int j = 0; j < N; ++j) {
-      q(j) = sample.q[j];
-      tau(j) = sample.tau[j];
-    }
+    sample_vectors(sample, q, tau);
     if (k == 0) {
       q_prev = q;
       q_set = q;
@@ -295,25 +273,17 @@ int main() {
   g_line.put_int(static_cast<std::int32_t>(max_command * 1000.0f));
   g_line.put_char('\n');
   momenta_semihosting_write(g_line.c_str());
+  // core 0's stack: the firmware image's S record
+  momenta::firmware::format_int_record("S", {momenta_stack_peak_bytes(), momenta_stack_reserve_bytes()}, g_line);
+  momenta_semihosting_write(g_line.c_str());
   g_line.clear();
-  g_line.put("S ");  // core 0 (the firmware image's S record)
-  g_line.put_int(momenta_stack_peak_bytes());
-  g_line.put_char(' ');
-  g_line.put_int(momenta_stack_reserve_bytes());
-  g_line.put("\nD stack core1 ");
+  g_line.put("D stack core1 ");
   g_line.put_int(shared.core1_stack_peak.load(std::memory_order_acquire));
   g_line.put_char(' ');
   g_line.put_int(shared.core1_stack_reserve.load(std::memory_order_relaxed));
   g_line.put_char('\n');
   momenta_semihosting_write(g_line.c_str());
-  g_line.clear();
-  g_line.put("E ");
-  g_line.put_int(reports);
-  g_line.put_char(' ');
-  g_line.put_int(failed);
-  g_line.put_char(' ');
-  g_line.put_hex(pipeline_faults, 8);
-  g_line.put_char('\n');
+  momenta::firmware::format_end_record(reports, failed, pipeline_faults, g_line);
   momenta_semihosting_write(g_line.c_str());
 
   bool as_expected = false;

@@ -5,9 +5,7 @@
 // watchdog; a trip asserts safe torque off (g_shared.sto: on a board the line that cuts the
 // drives' enable), prints the event and ends the run (the stalled controller cannot).
 #include "board.h"
-#include "dual_shared.h"
-#include "momenta_cycle.h"
-#include "momenta_firmware_inputs.h"
+#include "dual_image.h"
 
 #include <momenta/protocol/platform_faults.h>
 #include <momenta/platform/cortex_m/semihosting.h>
@@ -18,13 +16,9 @@
 
 namespace {
 using namespace momenta::dual;
-using S = float;
-using Vector = Robot::Vector<S>;
-namespace inputs = momenta_firmware_inputs;
-static_assert(inputs::kDof == N, "momenta_firmware_inputs.h was generated for another robot");
 
 momenta::firmware::Cycle<Robot, S> g_cycle;
-momenta::firmware::CycleRecord<Robot, S> g_record;
+Record g_record;
 momenta::firmware::LineWriter g_line;
 std::atomic<std::uint32_t> g_marker{0};
 }  // namespace
@@ -73,10 +67,7 @@ int main() {
       for (;;) relax();  // the stall under test: never reads or reports again
     }
     Vector q, tau;
-    for (int j = 0; j < N; ++j) {
-      q(j) = sample.q[j];
-      tau(j) = sample.tau[j];
-    }
+    sample_vectors(sample, q, tau);
     if (!started) {
       momenta::FaultWord faults;
       if (!g_cycle.start(q, tau, inputs::kDtFloat, faults)) {
@@ -90,20 +81,7 @@ int main() {
     momenta_fw_cycle_begin();
     g_cycle.step(sample.k, q, tau, g_record);
     ReportMessage report{};
-    report.k = g_record.sample;
-    report.status[0] = static_cast<std::int32_t>(g_record.observer);
-    report.status[1] = static_cast<std::int32_t>(g_record.residual);
-    report.status[2] = static_cast<std::int32_t>(g_record.detector);
-    report.status[3] = static_cast<std::int32_t>(g_record.isolator);
-    report.faults = g_record.faults;
-    report.level = static_cast<std::int32_t>(g_record.level);
-    report.severity = g_record.severity;
-    report.isolated_body = g_record.isolated_body;
-    report.contact_joints = g_record.contact_joints;
-    for (int j = 0; j < N; ++j) {
-      report.r[j] = g_record.r(j);
-      report.qd_hat[j] = g_record.qd_hat(j);
-    }
+    record_to_report(g_record, report);
     report.sample_latency_ticks = read_ticks - sample.published_ticks;
     report.published_ticks = now_ticks();
     shared.reports.publish(report);

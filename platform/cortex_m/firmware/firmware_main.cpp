@@ -155,33 +155,16 @@ int main() {
     board::write(g_line.c_str());
     const std::int64_t ticks = board::last_cycle_ticks();
     if (ticks >= 0) {
-      g_line.clear();
-      g_line.put("T ");
-      g_line.put_int(k);
-      g_line.put_char(' ');
-      g_line.put_int(ticks);
-      g_line.put_char('\n');
+      momenta::firmware::format_int_record("T", {k, ticks}, g_line);
       board::write(g_line.c_str());
     }
   }
   const std::int64_t stack = board::stack_peak_bytes();
   if (stack >= 0) {
-    g_line.clear();
-    g_line.put("S ");
-    g_line.put_int(stack);
-    g_line.put_char(' ');
-    g_line.put_int(board::stack_reserve_bytes());
-    g_line.put_char('\n');
+    momenta::firmware::format_int_record("S", {stack, board::stack_reserve_bytes()}, g_line);
     board::write(g_line.c_str());
   }
-  g_line.clear();
-  g_line.put("E ");
-  g_line.put_int(inputs::kSamples - 1);
-  g_line.put_char(' ');
-  g_line.put_int(failed);
-  g_line.put_char(' ');
-  g_line.put_hex(all_faults.raw, 8);
-  g_line.put_char('\n');
+  momenta::firmware::format_end_record(inputs::kSamples - 1, failed, all_faults.raw, g_line);
   board::write(g_line.c_str());
   if (overflow) {
     board::write("ERROR firmware_main: a record did not fit the line buffer\n");

@@ -197,6 +197,32 @@ MOMENTA_RECORD_OUTPUT inline void format_run_header(const char* robot, const cha
   line.put_char('\n');
 }
 
+// "<tag> <v_0 .. v_N-1>\n": a record of decimal integers ("T <k> <ticks>", the cycle's
+// timer ticks; "S <peak> <reserve>", stack bytes), the same line for every image.
+template <std::size_t N>
+MOMENTA_RECORD_OUTPUT void format_int_record(const char* tag, const std::int64_t (&values)[N], LineWriter& line) {
+  line.clear();
+  line.put(tag);
+  for (std::int64_t v : values) {
+    line.put_char(' ');
+    line.put_int(v);
+  }
+  line.put_char('\n');
+}
+
+// "E <cycles> <failed> <faults hex>\n": the run's end (cycles reported, cycles with a status
+// other than kOk, the OR of every cycle's fault word).
+MOMENTA_RECORD_OUTPUT inline void format_end_record(int cycles, int failed, std::uint32_t faults, LineWriter& line) {
+  line.clear();
+  line.put("E ");
+  line.put_int(cycles);
+  line.put_char(' ');
+  line.put_int(failed);
+  line.put_char(' ');
+  line.put_hex(faults, 8);
+  line.put_char('\n');
+}
+
 // "X <bits_0 .. bits_N-1>\n": the generator's contact torque over the last interval, its IEEE
 // bits copied (no arithmetic on the target).
 template <std::size_t N>

@@ -128,6 +128,25 @@ constexpr void add(Budget& b, const char* name, std::uint32_t off, int length, b
   e.fd = fd;
   e.periodic = periodic;
 }
+// A joint stream sent every cycle: one CAN FD frame for all joints, or one classic frame per
+// joint (names[j] at offset0 + j). Joint states and joint commands are both such a stream.
+struct JointStream {
+  const char* fd_name;
+  std::uint32_t fd_offset;
+  int fd_length;
+  const char* const* names;
+  std::uint32_t offset0;
+  int length;
+};
+constexpr void add_joint_stream(Budget& b, bool fd, const JointStream& s, int dof, std::int64_t T, std::int64_t J,
+                                const IdMap& ids) {
+  if (fd) {
+    add(b, s.fd_name, s.fd_offset, s.fd_length, true, T, T, J, true, ids);
+    return;
+  }
+  for (int j = 0; j < dof; ++j)
+    add(b, s.names[j], s.offset0 + static_cast<std::uint32_t>(j), s.length, false, T, T, J, true, ids);
+}
 }  // namespace budget_detail
 
 // Step 1: the messages of a configuration (ids, lengths, formats from the catalogue; periods
@@ -147,20 +166,15 @@ constexpr Budget list_messages(const Traffic& t) {
   const std::int64_t event_D = t.event_deadline_ps > 0 ? t.event_deadline_ps : T;
   add(b, "CollisionEvent", offset::kCollisionEvent, layout::CollisionEvent::kLength, false, T, event_D, 0, false, t.ids);
   b.event_entry = 0;
-  if (t.fd_joint_states) {
-    add(b, "JointStatesFd", offset::kJointStatesFd, layout::JointStatesFd::kLength, true, T, T, J, true, t.ids);
-  } else {
-    for (int j = 0; j < t.dof; ++j)
-      add(b, budget_detail::kJointStateNames[j], offset::kJointState0 + static_cast<std::uint32_t>(j),
-          layout::JointState::kLength, false, T, T, J, true, t.ids);
-  }
-  if (t.fd_commands) {
-    add(b, "JointCommandsFd", offset::kJointCommandsFd, layout::JointCommandsFd::kLength, true, T, T, J, true, t.ids);
-  } else {
-    for (int j = 0; j < t.dof; ++j)
-      add(b, budget_detail::kJointCommandNames[j], offset::kJointCommand0 + static_cast<std::uint32_t>(j),
-          layout::JointCommand::kLength, false, T, T, J, true, t.ids);
-  }
+  budget_detail::add_joint_stream(b, t.fd_joint_states,
+                                  {"JointStatesFd", offset::kJointStatesFd, layout::JointStatesFd::kLength,
+                                   budget_detail::kJointStateNames, offset::kJointState0, layout::JointState::kLength},
+                                  t.dof, T, J, t.ids);
+  budget_detail::add_joint_stream(b, t.fd_commands,
+                                  {"JointCommandsFd", offset::kJointCommandsFd, layout::JointCommandsFd::kLength,
+                                   budget_detail::kJointCommandNames, offset::kJointCommand0,
+                                   layout::JointCommand::kLength},
+                                  t.dof, T, J, t.ids);
   if (t.residual_period_cycles > 0) {
     const std::int64_t TR = T * t.residual_period_cycles;
     if (t.fd_reports) {
