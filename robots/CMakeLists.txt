@@ -63,17 +63,18 @@ function(_momenta_add_regen_diff_test id urdf root tip config header)
     message(STATUS "regen_diff_${id}: no momenta-codegen target, test not added")
     return()
   endif()
+  set(work ${CMAKE_BINARY_DIR}/robots/regen_diff/${id})
+  set(generate $<TARGET_FILE:momenta-codegen> --urdf ${urdf} --root ${root} --tip ${tip} --name ${id} --out ${work})
+  if(config)
+    list(APPEND generate --config ${config})
+  endif()
   add_test(NAME regen_diff_${id}
-    COMMAND ${CMAKE_COMMAND}
-      -DCODEGEN=$<TARGET_FILE:momenta-codegen> -DID=${id}
-      -DURDF=${urdf} -DROOT=${root} -DTIP=${tip} -DCONFIG=${config}
-      -DCHECKED_IN=${header} -DWORK_DIR=${CMAKE_BINARY_DIR}/robots/regen_diff/${id}
-      -P ${MOMENTA_ROBOTS_DIR}/regen_diff.cmake
+    COMMAND ${CMAKE_COMMAND} -DWHAT=${id} -DFRESH=${work}/${id}.h -DCHECKED_IN=${header} -DWORK_DIR=${work}
+      -DREFRESH=robots/regenerate.sh -P ${CMAKE_SOURCE_DIR}/codegen/regen/regen_diff.cmake -- ${generate}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(regen_diff_${id} PROPERTIES LABELS "regen")
 endfunction()
 
-set(MOMENTA_ROBOTS_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "robots/ source directory")
 
 # The one list of shipped robots.
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shipped.txt)

@@ -39,11 +39,13 @@ set_tests_properties(can_budget_cli PROPERTIES LABELS "can;catalogue")
 # The checked-in generated codec is what momenta-can-codegen makes of momenta.dbc, byte for byte
 # (protocol/regenerate.sh refreshes it).
 if(TARGET momenta-can-codegen)
+  set(work ${CMAKE_BINARY_DIR}/regen_diff/can_codec)
   add_test(NAME regen_diff_can_codec
-    COMMAND ${CMAKE_COMMAND} -DCODEGEN=$<TARGET_FILE:momenta-can-codegen> -DDBC=${MOMENTA_CAN_DBC}
+    COMMAND ${CMAKE_COMMAND} -DWHAT=generated_codec.h -DFRESH=${work}/generated_codec.h
             -DCHECKED_IN=${PROJECT_SOURCE_DIR}/protocol/include/momenta/protocol/generated_codec.h
-            -DWORK_DIR=${CMAKE_BINARY_DIR}/regen_diff/can_codec
-            -P ${PROJECT_SOURCE_DIR}/protocol/regen_diff.cmake)
+            -DWORK_DIR=${work} -DREFRESH=protocol/regenerate.sh
+            -P ${PROJECT_SOURCE_DIR}/codegen/regen/regen_diff.cmake
+            -- $<TARGET_FILE:momenta-can-codegen> --dbc ${MOMENTA_CAN_DBC} --out ${work}/generated_codec.h)
   set_tests_properties(regen_diff_can_codec PROPERTIES LABELS "regen;can")
   add_dependencies(momenta_can_catalogue_tests momenta-can-codegen)
 endif()
