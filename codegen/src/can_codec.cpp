@@ -314,10 +314,18 @@ std::string element(const Field& f, const Slot& sl, const std::string& loop) {
   return e;
 }
 
-std::string write_call(const Struct& st, const Field& f, const Slot& sl, const std::string& loop = "") {
-  const Signal& s = *sl.signal;
-  const std::string spec = spec_ref(st, f, sl, loop);
-  const std::string v = element(f, sl, loop);
+// What the statement of one signal slot refers to: the DBC signal (factor, offset), its
+// SignalSpec expression and the struct element (write_call encodes it, read_call decodes it).
+struct Operand {
+  const Signal& signal;
+  std::string spec, element;
+};
+Operand operand(const Struct& st, const Field& f, const Slot& sl, const std::string& loop) {
+  return {*sl.signal, spec_ref(st, f, sl, loop), element(f, sl, loop)};
+}
+
+std::string write_call(const Struct& st, const Field& f, const Slot& sl, const std::string& loop) {
+  const auto [s, spec, v] = operand(st, f, sl, loop);
   switch (f.kind) {
     case Kind::kScalar:
       return "w.physical(" + spec + ", static_cast<S>(" + number(s.factor) + "), static_cast<S>(" + number(s.offset) +
@@ -336,10 +344,8 @@ std::string write_call(const Struct& st, const Field& f, const Slot& sl, const s
   return "";
 }
 
-std::string read_call(const Struct& st, const Field& f, const Slot& sl, const std::string& loop = "") {
-  const Signal& s = *sl.signal;
-  const std::string spec = spec_ref(st, f, sl, loop);
-  const std::string v = element(f, sl, loop);
+std::string read_call(const Struct& st, const Field& f, const Slot& sl, const std::string& loop) {
+  const auto [s, spec, v] = operand(st, f, sl, loop);
   switch (f.kind) {
     case Kind::kScalar:
       return v + " = rd.physical(" + spec + ", static_cast<S>(" + number(s.factor) + "), static_cast<S>(" +
@@ -471,9 +477,7 @@ void emit_struct(std::ostringstream& os, const Struct& st) {
   os << "  CanFrame f;\n  r = detail::begin_frame(f, ids, " << member_offset << ", layout::" << st.name
      << "::kLength, layout::" << st.name << "::kFd, name);\n  if (!r.ok()) return r;\n";
   os << "  detail::FrameWriter w{f.data, name};\n";
-  emit_wire(os, st, [](const Struct& s, const Field& f, const Slot& sl, const std::string& loop) {
-    return write_call(s, f, sl, loop);
-  });
+  emit_wire(os, st, write_call);
   os << "  if (w.result.ok()) frame = f;\n  return w.result;\n}\n\n";
 
   // ---- decode
@@ -497,9 +501,7 @@ void emit_struct(std::ostringstream& os, const Struct& st) {
   os << "  CodecResult r = detail::check_frame(f, ids, " << check_offset << ", layout::" << st.name
      << "::kLength, layout::" << st.name << "::kFd, name);\n  if (!r.ok()) return r;\n";
   os << "  detail::FrameReader rd{f.data, name};\n";
-  emit_wire(os, st, [](const Struct& s, const Field& f, const Slot& sl, const std::string& loop) {
-    return read_call(s, f, sl, loop);
-  });
+  emit_wire(os, st, read_call);
   os << "  if (!rd.result.ok()) return rd.result;\n  return detail::finish_decode(f, m, out, ids, name);\n}\n\n";
 }
 

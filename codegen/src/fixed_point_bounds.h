@@ -198,32 +198,28 @@ inline SymbolicLdl symbolic_ldlt(const std::vector<std::vector<sym::Sym>>& M, st
     for (const auto& t : fact_targets(x))
       facts->push_back({t.first, kind, M[i][i].id(), M[j][j].id(), static_cast<int>(pivot), t.second});
   };
-  for (std::size_t j = 0; j < n; ++j) {
-    sym::Sym d = M[j][j];
-    fact(d, K::kPivotPartial, j, j, j);
+  // M[i][j] - sum_{k<j} L[i][k] L[j][k] D[k], one product and one subtraction at a time (the
+  // generated code's order), each partial result a fact of kind `partial`: the pivot (i == j)
+  // and the entries below it are the same sum.
+  auto reduce = [&](std::size_t i, std::size_t j, K partial) {
+    sym::Sym s = M[i][j];
+    fact(s, partial, i, j, j);
     for (std::size_t k = 0; k < j; ++k) {
-      const sym::Sym ll = f.L[j][k] * f.L[j][k];
+      const sym::Sym ll = f.L[i][k] * f.L[j][k];
       const sym::Sym lld = ll * f.D[k];
-      d = d - lld;
-      fact(ll, K::kLL, j, j, k);
-      fact(lld, K::kLLD, j, j, k);
-      fact(d, K::kPivotPartial, j, j, j);
+      s = s - lld;
+      fact(ll, K::kLL, i, j, k);
+      fact(lld, K::kLLD, i, j, k);
+      fact(s, partial, i, j, j);
     }
-    f.D[j] = d;
-    f.Dinv[j] = sym::Sym(1.0) / d;
+    return s;
+  };
+  for (std::size_t j = 0; j < n; ++j) {
+    f.D[j] = reduce(j, j, K::kPivotPartial);
+    f.Dinv[j] = sym::Sym(1.0) / f.D[j];
     fact(f.Dinv[j], K::kPivotInverse, j, j, j);
     for (std::size_t i = j + 1; i < n; ++i) {
-      sym::Sym s = M[i][j];
-      fact(s, K::kOffPartial, i, j, j);
-      for (std::size_t k = 0; k < j; ++k) {
-        const sym::Sym ll = f.L[i][k] * f.L[j][k];
-        const sym::Sym lld = ll * f.D[k];
-        s = s - lld;
-        fact(ll, K::kLL, i, j, k);
-        fact(lld, K::kLLD, i, j, k);
-        fact(s, K::kOffPartial, i, j, j);
-      }
-      f.L[i][j] = s * f.Dinv[j];
+      f.L[i][j] = reduce(i, j, K::kOffPartial) * f.Dinv[j];
       fact(f.L[i][j], K::kL, i, j, j);
     }
   }

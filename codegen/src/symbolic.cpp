@@ -179,6 +179,32 @@ int Graph::cos(int a) {
   return intern(Op::kCos, a, -1);
 }
 
+namespace {
+// The chain rule at one operator node: its derivative from its operands' derivatives, which
+// child(operand) returns (partial ones for Graph::derivative, directional ones for
+// Graph::directional_derivative: the rule is the same). Leaves (constants, variables) are
+// the caller's; they give zero here.
+template <class Child>
+int chain_rule(Graph& g, int expr, const Node& n, Child&& child) {
+  switch (n.op) {
+    case Op::kConst:
+    case Op::kVar: break;
+    case Op::kAdd: return g.add(child(n.a), child(n.b));
+    case Op::kSub: return g.sub(child(n.a), child(n.b));
+    case Op::kMul: return g.add(g.mul(child(n.a), n.b), g.mul(n.a, child(n.b)));
+    case Op::kDiv: {  // (a/b)' = a'/b - a b'/b^2
+      const int da = child(n.a);
+      const int db = child(n.b);
+      return g.sub(g.div(da, n.b), g.div(g.mul(expr, db), n.b));
+    }
+    case Op::kNeg: return g.neg(child(n.a));
+    case Op::kSin: return g.mul(g.cos(n.a), child(n.a));
+    case Op::kCos: return g.neg(g.mul(g.sin(n.a), child(n.a)));
+  }
+  return g.zero();
+}
+}  // namespace
+
 int Graph::derivative(int expr, int wrt, std::unordered_map<int, int>& memo) {
   const std::uint64_t bit = node(wrt).depends;
   if ((node(expr).depends & bit) == 0) return zero_;
@@ -186,25 +212,8 @@ int Graph::derivative(int expr, int wrt, std::unordered_map<int, int>& memo) {
   auto it = memo.find(expr);
   if (it != memo.end()) return it->second;
   const Node n = node(expr);  // copy: nodes_ may grow below
-  int d = zero_;
-  switch (n.op) {
-    case Op::kConst:
-    case Op::kVar: d = zero_; break;
-    case Op::kAdd: d = add(derivative(n.a, wrt, memo), derivative(n.b, wrt, memo)); break;
-    case Op::kSub: d = sub(derivative(n.a, wrt, memo), derivative(n.b, wrt, memo)); break;
-    case Op::kMul:
-      d = add(mul(derivative(n.a, wrt, memo), n.b), mul(n.a, derivative(n.b, wrt, memo)));
-      break;
-    case Op::kDiv: {  // (a/b)' = a'/b - a b'/b^2
-      const int da = derivative(n.a, wrt, memo);
-      const int db = derivative(n.b, wrt, memo);
-      d = sub(div(da, n.b), div(mul(expr, db), n.b));
-      break;
-    }
-    case Op::kNeg: d = neg(derivative(n.a, wrt, memo)); break;
-    case Op::kSin: d = mul(cos(n.a), derivative(n.a, wrt, memo)); break;
-    case Op::kCos: d = neg(mul(sin(n.a), derivative(n.a, wrt, memo))); break;
-  }
+  // A variable other than wrt (and a constant) has derivative zero: chain_rule's leaves.
+  const int d = chain_rule(*this, expr, n, [&](int operand) { return derivative(operand, wrt, memo); });
   memo.emplace(expr, d);
   return d;
 }
@@ -216,34 +225,13 @@ int Graph::directional_derivative(int expr, const std::unordered_map<int, int>& 
   if ((node(expr).depends & mask) == 0) return zero_;
   auto it = memo.find(expr);
   if (it != memo.end()) return it->second;
-  const Node n = node(expr);
+  const Node n = node(expr);  // copy: nodes_ may grow below
   int d = zero_;
-  switch (n.op) {
-    case Op::kConst: d = zero_; break;
-    case Op::kVar: {
-      auto r = rates.find(expr);
-      d = r == rates.end() ? zero_ : r->second;
-      break;
-    }
-    case Op::kAdd:
-      d = add(directional_derivative(n.a, rates, memo), directional_derivative(n.b, rates, memo));
-      break;
-    case Op::kSub:
-      d = sub(directional_derivative(n.a, rates, memo), directional_derivative(n.b, rates, memo));
-      break;
-    case Op::kMul:
-      d = add(mul(directional_derivative(n.a, rates, memo), n.b),
-              mul(n.a, directional_derivative(n.b, rates, memo)));
-      break;
-    case Op::kDiv: {
-      const int da = directional_derivative(n.a, rates, memo);
-      const int db = directional_derivative(n.b, rates, memo);
-      d = sub(div(da, n.b), div(mul(expr, db), n.b));
-      break;
-    }
-    case Op::kNeg: d = neg(directional_derivative(n.a, rates, memo)); break;
-    case Op::kSin: d = mul(cos(n.a), directional_derivative(n.a, rates, memo)); break;
-    case Op::kCos: d = neg(mul(sin(n.a), directional_derivative(n.a, rates, memo))); break;
+  if (n.op == Op::kVar) {
+    auto r = rates.find(expr);
+    d = r == rates.end() ? zero_ : r->second;
+  } else {
+    d = chain_rule(*this, expr, n, [&](int operand) { return directional_derivative(operand, rates, memo); });
   }
   memo.emplace(expr, d);
   return d;

@@ -567,6 +567,20 @@ void load_document(const std::string& path, tinyxml2::XMLDocument& doc) {
   }
 }
 
+// Appends a link or a joint whose name must be new among its kind (other elements refer to
+// them by name): a repeat is rejected at its own line, naming the line of the first one.
+template <class Spec>
+void add_named(std::vector<Spec>& specs, std::map<std::string, int>& by_name, Spec spec, const std::string& where,
+               const char* kind) {
+  const auto [it, inserted] = by_name.emplace(spec.name, int(specs.size()));
+  if (!inserted) {
+    reject(where, spec.line,
+           std::string("duplicate ") + kind + " name (first defined on line " +
+               std::to_string(specs[std::size_t(it->second)].line) + ")");
+  }
+  specs.push_back(std::move(spec));
+}
+
 RobotSpec read_robot(const tinyxml2::XMLDocument& doc) {
   const tinyxml2::XMLElement* robot = doc.RootElement();
   if (robot == nullptr || std::string(robot->Name()) != "robot") {
@@ -583,22 +597,12 @@ RobotSpec read_robot(const tinyxml2::XMLDocument& doc) {
     const std::string tag = e->Name();
     if (tag == "link") {
       LinkSpec link = read_link(e);
-      const auto [it, inserted] = spec.link_by_name.emplace(link.name, int(spec.links.size()));
-      if (!inserted) {
-        reject(link_element(link.name), link.line,
-               "duplicate link name (first defined on line " +
-                   std::to_string(spec.links[std::size_t(it->second)].line) + ")");
-      }
-      spec.links.push_back(std::move(link));
+      const std::string where = link_element(link.name);
+      add_named(spec.links, spec.link_by_name, std::move(link), where, "link");
     } else if (tag == "joint") {
       JointSpec joint = read_joint(e);
-      const auto [it, inserted] = spec.joint_by_name.emplace(joint.name, int(spec.joints.size()));
-      if (!inserted) {
-        reject(joint_element(joint.name), joint.line,
-               "duplicate joint name (first defined on line " +
-                   std::to_string(spec.joints[std::size_t(it->second)].line) + ")");
-      }
-      spec.joints.push_back(std::move(joint));
+      const std::string where = joint_element(joint.name);
+      add_named(spec.joints, spec.joint_by_name, std::move(joint), where, "joint");
     }
     // <material>, <gazebo>, <transmission>, ... carry nothing the dynamics need.
   }
