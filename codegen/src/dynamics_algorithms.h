@@ -204,12 +204,7 @@ class ChainAlgorithms {
       //                                n = I_o wd + w x (I_o w) + h x a
       Vec3<T> f = I.mass * a[u] + cross(wd[u], I.h) + cross(w[u], cross(w[u], I.h));
       Vec3<T> n = I.I_o * wd[u] + cross(w[u], I.I_o * w[u]) + cross(I.h, a[u]);
-      if (i + 1 < n_) {
-        const JointMotion<T>& m = motion_[u + 1];
-        const Vec3<T> f_c = m.to_parent(f_child);
-        f = f + f_c;
-        n = n + m.to_parent(n_child) + cross(m.d, f_c);
-      }
+      add_child_subtree(i, f, n, f_child, n_child);
       tau[u] = dot(axis(i), revolute(i) ? n : f);
       f_child = f;
       n_child = n;
@@ -242,11 +237,25 @@ class ChainAlgorithms {
     return M;
   }
 
-  // Generalised momentum p = M qd = dT/dqd, from the subtree momenta (O(N)).
-  std::vector<T> momentum(const std::vector<T>& qd) const {
+  // Adds body i+1's subtree total to body i's, in body i's coordinates: a wrench (f, n about
+  // the origin) and a momentum (L, H about the origin) are both spatial force vectors, so
+  // both move to the parent alike: lin += X lin_c, ang += X ang_c + d x (X lin_c).
+  // Nothing for the last body.
+  void add_child_subtree(int i, Vec3<T>& lin, Vec3<T>& ang, const Vec3<T>& lin_child, const Vec3<T>& ang_child) const {
+    if (i + 1 >= n_) return;
+    const JointMotion<T>& m = motion_[static_cast<std::size_t>(i) + 1];
+    const Vec3<T> lin_c = m.to_parent(lin_child);
+    lin = lin + lin_c;
+    ang = ang + m.to_parent(ang_child) + cross(m.d, lin_c);
+  }
+
+  // The backward pass over subtree momenta that p and S^T qd share (O(N)): for i = N-1 .. 0,
+  // the linear momentum L and the angular momentum H about body i's origin of bodies i..N-1,
+  // handed to at(i, w_i, v_i, L, H) with body i's angular and origin velocity.
+  template <class At>
+  void subtree_momenta(const std::vector<T>& qd, At&& at) const {
     std::vector<Vec3<T>> w, v;
     velocities(qd, w, v);
-    std::vector<T> p(static_cast<std::size_t>(n_), T(0.0));
     Vec3<T> L_child, H_child;
     for (int i = n_ - 1; i >= 0; --i) {
       const std::size_t u = static_cast<std::size_t>(i);
@@ -254,16 +263,19 @@ class ChainAlgorithms {
       // Linear momentum m v + w x h; angular momentum about the origin I_o w + h x v.
       Vec3<T> L = I.mass * v[u] + cross(w[u], I.h);
       Vec3<T> H = I.I_o * w[u] + cross(I.h, v[u]);
-      if (i + 1 < n_) {
-        const JointMotion<T>& m = motion_[u + 1];
-        const Vec3<T> L_c = m.to_parent(L_child);
-        L = L + L_c;
-        H = H + m.to_parent(H_child) + cross(m.d, L_c);
-      }
-      p[u] = dot(axis(i), revolute(i) ? H : L);
+      add_child_subtree(i, L, H, L_child, H_child);
+      at(i, w[u], v[u], L, H);
       L_child = L;
       H_child = H;
     }
+  }
+
+  // Generalised momentum p = M qd = dT/dqd, from the subtree momenta (O(N)).
+  std::vector<T> momentum(const std::vector<T>& qd) const {
+    std::vector<T> p(static_cast<std::size_t>(n_), T(0.0));
+    subtree_momenta(qd, [&](int i, const Vec3<T>&, const Vec3<T>&, const Vec3<T>& L, const Vec3<T>& H) {
+      p[static_cast<std::size_t>(i)] = dot(axis(i), revolute(i) ? H : L);
+    });
     return p;
   }
 
@@ -290,29 +302,15 @@ class ChainAlgorithms {
   //   revolute  (S^T qd)_j = (w x s).n + (u x s).L,   prismatic  (S^T qd)_j = (w x s).L.
   // Checked against the symbolic gradient (christoffel_transpose_qd) in the identity suites.
   void momentum_and_christoffel_transpose_qd(const std::vector<T>& qd, std::vector<T>& p, std::vector<T>& STqd) const {
-    std::vector<Vec3<T>> w, v;
-    velocities(qd, w, v);
     p.assign(static_cast<std::size_t>(n_), T(0.0));
     STqd.assign(static_cast<std::size_t>(n_), T(0.0));
-    Vec3<T> L_child, H_child;
-    for (int i = n_ - 1; i >= 0; --i) {
+    subtree_momenta(qd, [&](int i, const Vec3<T>& w, const Vec3<T>& v, const Vec3<T>& L, const Vec3<T>& H) {
       const std::size_t u = static_cast<std::size_t>(i);
-      const SpatialInertia<T>& I = inertia_[u];
-      Vec3<T> L = I.mass * v[u] + cross(w[u], I.h);
-      Vec3<T> H = I.I_o * w[u] + cross(I.h, v[u]);
-      if (i + 1 < n_) {
-        const JointMotion<T>& m = motion_[u + 1];
-        const Vec3<T> L_c = m.to_parent(L_child);
-        L = L + L_c;
-        H = H + m.to_parent(H_child) + cross(m.d, L_c);
-      }
       const Vec3<T> s = axis(i);
       p[u] = dot(s, revolute(i) ? H : L);
-      const Vec3<T> ws = cross(w[u], s);
-      STqd[u] = revolute(i) ? dot(ws, H) + dot(cross(v[u], s), L) : dot(ws, L);
-      L_child = L;
-      H_child = H;
-    }
+      const Vec3<T> ws = cross(w, s);
+      STqd[u] = revolute(i) ? dot(ws, H) + dot(cross(v, s), L) : dot(ws, L);
+    });
   }
 
   // T = sum_i 1/2 (m v.v + 2 v.(w x h) + w.I_o w).
