@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "dynamics_algorithms.h"
+#include "schedule.h"
 #include "text_safety.h"
 #include "symbolic.h"
 
@@ -49,6 +50,32 @@ namespace {
 
 std::string number(double v) { return double_literal(v); }
 
+// The register file the emission order is chosen for: Cortex-M7 FPv5-D16 has 16 double
+// registers (the tightest shipped target; the M4F's FPv4-SP has 32 single ones).
+constexpr int kScheduleRegisters = 16;
+
+// GCC for 32-bit Arm runs its pre-allocation instruction scheduler (-fschedule-insns) at
+// -O2/-O3 and merges single-use temporaries into their users at expansion (TER); both
+// reorder the straight-line bodies for latency and undo the emission order's short live
+// ranges. Switched off for the graph-emitted functions only (push/pop; not around the
+// small hand-written ones such as forward_dynamics_from_terms: GCC does not inline a
+// function with other optimize options, which cost the observer 24 instructions), and on
+// other targets GCC does not schedule before allocation by default and clang ignores it.
+// Neither option changes an operation or its operands, so results stay bit for bit the
+// same (the firmware run compares target and host exactly). Measured on the Panda's
+// cycle_terms, codegen/README.md "Emission order".
+constexpr const char* kGccScheduleOptionsPush =
+    "  // The emission order below is chosen for few register spills (momenta-codegen\n"
+    "  // schedule.h): keep GCC's pre-allocation scheduler and TER from reordering it on 32-bit Arm.\n"
+    "#if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)\n"
+    "#pragma GCC push_options\n"
+    "#pragma GCC optimize(\"no-schedule-insns\", \"no-tree-ter\")\n"
+    "#endif\n";
+constexpr const char* kGccScheduleOptionsPop =
+    "#if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)\n"
+    "#pragma GCC pop_options\n"
+    "#endif\n\n";
+
 // Every string in the header is written by one of text_safety.h's escapers.
 std::string quoted(const std::string& s) { return cpp_string_literal(s); }
 std::string comment(const std::string& s) { return cpp_comment_text(s); }
@@ -74,21 +101,21 @@ struct EmittedBody {
   OpCount ops;
 };
 
-// Prints one temporary per computed node in ascending id order (a topological order,
-// see symbolic.h), then the assignments of the outputs.
+// Prints one temporary per computed node in the order of register_schedule (schedule.h),
+// each output assigned right after the statement that makes it final (a return and the
+// outputs that are constants or inputs at the end). The outputs are written while inputs
+// are still read, so an output must not alias an input (the API takes them as separate
+// objects: Vector inputs, a result struct or matrix).
 EmittedBody emit_statements(const Graph& g, const std::vector<Output>& outputs) {
+  std::vector<int> roots;
+  for (const Output& o : outputs) roots.push_back(o.node);
+  const std::vector<int> order = register_schedule(g, roots, kScheduleRegisters);
   std::vector<char> reachable(static_cast<std::size_t>(g.size()), 0);
-  std::vector<int> stack;
-  for (const Output& o : outputs) stack.push_back(o.node);
-  while (!stack.empty()) {
-    const int id = stack.back();
-    stack.pop_back();
-    if (reachable[static_cast<std::size_t>(id)]) continue;
-    reachable[static_cast<std::size_t>(id)] = 1;
-    const sym::Node& n = g.node(id);
-    if (n.a >= 0) stack.push_back(n.a);
-    if (n.b >= 0) stack.push_back(n.b);
-  }
+  for (int id : order) reachable[static_cast<std::size_t>(id)] = 1;
+  std::unordered_map<int, std::vector<std::size_t>> outputs_of;  // node -> outputs it is final for
+  for (std::size_t k = 0; k < outputs.size(); ++k)
+    if (outputs[k].lhs != "return" && reachable[static_cast<std::size_t>(outputs[k].node)])
+      outputs_of[outputs[k].node].push_back(k);
   std::unordered_map<int, std::string> name;
   auto operand = [&](int id) -> std::string {
     const sym::Node& n = g.node(id);
@@ -98,9 +125,13 @@ EmittedBody emit_statements(const Graph& g, const std::vector<Output>& outputs) 
   };
   EmittedBody out;
   std::ostringstream os;
+  auto store_outputs = [&](int id) {
+    auto it = outputs_of.find(id);
+    if (it == outputs_of.end()) return;
+    for (std::size_t k : it->second) os << "    " << outputs[k].lhs << " = " << name.at(id) << ";\n";
+  };
   int next = 0;
-  for (int id = 0; id < g.size(); ++id) {
-    if (!reachable[static_cast<std::size_t>(id)]) continue;
+  for (int id : order) {
     if (name.count(id)) continue;  // the partner of an earlier sincos
     const sym::Node& n = g.node(id);
     if (n.op == Op::kSin || n.op == Op::kCos) {
@@ -115,6 +146,8 @@ EmittedBody emit_statements(const Graph& g, const std::vector<Output>& outputs) 
       if (cos_id >= 0) name.emplace(cos_id, tc);
       for (int part : {sin_id, cos_id})
         if (part >= 0 && reachable[static_cast<std::size_t>(part)]) ++out.ops.trig;
+      for (int part : {sin_id, cos_id})
+        if (part >= 0) store_outputs(part);
       continue;
     }
     std::string expr;
@@ -132,11 +165,12 @@ EmittedBody emit_statements(const Graph& g, const std::vector<Output>& outputs) 
     const std::string t = "t" + std::to_string(next++);
     name.emplace(id, t);
     os << "    const S " << t << " = " << expr << ";\n";
+    store_outputs(id);
   }
   for (const Output& o : outputs) {
     if (o.lhs == "return")
       os << "    return " << operand(o.node) << ";\n";
-    else
+    else if (!reachable[static_cast<std::size_t>(o.node)])  // a constant or an input
       os << "    " << o.lhs << " = " << operand(o.node) << ";\n";
   }
   out.text = os.str();
@@ -979,12 +1013,14 @@ std::string generate_robot_header(const Chain& chain, const RobotConfig& config,
     h << "      case " << k << ": point_jacobian_dot_qd_body" << k << "(point_in_body, q, qd, Jdot_qd); return true;\n";
   h << "      case -1: Jdot_qd.setZero(); return true;\n      default: Jdot_qd.setZero(); return false;\n    }\n  }\n\n";
 
+  h << kGccScheduleOptionsPush;
   for (const GeneratedFunction& f : functions) {
     h << "  // " << comment(f.doc) << "\n  // " << f.body.ops.text() << "\n";
     h << "  template <class S>\n  static " << f.signature << " {\n";
     for (const std::string& p : f.params) h << "    (void)" << p << ";\n";
     h << f.body.text << "  }\n\n";
   }
+  h << kGccScheduleOptionsPop;
   h << "  // qdd = M^-1 (tau - h) with the factors of cycle_terms(q, qd, w): equal to\n"
     << "  // forward_dynamics(q, qd, tau, qdd) up to rounding (its symbolic solve reassociates\n"
     << "  // products with constants). tau and qdd may be the same vector.\n"

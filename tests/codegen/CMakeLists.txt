@@ -25,3 +25,12 @@ momenta_add_cpputest(codegen_fixed_point_bounds
   LABELS codegen)
 target_compile_definitions(codegen_fixed_point_bounds PRIVATE
   MOMENTA_PANDA_URDF="${PROJECT_SOURCE_DIR}/robots/panda/panda.urdf")
+
+# The emission order of the generated functions (codegen/src/schedule.h): a complete,
+# deterministic topological order on the Panda's cycle terms; the spill estimate by hand.
+momenta_add_cpputest(codegen_schedule
+  SOURCES test_schedule.cpp
+  LIBS momenta_codegen_lib
+  LABELS codegen)
+target_compile_definitions(codegen_schedule PRIVATE
+  MOMENTA_PANDA_URDF="${PROJECT_SOURCE_DIR}/robots/panda/panda.urdf")

@@ -179,6 +179,12 @@ struct planar2r {
     }
   }
 
+  // The emission order below is chosen for few register spills (momenta-codegen
+  // schedule.h): keep GCC's pre-allocation scheduler and TER from reordering it on 32-bit Arm.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)
+#pragma GCC push_options
+#pragma GCC optimize("no-schedule-insns", "no-tree-ter")
+#endif
   // Pose of every body frame in the root frame
   // ops: 2 add, 4 mul, 0 div, 2 neg, 4 sin/cos (12 total)
   template <class S>
@@ -186,40 +192,40 @@ struct planar2r {
     (void)q;
     S t0, t1;
     momenta::trig::sincos(q(0), t0, t1);
+    poses[0].R(2, 0) = t0;
+    poses[1].p(2) = t0;
+    poses[0].R(0, 0) = t1;
+    poses[0].R(2, 2) = t1;
+    poses[1].p(0) = t1;
     const S t2 = -t0;
+    poses[0].R(0, 2) = t2;
     S t3, t4;
     momenta::trig::sincos(q(1), t3, t4);
     const S t5 = t0 * t3;
     const S t6 = t1 * t4;
     const S t7 = t6 - t5;
+    poses[1].R(0, 0) = t7;
+    poses[1].R(2, 2) = t7;
     const S t8 = t0 * t4;
     const S t9 = t1 * t3;
     const S t10 = t8 + t9;
+    poses[1].R(2, 0) = t10;
     const S t11 = -t10;
-    poses[0].R(0, 0) = t1;
+    poses[1].R(0, 2) = t11;
     poses[0].R(0, 1) = S(0.0);
-    poses[0].R(0, 2) = t2;
     poses[0].R(1, 0) = S(0.0);
     poses[0].R(1, 1) = S(1.0);
     poses[0].R(1, 2) = S(0.0);
-    poses[0].R(2, 0) = t0;
     poses[0].R(2, 1) = S(0.0);
-    poses[0].R(2, 2) = t1;
     poses[0].p(0) = S(0.0);
     poses[0].p(1) = S(0.0);
     poses[0].p(2) = S(0.0);
-    poses[1].R(0, 0) = t7;
     poses[1].R(0, 1) = S(0.0);
-    poses[1].R(0, 2) = t11;
     poses[1].R(1, 0) = S(0.0);
     poses[1].R(1, 1) = S(1.0);
     poses[1].R(1, 2) = S(0.0);
-    poses[1].R(2, 0) = t10;
     poses[1].R(2, 1) = S(0.0);
-    poses[1].R(2, 2) = t7;
-    poses[1].p(0) = t1;
     poses[1].p(1) = S(0.0);
-    poses[1].p(2) = t0;
   }
 
   // Pose of the tip link frame in the root frame
@@ -234,26 +240,26 @@ struct planar2r {
     const S t4 = t0 * t2;
     const S t5 = t1 * t3;
     const S t6 = t5 - t4;
+    tip.R(0, 0) = t6;
+    tip.R(2, 2) = t6;
     const S t7 = t0 * t3;
     const S t8 = t1 * t2;
     const S t9 = t7 + t8;
+    tip.R(2, 0) = t9;
     const S t10 = -t9;
+    tip.R(0, 2) = t10;
     const S t11 = S(0.8) * t6;
     const S t12 = S(0.8) * t9;
     const S t13 = t1 + t11;
+    tip.p(0) = t13;
     const S t14 = t0 + t12;
-    tip.R(0, 0) = t6;
+    tip.p(2) = t14;
     tip.R(0, 1) = S(0.0);
-    tip.R(0, 2) = t10;
     tip.R(1, 0) = S(0.0);
     tip.R(1, 1) = S(1.0);
     tip.R(1, 2) = S(0.0);
-    tip.R(2, 0) = t9;
     tip.R(2, 1) = S(0.0);
-    tip.R(2, 2) = t6;
-    tip.p(0) = t13;
     tip.p(1) = S(0.0);
-    tip.p(2) = t14;
   }
 
   // Geometric Jacobian of the tip frame origin, root frame, linear rows first
@@ -274,16 +280,16 @@ struct planar2r {
     const S t10 = S(0.8) * t6;
     const S t11 = S(0.8) * t9;
     const S t12 = t1 + t10;
+    J(2, 0) = t12;
     const S t13 = t0 + t11;
     const S t14 = -t13;
-    const S t15 = t12 - t1;
-    const S t16 = t0 - t13;
     J(0, 0) = t14;
+    const S t15 = t12 - t1;
+    J(2, 1) = t15;
+    const S t16 = t0 - t13;
     J(0, 1) = t16;
     J(1, 0) = S(0.0);
     J(1, 1) = S(0.0);
-    J(2, 0) = t12;
-    J(2, 1) = t15;
     J(3, 0) = S(0.0);
     J(3, 1) = S(0.0);
     J(4, 0) = S(-1.0);
@@ -304,35 +310,35 @@ struct planar2r {
     const S t4 = t0 * t2;
     const S t5 = t1 * t3;
     const S t6 = t5 - t4;
+    tip.R(0, 0) = t6;
+    tip.R(2, 2) = t6;
     const S t7 = t0 * t3;
     const S t8 = t1 * t2;
     const S t9 = t7 + t8;
+    tip.R(2, 0) = t9;
     const S t10 = -t9;
+    tip.R(0, 2) = t10;
     const S t11 = S(0.8) * t6;
     const S t12 = S(0.8) * t9;
     const S t13 = t1 + t11;
+    tip.p(0) = t13;
+    J(2, 0) = t13;
     const S t14 = t0 + t12;
+    tip.p(2) = t14;
     const S t15 = -t14;
+    J(0, 0) = t15;
     const S t16 = t13 - t1;
+    J(2, 1) = t16;
     const S t17 = t0 - t14;
-    tip.R(0, 0) = t6;
+    J(0, 1) = t17;
     tip.R(0, 1) = S(0.0);
-    tip.R(0, 2) = t10;
     tip.R(1, 0) = S(0.0);
     tip.R(1, 1) = S(1.0);
     tip.R(1, 2) = S(0.0);
-    tip.R(2, 0) = t9;
     tip.R(2, 1) = S(0.0);
-    tip.R(2, 2) = t6;
-    tip.p(0) = t13;
     tip.p(1) = S(0.0);
-    tip.p(2) = t14;
-    J(0, 0) = t15;
-    J(0, 1) = t17;
     J(1, 0) = S(0.0);
     J(1, 1) = S(0.0);
-    J(2, 0) = t13;
-    J(2, 1) = t16;
     J(3, 0) = S(0.0);
     J(3, 1) = S(0.0);
     J(4, 0) = S(-1.0);
@@ -367,12 +373,12 @@ struct planar2r {
     const S t17 = t6 * t13;
     const S t18 = t10 * t16;
     const S t19 = t18 - t17;
+    Jdot_qd(0) = t19;
     const S t20 = t6 * t10;
     const S t21 = t13 * t16;
     const S t22 = t20 + t21;
-    Jdot_qd(0) = t19;
-    Jdot_qd(1) = S(0.0);
     Jdot_qd(2) = t22;
+    Jdot_qd(1) = S(0.0);
     Jdot_qd(3) = S(0.0);
     Jdot_qd(4) = S(0.0);
     Jdot_qd(5) = S(0.0);
@@ -389,6 +395,7 @@ struct planar2r {
     const S t2 = t0 * point_in_body(2);
     const S t3 = t1 * point_in_body(0);
     const S t4 = t3 - t2;
+    J(2, 0) = t4;
     const S t5 = t1 * point_in_body(2);
     const S t6 = t0 * point_in_body(0);
     const S t7 = t5 + t6;
@@ -397,7 +404,6 @@ struct planar2r {
     J(0, 1) = S(0.0);
     J(1, 0) = S(0.0);
     J(1, 1) = S(0.0);
-    J(2, 0) = t4;
     J(2, 1) = S(0.0);
     J(3, 0) = S(0.0);
     J(3, 1) = S(0.0);
@@ -430,16 +436,16 @@ struct planar2r {
     const S t14 = point_in_body(0) * t9;
     const S t15 = t13 + t14;
     const S t16 = t1 + t12;
+    J(2, 0) = t16;
     const S t17 = t0 + t15;
     const S t18 = -t17;
-    const S t19 = t16 - t1;
-    const S t20 = t0 - t17;
     J(0, 0) = t18;
+    const S t19 = t16 - t1;
+    J(2, 1) = t19;
+    const S t20 = t0 - t17;
     J(0, 1) = t20;
     J(1, 0) = S(0.0);
     J(1, 1) = S(0.0);
-    J(2, 0) = t16;
-    J(2, 1) = t19;
     J(3, 0) = S(0.0);
     J(3, 1) = S(0.0);
     J(4, 0) = S(-1.0);
@@ -464,13 +470,13 @@ struct planar2r {
     const S t6 = t0 * t5;
     const S t7 = t1 * t4;
     const S t8 = t6 - t7;
+    Jdot_qd(0) = t8;
     const S t9 = t1 * t5;
     const S t10 = t0 * t4;
     const S t11 = t9 + t10;
     const S t12 = -t11;
-    Jdot_qd(0) = t8;
-    Jdot_qd(1) = S(0.0);
     Jdot_qd(2) = t12;
+    Jdot_qd(1) = S(0.0);
     Jdot_qd(3) = S(0.0);
     Jdot_qd(4) = S(0.0);
     Jdot_qd(5) = S(0.0);
@@ -507,12 +513,12 @@ struct planar2r {
     const S t21 = t10 * t18;
     const S t22 = t20 + t21;
     const S t23 = -t22;
+    Jdot_qd(0) = t23;
     const S t24 = t10 * t19;
     const S t25 = t13 * t18;
     const S t26 = t24 - t25;
-    Jdot_qd(0) = t23;
-    Jdot_qd(1) = S(0.0);
     Jdot_qd(2) = t26;
+    Jdot_qd(1) = S(0.0);
     Jdot_qd(3) = S(0.0);
     Jdot_qd(4) = S(0.0);
     Jdot_qd(5) = S(0.0);
@@ -528,10 +534,10 @@ struct planar2r {
     const S t2 = S(-1.2000000000000002) * t1;
     const S t3 = S(0.9888541666666668) - t2;
     const S t4 = t3 - S(-1.5);
+    M(0, 0) = t4;
     const S t5 = S(-0.6000000000000001) * t1;
     const S t6 = S(-0.32093750000000004) + t5;
     const S t7 = -t6;
-    M(0, 0) = t4;
     M(0, 1) = t7;
     M(1, 0) = t7;
     M(1, 1) = S(0.32093750000000004);
@@ -557,6 +563,7 @@ struct planar2r {
     const S t12 = S(-9.81) * t11;
     const S t13 = t10 + t12;
     const S t14 = S(0.6000000000000001) * t13;
+    g(1) = t14;
     const S t15 = S(-0.6000000000000001) * t13;
     const S t16 = S(-9.81) * t1;
     const S t17 = t3 * t13;
@@ -567,7 +574,6 @@ struct planar2r {
     const S t22 = t15 + t16;
     const S t23 = t21 - t22;
     g(0) = t23;
-    g(1) = t14;
   }
 
   // c(q,qd) = S(q,qd) qd: Coriolis and centrifugal torques (RNEA, qdd = 0, no gravity)
@@ -587,6 +593,7 @@ struct planar2r {
     const S t8 = S(-1.5) * t3;
     const S t9 = t7 + t8;
     const S t10 = S(0.6000000000000001) * t4;
+    c(1) = t10;
     const S t11 = S(-0.6000000000000001) * t4;
     const S t12 = t1 * t4;
     const S t13 = S(1.5) * t12;
@@ -594,7 +601,6 @@ struct planar2r {
     const S t15 = t13 + t14;
     const S t16 = t15 - t11;
     c(0) = t16;
-    c(1) = t10;
   }
 
   // S(q,qd) from the Christoffel symbols: c = S qd and Mdot - 2S skew-symmetric
@@ -623,12 +629,12 @@ struct planar2r {
     const S t17 = t16 - t10;
     const S t18 = qd(1) * t0;
     const S t19 = S(-0.6000000000000001) * t18;
+    Sm(0, 0) = t19;
     const S t20 = t17 + t19;
     const S t21 = S(0.5) * t20;
+    Sm(0, 1) = t21;
     const S t22 = t19 - t17;
     const S t23 = S(0.5) * t22;
-    Sm(0, 0) = t19;
-    Sm(0, 1) = t21;
     Sm(1, 0) = t23;
     Sm(1, 1) = S(0.0);
   }
@@ -645,8 +651,8 @@ struct planar2r {
     const S t3 = qd(0) + qd(1);
     const S t4 = t2 * t3;
     const S t5 = S(-0.6000000000000001) * t4;
-    STqd(0) = S(0.0);
     STqd(1) = t5;
+    STqd(0) = S(0.0);
   }
 
   // p = M(q) qd, generalised momentum (from subtree momenta)
@@ -667,6 +673,7 @@ struct planar2r {
     const S t9 = S(-0.32093750000000004) * t4;
     const S t10 = t8 + t9;
     const S t11 = -t10;
+    p(1) = t11;
     const S t12 = S(-0.6679166666666667) * qd(0);
     const S t13 = t1 * t7;
     const S t14 = t0 * t2;
@@ -675,7 +682,6 @@ struct planar2r {
     const S t17 = t10 + t12;
     const S t18 = t16 - t17;
     p(0) = t18;
-    p(1) = t11;
   }
 
   // T = 1/2 qd^T M(q) qd
@@ -762,6 +768,7 @@ struct planar2r {
     const S t25 = S(-0.32093750000000004) * t16;
     const S t26 = t24 + t25;
     const S t27 = -t26;
+    tau(1) = t27;
     const S t28 = S(-9.81) * t1;
     const S t29 = S(-0.6679166666666667) * qdd(0);
     const S t30 = t28 + t29;
@@ -771,7 +778,6 @@ struct planar2r {
     const S t34 = t26 + t30;
     const S t35 = t33 - t34;
     tau(0) = t35;
-    tau(1) = t27;
   }
 
   // qdd = M(q)^-1 (tau - c(q,qd) - g(q)) by an unrolled LDL^T factorisation
@@ -826,11 +832,11 @@ struct planar2r {
     const S t42 = t35 * t40;
     const S t43 = t41 + t42;
     const S t44 = t39 * t43;
+    qdd(1) = t44;
     const S t45 = t34 * t40;
     const S t46 = t35 * t44;
     const S t47 = t45 + t46;
     qdd(0) = t47;
-    qdd(1) = t44;
   }
 
   // p = M qd, g(q) and S^T qd = dT/dq at one state, sharing trig and kinematics (momentum residual)
@@ -853,10 +859,12 @@ struct planar2r {
     const S t11 = S(-0.32093750000000004) * t6;
     const S t12 = t10 + t11;
     const S t13 = -t12;
+    p(1) = t13;
     const S t14 = t4 * t9;
     const S t15 = t4 * t5;
     const S t16 = S(1.5) * t15;
     const S t17 = t16 - t14;
+    STqd(1) = t17;
     const S t18 = S(-0.6679166666666667) * qd(0);
     const S t19 = t3 * t9;
     const S t20 = t2 * t4;
@@ -864,6 +872,7 @@ struct planar2r {
     const S t22 = t19 + t21;
     const S t23 = t12 + t18;
     const S t24 = t22 - t23;
+    p(0) = t24;
     const S t25 = t1 * t2;
     const S t26 = S(9.81) * t25;
     const S t27 = t0 * t3;
@@ -875,6 +884,7 @@ struct planar2r {
     const S t33 = S(-9.81) * t32;
     const S t34 = t31 + t33;
     const S t35 = S(0.6000000000000001) * t34;
+    g(1) = t35;
     const S t36 = S(-0.6000000000000001) * t34;
     const S t37 = S(-9.81) * t1;
     const S t38 = t3 * t34;
@@ -884,12 +894,8 @@ struct planar2r {
     const S t42 = t39 + t41;
     const S t43 = t36 + t37;
     const S t44 = t42 - t43;
-    p(0) = t24;
-    p(1) = t13;
     g(0) = t44;
-    g(1) = t35;
     STqd(0) = S(0.0);
-    STqd(1) = t17;
   }
 
   // p, g, S^T qd, h = c + g and the LDL^T factors of M at one state (CycleTerms), sharing trig and kinematics
@@ -912,10 +918,12 @@ struct planar2r {
     const S t11 = S(-0.32093750000000004) * t6;
     const S t12 = t10 + t11;
     const S t13 = -t12;
+    w.p(1) = t13;
     const S t14 = t4 * t9;
     const S t15 = t4 * t5;
     const S t16 = S(1.5) * t15;
     const S t17 = t16 - t14;
+    w.STqd(1) = t17;
     const S t18 = S(-0.6679166666666667) * qd(0);
     const S t19 = t3 * t9;
     const S t20 = t2 * t4;
@@ -923,6 +931,7 @@ struct planar2r {
     const S t22 = t19 + t21;
     const S t23 = t12 + t18;
     const S t24 = t22 - t23;
+    w.p(0) = t24;
     const S t25 = S(9.81) * t0;
     const S t26 = t1 * t2;
     const S t27 = S(9.81) * t26;
@@ -935,6 +944,7 @@ struct planar2r {
     const S t34 = S(-9.81) * t33;
     const S t35 = t32 + t34;
     const S t36 = S(0.6000000000000001) * t35;
+    w.g(1) = t36;
     const S t37 = S(-0.6000000000000001) * t35;
     const S t38 = S(-9.81) * t1;
     const S t39 = t3 * t35;
@@ -944,6 +954,7 @@ struct planar2r {
     const S t43 = t40 + t42;
     const S t44 = t37 + t38;
     const S t45 = t43 - t44;
+    w.g(0) = t45;
     const S t46 = qd(0) * qd(0);
     const S t47 = t25 - t46;
     const S t48 = t3 * t47;
@@ -955,6 +966,7 @@ struct planar2r {
     const S t54 = S(1.5) * t49;
     const S t55 = t53 + t54;
     const S t56 = S(0.6000000000000001) * t51;
+    w.h(1) = t56;
     const S t57 = S(-0.6000000000000001) * t51;
     const S t58 = t3 * t51;
     const S t59 = S(1.5) * t58;
@@ -962,29 +974,23 @@ struct planar2r {
     const S t61 = t59 + t60;
     const S t62 = t38 + t57;
     const S t63 = t61 - t62;
+    w.h(0) = t63;
     const S t64 = S(-1.2000000000000002) * t3;
     const S t65 = S(0.9888541666666668) - t64;
     const S t66 = t65 - S(-1.5);
     const S t67 = S(-0.6000000000000001) * t3;
     const S t68 = S(-0.32093750000000004) + t67;
     const S t69 = S(1.0) / t66;
+    w.d_inv(0) = t69;
     const S t70 = t68 * t69;
     const S t71 = -t70;
+    w.L(1, 0) = t71;
     const S t72 = t70 * t70;
     const S t73 = t66 * t72;
     const S t74 = S(0.32093750000000004) - t73;
     const S t75 = S(1.0) / t74;
-    w.p(0) = t24;
-    w.p(1) = t13;
-    w.g(0) = t45;
-    w.g(1) = t36;
-    w.STqd(0) = S(0.0);
-    w.STqd(1) = t17;
-    w.h(0) = t63;
-    w.h(1) = t56;
-    w.L(1, 0) = t71;
-    w.d_inv(0) = t69;
     w.d_inv(1) = t75;
+    w.STqd(0) = S(0.0);
   }
 
   // G(q) = dg/dq, G(i, j) = d g_i / d q_j (symmetric: the Hessian of U)
@@ -1019,17 +1025,17 @@ struct planar2r {
     const S t24 = S(1.5) * t23;
     const S t25 = t16 + t24;
     const S t26 = t25 - t22;
+    G(0, 0) = t26;
     const S t27 = S(0.6000000000000001) * t20;
+    G(1, 0) = t27;
+    G(1, 1) = t27;
     const S t28 = t15 + t17;
     const S t29 = S(1.5) * t28;
     const S t30 = t23 - t15;
     const S t31 = S(1.5) * t30;
     const S t32 = t29 + t31;
     const S t33 = t32 - t21;
-    G(0, 0) = t26;
     G(0, 1) = t33;
-    G(1, 0) = t27;
-    G(1, 1) = t27;
   }
 
   // G = dg/dq, gdot = G qd and g2 = sum_i (d^2 g/dq dq_i) qd qd_i at one state (g_ddot = G qdd + g2)
@@ -1042,108 +1048,112 @@ struct planar2r {
     momenta::trig::sincos(q(0), t0, t1);
     S t2, t3;
     momenta::trig::sincos(q(1), t2, t3);
-    const S t4 = S(9.81) * t0;
-    const S t5 = t1 * t2;
-    const S t6 = S(9.81) * t5;
-    const S t7 = t0 * t3;
-    const S t8 = S(9.81) * t7;
-    const S t9 = t6 + t8;
-    const S t10 = t1 * t3;
-    const S t11 = S(9.81) * t10;
-    const S t12 = t0 * t2;
-    const S t13 = S(-9.81) * t12;
-    const S t14 = t11 + t13;
-    const S t15 = t2 * t14;
-    const S t16 = S(1.5) * t15;
-    const S t17 = t3 * t9;
-    const S t18 = S(-9.81) * t5;
-    const S t19 = S(-9.81) * t7;
-    const S t20 = t18 + t19;
-    const S t21 = S(-0.6000000000000001) * t20;
-    const S t22 = t4 + t21;
-    const S t23 = t3 * t20;
-    const S t24 = S(1.5) * t23;
-    const S t25 = t16 + t24;
-    const S t26 = t25 - t22;
-    const S t27 = S(0.6000000000000001) * t20;
-    const S t28 = t15 + t17;
-    const S t29 = S(1.5) * t28;
-    const S t30 = t23 - t15;
-    const S t31 = S(1.5) * t30;
-    const S t32 = t29 + t31;
-    const S t33 = t32 - t21;
-    const S t34 = qd(0) * t26;
-    const S t35 = qd(1) * t33;
-    const S t36 = t34 + t35;
-    const S t37 = qd(0) * t20;
-    const S t38 = S(0.6000000000000001) * t37;
-    const S t39 = qd(1) * t20;
-    const S t40 = S(0.6000000000000001) * t39;
-    const S t41 = t38 + t40;
-    const S t42 = qd(1) * t2;
-    const S t43 = t0 * t42;
-    const S t44 = qd(0) * t1;
-    const S t45 = t3 * t44;
-    const S t46 = t45 - t43;
-    const S t47 = S(-9.81) * t46;
-    const S t48 = qd(1) * t3;
-    const S t49 = t1 * t48;
-    const S t50 = qd(0) * t0;
-    const S t51 = t2 * t50;
-    const S t52 = t49 - t51;
-    const S t53 = S(-9.81) * t52;
-    const S t54 = t47 + t53;
-    const S t55 = S(-0.6000000000000001) * t54;
-    const S t56 = t0 * t48;
-    const S t57 = t2 * t44;
-    const S t58 = t56 + t57;
-    const S t59 = S(-9.81) * t58;
-    const S t60 = t1 * t42;
-    const S t61 = t3 * t50;
+    const S t4 = t1 * t2;
+    const S t5 = S(9.81) * t4;
+    const S t6 = t0 * t3;
+    const S t7 = S(9.81) * t6;
+    const S t8 = t5 + t7;
+    const S t9 = t1 * t3;
+    const S t10 = S(9.81) * t9;
+    const S t11 = t0 * t2;
+    const S t12 = S(-9.81) * t11;
+    const S t13 = t10 + t12;
+    const S t14 = S(-9.81) * t4;
+    const S t15 = S(-9.81) * t6;
+    const S t16 = t14 + t15;
+    const S t17 = t2 * t13;
+    const S t18 = S(1.5) * t17;
+    const S t19 = t3 * t16;
+    const S t20 = S(1.5) * t19;
+    const S t21 = t18 + t20;
+    const S t22 = S(9.81) * t0;
+    const S t23 = S(-0.6000000000000001) * t16;
+    const S t24 = t22 + t23;
+    const S t25 = t21 - t24;
+    G(0, 0) = t25;
+    const S t26 = t3 * t8;
+    const S t27 = t17 + t26;
+    const S t28 = t19 - t17;
+    const S t29 = S(1.5) * t27;
+    const S t30 = S(1.5) * t28;
+    const S t31 = t29 + t30;
+    const S t32 = t31 - t23;
+    G(0, 1) = t32;
+    const S t33 = qd(0) * t25;
+    const S t34 = qd(1) * t32;
+    const S t35 = t33 + t34;
+    gdot(0) = t35;
+    const S t36 = qd(0) * t16;
+    const S t37 = S(0.6000000000000001) * t36;
+    const S t38 = qd(1) * t16;
+    const S t39 = S(0.6000000000000001) * t38;
+    const S t40 = t37 + t39;
+    gdot(1) = t40;
+    const S t41 = qd(1) * t2;
+    const S t42 = t0 * t41;
+    const S t43 = qd(0) * t1;
+    const S t44 = t3 * t43;
+    const S t45 = t44 - t42;
+    const S t46 = qd(1) * t3;
+    const S t47 = t1 * t46;
+    const S t48 = qd(0) * t0;
+    const S t49 = t2 * t48;
+    const S t50 = t47 - t49;
+    const S t51 = S(-9.81) * t45;
+    const S t52 = S(-9.81) * t50;
+    const S t53 = t51 + t52;
+    const S t54 = t0 * t46;
+    const S t55 = t2 * t43;
+    const S t56 = t54 + t55;
+    const S t57 = t1 * t41;
+    const S t58 = t3 * t48;
+    const S t59 = t57 + t58;
+    const S t60 = S(-9.81) * t56;
+    const S t61 = S(-9.81) * t59;
     const S t62 = t60 + t61;
-    const S t63 = S(-9.81) * t62;
-    const S t64 = t59 + t63;
-    const S t65 = t2 * t64;
-    const S t66 = t14 * t48;
-    const S t67 = t65 + t66;
-    const S t68 = t3 * t54;
-    const S t69 = t20 * t42;
-    const S t70 = t68 - t69;
-    const S t71 = t70 - t67;
-    const S t72 = S(1.5) * t71;
-    const S t73 = S(9.81) * t46;
-    const S t74 = S(9.81) * t52;
-    const S t75 = t73 + t74;
-    const S t76 = t3 * t75;
-    const S t77 = t9 * t42;
-    const S t78 = t76 - t77;
-    const S t79 = t67 + t78;
-    const S t80 = S(1.5) * t79;
-    const S t81 = t72 + t80;
-    const S t82 = t81 - t55;
-    const S t83 = qd(1) * t82;
-    const S t84 = S(9.81) * t44;
-    const S t85 = t55 + t84;
-    const S t86 = S(1.5) * t70;
-    const S t87 = S(1.5) * t67;
-    const S t88 = t86 + t87;
-    const S t89 = t88 - t85;
-    const S t90 = qd(0) * t89;
-    const S t91 = t83 + t90;
-    const S t92 = qd(1) * t54;
-    const S t93 = S(0.6000000000000001) * t92;
-    const S t94 = qd(0) * t54;
-    const S t95 = S(0.6000000000000001) * t94;
-    const S t96 = t93 + t95;
-    G(0, 0) = t26;
-    G(0, 1) = t33;
-    G(1, 0) = t27;
-    G(1, 1) = t27;
-    gdot(0) = t36;
-    gdot(1) = t41;
-    g2(0) = t91;
-    g2(1) = t96;
+    const S t63 = t2 * t62;
+    const S t64 = t13 * t46;
+    const S t65 = t63 + t64;
+    const S t66 = t3 * t53;
+    const S t67 = t16 * t41;
+    const S t68 = t66 - t67;
+    const S t69 = S(9.81) * t45;
+    const S t70 = S(9.81) * t50;
+    const S t71 = t69 + t70;
+    const S t72 = t3 * t71;
+    const S t73 = t8 * t41;
+    const S t74 = t72 - t73;
+    const S t75 = t68 - t65;
+    const S t76 = S(1.5) * t75;
+    const S t77 = t65 + t74;
+    const S t78 = S(1.5) * t77;
+    const S t79 = t76 + t78;
+    const S t80 = S(-0.6000000000000001) * t53;
+    const S t81 = t79 - t80;
+    const S t82 = S(9.81) * t43;
+    const S t83 = t80 + t82;
+    const S t84 = S(1.5) * t68;
+    const S t85 = S(1.5) * t65;
+    const S t86 = t84 + t85;
+    const S t87 = t86 - t83;
+    const S t88 = qd(1) * t81;
+    const S t89 = qd(0) * t87;
+    const S t90 = t88 + t89;
+    g2(0) = t90;
+    const S t91 = qd(1) * t53;
+    const S t92 = S(0.6000000000000001) * t91;
+    const S t93 = qd(0) * t53;
+    const S t94 = S(0.6000000000000001) * t93;
+    const S t95 = t92 + t94;
+    g2(1) = t95;
+    const S t96 = S(0.6000000000000001) * t16;
+    G(1, 0) = t96;
+    G(1, 1) = t96;
   }
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)
+#pragma GCC pop_options
+#endif
 
   // qdd = M^-1 (tau - h) with the factors of cycle_terms(q, qd, w): equal to
   // forward_dynamics(q, qd, tau, qdd) up to rounding (its symbolic solve reassociates

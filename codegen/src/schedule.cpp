@@ -1,0 +1,308 @@
+#include "schedule.h"
+
+#include <algorithm>
+#include <array>
+#include <functional>
+#include <limits>
+#include <set>
+#include <utility>
+
+namespace momenta::codegen {
+
+using sym::Graph;
+using sym::Op;
+
+namespace {
+
+bool is_leaf(const Graph& g, int id) {
+  const Op op = g.node(id).op;
+  return op == Op::kConst || op == Op::kVar;
+}
+bool is_trig(const Graph& g, int id) {
+  const Op op = g.node(id).op;
+  return op == Op::kSin || op == Op::kCos;
+}
+
+std::vector<char> reachable_from(const Graph& g, const std::vector<int>& roots) {
+  std::vector<char> r(static_cast<std::size_t>(g.size()), 0);
+  std::vector<int> stack(roots.begin(), roots.end());
+  while (!stack.empty()) {
+    const int id = stack.back();
+    stack.pop_back();
+    if (r[static_cast<std::size_t>(id)]) continue;
+    r[static_cast<std::size_t>(id)] = 1;
+    const sym::Node& n = g.node(id);
+    if (n.a >= 0) stack.push_back(n.a);
+    if (n.b >= 0) stack.push_back(n.b);
+  }
+  return r;
+}
+
+// a and b, b = -1 when it is a (x * x reads x once).
+std::array<int, 2> distinct_operands(const sym::Node& n) { return {n.a, n.b == n.a ? -1 : n.b}; }
+
+// The other half of a sin/cos pair of the same angle when the graph has it and it is needed.
+int trig_partner(const Graph& g, int id, const std::vector<char>& reachable) {
+  const sym::Node& n = g.node(id);
+  const int p = g.find(n.op == Op::kSin ? Op::kCos : Op::kSin, n.a);
+  return p >= 0 && reachable[static_cast<std::size_t>(p)] ? p : -1;
+}
+
+}  // namespace
+
+// Bottom-up greedy list scheduling: fills the order from the end; among the nodes whose
+// every user is already placed, takes the one that shrinks the live set the most (its own
+// value stops being live, its not-yet-live operands start). Ties: the highest id, so that
+// the result stays close to creation order.
+std::vector<int> reverse_greedy_order(const Graph& g, const std::vector<int>& roots) {
+  const std::vector<char> reachable = reachable_from(g, roots);
+  const std::size_t N = static_cast<std::size_t>(g.size());
+  std::vector<std::vector<int>> users(N);
+  std::vector<int> pending(N, 0);  // users not yet placed
+  for (int id = 0; id < g.size(); ++id) {
+    if (!reachable[static_cast<std::size_t>(id)] || is_leaf(g, id)) continue;
+    const sym::Node& n = g.node(id);
+    for (int op : {n.a, n.b}) {
+      if (op < 0 || is_leaf(g, op)) continue;
+      auto& u = users[static_cast<std::size_t>(op)];
+      if (u.empty() || u.back() != id) {
+        u.push_back(id);
+        ++pending[static_cast<std::size_t>(op)];
+      }
+    }
+  }
+  // A sin/cos pair is one unit: the partner with the lower id represents it.
+  std::vector<int> rep(N, -1);
+  for (int id = 0; id < g.size(); ++id) {
+    if (!reachable[static_cast<std::size_t>(id)] || is_leaf(g, id)) continue;
+    rep[static_cast<std::size_t>(id)] = id;
+    if (is_trig(g, id)) {
+      const int p = trig_partner(g, id, reachable);
+      if (p >= 0) rep[static_cast<std::size_t>(id)] = std::min(id, p);
+    }
+  }
+  auto unit_pending = [&](int r) {
+    int c = pending[static_cast<std::size_t>(r)];
+    if (is_trig(g, r)) {
+      const int p = trig_partner(g, r, reachable);
+      if (p >= 0 && p != r) c += pending[static_cast<std::size_t>(p)];
+    }
+    return c;
+  };
+  std::vector<char> live(N, 0);
+  std::set<int> ready;
+  for (int id = 0; id < g.size(); ++id)
+    if (rep[static_cast<std::size_t>(id)] == id && unit_pending(id) == 0) ready.insert(id);
+  std::vector<int> reversed;
+  auto members = [&](int r) {
+    std::vector<int> m{r};
+    if (is_trig(g, r)) {
+      const int p = trig_partner(g, r, reachable);
+      if (p >= 0 && p != r) m.push_back(p);
+    }
+    return m;
+  };
+  while (!ready.empty()) {
+    int best = -1, best_score = std::numeric_limits<int>::min();
+    for (auto it = ready.rbegin(); it != ready.rend(); ++it) {
+      const int r = *it;
+      int score = 0;
+      for (int m : members(r)) {
+        if (live[static_cast<std::size_t>(m)]) ++score;
+        const sym::Node& n = g.node(m);
+        for (int op : distinct_operands(n))
+          if (op >= 0 && !is_leaf(g, op) && !live[static_cast<std::size_t>(op)]) --score;
+      }
+      if (score > best_score) {
+        best_score = score;
+        best = r;
+      }
+    }
+    ready.erase(best);
+    const std::vector<int> ms = members(best);
+    for (auto it = ms.rbegin(); it != ms.rend(); ++it) reversed.push_back(*it);
+    for (int m : ms) {
+      live[static_cast<std::size_t>(m)] = 0;
+      const sym::Node& n = g.node(m);
+      for (int op : distinct_operands(n)) {
+        if (op < 0 || is_leaf(g, op)) continue;
+        live[static_cast<std::size_t>(op)] = 1;
+        if (--pending[static_cast<std::size_t>(op)] == 0) {
+          const int r = rep[static_cast<std::size_t>(op)];
+          if (unit_pending(r) == 0) ready.insert(r);
+        }
+      }
+    }
+  }
+  std::reverse(reversed.begin(), reversed.end());
+  return reversed;
+}
+
+// Creation order with each node sunk to just before its first user when that does not
+// lengthen any operand's live range: every computed operand is still used at or after
+// that user anyway (inputs and constants reload from memory). A value computed early and
+// used much later (a rotation entry of the forward pass, used again in the backward pass)
+// then holds no register in between.
+std::vector<int> sunk_order(const Graph& g, const std::vector<int>& roots) {
+  const std::vector<char> reachable = reachable_from(g, roots);
+  const std::size_t N = static_cast<std::size_t>(g.size());
+  std::vector<int> first_user(N, std::numeric_limits<int>::max()), last_user(N, -1);
+  std::vector<char> is_root(N, 0);
+  for (int r : roots) is_root[static_cast<std::size_t>(r)] = 1;
+  for (int id = 0; id < g.size(); ++id) {
+    if (!reachable[static_cast<std::size_t>(id)] || is_leaf(g, id)) continue;
+    for (int op : distinct_operands(g.node(id))) {
+      if (op < 0) continue;
+      first_user[static_cast<std::size_t>(op)] = std::min(first_user[static_cast<std::size_t>(op)], id);
+      last_user[static_cast<std::size_t>(op)] = std::max(last_user[static_cast<std::size_t>(op)], id);
+    }
+  }
+  std::vector<char> deferred(N, 0), done(N, 0);
+  for (int id = 0; id < g.size(); ++id) {
+    if (!reachable[static_cast<std::size_t>(id)] || is_leaf(g, id) || is_trig(g, id)) continue;
+    if (is_root[static_cast<std::size_t>(id)] || first_user[static_cast<std::size_t>(id)] == std::numeric_limits<int>::max()) continue;
+    bool ok = true;
+    for (int op : distinct_operands(g.node(id)))
+      if (op >= 0 && !is_leaf(g, op) && last_user[static_cast<std::size_t>(op)] < first_user[static_cast<std::size_t>(id)]) ok = false;
+    deferred[static_cast<std::size_t>(id)] = ok;
+  }
+  std::vector<int> order;
+  std::function<void(int)> emit = [&](int id) {
+    if (done[static_cast<std::size_t>(id)] || is_leaf(g, id)) return;
+    done[static_cast<std::size_t>(id)] = 1;
+    for (int op : distinct_operands(g.node(id)))
+      if (op >= 0) emit(op);
+    order.push_back(id);
+    if (is_trig(g, id)) {
+      const int p = trig_partner(g, id, reachable);
+      if (p >= 0 && !done[static_cast<std::size_t>(p)]) {
+        done[static_cast<std::size_t>(p)] = 1;
+        order.push_back(p);
+      }
+    }
+  };
+  for (int id = 0; id < g.size(); ++id) {
+    if (!reachable[static_cast<std::size_t>(id)] || is_leaf(g, id) || deferred[static_cast<std::size_t>(id)]) continue;
+    emit(id);
+  }
+  return order;
+}
+
+std::vector<int> creation_order(const Graph& g, const std::vector<int>& roots) {
+  const std::vector<char> reachable = reachable_from(g, roots);
+  std::vector<int> order;
+  for (int id = 0; id < g.size(); ++id)
+    if (reachable[static_cast<std::size_t>(id)] && !is_leaf(g, id)) order.push_back(id);
+  return order;
+}
+
+ScheduleCost schedule_cost(const Graph& g, const std::vector<int>& order, const std::vector<int>& roots,
+                           int registers) {
+  const std::size_t N = static_cast<std::size_t>(g.size());
+  std::vector<int> pos(N, -1);
+  for (std::size_t i = 0; i < order.size(); ++i) pos[static_cast<std::size_t>(order[i])] = static_cast<int>(i);
+  // Uses per statement: operands, then output stores (at the statement that defines them).
+  std::vector<std::vector<int>> uses(order.size() + 1);
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const sym::Node& n = g.node(order[i]);
+    if (is_trig(g, order[i])) {
+      uses[i].push_back(n.a);
+      continue;
+    }
+    uses[i].push_back(n.a);
+    if (n.b >= 0) uses[i].push_back(n.b);
+  }
+  std::vector<std::vector<int>> store_at(order.size() + 1);
+  for (int r : roots) {
+    const int p = pos[static_cast<std::size_t>(r)];
+    store_at[p >= 0 ? static_cast<std::size_t>(p) : order.size()].push_back(r);
+  }
+  // Next-use lists per value (statement index), operand uses and store uses.
+  std::vector<std::vector<int>> use_pos(N);
+  for (std::size_t i = 0; i <= order.size(); ++i) {
+    for (int u : uses[i]) use_pos[static_cast<std::size_t>(u)].push_back(static_cast<int>(i));
+    for (int u : store_at[i]) use_pos[static_cast<std::size_t>(u)].push_back(static_cast<int>(i));
+  }
+  std::vector<std::size_t> cursor(N, 0);
+  auto next_use = [&](int v, int after) {  // first use at index >= after
+    auto& c = cursor[static_cast<std::size_t>(v)];
+    const auto& u = use_pos[static_cast<std::size_t>(v)];
+    while (c < u.size() && u[c] < after) ++c;
+    return c < u.size() ? u[c] : std::numeric_limits<int>::max();
+  };
+  ScheduleCost cost;
+  std::vector<int> regs;  // values in registers
+  std::vector<char> spilled(N, 0);
+  auto in_regs = [&](int v) { return std::find(regs.begin(), regs.end(), v) != regs.end(); };
+  auto make_room = [&](int now, const std::vector<int>& keep) {
+    while (static_cast<int>(regs.size()) >= registers) {
+      std::size_t victim = 0;
+      int far = -1;
+      for (std::size_t k = 0; k < regs.size(); ++k) {
+        if (std::find(keep.begin(), keep.end(), regs[k]) != keep.end()) continue;
+        const int nu = next_use(regs[k], now);
+        if (nu > far) {
+          far = nu;
+          victim = k;
+        }
+      }
+      const int v = regs[victim];
+      if (far != std::numeric_limits<int>::max() && !is_leaf(g, v) && !spilled[static_cast<std::size_t>(v)]) {
+        spilled[static_cast<std::size_t>(v)] = 1;
+        ++cost.spill_stores;
+      }
+      regs.erase(regs.begin() + static_cast<std::ptrdiff_t>(victim));
+    }
+  };
+  auto drop_dead = [&](int now) {
+    regs.erase(std::remove_if(regs.begin(), regs.end(),
+                              [&](int v) { return next_use(v, now) == std::numeric_limits<int>::max(); }),
+               regs.end());
+  };
+  for (std::size_t i = 0; i <= order.size(); ++i) {
+    const int now = static_cast<int>(i);
+    std::vector<int> need = uses[i];
+    for (int v : store_at[i])
+      if (pos[static_cast<std::size_t>(v)] < 0) need.push_back(v);
+    for (int v : need) {
+      if (in_regs(v)) continue;
+      make_room(now, need);
+      regs.push_back(v);
+      ++cost.loads;
+    }
+    drop_dead(now + 1);
+    if (i == order.size()) break;
+    std::vector<int> defs{order[i]};
+    make_room(now, defs);
+    regs.push_back(order[i]);
+    int live = 0;
+    for (int v : regs)
+      if (!is_leaf(g, v)) ++live;
+    cost.max_live = std::max(cost.max_live, live);
+    // the store of an output defined here uses it now
+    drop_dead(now + 1);
+  }
+  return cost;
+}
+
+std::vector<int> register_schedule(const Graph& g, const std::vector<int>& roots, int registers) {
+  // Three topological orders, the one with the lowest estimated spill cost (the first on a
+  // tie). Measured on the Panda's cycle_terms (Cortex-M7, static instructions, with the
+  // header's GCC options): creation order 3,398, sunk 3,366, reverse greedy 3,444; the
+  // depth-first Sethi-Ullman order (outputs one after the other) 3,766 was dropped: it
+  // recomputes nothing but drags the shared kinematics' live ranges across every output.
+  const std::vector<std::vector<int>> candidates{creation_order(g, roots), sunk_order(g, roots),
+                                                 reverse_greedy_order(g, roots)};
+  std::size_t best = 0;
+  int best_cost = std::numeric_limits<int>::max();
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    const int c = schedule_cost(g, candidates[k], roots, registers).total();
+    if (c < best_cost) {
+      best_cost = c;
+      best = k;
+    }
+  }
+  return candidates[best];
+}
+
+}  // namespace momenta::codegen
