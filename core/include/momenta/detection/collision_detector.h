@@ -253,11 +253,11 @@ class CollisionDetector {
       faults.set(fault::kBadThreshold);
       return Status::kInvalidParameter;
     }
-    return step(r, S(0), phase, faults);
+    return step<false>(r, S(0), phase, faults);
   }
   // Momentum and energy residuals, combined as Params::combination says.
   Status update(const Vector& r, S sigma, MotionPhase phase, FaultWord& faults) {
-    return step(r, sigma, phase, faults);
+    return step<true>(r, sigma, phase, faults);
   }
   // Phase derived from the desired acceleration (header comment).
   Status update_with_desired_acceleration(const Vector& r, S sigma, const Vector& qdd_desired,
@@ -266,7 +266,7 @@ class CollisionDetector {
     for (int j = 0; j < kDof; ++j) finite = finite && scalar::isfinite(qdd_desired(j));
     if (!finite) return reject_input(faults);
     const MotionPhase phase = derive_phase(qdd_desired);
-    return step(r, sigma, phase, faults);
+    return step<true>(r, sigma, phase, faults);
   }
 
   const Output& output() const { return out_; }
@@ -308,6 +308,11 @@ class CollisionDetector {
     return status;
   }
 
+  // kSigma: σ takes part (the updates with σ). false: the momentum-only update, whose
+  // combination update() has checked to be kMomentumOnly; then every σ flag is 0 (σ = 0 is
+  // below the validated σ thresholds > 0) and each level is r's flag alone, so the σ terms
+  // are left out at compile time with the same results (fewer instructions per cycle).
+  template <bool kSigma>
   Status step(const Vector& r, S sigma, MotionPhase phase, FaultWord& faults) {
     const std::int64_t k = sample_++;
     Status status = Status::kOk;
@@ -315,7 +320,7 @@ class CollisionDetector {
       faults.set(params_faults_);
       status = Status::kInvalidParameter;
     }
-    bool finite = scalar::isfinite(sigma);
+    bool finite = kSigma ? scalar::isfinite(sigma) : true;
     for (int j = 0; j < kDof; ++j) finite = finite && scalar::isfinite(r(j));
     if (!finite) {
       faults.set(fault::kNonFiniteInput);
@@ -327,9 +332,6 @@ class CollisionDetector {
     // phase (constant time, issue 10 item 5): flags are 0/1 words combined with & and |,
     // and every choice is an array index or a mask (select() below), not a branch.
     const std::size_t p = static_cast<std::size_t>(phase == MotionPhase::kAccelerating);
-    const Thresholds* const sets[2] = {&params_.cruising, &params_.accelerating};
-    const Thresholds& t = *sets[p];
-    const S abs_sigma = scalar::abs(sigma);
     const std::array<JointRow, kJoints>& rows = rows_[p];
 
     // Per-joint flags against the plain thresholds (reported, and the "significant residual"
@@ -354,34 +356,41 @@ class CollisionDetector {
     }
     const std::uint32_t held0 = static_cast<std::uint32_t>(level_state_[0].asserted);
     const std::uint32_t held1 = static_cast<std::uint32_t>(level_state_[1].asserted);
-    const std::uint32_t r_raw[2] = {select(held0, held_contact, static_cast<std::uint32_t>(contact_mask != 0u)),
-                                    select(held1, held_collision, static_cast<std::uint32_t>(collision_mask != 0u))};
-    const std::uint32_t sigma_contact_plain = static_cast<std::uint32_t>(t.sigma_contact <= abs_sigma);
-    const std::uint32_t sigma_collision_plain = static_cast<std::uint32_t>(t.sigma_collision <= abs_sigma);
-    const std::uint32_t s_raw[2] = {
-        select(held0, static_cast<std::uint32_t>(held_sigma_[p][0] <= abs_sigma), sigma_contact_plain),
-        select(held1, static_cast<std::uint32_t>(held_sigma_[p][1] <= abs_sigma), sigma_collision_plain)};
-    std::uint32_t raw[2];
-    for (int level = 0; level < 2; ++level) raw[level] = combine(r_raw[level], s_raw[level]);
-    // ρ and the severity edges over the channels in use (for kBoth: the smaller of the two,
-    // consistent with "both must agree").
-    const S sigma_ratio = abs_sigma * inv_sigma_collision_[p];
+    std::uint32_t raw[2] = {select(held0, held_contact, static_cast<std::uint32_t>(contact_mask != 0u)),
+                            select(held1, held_collision, static_cast<std::uint32_t>(collision_mask != 0u))};
     std::uint32_t edges_over = 0u;  // how many severity edges ρ reaches
-    for (int e = 0; e < kMaxSeverity - 1; ++e) {
-      edges_over += combine(r_edge_over[e], static_cast<std::uint32_t>(edge_sigma_[p][e] <= abs_sigma));
-    }
-    {
+    std::uint32_t sigma_contact_plain = 0u, sigma_collision_plain = 0u;
+    if constexpr (kSigma) {
+      const Thresholds* const sets[2] = {&params_.cruising, &params_.accelerating};
+      const Thresholds& t = *sets[p];
+      const S abs_sigma = scalar::abs(sigma);
+      sigma_contact_plain = static_cast<std::uint32_t>(t.sigma_contact <= abs_sigma);
+      sigma_collision_plain = static_cast<std::uint32_t>(t.sigma_collision <= abs_sigma);
+      const std::uint32_t s_raw[2] = {
+          select(held0, static_cast<std::uint32_t>(held_sigma_[p][0] <= abs_sigma), sigma_contact_plain),
+          select(held1, static_cast<std::uint32_t>(held_sigma_[p][1] <= abs_sigma), sigma_collision_plain)};
+      for (int level = 0; level < 2; ++level) raw[level] = combine(raw[level], s_raw[level]);
+      // ρ and the severity edges over the channels in use (for kBoth: the smaller of the two,
+      // consistent with "both must agree").
+      const S sigma_ratio = abs_sigma * inv_sigma_collision_[p];
+      for (int e = 0; e < kMaxSeverity - 1; ++e) {
+        edges_over += combine(r_edge_over[e], static_cast<std::uint32_t>(edge_sigma_[p][e] <= abs_sigma));
+      }
       // indexed by the ResidualCombination value (validated: 0..3)
       const S larger = ratio < sigma_ratio ? sigma_ratio : ratio;
       const S smaller = sigma_ratio < ratio ? sigma_ratio : ratio;
       const S by_combination[4] = {ratio, sigma_ratio, larger, smaller};
       ratio = by_combination[static_cast<std::size_t>(params_.combination) & 3u];
+    } else {
+      (void)sigma;
+      for (int e = 0; e < kMaxSeverity - 1; ++e) edges_over += r_edge_over[e];
     }
 
     const std::uint32_t was_detected = static_cast<std::uint32_t>(out_.detected);
     for (int level = 0; level < 2; ++level) advance(level, raw[level], k);
 
-    Output o = out_;
+    // Written in place (every field of out_ is set or kept here, none is read after it is set).
+    Output& o = out_;
     const std::uint32_t collision_on = static_cast<std::uint32_t>(level_state_[1].asserted);
     const std::uint32_t contact_on = static_cast<std::uint32_t>(level_state_[0].asserted);
     const std::uint32_t detected = collision_on | contact_on;
@@ -390,10 +399,17 @@ class CollisionDetector {
     o.detected = detected != 0u;
     o.phase = phase;
     o.ratio = ratio;
-    o.contact_joints = contact_mask & (0u - use_r_);
-    o.collision_joints = collision_mask & (0u - use_r_);
-    o.sigma_over_contact = (sigma_contact_plain & use_s_) != 0u;
-    o.sigma_over_collision = (sigma_collision_plain & use_s_) != 0u;
+    if constexpr (kSigma) {
+      o.contact_joints = contact_mask & (0u - use_r_);
+      o.collision_joints = collision_mask & (0u - use_r_);
+      o.sigma_over_contact = (sigma_contact_plain & use_s_) != 0u;
+      o.sigma_over_collision = (sigma_collision_plain & use_s_) != 0u;
+    } else {  // kMomentumOnly: use_r_ = 1, use_s_ = 0
+      o.contact_joints = contact_mask;
+      o.collision_joints = collision_mask;
+      o.sigma_over_contact = false;
+      o.sigma_over_collision = false;
+    }
     // Severity counted always, then zeroed when nothing is detected (no branch on the level).
     const int severity = (1 + static_cast<int>(edges_over)) * static_cast<int>(detected);
     o.severity = severity;
@@ -403,7 +419,6 @@ class CollisionDetector {
     o.onset_sample = select(rose, last_raw_start_[0], o.onset_sample);
     const int peak = o.peak_severity < severity ? severity : o.peak_severity;
     o.peak_severity = select(rose, severity, select(detected, peak, o.peak_severity));
-    out_ = o;
     faults.set(fixed_point::take_saturation_fault_for<S>());
     return Status::kOk;
   }

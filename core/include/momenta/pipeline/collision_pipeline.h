@@ -281,9 +281,11 @@ class CollisionPipeline {
       // sample that state is the previous one, after a divergence it is (q_k, v_{k-1})).
       Robot::cycle_terms(observer_.position(), observer_.velocity(), terms_);
       if (out.observer == Status::kOk) {
-        // kOk: the observer's state is (q, velocity()), the residual's state.
-        out.residual =
-            residual_.update(q, observer_.velocity(), tau, known_tau != nullptr ? *known_tau : zero_, dt, f, terms_);
+        // kOk: the observer's state is (q, velocity()), the residual's state; it found q and
+        // tau (+ known_tau: a finite sum has finite terms) finite and its estimate is finite,
+        // so the residual does not check that again (update_prechecked).
+        out.residual = residual_.update_prechecked(q, observer_.velocity(), tau,
+                                                   known_tau != nullptr ? *known_tau : zero_, dt, f, terms_);
       } else {
         residual_.reanchor();  // the next accepted sample anchors (no integral over the gap)
       }

@@ -85,14 +85,13 @@ class ElasticJointResidual {
       filter_.unanchor();
       return status;
     }
-    Vector r_next;
-    filter_.step(q, qd, tau_J_Nm, known_tau_Nm, TorqueSampling::kSampledAtInstant, params_.gain_per_s,
-                 dt_s, r_next);
+    const Vector& r_next = filter_.step(q, qd, tau_J_Nm, known_tau_Nm, TorqueSampling::kSampledAtInstant,
+                                        params_.gain_per_s, dt_s);
     if (contract::gate_result(residual_detail::all_finite(r_next), faults) != Status::kOk) {
       filter_.unanchor();
       return Status::kInvalidInput;
     }
-    filter_.commit(q, r_next);
+    filter_.commit(q);
     return Status::kOk;
   }
 

@@ -34,6 +34,7 @@
 #include <momenta/residuals/residual_common.h>
 #include <momenta/scalar.h>
 
+#include <cstddef>
 #include <cstdint>
 
 namespace momenta {
@@ -49,7 +50,7 @@ class MomentumFilter {
   using Vector = typename Robot::template Vector<S>;
 
   void reset() {
-    r_.setZero();
+    r_[cur_].setZero();
     anchored_ = false;
     has_position_ = false;
   }
@@ -59,10 +60,12 @@ class MomentumFilter {
   bool anchored() const { return anchored_; }
   // A position was accepted since the last reset(): jumps are checked against it.
   bool has_position() const { return has_position_; }
-  const Vector& residual() const { return r_; }
+  const Vector& residual() const { return r_[cur_]; }
   const Vector& last_position() const { return q_prev_; }
 
-  // Computes the candidate r_k into r_next; commit() makes it (and the sample) current.
+  // Computes the candidate r_k (returned) and this sample's memory; commit() makes them (and
+  // the sample) current, otherwise they are dropped. The state is double-buffered (the
+  // current and the candidate sample; commit() flips the index), so no vector is copied.
   // fixed: the filter coefficients a_j = exp(-K_I,j T) and (1 - a_j)/T precomputed for
   // this dt_s (FixedPeriodCoefficients), or nullptr: computed here from gain_per_s and dt_s.
   // Both give the same bits (the same expressions, evaluated once or per cycle).
@@ -70,58 +73,70 @@ class MomentumFilter {
   // caller (e.g. CollisionPipeline's one Robot::cycle_terms per cycle); otherwise one
   // Robot::residual_terms here (trig and kinematics shared by p, g and S^T qd).
   template <bool kTerms = false>
-  void step(const Vector& q, const Vector& qd, const Vector& tau, const Vector& known_tau,
-            TorqueSampling sampling, const Vector& gain_per_s, S dt_s, Vector& r_next,
-            const FixedPeriodCoefficients<Vector>* fixed = nullptr,
-            const typename Robot::template CycleTerms<S>* terms = nullptr) {
-    Vector g;
+  const Vector& step(const Vector& q, const Vector& qd, const Vector& tau, const Vector& known_tau,
+                     TorqueSampling sampling, const Vector& gain_per_s, S dt_s,
+                     const FixedPeriodCoefficients<Vector>* fixed = nullptr,
+                     const typename Robot::template CycleTerms<S>* terms = nullptr) {
+    const std::size_t now = cur_, next = cur_ ^ 1u;
+    Vector& p_next = p_[next];
+    Vector& s_next = s_[next];
+    Vector& r_next = r_[next];
+    const Vector& p_prev = p_[now];
+    const Vector& s_prev = s_[now];
+    const Vector& r_prev = r_[now];
+    const Vector* g;
+    const Vector* stqd;
+    Vector g_own, stqd_own;  // without terms: residual_terms' outputs
     if constexpr (kTerms) {
-      p_next_ = terms->p;
-      g = terms->g;
-      w_next_ = terms->STqd;
+      p_next = terms->p;
+      g = &terms->g;
+      stqd = &terms->STqd;
     } else {
-      (void)terms;
-      Robot::residual_terms(q, qd, p_next_, g, w_next_);
+      Robot::residual_terms(q, qd, p_next, g_own, stqd_own);
+      g = &g_own;
+      stqd = &stqd_own;
     }
-    w_next_ += known_tau - g;
-    // Split β into the part held over the interval (integrated exactly) and the sampled
-    // part (trapezoid with the previous sample).
+    // β = τ + w, w = S^T qd − g + τ_known, split into the part held over the interval
+    // (integrated exactly) and the sampled part s (trapezoid with the previous sample).
     const bool held = sampling == TorqueSampling::kHeldOverInterval;
-    if (held) {
-      s_next_ = w_next_;
-    } else {
-      s_next_ = w_next_ + tau;
+    for (int j = 0; j < Robot::kDof; ++j) {
+      const S w = (*stqd)(j) + (known_tau(j) - (*g)(j));
+      s_next(j) = held ? w : w + tau(j);
     }
     if (!anchored_) {
-      r_next = r_;
-      return;
+      r_next = r_prev;
+      return r_next;
     }
     const S h = half<S>();
     // One loop for both cases: without precomputed coefficients they are computed here,
     // with the same expressions (FixedPeriodCoefficients = first_order_step's a, (1 - a)/T).
-    FixedPeriodCoefficients<Vector> now;
-    if (fixed == nullptr) now.compute(gain_per_s, dt_s);
-    const FixedPeriodCoefficients<Vector>& c = fixed != nullptr ? *fixed : now;
+    FixedPeriodCoefficients<Vector> computed;
+    if (fixed == nullptr) computed.compute(gain_per_s, dt_s);
+    const FixedPeriodCoefficients<Vector>& c = fixed != nullptr ? *fixed : computed;
     for (int j = 0; j < Robot::kDof; ++j) {
       const S held_part = held ? dt_s * tau(j) : zero<S>();
-      const S integral_beta = held_part + h * dt_s * (s_next_(j) + s_prev_(j));
-      r_next(j) = first_order_step_fixed(r_(j), c.a(j), c.c(j), p_next_(j) - p_prev_(j) - integral_beta);
+      const S integral_beta = held_part + h * dt_s * (s_next(j) + s_prev(j));
+      r_next(j) = first_order_step_fixed(r_prev(j), c.a(j), c.c(j), p_next(j) - p_prev(j) - integral_beta);
     }
+    return r_next;
   }
 
-  void commit(const Vector& q, const Vector& r_next) {
-    r_ = r_next;
-    p_prev_ = p_next_;
-    s_prev_ = s_next_;
+  // The candidate of the last step() becomes the current sample (r, its p and s), q the last
+  // accepted position.
+  void commit(const Vector& q) {
+    cur_ ^= 1u;
     q_prev_ = q;
     anchored_ = true;
     has_position_ = true;
   }
 
  private:
-  Vector r_ = Vector::Zero();
-  Vector p_prev_ = Vector::Zero(), s_prev_ = Vector::Zero(), q_prev_ = Vector::Zero();
-  Vector p_next_ = Vector::Zero(), s_next_ = Vector::Zero(), w_next_ = Vector::Zero();
+  // [cur_]: the current sample (r_k, p_k, s_k); [cur_ ^ 1]: step()'s candidate.
+  Vector r_[2] = {Vector::Zero(), Vector::Zero()};
+  Vector p_[2] = {Vector::Zero(), Vector::Zero()};
+  Vector s_[2] = {Vector::Zero(), Vector::Zero()};
+  Vector q_prev_ = Vector::Zero();
+  std::size_t cur_ = 0u;
   bool anchored_ = false;
   bool has_position_ = false;
 };
@@ -198,7 +213,7 @@ class MomentumResidual {
   // The same with known external joint torques (header comment) excluded from r.
   Status update(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm,
                 S dt_s, FaultWord& faults) {
-    return update_impl<false>(q, qd, tau_Nm, known_tau_Nm, dt_s, faults, nullptr);
+    return update_impl<false, false>(q, qd, tau_Nm, known_tau_Nm, dt_s, faults, nullptr);
   }
   // The same with the model terms p, g, S^T qd of `terms` (Robot::cycle_terms evaluated by
   // the caller at exactly this (q, qd): the collision pipeline shares one evaluation per
@@ -206,7 +221,16 @@ class MomentumResidual {
   // (cycle_terms and residual_terms are one expression graph each: same p, g, S^T qd).
   Status update(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm,
                 S dt_s, FaultWord& faults, const typename Robot::template CycleTerms<S>& terms) {
-    return update_impl<true>(q, qd, tau_Nm, known_tau_Nm, dt_s, faults, &terms);
+    return update_impl<true, false>(q, qd, tau_Nm, known_tau_Nm, dt_s, faults, &terms);
+  }
+  // The collision pipeline's form of the one above, for inputs the caller has already found
+  // finite (CollisionPipeline: its velocity observer accepted q and tau + known_tau_Nm, both
+  // finite then, and its estimate qd is finite): the NaN/Inf row of the input gate is not
+  // evaluated again, every other row is (parameters, dt_s, jump, velocity range, overflow),
+  // with the same statuses, bits and result. A non-finite input here is the caller's bug.
+  Status update_prechecked(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm,
+                           S dt_s, FaultWord& faults, const typename Robot::template CycleTerms<S>& terms) {
+    return update_impl<true, true>(q, qd, tau_Nm, known_tau_Nm, dt_s, faults, &terms);
   }
 
   // r [Nm|N]: ≈ τ_K filtered by K_I/(s + K_I). Held on a rejected sample.
@@ -214,13 +238,18 @@ class MomentumResidual {
 
  private:
   // kTerms: p, g, S^T qd from `terms`, else from Robot::residual_terms (compile-time, so
-  // one form does not link the other's model function).
-  template <bool kTerms>
+  // one form does not link the other's model function). kPrechecked: the caller found the
+  // inputs finite (update_prechecked).
+  template <bool kTerms, bool kPrechecked>
   Status update_impl(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm, S dt_s,
                      FaultWord& faults, const typename Robot::template CycleTerms<S>* terms) {
     const auto finite = [&] {  // evaluated by the gate, after the parameter/time checks
-      return residual_detail::all_finite(q) && residual_detail::all_finite(qd) && residual_detail::all_finite(tau_Nm) &&
-             residual_detail::all_finite(known_tau_Nm);
+      if constexpr (kPrechecked) {
+        return true;
+      } else {
+        return residual_detail::all_finite(q) && residual_detail::all_finite(qd) &&
+               residual_detail::all_finite(tau_Nm) && residual_detail::all_finite(known_tau_Nm);
+      }
     };
     Status status =
         residual_detail::gate(params_faults_, dt_s, finite, q, filter_.has_position(), filter_.last_position(),
@@ -229,16 +258,15 @@ class MomentumResidual {
       filter_.unanchor();
       return status;
     }
-    Vector r_next;
     // Exact compare: only the period the coefficients were computed for may use them.
     const bool fixed = fixed_valid_ && dt_s == params_.period_s;
-    filter_.template step<kTerms>(q, qd, tau_Nm, known_tau_Nm, params_.torque_sampling, params_.gain_per_s, dt_s,
-                                  r_next, fixed ? &fixed_ : nullptr, terms);
+    const Vector& r_next = filter_.template step<kTerms>(q, qd, tau_Nm, known_tau_Nm, params_.torque_sampling,
+                                                         params_.gain_per_s, dt_s, fixed ? &fixed_ : nullptr, terms);
     if (contract::gate_result(residual_detail::all_finite(r_next), faults) != Status::kOk) {
       filter_.unanchor();
       return Status::kInvalidInput;
     }
-    filter_.commit(q, r_next);
+    filter_.commit(q);
     return Status::kOk;
   }
 
