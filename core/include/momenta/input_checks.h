@@ -5,7 +5,10 @@
 // finite, so a NaN/Inf input raises no floating-point exception either.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <limits>
 #include <type_traits>
 
 #include <momenta/fixed_point.h>  // first: Fixed's scalar:: overloads bind here
@@ -14,14 +17,38 @@
 namespace momenta {
 namespace checks {
 
-// True when every coefficient of a fixed-size vector is finite.
+// True when every coefficient of a fixed-size vector is finite. For IEEE-754 double and
+// float from the bits (no floating-point operation, so no exception, and fewer
+// instructions per coefficient than an FPU compare on a Cortex-M: load, and, add, or): the
+// exponent field is all ones exactly for Inf and NaN, so adding one unit of the exponent's
+// lowest bit carries into the sign position (bit 31 of the high word) exactly for those.
 template <class V>
 bool all_finite(const V& v) {
-  bool ok = true;
-  for (int i = 0; i < static_cast<int>(V::RowsAtCompileTime); ++i) {
-    ok = scalar::isfinite(v(i)) && ok;
+  using S = typename V::Scalar;
+  constexpr int kN = static_cast<int>(V::RowsAtCompileTime);
+  if constexpr (std::is_same<S, double>::value && std::numeric_limits<double>::is_iec559) {
+    std::uint32_t over = 0u;
+    for (int i = 0; i < kN; ++i) {
+      const double x = v(i);
+      std::uint64_t bits;
+      std::memcpy(&bits, &x, sizeof bits);
+      over |= (static_cast<std::uint32_t>(bits >> 32u) & 0x7ff00000u) + 0x00100000u;
+    }
+    return (over & 0x80000000u) == 0u;
+  } else if constexpr (std::is_same<S, float>::value && std::numeric_limits<float>::is_iec559) {
+    std::uint32_t over = 0u;
+    for (int i = 0; i < kN; ++i) {
+      const float x = v(i);
+      std::uint32_t bits;
+      std::memcpy(&bits, &x, sizeof bits);
+      over |= (bits & 0x7f800000u) + 0x00800000u;
+    }
+    return (over & 0x80000000u) == 0u;
+  } else {
+    bool ok = true;
+    for (int i = 0; i < kN; ++i) ok = scalar::isfinite(v(i)) && ok;
+    return ok;
   }
-  return ok;
 }
 
 // A sample time is usable when it is finite and strictly positive.
@@ -69,6 +96,23 @@ bool any_above(const V& v, S bound) {
     above = (bound < scalar::abs(v(i))) || above;
   }
   return above;
+}
+
+// True when every |v_i| <= bound: finite and within the bound at once (a NaN or Inf
+// coefficient is not within any finite bound). For double and float one quiet comparison per
+// coefficient (islessequal: no FE_INVALID on a NaN); equal to all_finite(v) &&
+// !any_above(v, bound) for a finite bound, in fewer instructions.
+template <class V, class S>
+bool all_within(const V& v, S bound) {
+  bool ok = true;
+  for (int i = 0; i < static_cast<int>(V::RowsAtCompileTime); ++i) {
+    if constexpr (std::is_floating_point<S>::value) {
+      ok = std::islessequal(scalar::abs(v(i)), bound) && ok;
+    } else {
+      ok = scalar::isfinite(v(i)) && !(bound < scalar::abs(v(i))) && ok;
+    }
+  }
+  return ok;
 }
 
 // A configuration value is usable when it is finite and strictly positive (non-negative).

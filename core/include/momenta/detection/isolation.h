@@ -87,6 +87,20 @@ class CollisionIsolator {
     return Status::kOk;
   }
 
+  // The same decision from a mask of joints already compared with exactly this isolator's
+  // significance thresholds (CollisionPipeline: the detector's contact_joints when its contact
+  // thresholds are these, set_params checks that), so |r_j| is not compared again. The mask
+  // comes from a finite residual (the detector rejected any other): the only gate left is the
+  // parameters' (kInvalidParameter + their bits, result held), as in update().
+  Status update_from_mask(std::uint32_t mask, FaultWord& faults) {
+    if (params_faults_ != 0u) {
+      faults.set(params_faults_);
+      return Status::kInvalidParameter;
+    }
+    result_ = isolate_from_mask(mask);
+    return Status::kOk;
+  }
+
   const IsolationResult& result() const { return result_; }
 
   // The isolation rule on a mask of significant joints (e.g. the detector's contact_joints):

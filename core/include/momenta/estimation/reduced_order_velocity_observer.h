@@ -242,18 +242,20 @@ class ReducedOrderVelocityObserver {
     if (gate != Status::kOk) return gate;
 
     // a_{k-1} = M^-1(q_{k-1}) (tau - S(q_{k-1}, v) v - g(q_{k-1}) - f(v))
-    Vector tau_rigid = tau_Nm;
+    const Vector* tau_rigid = &tau_Nm;  // no copy without friction compensation
+    Vector tau_compensated;
     if (params_.friction == FrictionCompensation::kDriveModel) {
       Vector tau_F;
       estimation::DriveFriction<Robot, S>::torque(qd_hat_, tau_F);
-      tau_rigid -= tau_F;
+      tau_compensated = tau_Nm - tau_F;
+      tau_rigid = &tau_compensated;
     }
     Vector acc;
     if constexpr (kTerms) {
-      Robot::forward_dynamics_from_terms(*terms, tau_rigid, acc);
+      Robot::forward_dynamics_from_terms(*terms, *tau_rigid, acc);
     } else {
       (void)terms;
-      Robot::forward_dynamics(q_prev_, qd_hat_, tau_rigid, acc);
+      Robot::forward_dynamics(q_prev_, qd_hat_, *tau_rigid, acc);
     }
 
     Vector next;
@@ -262,7 +264,8 @@ class ReducedOrderVelocityObserver {
     const Coefficients<S> c = fixed_period_ && h == params_.period_s ? fixed_[level] : Coefficients<S>::of(gains_[level], h);
     integrate_step(c, qd_hat_, q_rad, q_prev_, acc, next);
     pending_s_ = S(0);
-    if (!all_finite(next) || estimation::detail::any_above(next, params_.max_joint_speed_rad_s)) {
+    // not finite or above the speed limit, in one comparison per joint (checks::all_within)
+    if (!checks::all_within(next, params_.max_joint_speed_rad_s)) {
       faults.set(fault::kObserverDiverged);
       q_prev_ = q_rad;  // the estimate is held; the next step starts from this sample
       start_window(q_rad);

@@ -163,6 +163,7 @@ class CollisionPipeline {
     residual_.set_params(params.with_period(params.residual));
     detector_.set_params(params.detector);
     isolator_.set_params(params.isolator);
+    share_mask_ = same_thresholds(params_);
     reset(Vector::Zero());
     return st;
   }
@@ -184,6 +185,7 @@ class CollisionPipeline {
     if (st != Status::kOk) return st;
     detector_.set_params(p);
     params_.detector = p;
+    share_mask_ = same_thresholds(params_);
     return Status::kOk;
   }
   MOMENTA_CONFIGURATION Status set_isolator_params(const typename Isolator::Params& p, FaultWord* faults = nullptr) {
@@ -191,6 +193,7 @@ class CollisionPipeline {
     if (st != Status::kOk) return st;
     isolator_.set_params(p);
     params_.isolator = p;
+    share_mask_ = same_thresholds(params_);
     return Status::kOk;
   }
 
@@ -296,7 +299,14 @@ class CollisionPipeline {
     started_ = out.observer == Status::kNotInitialised ? false : (started_ || out.observer == Status::kOk);
     if (accepted) out.detector = detector_.update(residual_.residual(), params_.phase, f);
     StageHook::done(PipelineStage::kDetector);
-    if (accepted) out.isolator = isolator_.update(residual_.residual(), f);
+    // The detector compared every |r_j| with its contact thresholds of this phase already:
+    // when those are the isolator's significance thresholds (the default), its mask is the
+    // isolator's (share_mask_), else the isolator compares for itself.
+    if (accepted) {
+      out.isolator = share_mask_ && out.detector == Status::kOk
+                         ? isolator_.update_from_mask(detector_.output().contact_joints, f)
+                         : isolator_.update(residual_.residual(), f);
+    }
     StageHook::done(PipelineStage::kIsolator);
     out.decided = accepted;
     out.status = out.observer != Status::kOk   ? out.observer
@@ -304,6 +314,17 @@ class CollisionPipeline {
                  : out.detector != Status::kOk ? out.detector
                                                : out.isolator;
     return finish(out, f, faults);
+  }
+
+  // The isolator's significance thresholds equal the detector's contact thresholds of the
+  // pipeline's phase, coefficient by coefficient (then the detector's contact_joints is the
+  // isolator's mask: the same comparisons).
+  MOMENTA_CONFIGURATION static bool same_thresholds(const Params& p) {
+    const typename Detector::Thresholds& t =
+        p.phase == MotionPhase::kAccelerating ? p.detector.accelerating : p.detector.cruising;
+    bool same = true;
+    for (int j = 0; j < kDof; ++j) same = same && p.isolator.significance_threshold(j) == t.contact(j);
+    return same;
   }
 
   Status finish(Output& out, const FaultWord& f, FaultWord& faults) {
@@ -329,6 +350,7 @@ class CollisionPipeline {
   Vector given_ = Vector::Zero();  // the velocity of the last step_with_velocity
   bool use_given_ = false;
   bool started_ = false;
+  bool share_mask_ = false;  // same_thresholds(params_): the isolator takes the detector's mask
 };
 
 namespace pipeline_detail {
