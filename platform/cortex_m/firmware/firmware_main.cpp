@@ -138,16 +138,19 @@ int main() {
   bool overflow = false;
   for (int k = 1; k < inputs::kSamples; ++k) {
     load(k, q, tau);
+    // The counted cycle ends with the pipeline's Output (the cycle's report); the record for
+    // the text line is copied from it after the cycle, with the formatting.
 #if MOMENTA_FIRMWARE_VELOCITY_GIVEN
     load_velocity(k, qd);
     momenta_fw_cycle_begin();
-    g_cycle.step_with_velocity(k, q, qd, tau, g_record);
+    g_cycle.run_with_velocity(q, qd, tau);
     momenta_fw_cycle_end();
 #else
     momenta_fw_cycle_begin();
-    g_cycle.step(k, q, tau, g_record);
+    g_cycle.run(q, tau);
     momenta_fw_cycle_end();
 #endif
+    g_cycle.record(k, g_record);
     failed += g_record.ok() ? 0 : 1;
     all_faults.set(g_record.faults);
     momenta::firmware::format_record(g_record, g_line);

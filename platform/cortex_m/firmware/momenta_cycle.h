@@ -91,18 +91,24 @@ class Cycle {
 
   // One sample: q_k and the torque held over the interval that just ended.
   void step(std::int32_t k, const Vector& q, const Vector& tau, CycleRecord<Robot, S>& rec) {
-    FaultWord faults;
-    pipeline_.step(q, tau, out_, faults);
+    run(q, tau);
     record(k, rec);
   }
   void step_with_velocity(std::int32_t k, const Vector& q, const Vector& qd, const Vector& tau,
                           CycleRecord<Robot, S>& rec) {
-    FaultWord faults;
-    pipeline_.step_with_velocity(q, qd, tau, out_, faults);
+    run_with_velocity(q, qd, tau);
     record(k, rec);
   }
-
- private:
+  // The cycle alone (the single-core image's counted cycle): the pipeline's Output is the
+  // cycle's report; record() copies it into a record for the text line afterwards.
+  void run(const Vector& q, const Vector& tau) {
+    FaultWord faults;
+    pipeline_.step(q, tau, out_, faults);
+  }
+  void run_with_velocity(const Vector& q, const Vector& qd, const Vector& tau) {
+    FaultWord faults;
+    pipeline_.step_with_velocity(q, qd, tau, out_, faults);
+  }
   void record(std::int32_t k, CycleRecord<Robot, S>& rec) const {
     rec.sample = k;
     rec.observer = out_.observer;
@@ -118,6 +124,7 @@ class Cycle {
     rec.qd_hat = out_.velocity;
   }
 
+ private:
   Pipeline pipeline_;
   typename Pipeline::Output out_;
 };

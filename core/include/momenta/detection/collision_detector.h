@@ -253,11 +253,22 @@ class CollisionDetector {
       faults.set(fault::kBadThreshold);
       return Status::kInvalidParameter;
     }
-    return step<false>(r, S(0), phase, faults);
+    return step<false, false>(r, S(0), phase, faults);
+  }
+  // The same for a residual the caller has already found finite (CollisionPipeline: the
+  // momentum residual accepted its update, which includes that check), so the NaN/Inf row is
+  // not evaluated again; the rest is update()'s, with the same statuses, bits and output.
+  Status update_prechecked(const Vector& r, MotionPhase phase, FaultWord& faults) {
+    if (params_.combination != ResidualCombination::kMomentumOnly) {
+      ++sample_;
+      faults.set(fault::kBadThreshold);
+      return Status::kInvalidParameter;
+    }
+    return step<false, true>(r, S(0), phase, faults);
   }
   // Momentum and energy residuals, combined as Params::combination says.
   Status update(const Vector& r, S sigma, MotionPhase phase, FaultWord& faults) {
-    return step<true>(r, sigma, phase, faults);
+    return step<true, false>(r, sigma, phase, faults);
   }
   // Phase derived from the desired acceleration (header comment).
   Status update_with_desired_acceleration(const Vector& r, S sigma, const Vector& qdd_desired,
@@ -266,7 +277,7 @@ class CollisionDetector {
     for (int j = 0; j < kDof; ++j) finite = finite && scalar::isfinite(qdd_desired(j));
     if (!finite) return reject_input(faults);
     const MotionPhase phase = derive_phase(qdd_desired);
-    return step<true>(r, sigma, phase, faults);
+    return step<true, false>(r, sigma, phase, faults);
   }
 
   const Output& output() const { return out_; }
@@ -312,16 +323,21 @@ class CollisionDetector {
   // combination update() has checked to be kMomentumOnly; then every σ flag is 0 (σ = 0 is
   // below the validated σ thresholds > 0) and each level is r's flag alone, so the σ terms
   // are left out at compile time with the same results (fewer instructions per cycle).
-  template <bool kSigma>
-  Status step(const Vector& r, S sigma, MotionPhase phase, FaultWord& faults) {
+  // Always inlined (one call site per form): see MomentumResidual::update_impl.
+  // kPrechecked: r is known finite (update_prechecked), the NaN/Inf row is left out.
+  template <bool kSigma, bool kPrechecked>
+  [[gnu::always_inline]] Status step(const Vector& r, S sigma, MotionPhase phase, FaultWord& faults) {
     const std::int64_t k = sample_++;
     Status status = Status::kOk;
     if (params_faults_ != 0u) {
       faults.set(params_faults_);
       status = Status::kInvalidParameter;
     }
-    bool finite = kSigma ? scalar::isfinite(sigma) : true;
-    for (int j = 0; j < kDof; ++j) finite = finite && scalar::isfinite(r(j));
+    bool finite = true;
+    if constexpr (!kPrechecked) {
+      finite = kSigma ? scalar::isfinite(sigma) : true;
+      for (int j = 0; j < kDof; ++j) finite = finite && scalar::isfinite(r(j));
+    }
     if (!finite) {
       faults.set(fault::kNonFiniteInput);
       if (status == Status::kOk) status = Status::kInvalidInput;

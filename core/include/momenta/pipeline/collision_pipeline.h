@@ -297,7 +297,8 @@ class CollisionPipeline {
     const bool accepted = out.observer == Status::kOk && out.residual == Status::kOk;
     // A gap the observer cannot bridge (kNotInitialised): the next sample starts again.
     started_ = out.observer == Status::kNotInitialised ? false : (started_ || out.observer == Status::kOk);
-    if (accepted) out.detector = detector_.update(residual_.residual(), params_.phase, f);
+    // An accepted residual is finite (its update checks that): the detector need not again.
+    if (accepted) out.detector = detector_.update_prechecked(residual_.residual(), params_.phase, f);
     StageHook::done(PipelineStage::kDetector);
     // The detector compared every |r_j| with its contact thresholds of this phase already:
     // when those are the isolator's significance thresholds (the default), its mask is the

@@ -240,8 +240,11 @@ class MomentumResidual {
   // kTerms: p, g, S^T qd from `terms`, else from Robot::residual_terms (compile-time, so
   // one form does not link the other's model function). kPrechecked: the caller found the
   // inputs finite (update_prechecked).
+  // Always inlined: one call site per form, and the pipeline's cycle keeps its registers
+  // across the stages (measured on the Cortex-M7 image: out of line, the compiler's choice
+  // flips with unrelated changes and costs ~100 instructions of spills and call overhead).
   template <bool kTerms, bool kPrechecked>
-  Status update_impl(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm, S dt_s,
+  [[gnu::always_inline]] Status update_impl(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm, S dt_s,
                      FaultWord& faults, const typename Robot::template CycleTerms<S>* terms) {
     const auto finite = [&] {  // evaluated by the gate, after the parameter/time checks
       if constexpr (kPrechecked) {
