@@ -58,6 +58,7 @@ class RealtimeThread {
   ~RealtimeThread() { join(); }
 
   // false with last_error() when the thread cannot be created (or one is running).
+  // stack_bytes 0: the default pthread stack.
   bool start(const RealtimeConfig& config, Entry entry, void* context, ReportSink* sink,
              std::size_t stack_bytes = 512 * 1024);
   // Waits for the entry function to return. Safe to call twice or without start().
