@@ -59,7 +59,8 @@ constexpr int kScheduleRegisters = 16;
 // GCC for 32-bit Arm runs its pre-allocation instruction scheduler (-fschedule-insns) at
 // -O2/-O3 and merges single-use temporaries into their users at expansion (TER); both
 // reorder the straight-line bodies for latency and undo the emission order's short live
-// ranges. Switched off for the graph-emitted functions only (push/pop; not around the
+// ranges; GCC's global CSE/PRE pass (-fgcse) adds a little pressure too (-23 instructions per
+// M7 cycle, -6 on the M4F without it). Switched off for the graph-emitted functions only (push/pop; not around the
 // small hand-written ones such as forward_dynamics_from_terms: GCC does not inline a
 // function with other optimize options, which cost the observer 24 instructions), and on
 // other targets GCC does not schedule before allocation by default and clang ignores it.
@@ -71,7 +72,7 @@ constexpr const char* kGccScheduleOptionsPush =
     "  // schedule.h): keep GCC's pre-allocation scheduler and TER from reordering it on 32-bit Arm.\n"
     "#if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)\n"
     "#pragma GCC push_options\n"
-    "#pragma GCC optimize(\"no-schedule-insns\", \"no-tree-ter\")\n"
+    "#pragma GCC optimize(\"no-schedule-insns\", \"no-tree-ter\", \"no-gcse\")\n"
     "#endif\n";
 constexpr const char* kGccScheduleOptionsPop =
     "#if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)\n"
