@@ -295,6 +295,55 @@ void check_default_rule(const std::vector<double>& urdf_effort) {
   }
 }
 
+// The pipeline leaves two checks out where its configuration proves them redundant
+// (collision_pipeline.h): the isolator takes the detector's contact mask when its
+// significance thresholds are the detector's contact thresholds, and the residual skips its
+// velocity range row when the observer's speed limit is within the residual's velocity
+// limit. Where they do not hold the pipeline must still be the stages wired by hand, bit
+// for bit: isolator thresholds half the contact thresholds (isolation then sees joints the
+// detector's contact mask does not), and a residual velocity limit of 0.3 rad/s (the script
+// reaches 2.5 rad/s: the range row rejects samples). The counts show the script reaches both.
+struct Differences {
+  int range_rejections = 0, masks_differ = 0;
+};
+Differences run_against_hand_wired(const CollisionPipeline<Panda, double>::Params& params) {
+  using Pipe = CollisionPipeline<Panda, double>;
+  Pipe pipe;
+  CHECK(pipe.set_params(params) == Status::kOk);
+  HandWired<Panda, double, true> ref(params);
+  Differences d;
+  for (const Sample& s : script()) {
+    FaultWord fp, fr;
+    Pipe::Output out;
+    pipe.step(s.q, s.tau, out, fp);
+    ref.step(s.q, s.tau, kT, fr);
+    CHECK(out.observer == ref.st_obs);
+    CHECK(out.residual == ref.st_res);
+    CHECK(out.detector == ref.st_det);
+    CHECK(out.isolator == ref.st_iso);
+    CHECK_EQUAL(fr.raw, fp.raw);
+    CHECK(same_bits(ref.residual.residual(), out.residual_Nm));
+    CHECK_EQUAL(ref.detector.output().contact_joints, out.detection.contact_joints);
+    CHECK_EQUAL(ref.isolator.result().joint_mask, out.isolation.joint_mask);
+    CHECK_EQUAL(ref.isolator.result().body, out.isolation.body);
+    d.range_rejections += fp.has(fault::kSensorRange) ? 1 : 0;
+    d.masks_differ += out.decided && out.isolation.joint_mask != out.detection.contact_joints ? 1 : 0;
+  }
+  return d;
+}
+
+TEST(CollisionPipeline, OwnIsolatorThresholdsAreTheStagesWiredByHand) {
+  auto params = momenta::default_params<Panda, double>();
+  params.isolator.significance_threshold = 0.5 * params.detector.cruising.contact;
+  CHECK(run_against_hand_wired(params).masks_differ > 0);
+}
+
+TEST(CollisionPipeline, AResidualVelocityLimitBelowTheObserversIsChecked) {
+  auto params = momenta::default_params<Panda, double>();
+  params.residual.max_velocity = Panda::Vector<double>::Constant(0.3);
+  CHECK(run_against_hand_wired(params).range_rejections > 0);
+}
+
 TEST(CollisionPipeline, DefaultParamsAreTheSeedsRuleOnTheRatedTorque) {
   check_default_rule<Panda>({87, 87, 87, 87, 12, 12, 12});
   check_default_rule<momenta::robots::ur5>({150, 150, 150, 28, 28, 28});

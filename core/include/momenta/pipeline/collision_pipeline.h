@@ -164,6 +164,7 @@ class CollisionPipeline {
     detector_.set_params(params.detector);
     isolator_.set_params(params.isolator);
     share_mask_ = same_thresholds(params_);
+    velocity_in_range_ = speed_within_velocity_limit(params_);
     reset(Vector::Zero());
     return st;
   }
@@ -178,6 +179,7 @@ class CollisionPipeline {
     if (st != Status::kOk) return st;
     residual_.set_params(installed);
     params_.residual = p;
+    velocity_in_range_ = speed_within_velocity_limit(params_);
     return Status::kOk;
   }
   MOMENTA_CONFIGURATION Status set_detector_params(const typename Detector::Params& p, FaultWord* faults = nullptr) {
@@ -287,8 +289,11 @@ class CollisionPipeline {
         // kOk: the observer's state is (q, velocity()), the residual's state; it found q and
         // tau (+ known_tau: a finite sum has finite terms) finite and its estimate is finite,
         // so the residual does not check that again (update_prechecked).
+        // The observer's estimate is within its speed limit: with that limit within the
+        // residual's velocity limit (velocity_in_range_), the range row cannot fail.
         out.residual = residual_.update_prechecked(q, observer_.velocity(), tau,
-                                                   known_tau != nullptr ? *known_tau : zero_, dt, f, terms_);
+                                                   known_tau != nullptr ? *known_tau : zero_, dt, f, terms_,
+                                                   velocity_in_range_);
       } else {
         residual_.reanchor();  // the next accepted sample anchors (no integral over the gap)
       }
@@ -328,6 +333,14 @@ class CollisionPipeline {
     return same;
   }
 
+  // The observer's speed limit (an accepted estimate has |v_j| <= it) is within the
+  // residual's velocity limit on every joint, so the residual's range row cannot fail.
+  MOMENTA_CONFIGURATION static bool speed_within_velocity_limit(const Params& p) {
+    bool within = true;
+    for (int j = 0; j < kDof; ++j) within = within && p.observer.max_joint_speed_rad_s <= p.residual.max_velocity(j);
+    return within;
+  }
+
   Status finish(Output& out, const FaultWord& f, FaultWord& faults) {
     out.faults = f.raw;
     out.velocity = velocity();
@@ -352,6 +365,7 @@ class CollisionPipeline {
   bool use_given_ = false;
   bool started_ = false;
   bool share_mask_ = false;  // same_thresholds(params_): the isolator takes the detector's mask
+  bool velocity_in_range_ = false;  // speed_within_velocity_limit(params_)
 };
 
 namespace pipeline_detail {

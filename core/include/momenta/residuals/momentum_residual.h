@@ -228,9 +228,12 @@ class MomentumResidual {
   // finite then, and its estimate qd is finite): the NaN/Inf row of the input gate is not
   // evaluated again, every other row is (parameters, dt_s, jump, velocity range, overflow),
   // with the same statuses, bits and result. A non-finite input here is the caller's bug.
+  // velocity_in_range: the caller also knows |qd_j| <= max_velocity_j (the observer's speed
+  // limit is within this class's velocity limit), so the range row cannot fail and is left out.
   Status update_prechecked(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm,
-                           S dt_s, FaultWord& faults, const typename Robot::template CycleTerms<S>& terms) {
-    return update_impl<true, true>(q, qd, tau_Nm, known_tau_Nm, dt_s, faults, &terms);
+                           S dt_s, FaultWord& faults, const typename Robot::template CycleTerms<S>& terms,
+                           bool velocity_in_range) {
+    return update_impl<true, true>(q, qd, tau_Nm, known_tau_Nm, dt_s, faults, &terms, velocity_in_range);
   }
 
   // r [Nm|N]: ≈ τ_K filtered by K_I/(s + K_I). Held on a rejected sample.
@@ -244,8 +247,10 @@ class MomentumResidual {
   // across the stages (measured on the Cortex-M7 image: out of line, the compiler's choice
   // flips with unrelated changes and costs ~100 instructions of spills and call overhead).
   template <bool kTerms, bool kPrechecked>
-  [[gnu::always_inline]] Status update_impl(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm, S dt_s,
-                     FaultWord& faults, const typename Robot::template CycleTerms<S>* terms) {
+  [[gnu::always_inline]] Status update_impl(const Vector& q, const Vector& qd, const Vector& tau_Nm,
+                                            const Vector& known_tau_Nm, S dt_s, FaultWord& faults,
+                                            const typename Robot::template CycleTerms<S>* terms,
+                                            bool velocity_in_range = false) {
     const auto finite = [&] {  // evaluated by the gate, after the parameter/time checks
       if constexpr (kPrechecked) {
         return true;
@@ -256,7 +261,7 @@ class MomentumResidual {
     };
     Status status =
         residual_detail::gate(params_faults_, dt_s, finite, q, filter_.has_position(), filter_.last_position(),
-                              params_.max_position_step, qd, params_.max_velocity, faults);
+                              params_.max_position_step, qd, params_.max_velocity, faults, velocity_in_range);
     if (status != Status::kOk) {
       filter_.unanchor();
       return status;

@@ -104,10 +104,11 @@ constexpr double kDefaultMaxVelocity = 100.0;
 
 // The state checks after gate_parameters_and_time (header comment "Input gate"): `finite`
 // (all inputs finite), then, for finite inputs only, the jump check against q_prev (if
-// has_prev) and the velocity range check. Returns the updated status.
+// has_prev) and the velocity range check (left out when the caller knows |qd| within
+// max_velocity: velocity_in_range). Returns the updated status.
 template <class V>
 Status gate_state(Status status, bool finite, const V& q, bool has_prev, const V& q_prev, const V& max_step,
-                  const V& qd, const V& max_velocity, FaultWord& faults) {
+                  const V& qd, const V& max_velocity, FaultWord& faults, bool velocity_in_range = false) {
   auto fail = [&](std::uint32_t bit) {
     faults.set(bit);
     if (status == Status::kOk) status = Status::kInvalidInput;
@@ -118,7 +119,9 @@ Status gate_state(Status status, bool finite, const V& q, bool has_prev, const V
   }
   if (has_prev && position_jump(q, q_prev, max_step)) fail(fault::kPositionJump);
   bool in_range = true;
-  for (int i = 0; i < qd.size(); ++i) in_range = in_range && !(scalar::abs(qd(i)) > max_velocity(i));
+  if (!velocity_in_range) {
+    for (int i = 0; i < qd.size(); ++i) in_range = in_range && !(scalar::abs(qd(i)) > max_velocity(i));
+  }
   if (!in_range) fail(fault::kSensorRange);
   return status;
 }
@@ -128,11 +131,12 @@ Status gate_state(Status status, bool finite, const V& q, bool has_prev, const V
 // `finite()`: every input is finite (evaluated after the parameter and time checks).
 template <class S, class V, class Finite>
 Status gate(std::uint32_t params_faults, S dt_s, const Finite& finite, const V& q, bool has_prev, const V& q_prev,
-            const V& max_step, const V& qd, const V& max_velocity, FaultWord& faults) {
+            const V& max_step, const V& qd, const V& max_velocity, FaultWord& faults, bool velocity_in_range = false) {
   Status status = gate_parameters_and_time(params_faults, dt_s, faults);
   const bool all_finite_inputs = finite();
   if (params_faults == 0u)
-    status = gate_state(status, all_finite_inputs, q, has_prev, q_prev, max_step, qd, max_velocity, faults);
+    status = gate_state(status, all_finite_inputs, q, has_prev, q_prev, max_step, qd, max_velocity, faults,
+                        velocity_in_range);
   return status;
 }
 
