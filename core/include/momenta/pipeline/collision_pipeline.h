@@ -22,7 +22,15 @@
 //     at the next accepted sample (reanchor(): its integral never spans a gap it was not
 //     given), while the observer bridges the gap itself (its header);
 //   - the fixed period T (Params::period_s) is handed to observer and residual, which
-//     compute exp(-k T), (1 - a)/T and (1 - alpha)/k once in set_params, not per cycle.
+//     compute exp(-k T), (1 - a)/T and (1 - alpha)/k once in set_params, not per cycle;
+//   - a check a previous stage of the same sample has already made is not made again
+//     (the same statuses, bits and results, fewer instructions per cycle): the residual
+//     takes q, tau and the observer's estimate as finite (the observer accepted them), the
+//     detector takes the accepted residual as finite (the residual checked it); the
+//     residual's velocity range row is left out while the observer's speed limit is within
+//     the residual's velocity limit, and the isolator takes the detector's contact mask
+//     while its significance thresholds are the detector's contact thresholds of the
+//     pipeline's phase (both decided in set_params; tests/core/pipeline runs the other case).
 //
 // Model terms, one evaluation per cycle (observer mode): the residual at step k needs
 // p, g, S^T qd at (q_k, v_k), and the observer's step k+1 needs M^-1 (tau - c - g) at
