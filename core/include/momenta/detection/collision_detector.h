@@ -248,23 +248,13 @@ class CollisionDetector {
   // Momentum residual only (combination must be kMomentumOnly, else kInvalidParameter +
   // kBadThreshold: a σ-based combination without σ is a configuration error).
   Status update(const Vector& r, MotionPhase phase, FaultWord& faults) {
-    if (params_.combination != ResidualCombination::kMomentumOnly) {
-      ++sample_;
-      faults.set(fault::kBadThreshold);
-      return Status::kInvalidParameter;
-    }
-    return step<false, false>(r, S(0), phase, faults);
+    return momentum_only<false>(r, phase, faults);
   }
   // The same for a residual the caller has already found finite (CollisionPipeline: the
   // momentum residual accepted its update, which includes that check), so the NaN/Inf row is
   // not evaluated again; the rest is update()'s, with the same statuses, bits and output.
   Status update_prechecked(const Vector& r, MotionPhase phase, FaultWord& faults) {
-    if (params_.combination != ResidualCombination::kMomentumOnly) {
-      ++sample_;
-      faults.set(fault::kBadThreshold);
-      return Status::kInvalidParameter;
-    }
-    return step<false, true>(r, S(0), phase, faults);
+    return momentum_only<true>(r, phase, faults);
   }
   // Momentum and energy residuals, combined as Params::combination says.
   Status update(const Vector& r, S sigma, MotionPhase phase, FaultWord& faults) {
@@ -317,6 +307,17 @@ class CollisionDetector {
     }
     faults.set(fault::kNonFiniteInput);
     return status;
+  }
+
+  // The two momentum-only updates: a σ-based combination without σ is refused.
+  template <bool kPrechecked>
+  [[gnu::always_inline]] Status momentum_only(const Vector& r, MotionPhase phase, FaultWord& faults) {
+    if (params_.combination != ResidualCombination::kMomentumOnly) {
+      ++sample_;
+      faults.set(fault::kBadThreshold);
+      return Status::kInvalidParameter;
+    }
+    return step<false, kPrechecked>(r, S(0), phase, faults);
   }
 
   // kSigma: σ takes part (the updates with σ). false: the momentum-only update, whose
