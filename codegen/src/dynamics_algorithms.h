@@ -218,9 +218,18 @@ class ChainAlgorithms {
   }
 
   // Composite-rigid-body algorithm: the joint-space inertia matrix (full, symmetric).
-  std::vector<std::vector<T>> mass_matrix() const {
+  std::vector<std::vector<T>> mass_matrix() const { return mass_matrix_from(composite_inertias()); }
+
+  // Subtree (composite) inertia of every body about its origin, in its own frame:
+  // comp_i = I_i + X_i+1^* comp_i+1 X_i+1 (add_to_parent).
+  std::vector<SpatialInertia<T>> composite_inertias() const {
     std::vector<SpatialInertia<T>> comp = inertia_;
     for (int i = n_ - 1; i > 0; --i) add_to_parent(i, comp[static_cast<std::size_t>(i)], comp[static_cast<std::size_t>(i - 1)]);
+    return comp;
+  }
+
+  // CRBA's columns from the composite inertias (composite_inertias()).
+  std::vector<std::vector<T>> mass_matrix_from(const std::vector<SpatialInertia<T>>& comp) const {
     std::vector<std::vector<T>> M(static_cast<std::size_t>(n_), std::vector<T>(static_cast<std::size_t>(n_), T(0.0)));
     for (int i = 0; i < n_; ++i) {
       const SpatialInertia<T>& I = comp[static_cast<std::size_t>(i)];
@@ -297,9 +306,8 @@ class ChainAlgorithms {
     Vec3<T> L_child, H_child;
     for (int i = n_ - 1; i >= 0; --i) {
       const std::size_t u = static_cast<std::size_t>(i);
-      const SpatialInertia<T>& I = inertia_[u];
-      Vec3<T> L = I.mass * v[u] + cross(w[u], I.h);
-      Vec3<T> H = I.I_o * w[u] + cross(I.h, v[u]);
+      Vec3<T> L, H;
+      body_momentum(i, w[u], v[u], L, H);
       if (i + 1 < n_) {
         const JointMotion<T>& m = motion_[u + 1];
         const Vec3<T> L_c = m.to_parent(L_child);
@@ -312,6 +320,132 @@ class ChainAlgorithms {
       STqd[u] = revolute(i) ? dot(ws, H) + dot(cross(v[u], s), L) : dot(ws, L);
       L_child = L;
       H_child = H;
+    }
+  }
+
+  // g(q) from the subtree first moments of the composite inertias (composite_inertias()):
+  // gravity acts on the subtree of joint j as the wrench of -m_j^c gamma_j at its centre of
+  // mass, gamma_j = R_j^T (-gravity) the root's upward acceleration in body j coordinates
+  // (the RNEA at rest's a_j), so the torque that holds it is
+  //   revolute  g_j = s . (h_j^c x gamma_j),   prismatic  g_j = s . (m_j^c gamma_j),
+  // h_j^c = sum_{i>=j} m_i (c_i - o_j) in body j coordinates (Featherstone 2008, sec. 9.4's
+  // "gravity from the composite centre of mass"). O(N) like the RNEA at rest, without its
+  // backward pass of body forces: the composites are CRBA's, shared with M.
+  std::vector<T> gravity_from(const std::vector<SpatialInertia<T>>& comp, const Eigen::Vector3d& gravity) const {
+    std::vector<T> g(static_cast<std::size_t>(n_), T(0.0));
+    Vec3<T> gamma = constant_vector<T>(-gravity);
+    for (int i = 0; i < n_; ++i) {
+      const std::size_t u = static_cast<std::size_t>(i);
+      gamma = motion_[u].to_child(gamma);
+      const Vec3<T> s = axis(i);
+      g[u] = revolute(i) ? dot(s, cross(comp[u].h, gamma)) : comp[u].mass * dot(s, gamma);
+    }
+    return g;
+  }
+
+  // Everything one collision-pipeline cycle needs at (q, qd) from one set of shared passes:
+  //   velocities and subtree momenta (momentum_terms) give p, S^T qd and c, c from the rate
+  //   of the subtree momenta, so the RNEA's per-body v x* (I v) terms are not recomputed;
+  //   the composite inertias (CRBA, composite_inertias) give M and g (gravity_from);
+  //   h = c + g. (Measured on the Panda in generated operations: c by the RNEA costs 598 on
+  //   top of p and S^T qd, by the momentum rate 486; g from the composites 58 on top of M,
+  //   by the RNEA at rest 211 on top of p and S^T qd.)
+  // Checked against inverse_dynamics, mass_matrix, gravity_torque and residual_terms in the
+  // identity suites (tests/support/dynamics_identities.h check_cycle_terms).
+  struct CycleQuantities {
+    std::vector<T> p, g, STqd, h;
+    std::vector<std::vector<T>> M;
+  };
+  CycleQuantities cycle_quantities(const std::vector<T>& qd, const Eigen::Vector3d& gravity) const {
+    CycleQuantities out;
+    std::vector<T> c;
+    momentum_terms(qd, Eigen::Vector3d::Zero(), out.p, out.STqd, c);
+    const std::vector<SpatialInertia<T>> comp = composite_inertias();
+    out.g = gravity_from(comp, gravity);
+    out.M = mass_matrix_from(comp);
+    out.h.resize(static_cast<std::size_t>(n_));
+    for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i) out.h[i] = c[i] + out.g[i];
+    return out;
+  }
+
+  // c(q, qd) from the rate of the subtree momenta (shares the velocities, the subtree
+  // momenta and S^T qd of momentum_and_christoffel_transpose_qd; base_up: the root's
+  // acceleration, -gravity for h = c + g, zero for c).
+  // RNEA with qdd = 0: c_j = S_j' F_j, F_j = sum_{i>=j} f_i the wrench through joint j, and
+  // F_j = d/dt H^sub_j (inertial derivative of the subtree momentum). In body j coordinates,
+  // with G_j the rate of the coordinates of H^sub_j:
+  //   F_j = G_j + v_j x* H^sub_j,   S_j' (v_j x* H^sub_j) = -(v_j x S_j)' H^sub_j = -(S^T qd)_j
+  // (x* = -(x)', the S^T qd identity above), so c_j = S_j' G_j - (S^T qd)_j, and from
+  // H^sub_j = I_j v_j + X*_j+1 H^sub_j+1 (I_j constant in body coordinates; dX*/dt =
+  // X* (S_j+1 qd_j+1 x*), the child frame turning about its joint axis):
+  //   G_j = I_j a_j + X*_j+1 (G_j+1 + qd_j+1 S_j+1 x* H^sub_j+1),
+  //   a_j = X_j a_j-1 + v_j x S_j qd_j   (spatial acceleration at qdd = 0)
+  // (Featherstone 2008 sec. 2.10-2.12 for the spatial rules). Against the RNEA's f_i =
+  // I_i a_i + v_i x* I_i v_i per body, v_i x* (I_i v_i) is replaced by S x* H^sub with S a
+  // (sparse) joint axis, and a = (alpha, beta), beta = the origin's acceleration - w x u, needs
+  // no w x (w x d) in the forward pass. Revolute S = (s, 0): S qd x* (n, f) = qd (s x n, s x f);
+  // prismatic S = (0, s): qd (s x f, 0).
+  void momentum_terms(const std::vector<T>& qd, const Eigen::Vector3d& base_up, std::vector<T>& p, std::vector<T>& STqd,
+                      std::vector<T>& c) const {
+    std::vector<Vec3<T>> w, v;
+    velocities(qd, w, v);
+    std::vector<Vec3<T>> alpha(static_cast<std::size_t>(n_)), beta(static_cast<std::size_t>(n_));
+    Vec3<T> alpha_p, beta_p = constant_vector<T>(base_up);
+    for (int i = 0; i < n_; ++i) {
+      const std::size_t u = static_cast<std::size_t>(i);
+      const JointMotion<T>& m = motion_[u];
+      const Vec3<T> s = axis(i);
+      alpha[u] = m.to_child(alpha_p);
+      beta[u] = m.to_child(beta_p + cross(alpha_p, m.d));
+      // v_i x S_i qd_i: revolute (w x s, u x s) qd, prismatic (0, w x s) qd.
+      if (revolute(i)) {
+        alpha[u] = alpha[u] + qd[u] * cross(w[u], s);
+        beta[u] = beta[u] + qd[u] * cross(v[u], s);
+      } else {
+        beta[u] = beta[u] + qd[u] * cross(w[u], s);
+      }
+      alpha_p = alpha[u];
+      beta_p = beta[u];
+    }
+    p.assign(static_cast<std::size_t>(n_), T(0.0));
+    STqd.assign(static_cast<std::size_t>(n_), T(0.0));
+    c.assign(static_cast<std::size_t>(n_), T(0.0));
+    Vec3<T> L_child, H_child, GL_child, GH_child;  // H^sub and G of the child (child coordinates)
+    for (int i = n_ - 1; i >= 0; --i) {
+      const std::size_t u = static_cast<std::size_t>(i);
+      const SpatialInertia<T>& I = inertia_[u];
+      Vec3<T> L, H;
+      body_momentum(i, w[u], v[u], L, H);
+      // I a = (I_o alpha + h x beta, m beta + alpha x h)
+      Vec3<T> GH = I.I_o * alpha[u] + cross(I.h, beta[u]);
+      Vec3<T> GL = I.mass * beta[u] + cross(alpha[u], I.h);
+      if (i + 1 < n_) {
+        const JointMotion<T>& m = motion_[u + 1];
+        const Vec3<T> L_c = m.to_parent(L_child);
+        L = L + L_c;
+        H = H + m.to_parent(H_child) + cross(m.d, L_c);
+        const Vec3<T> sc = axis(i + 1);
+        const T qc = qd[u + 1];
+        Vec3<T> gh = GH_child, gl = GL_child;
+        if (revolute(i + 1)) {
+          gh = gh + qc * cross(sc, H_child);
+          gl = gl + qc * cross(sc, L_child);
+        } else {
+          gh = gh + qc * cross(sc, L_child);
+        }
+        const Vec3<T> gl_p = m.to_parent(gl);
+        GL = GL + gl_p;
+        GH = GH + m.to_parent(gh) + cross(m.d, gl_p);
+      }
+      const Vec3<T> s = axis(i);
+      p[u] = dot(s, revolute(i) ? H : L);
+      const Vec3<T> ws = cross(w[u], s);
+      STqd[u] = revolute(i) ? dot(ws, H) + dot(cross(v[u], s), L) : dot(ws, L);
+      c[u] = dot(s, revolute(i) ? GH : GL) - STqd[u];
+      L_child = L;
+      H_child = H;
+      GL_child = GL;
+      GH_child = GH;
     }
   }
 
@@ -367,6 +501,14 @@ class ChainAlgorithms {
   }
 
  private:
+  // Body i's spatial momentum about its origin, body frame (w, u: its angular and origin
+  // velocity): linear L = m u + w x h, angular H = I_o w + h x u.
+  void body_momentum(int i, const Vec3<T>& w, const Vec3<T>& u, Vec3<T>& L, Vec3<T>& H) const {
+    const SpatialInertia<T>& I = inertia_[static_cast<std::size_t>(i)];
+    L = I.mass * u + cross(w, I.h);
+    H = I.I_o * w + cross(I.h, u);
+  }
+
   // Body-frame angular velocity w and origin velocity v.
   void velocities(const std::vector<T>& qd, std::vector<Vec3<T>>& w, std::vector<Vec3<T>>& v) const {
     w.assign(static_cast<std::size_t>(n_), Vec3<T>());
@@ -409,22 +551,44 @@ class ChainAlgorithms {
     }
   }
 
+  // R A R^T for a symmetric A, only the upper triangle evaluated (and mirrored), as
+  // (R (A R^T)): the entries of A R^T that no upper entry needs are never built (for a joint
+  // rotation about a coordinate axis 27 operations instead of 36 for the full product).
+  static Mat3<T> rotate_symmetric(const Mat3<T>& R, const Mat3<T>& A) {
+    Mat3<T> B;
+    for (int r = 0; r < 3; ++r)
+      for (int c = r; c < 3; ++c) {
+        T sum = T(0.0);
+        for (int k = 0; k < 3; ++k) {
+          const T ark = A(k, 0) * R(c, 0) + A(k, 1) * R(c, 1) + A(k, 2) * R(c, 2);  // (A R^T)(k, c)
+          sum = sum + R(r, k) * ark;
+        }
+        B(r, c) = sum;
+        B(c, r) = sum;
+      }
+    return B;
+  }
+
   // Adds the composite inertia of body i (its frame) to its parent's (parent frame).
   void add_to_parent(int i, const SpatialInertia<T>& child, SpatialInertia<T>& parent) const {
     const JointMotion<T>& m = motion_[static_cast<std::size_t>(i)];
-    const Mat3<T> R = m.rotation();
-    const Vec3<T> Rh = R * child.h;
-    const Mat3<T> RIRt = R * (child.I_o * transpose(R));
+    const Vec3<T> Rh = m.to_parent(child.h);
+    // R I_o R^T in two steps (R = R0 RJ: RJ the structured joint rotation, R0 constant), each
+    // symmetric: the result is symmetric by construction, one node per pair (r, c), (c, r).
+    const Mat3<T> RIRt = rotate_symmetric(m.R0, rotate_symmetric(m.RJ, child.I_o));
     // I_o' = R I_o R^T - ([Rh]x[d]x + [d]x[Rh]x) - m [d]x[d]x ;  h' = R h + m d.
-    // With [a]x[b]x = b a^T - (a.b) E.
+    // With [a]x[b]x = b a^T - (a.b) E. The parent's own I_o and the m [d]x[d]x term are
+    // constants (the composite mass is), summed first so that they fold into one.
     const Vec3<T>& d = m.d;
     const T hd = dot(Rh, d);
     const T dd = dot(d, d);
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) {
+      for (int c = r; c < 3; ++c) {
         const T sym_term = d[r] * Rh[c] + Rh[r] * d[c] - (r == c ? T(2.0) * hd : T(0.0));
         const T dd_term = child.mass * (d[r] * d[c] - (r == c ? dd : T(0.0)));
-        parent.I_o(r, c) = parent.I_o(r, c) + RIRt(r, c) - sym_term - dd_term;
+        const T e = (parent.I_o(r, c) - dd_term) + RIRt(r, c) - sym_term;
+        parent.I_o(r, c) = e;
+        parent.I_o(c, r) = e;
       }
     parent.h = parent.h + Rh + child.mass * d;
     parent.mass = parent.mass + child.mass;

@@ -490,28 +490,27 @@ class Generator {
                   {"q", "qd", "tau"}, out);
   }
 
-  // p, g and S^T qd at (q, qd) into `out` under the names prefix + "p" / "g" / "STqd":
-  // momentum and S^T qd from the O(N) recursion, g from RNEA at rest; one graph, so the
-  // joints' sin/cos and the rotations are computed once for all three.
-  void residual_outputs(const Alg& alg, const std::vector<Sym>& qd, const std::string& prefix,
-                        std::vector<Output>& out) const {
-    std::vector<Sym> p, STqd;
-    alg.momentum_and_christoffel_transpose_qd(qd, p, STqd);
-    const std::vector<Sym> zero(static_cast<std::size_t>(n_), Sym(0.0));
-    const std::vector<Sym> g = alg.inverse_dynamics(zero, zero, gravity_vector(config_));
+  // p, g and S^T qd at (q, qd) into `out` under the names prefix + "p" / "g" / "STqd".
+  void residual_outputs(const std::vector<Sym>& p, const std::vector<Sym>& g, const std::vector<Sym>& STqd,
+                        const std::string& prefix, std::vector<Output>& out) const {
     vector_outputs(prefix + "p", p, out);
     vector_outputs(prefix + "g", g, out);
     vector_outputs(prefix + "STqd", STqd, out);
   }
 
   // The momentum residual's per-sample terms in one evaluation (instead of momentum,
-  // gravity_torque and christoffel_transpose_qd, each recomputing the trig and the chain).
+  // gravity_torque and christoffel_transpose_qd, each recomputing the trig and the chain):
+  // momentum and S^T qd from the O(N) recursion, g from the subtree first moments
+  // (gravity_from; the same expressions as in cycle_terms, so the same values); one graph,
+  // so the joints' sin/cos and the rotations are computed once for all three.
   GeneratedFunction residual_terms() {
     Graph g;
     GraphScope scope(g);
     Alg alg(chain_, symbols("q", n_));
     std::vector<Output> out;
-    residual_outputs(alg, symbols("qd", n_), "", out);
+    std::vector<Sym> p, STqd;
+    alg.momentum_and_christoffel_transpose_qd(symbols("qd", n_), p, STqd);
+    residual_outputs(p, alg.gravity_from(alg.composite_inertias(), gravity_vector(config_)), STqd, "", out);
     residual_proof_ = prove_fixed_point(g, out);
     return finish(g, "residual_terms",
                   "p = M qd, g(q) and S^T qd = dT/dq at one state, sharing trig and kinematics (momentum residual)",
@@ -529,12 +528,14 @@ class Generator {
     Alg alg(chain_, symbols("q", n_));
     const std::vector<Sym> qd = symbols("qd", n_);
     std::vector<Output> out;
-    residual_outputs(alg, qd, "w.", out);
-    const std::vector<Sym> h =
-        alg.inverse_dynamics(qd, std::vector<Sym>(static_cast<std::size_t>(n_), Sym(0.0)), gravity_vector(config_));
+    // One set of passes for all terms (ChainAlgorithms::cycle_quantities): velocities, body
+    // and subtree momenta shared by p, S^T qd and c; composite inertias by M and g.
+    const Alg::CycleQuantities terms = alg.cycle_quantities(qd, gravity_vector(config_));
+    residual_outputs(terms.p, terms.g, terms.STqd, "w.", out);
+    const std::vector<Sym>& h = terms.h;
     vector_outputs("w.h", h, out);
     std::vector<LdlFact> facts;
-    const Factor f = ldlt(alg.mass_matrix(), &facts);
+    const Factor f = ldlt(terms.M, &facts);
     l_zero_.assign(static_cast<std::size_t>(n_ * n_), false);
     for (int i = 0; i < n_; ++i)
       for (int k = 0; k < i; ++k) l_zero_[static_cast<std::size_t>(i * n_ + k)] = f.L[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].id() == g.zero();
@@ -557,7 +558,7 @@ class Generator {
     std::vector<Output> proof_out = out;
     vector_outputs("qdd", x, proof_out);
     SolveContext ctx;
-    const auto M = alg.mass_matrix();
+    const auto& M = terms.M;
     for (std::size_t i = 0; i < n; ++i) {
       ctx.m_diag.push_back(M[i][i].id());
       ctx.h.push_back(h[i].id());

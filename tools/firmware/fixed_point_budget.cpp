@@ -179,12 +179,13 @@ int main(int argc, char** argv) {
     cg::ChainAlgorithms<sym::Sym> alg(chain, q);
     for (int i = 0; i < n; ++i) qd.push_back(sym::Sym::variable("qd(" + std::to_string(i) + ")"));
     const Eigen::Vector3d grav(config.gravity[0], config.gravity[1], config.gravity[2]);
-    std::vector<sym::Sym> p, st;
-    alg.momentum_and_christoffel_transpose_qd(qd, p, st);
-    const std::vector<sym::Sym> zero(static_cast<std::size_t>(n), sym::Sym(0.0));
-    const std::vector<sym::Sym> gv = alg.inverse_dynamics(zero, zero, grav);
-    const std::vector<sym::Sym> h = alg.inverse_dynamics(qd, zero, grav);
-    const cg::SymbolicLdl f = cg::symbolic_ldlt(alg.mass_matrix(), &facts);
+    // the same passes as codegen's cycle_terms (ChainAlgorithms::cycle_quantities)
+    const auto terms = alg.cycle_quantities(qd, grav);
+    const std::vector<sym::Sym>& p = terms.p;
+    const std::vector<sym::Sym>& st = terms.STqd;
+    const std::vector<sym::Sym>& gv = terms.g;
+    const std::vector<sym::Sym>& h = terms.h;
+    const cg::SymbolicLdl f = cg::symbolic_ldlt(terms.M, &facts);
     for (int i = 0; i < n; ++i) tau.push_back(sym::Sym::variable("tau(" + std::to_string(i) + ")"));
     // forward_dynamics_from_terms, the same operation order (codegen emits it as text)
     const std::vector<sym::Sym> x = cg::symbolic_solve(f, tau, h);

@@ -108,7 +108,7 @@ struct planar2r {
     static constexpr int point_jacobian_body1 = 21;
     static constexpr int point_jacobian_dot_qd_body0 = 13;
     static constexpr int point_jacobian_dot_qd_body1 = 27;
-    static constexpr int mass_matrix = 7;
+    static constexpr int mass_matrix = 6;
     static constexpr int gravity_torque = 24;
     static constexpr int coriolis_torque = 17;
     static constexpr int christoffel_matrix = 24;
@@ -117,9 +117,9 @@ struct planar2r {
     static constexpr int kinetic_energy = 19;
     static constexpr int potential_energy = 13;
     static constexpr int inverse_dynamics = 36;
-    static constexpr int forward_dynamics = 48;
-    static constexpr int residual_terms = 45;
-    static constexpr int cycle_terms = 76;
+    static constexpr int forward_dynamics = 47;
+    static constexpr int residual_terms = 38;
+    static constexpr int cycle_terms = 61;
     static constexpr int gravity_jacobian = 34;
     static constexpr int gravity_rate_terms = 97;
   };
@@ -136,19 +136,19 @@ struct planar2r {
   struct FixedPointBounds {
     static constexpr double kLambdaMinLowerBound = 0.0008715303491204603;  // [kg m^2], 0: none
     static constexpr bool kResidualTermsBounded = true;
-    static constexpr int kResidualTermsNodes = 45;
+    static constexpr int kResidualTermsNodes = 38;
     static constexpr int kResidualTermsUnboundedNodes = 0;
     static constexpr double kResidualTermsMaxAbs = 105.0000000000001;  // over the bounded nodes
     static constexpr bool kCycleTermsBounded = true;
-    static constexpr int kCycleTermsNodes = 76;
+    static constexpr int kCycleTermsNodes = 61;
     static constexpr int kCycleTermsUnboundedNodes = 0;
     static constexpr double kCycleTermsMaxAbs = 1147.4069732731512;  // over the bounded nodes
     static constexpr bool kWithSolveBounded = true;
-    static constexpr int kWithSolveNodes = 84;
+    static constexpr int kWithSolveNodes = 69;
     static constexpr int kWithSolveUnboundedNodes = 0;
-    static constexpr double kWithSolveMaxAbs = 277039.75890960474;  // over the bounded nodes
+    static constexpr double kWithSolveMaxAbs = 256833.5556425295;  // over the bounded nodes
     static constexpr std::array<double, kDof> kPMaxAbs = {{30.548958333333363, 6.209375000000004}};
-    static constexpr std::array<double, kDof> kGMaxAbs = {{80.44200000000009, 11.772000000000011}};
+    static constexpr std::array<double, kDof> kGMaxAbs = {{36.29700000000003, 11.772000000000011}};
     static constexpr std::array<double, kDof> kSTqdMaxAbs = {{0.0, 105.0000000000001}};
     static constexpr std::array<double, kDof> kPErrorQ31 = {{-1.0, -1.0}};
     static constexpr std::array<double, kDof> kGErrorQ31 = {{-1.0, -1.0}};
@@ -519,21 +519,20 @@ struct planar2r {
   }
 
   // M(q): joint-space inertia matrix (composite-rigid-body algorithm)
-  // ops: 3 add, 2 mul, 0 div, 1 neg, 1 sin/cos (7 total)
+  // ops: 2 add, 2 mul, 0 div, 1 neg, 1 sin/cos (6 total)
   template <class S>
   static void mass_matrix(const Vector<S>& q, Matrix<S>& M) {
     (void)q;
     S t0, t1;
     momenta::trig::sincos(q(1), t0, t1);
     const S t2 = S(-1.2000000000000002) * t1;
-    const S t3 = S(0.9888541666666668) - t2;
-    const S t4 = t3 - S(-1.5);
-    const S t5 = S(-0.6000000000000001) * t1;
-    const S t6 = S(-0.32093750000000004) + t5;
-    const S t7 = -t6;
-    M(0, 0) = t4;
-    M(0, 1) = t7;
-    M(1, 0) = t7;
+    const S t3 = S(2.4888541666666666) - t2;
+    const S t4 = S(-0.6000000000000001) * t1;
+    const S t5 = S(-0.32093750000000004) + t4;
+    const S t6 = -t5;
+    M(0, 0) = t3;
+    M(0, 1) = t6;
+    M(1, 0) = t6;
     M(1, 1) = S(0.32093750000000004);
   }
 
@@ -775,7 +774,7 @@ struct planar2r {
   }
 
   // qdd = M(q)^-1 (tau - c(q,qd) - g(q)) by an unrolled LDL^T factorisation
-  // ops: 16 add, 26 mul, 2 div, 0 neg, 4 sin/cos (48 total)
+  // ops: 15 add, 26 mul, 2 div, 0 neg, 4 sin/cos (47 total)
   template <class S>
   static void forward_dynamics(const Vector<S>& q, const Vector<S>& qd, const Vector<S>& tau, Vector<S>& qdd) {
     (void)q;
@@ -786,55 +785,54 @@ struct planar2r {
     S t2, t3;
     momenta::trig::sincos(q(1), t2, t3);
     const S t4 = S(-1.2000000000000002) * t3;
-    const S t5 = S(0.9888541666666668) - t4;
-    const S t6 = t5 - S(-1.5);
-    const S t7 = S(-0.6000000000000001) * t3;
-    const S t8 = S(-0.32093750000000004) + t7;
-    const S t9 = S(9.81) * t0;
-    const S t10 = qd(0) * qd(0);
-    const S t11 = t9 - t10;
-    const S t12 = t1 * t2;
-    const S t13 = S(9.81) * t12;
-    const S t14 = t3 * t11;
-    const S t15 = t13 + t14;
-    const S t16 = t1 * t3;
-    const S t17 = S(9.81) * t16;
-    const S t18 = t2 * t11;
-    const S t19 = t17 - t18;
-    const S t20 = qd(0) + qd(1);
-    const S t21 = t20 * t20;
-    const S t22 = S(-0.6000000000000001) * t21;
-    const S t23 = S(1.5) * t15;
-    const S t24 = t22 + t23;
-    const S t25 = S(0.6000000000000001) * t19;
-    const S t26 = S(-0.6000000000000001) * t19;
-    const S t27 = S(-9.81) * t1;
-    const S t28 = t3 * t19;
-    const S t29 = S(1.5) * t28;
-    const S t30 = t2 * t24;
-    const S t31 = t29 + t30;
-    const S t32 = t26 + t27;
-    const S t33 = t31 - t32;
-    const S t34 = S(1.0) / t6;
-    const S t35 = t8 * t34;
-    const S t36 = t35 * t35;
-    const S t37 = t6 * t36;
-    const S t38 = S(0.32093750000000004) - t37;
-    const S t39 = S(1.0) / t38;
-    const S t40 = tau(0) - t33;
-    const S t41 = tau(1) - t25;
-    const S t42 = t35 * t40;
-    const S t43 = t41 + t42;
-    const S t44 = t39 * t43;
-    const S t45 = t34 * t40;
-    const S t46 = t35 * t44;
-    const S t47 = t45 + t46;
-    qdd(0) = t47;
-    qdd(1) = t44;
+    const S t5 = S(2.4888541666666666) - t4;
+    const S t6 = S(-0.6000000000000001) * t3;
+    const S t7 = S(-0.32093750000000004) + t6;
+    const S t8 = S(9.81) * t0;
+    const S t9 = qd(0) * qd(0);
+    const S t10 = t8 - t9;
+    const S t11 = t1 * t2;
+    const S t12 = S(9.81) * t11;
+    const S t13 = t3 * t10;
+    const S t14 = t12 + t13;
+    const S t15 = t1 * t3;
+    const S t16 = S(9.81) * t15;
+    const S t17 = t2 * t10;
+    const S t18 = t16 - t17;
+    const S t19 = qd(0) + qd(1);
+    const S t20 = t19 * t19;
+    const S t21 = S(-0.6000000000000001) * t20;
+    const S t22 = S(1.5) * t14;
+    const S t23 = t21 + t22;
+    const S t24 = S(0.6000000000000001) * t18;
+    const S t25 = S(-0.6000000000000001) * t18;
+    const S t26 = S(-9.81) * t1;
+    const S t27 = t3 * t18;
+    const S t28 = S(1.5) * t27;
+    const S t29 = t2 * t23;
+    const S t30 = t28 + t29;
+    const S t31 = t25 + t26;
+    const S t32 = t30 - t31;
+    const S t33 = S(1.0) / t5;
+    const S t34 = t7 * t33;
+    const S t35 = t34 * t34;
+    const S t36 = t5 * t35;
+    const S t37 = S(0.32093750000000004) - t36;
+    const S t38 = S(1.0) / t37;
+    const S t39 = tau(0) - t32;
+    const S t40 = tau(1) - t24;
+    const S t41 = t34 * t39;
+    const S t42 = t40 + t41;
+    const S t43 = t38 * t42;
+    const S t44 = t33 * t39;
+    const S t45 = t34 * t43;
+    const S t46 = t44 + t45;
+    qdd(0) = t46;
+    qdd(1) = t43;
   }
 
   // p = M qd, g(q) and S^T qd = dT/dq at one state, sharing trig and kinematics (momentum residual)
-  // ops: 12 add, 28 mul, 0 div, 1 neg, 4 sin/cos (45 total)
+  // ops: 11 add, 22 mul, 0 div, 1 neg, 4 sin/cos (38 total)
   template <class S>
   static void residual_terms(const Vector<S>& q, const Vector<S>& qd, Vector<S>& p, Vector<S>& g, Vector<S>& STqd) {
     (void)q;
@@ -864,36 +862,29 @@ struct planar2r {
     const S t22 = t19 + t21;
     const S t23 = t12 + t18;
     const S t24 = t22 - t23;
-    const S t25 = t1 * t2;
-    const S t26 = S(9.81) * t25;
-    const S t27 = t0 * t3;
-    const S t28 = S(9.81) * t27;
-    const S t29 = t26 + t28;
-    const S t30 = t1 * t3;
-    const S t31 = S(9.81) * t30;
-    const S t32 = t0 * t2;
-    const S t33 = S(-9.81) * t32;
-    const S t34 = t31 + t33;
-    const S t35 = S(0.6000000000000001) * t34;
-    const S t36 = S(-0.6000000000000001) * t34;
-    const S t37 = S(-9.81) * t1;
-    const S t38 = t3 * t34;
-    const S t39 = S(1.5) * t38;
-    const S t40 = t2 * t29;
-    const S t41 = S(1.5) * t40;
-    const S t42 = t39 + t41;
-    const S t43 = t36 + t37;
-    const S t44 = t42 - t43;
+    const S t25 = S(0.6000000000000001) * t3;
+    const S t26 = S(1.0) + t25;
+    const S t27 = S(1.5) + t26;
+    const S t28 = t1 * t27;
+    const S t29 = S(9.81) * t28;
+    const S t30 = t0 * t2;
+    const S t31 = S(5.886000000000001) * t30;
+    const S t32 = t29 - t31;
+    const S t33 = t1 * t3;
+    const S t34 = S(9.81) * t33;
+    const S t35 = S(-9.81) * t30;
+    const S t36 = t34 + t35;
+    const S t37 = S(0.6000000000000001) * t36;
     p(0) = t24;
     p(1) = t13;
-    g(0) = t44;
-    g(1) = t35;
+    g(0) = t32;
+    g(1) = t37;
     STqd(0) = S(0.0);
     STqd(1) = t17;
   }
 
   // p, g, S^T qd, h = c + g and the LDL^T factors of M at one state (CycleTerms), sharing trig and kinematics
-  // ops: 23 add, 45 mul, 2 div, 2 neg, 4 sin/cos (76 total)
+  // ops: 19 add, 34 mul, 2 div, 2 neg, 4 sin/cos (61 total)
   template <class S>
   static void cycle_terms(const Vector<S>& q, const Vector<S>& qd, CycleTerms<S>& w) {
     (void)q;
@@ -905,86 +896,71 @@ struct planar2r {
     const S t4 = t2 * qd(0);
     const S t5 = t3 * qd(0);
     const S t6 = qd(0) + qd(1);
-    const S t7 = S(0.6000000000000001) * t6;
-    const S t8 = S(1.5) * t5;
-    const S t9 = t7 + t8;
-    const S t10 = S(-0.6000000000000001) * t5;
-    const S t11 = S(-0.32093750000000004) * t6;
-    const S t12 = t10 + t11;
-    const S t13 = -t12;
-    const S t14 = t4 * t9;
-    const S t15 = t4 * t5;
-    const S t16 = S(1.5) * t15;
-    const S t17 = t16 - t14;
-    const S t18 = S(-0.6679166666666667) * qd(0);
-    const S t19 = t3 * t9;
-    const S t20 = t2 * t4;
+    const S t7 = qd(1) * t5;
+    const S t8 = qd(1) * t4;
+    const S t9 = S(0.6000000000000001) * t6;
+    const S t10 = S(1.5) * t5;
+    const S t11 = t9 + t10;
+    const S t12 = S(-0.6000000000000001) * t5;
+    const S t13 = S(-0.32093750000000004) * t6;
+    const S t14 = t12 + t13;
+    const S t15 = S(-0.6000000000000001) * t8;
+    const S t16 = S(0.6000000000000001) * t8;
+    const S t17 = S(1.5) * t7;
+    const S t18 = -t14;
+    const S t19 = t4 * t11;
+    const S t20 = t4 * t5;
     const S t21 = S(1.5) * t20;
-    const S t22 = t19 + t21;
-    const S t23 = t12 + t18;
-    const S t24 = t22 - t23;
-    const S t25 = S(9.81) * t0;
-    const S t26 = t1 * t2;
-    const S t27 = S(9.81) * t26;
-    const S t28 = t0 * t3;
-    const S t29 = S(9.81) * t28;
-    const S t30 = t27 + t29;
-    const S t31 = t1 * t3;
-    const S t32 = S(9.81) * t31;
-    const S t33 = t0 * t2;
-    const S t34 = S(-9.81) * t33;
-    const S t35 = t32 + t34;
-    const S t36 = S(0.6000000000000001) * t35;
-    const S t37 = S(-0.6000000000000001) * t35;
-    const S t38 = S(-9.81) * t1;
-    const S t39 = t3 * t35;
-    const S t40 = S(1.5) * t39;
-    const S t41 = t2 * t30;
-    const S t42 = S(1.5) * t41;
-    const S t43 = t40 + t42;
-    const S t44 = t37 + t38;
-    const S t45 = t43 - t44;
-    const S t46 = qd(0) * qd(0);
-    const S t47 = t25 - t46;
-    const S t48 = t3 * t47;
-    const S t49 = t27 + t48;
-    const S t50 = t2 * t47;
-    const S t51 = t32 - t50;
-    const S t52 = t6 * t6;
-    const S t53 = S(-0.6000000000000001) * t52;
-    const S t54 = S(1.5) * t49;
-    const S t55 = t53 + t54;
-    const S t56 = S(0.6000000000000001) * t51;
-    const S t57 = S(-0.6000000000000001) * t51;
-    const S t58 = t3 * t51;
-    const S t59 = S(1.5) * t58;
-    const S t60 = t2 * t55;
-    const S t61 = t59 + t60;
-    const S t62 = t38 + t57;
-    const S t63 = t61 - t62;
-    const S t64 = S(-1.2000000000000002) * t3;
-    const S t65 = S(0.9888541666666668) - t64;
-    const S t66 = t65 - S(-1.5);
-    const S t67 = S(-0.6000000000000001) * t3;
-    const S t68 = S(-0.32093750000000004) + t67;
-    const S t69 = S(1.0) / t66;
-    const S t70 = t68 * t69;
-    const S t71 = -t70;
-    const S t72 = t70 * t70;
-    const S t73 = t66 * t72;
-    const S t74 = S(0.32093750000000004) - t73;
-    const S t75 = S(1.0) / t74;
-    w.p(0) = t24;
-    w.p(1) = t13;
-    w.g(0) = t45;
-    w.g(1) = t36;
+    const S t22 = t21 - t19;
+    const S t23 = t15 - t22;
+    const S t24 = S(-0.6679166666666667) * qd(0);
+    const S t25 = t3 * t11;
+    const S t26 = t2 * t4;
+    const S t27 = S(1.5) * t26;
+    const S t28 = t25 + t27;
+    const S t29 = t14 + t24;
+    const S t30 = qd(1) * t11;
+    const S t31 = t17 - t30;
+    const S t32 = t2 * t31;
+    const S t33 = t28 - t29;
+    const S t34 = t32 - t16;
+    const S t35 = S(0.6000000000000001) * t3;
+    const S t36 = S(-1.2000000000000002) * t3;
+    const S t37 = S(2.4888541666666666) - t36;
+    const S t38 = S(1.0) + t35;
+    const S t39 = S(1.5) + t38;
+    const S t40 = t1 * t39;
+    const S t41 = S(9.81) * t40;
+    const S t42 = t0 * t2;
+    const S t43 = S(5.886000000000001) * t42;
+    const S t44 = t41 - t43;
+    const S t45 = t1 * t3;
+    const S t46 = S(9.81) * t45;
+    const S t47 = S(-9.81) * t42;
+    const S t48 = t46 + t47;
+    const S t49 = S(0.6000000000000001) * t48;
+    const S t50 = S(-0.6000000000000001) * t3;
+    const S t51 = S(-0.32093750000000004) + t50;
+    const S t52 = t34 + t44;
+    const S t53 = t23 + t49;
+    const S t54 = S(1.0) / t37;
+    const S t55 = t51 * t54;
+    const S t56 = -t55;
+    const S t57 = t55 * t55;
+    const S t58 = t37 * t57;
+    const S t59 = S(0.32093750000000004) - t58;
+    const S t60 = S(1.0) / t59;
+    w.p(0) = t33;
+    w.p(1) = t18;
+    w.g(0) = t44;
+    w.g(1) = t49;
     w.STqd(0) = S(0.0);
-    w.STqd(1) = t17;
-    w.h(0) = t63;
-    w.h(1) = t56;
-    w.L(1, 0) = t71;
-    w.d_inv(0) = t69;
-    w.d_inv(1) = t75;
+    w.STqd(1) = t22;
+    w.h(0) = t52;
+    w.h(1) = t53;
+    w.L(1, 0) = t56;
+    w.d_inv(0) = t54;
+    w.d_inv(1) = t60;
   }
 
   // G(q) = dg/dq, G(i, j) = d g_i / d q_j (symmetric: the Hessian of U)
