@@ -328,9 +328,10 @@ class ChainAlgorithms {
   // mass, gamma_j = R_j^T (-gravity) the root's upward acceleration in body j coordinates
   // (the RNEA at rest's a_j), so the torque that holds it is
   //   revolute  g_j = s . (h_j^c x gamma_j),   prismatic  g_j = s . (m_j^c gamma_j),
-  // h_j^c = sum_{i>=j} m_i (c_i - o_j) in body j coordinates (Featherstone 2008, sec. 9.4's
-  // "gravity from the composite centre of mass"). O(N) like the RNEA at rest, without its
-  // backward pass of body forces: the composites are CRBA's, shared with M.
+  // h_j^c = sum_{i>=j} m_i (c_i - o_j) in body j coordinates (the RNEA at rest's backward pass
+  // summed in closed form: its body forces are m_i gamma and h_i x gamma, linear in the
+  // first moments). O(N) like the RNEA at rest, without its backward pass of body forces: the
+  // composites are CRBA's, shared with M.
   std::vector<T> gravity_from(const std::vector<SpatialInertia<T>>& comp, const Eigen::Vector3d& gravity) const {
     std::vector<T> g(static_cast<std::size_t>(n_), T(0.0));
     Vec3<T> gamma = constant_vector<T>(-gravity);
@@ -380,7 +381,7 @@ class ChainAlgorithms {
   // X* (S_j+1 qd_j+1 x*), the child frame turning about its joint axis):
   //   G_j = I_j a_j + X*_j+1 (G_j+1 + qd_j+1 S_j+1 x* H^sub_j+1),
   //   a_j = X_j a_j-1 + v_j x S_j qd_j   (spatial acceleration at qdd = 0)
-  // (Featherstone 2008 sec. 2.10-2.12 for the spatial rules). Against the RNEA's f_i =
+  // (spatial cross products and their derivatives: Featherstone 2008, ch. 2). Against the RNEA's f_i =
   // I_i a_i + v_i x* I_i v_i per body, v_i x* (I_i v_i) is replaced by S x* H^sub with S a
   // (sparse) joint axis, and a = (alpha, beta), beta = the origin's acceleration - w x u, needs
   // no w x (w x d) in the forward pass. Revolute S = (s, 0): S qd x* (n, f) = qd (s x n, s x f);

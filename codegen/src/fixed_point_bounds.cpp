@@ -228,11 +228,6 @@ Refinement ldl_refinement(std::vector<LdlFact> facts, std::vector<double> lambda
           fact = {-l, l};
           break;
         }
-        case LdlFact::Kind::kLL: {
-          const double l = up(geo / lambda);
-          fact = {-l, l};
-          break;
-        }
         case LdlFact::Kind::kLLD: fact = {-geo, geo}; break;
       }
       narrow(b[static_cast<std::size_t>(id)], through(fact, f.coefficient));

@@ -68,7 +68,6 @@ std::vector<Interval> interval_bounds(const sym::Graph& g,
 //   off-diagonal partial sums S_ij^(k): |.| <= sqrt(M_ii M_jj)  (entries of a Schur complement
 //       of M, which is SPD with a diagonal <= M's)
 //   L_ij = R_ji / sqrt(D_j):            |.| <= sqrt(M_ii / lambda_j)
-//   L_ik L_jk:                          |.| <= sqrt(M_ii M_jj) / lambda_k
 //   L_ik L_jk D_k = R_ki R_kj:          |.| <= sqrt(M_ii M_jj)
 // with M_ii the upper end of M_ii's own enclosure. lambda_j (leading_lambda_lower_bounds), for
 // an all-revolute chain: with joints > j locked, 2T = qd^T M_0..j qd >= sum_{i<j} mu_i |w_i|^2 +
@@ -83,12 +82,12 @@ std::vector<Interval> interval_bounds(const sym::Graph& g,
 // (The former rule min_i mu_i / 4 is the special case lambda_max(K) < 4 with all mu_i at their
 // minimum.) C from Eigen's symmetric eigensolver, raised by 1e-9 of |S|_F for its rounding.
 struct LdlFact {
-  enum class Kind { kPivotPartial, kPivotInverse, kOffPartial, kL, kLL, kLLD };
+  enum class Kind { kPivotPartial, kPivotInverse, kOffPartial, kL, kLLD };
   int node = -1;
   Kind kind = Kind::kPivotPartial;
   int m_ii = -1;  // node of M_ii (row)
   int m_jj = -1;  // node of M_jj (column)
-  int pivot = 0;  // the index j whose lambda_j enters (kPivot*, kL: the column; kLL: k)
+  int pivot = 0;  // the index j whose lambda_j enters (kPivot*, kL: the column)
   // the fact bounds coefficient * (this node's value): the generator's simplifier may build
   // a quantity as c * x or -x (symbolic.h), and x is then evaluated too (fact_targets)
   double coefficient = 1.0;
@@ -182,6 +181,9 @@ inline std::vector<std::pair<int, double>> fact_targets(const sym::Sym& x) {
 // per joint): the generator's factorisation (cycle_terms, forward_dynamics), here so that the
 // proof's tests and the firmware's error budget build the very same graph. facts
 // (optional): what each factor node is (LdlFact); the expressions are the same without.
+// Each term L_ik L_jk D_k is formed as L_ik W_jk with W_jk = L_jk D_k, the off-diagonal
+// partial sum S_jk^(k) before its scaling by D_k^-1 (the "LD" form: one multiplication per
+// term instead of two; Golub & Van Loan, Matrix Computations, alg. 4.1.2).
 struct SymbolicLdl {
   std::vector<std::vector<sym::Sym>> L;
   std::vector<sym::Sym> D, Dinv;
@@ -190,6 +192,7 @@ inline SymbolicLdl symbolic_ldlt(const std::vector<std::vector<sym::Sym>>& M, st
   const std::size_t n = M.size();
   SymbolicLdl f;
   f.L.assign(n, std::vector<sym::Sym>(n, sym::Sym(0.0)));
+  std::vector<std::vector<sym::Sym>> W(n, std::vector<sym::Sym>(n, sym::Sym(0.0)));  // W_ij = L_ij D_j
   f.D.resize(n);
   f.Dinv.resize(n);
   using K = LdlFact::Kind;
@@ -202,10 +205,8 @@ inline SymbolicLdl symbolic_ldlt(const std::vector<std::vector<sym::Sym>>& M, st
     sym::Sym d = M[j][j];
     fact(d, K::kPivotPartial, j, j, j);
     for (std::size_t k = 0; k < j; ++k) {
-      const sym::Sym ll = f.L[j][k] * f.L[j][k];
-      const sym::Sym lld = ll * f.D[k];
+      const sym::Sym lld = f.L[j][k] * W[j][k];
       d = d - lld;
-      fact(ll, K::kLL, j, j, k);
       fact(lld, K::kLLD, j, j, k);
       fact(d, K::kPivotPartial, j, j, j);
     }
@@ -216,13 +217,12 @@ inline SymbolicLdl symbolic_ldlt(const std::vector<std::vector<sym::Sym>>& M, st
       sym::Sym s = M[i][j];
       fact(s, K::kOffPartial, i, j, j);
       for (std::size_t k = 0; k < j; ++k) {
-        const sym::Sym ll = f.L[i][k] * f.L[j][k];
-        const sym::Sym lld = ll * f.D[k];
+        const sym::Sym lld = f.L[i][k] * W[j][k];
         s = s - lld;
-        fact(ll, K::kLL, i, j, k);
         fact(lld, K::kLLD, i, j, k);
         fact(s, K::kOffPartial, i, j, j);
       }
+      W[i][j] = s;
       f.L[i][j] = s * f.Dinv[j];
       fact(f.L[i][j], K::kL, i, j, j);
     }

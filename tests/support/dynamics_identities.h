@@ -736,7 +736,9 @@ void check_forward_dynamics(const Setup& setup) {
 // collision pipeline (algebraic identities; tolerances as above):
 //   residual_terms(q, qd) == (momentum, gravity_torque, christoffel_transpose_qd) — S^T qd
 //     by the O(N) recursion (dynamics_algorithms.h) against the symbolic gradient of T;
-//   cycle_terms(q, qd): its p, g, S^T qd == residual_terms; h == inverse_dynamics(q, qd, 0);
+//   cycle_terms(q, qd): its p, g, S^T qd == residual_terms; g == gravity_torque (composite
+//     first moments against the RNEA at rest); h == inverse_dynamics(q, qd, 0) and h - g ==
+//     coriolis_torque (the subtree-momentum rate against the RNEA, codegen dynamics_algorithms.h);
 //     L diag(1/d_inv) L^T == mass_matrix (L unit lower triangular);
 //   forward_dynamics_from_terms(cycle_terms(q, qd), tau) == forward_dynamics(q, qd, tau).
 template <class Robot>
@@ -768,10 +770,16 @@ void check_cycle_terms(const Setup& setup) {
     MOMENTA_EXPECT_CLOSE(report, "cycle_terms g", w.g, "residual_terms g", g, kAlgebraic * (g.norm() + scale.weight_moment));
     MOMENTA_EXPECT_CLOSE(report, "cycle_terms STqd", w.STqd, "residual_terms STqd", STqd,
                          kAlgebraic * (STqd.norm() + floor_w));
+    MOMENTA_EXPECT_CLOSE(report, "cycle_terms g", w.g, "gravity_torque", g1, kAlgebraic * (g1.norm() + scale.weight_moment));
     const VectorD<Robot> zero = VectorD<Robot>::Zero();
     Robot::inverse_dynamics(s.q, s.qd, zero, h);
     MOMENTA_EXPECT_CLOSE(report, "cycle_terms h", w.h, "inverse_dynamics(q, qd, 0)", h,
                          kAlgebraic * (h.norm() + floor_w));
+    VectorD<Robot> c_rnea;
+    Robot::coriolis_torque(s.q, s.qd, c_rnea);
+    const VectorD<Robot> c_w = w.h - w.g;
+    MOMENTA_EXPECT_CLOSE(report, "cycle_terms h - g", c_w, "coriolis_torque", c_rnea,
+                         kAlgebraic * (c_rnea.norm() + h.norm() + w.g.norm() + floor_w));  // h - g cancels g
     Robot::mass_matrix(s.q, M);
     MatrixD<Robot> L = w.L.template triangularView<Eigen::StrictlyLower>();
     L.diagonal().setOnes();

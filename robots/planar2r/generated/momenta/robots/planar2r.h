@@ -117,9 +117,9 @@ struct planar2r {
     static constexpr int kinetic_energy = 19;
     static constexpr int potential_energy = 13;
     static constexpr int inverse_dynamics = 36;
-    static constexpr int forward_dynamics = 47;
+    static constexpr int forward_dynamics = 46;
     static constexpr int residual_terms = 38;
-    static constexpr int cycle_terms = 61;
+    static constexpr int cycle_terms = 60;
     static constexpr int gravity_jacobian = 34;
     static constexpr int gravity_rate_terms = 97;
   };
@@ -140,11 +140,11 @@ struct planar2r {
     static constexpr int kResidualTermsUnboundedNodes = 0;
     static constexpr double kResidualTermsMaxAbs = 105.0000000000001;  // over the bounded nodes
     static constexpr bool kCycleTermsBounded = true;
-    static constexpr int kCycleTermsNodes = 61;
+    static constexpr int kCycleTermsNodes = 60;
     static constexpr int kCycleTermsUnboundedNodes = 0;
     static constexpr double kCycleTermsMaxAbs = 1147.4069732731512;  // over the bounded nodes
     static constexpr bool kWithSolveBounded = true;
-    static constexpr int kWithSolveNodes = 69;
+    static constexpr int kWithSolveNodes = 68;
     static constexpr int kWithSolveUnboundedNodes = 0;
     static constexpr double kWithSolveMaxAbs = 256833.5556425295;  // over the bounded nodes
     static constexpr std::array<double, kDof> kPMaxAbs = {{30.548958333333363, 6.209375000000004}};
@@ -774,7 +774,7 @@ struct planar2r {
   }
 
   // qdd = M(q)^-1 (tau - c(q,qd) - g(q)) by an unrolled LDL^T factorisation
-  // ops: 15 add, 26 mul, 2 div, 0 neg, 4 sin/cos (47 total)
+  // ops: 15 add, 25 mul, 2 div, 0 neg, 4 sin/cos (46 total)
   template <class S>
   static void forward_dynamics(const Vector<S>& q, const Vector<S>& qd, const Vector<S>& tau, Vector<S>& qdd) {
     (void)q;
@@ -815,20 +815,19 @@ struct planar2r {
     const S t32 = t30 - t31;
     const S t33 = S(1.0) / t5;
     const S t34 = t7 * t33;
-    const S t35 = t34 * t34;
-    const S t36 = t5 * t35;
-    const S t37 = S(0.32093750000000004) - t36;
-    const S t38 = S(1.0) / t37;
-    const S t39 = tau(0) - t32;
-    const S t40 = tau(1) - t24;
-    const S t41 = t34 * t39;
-    const S t42 = t40 + t41;
-    const S t43 = t38 * t42;
-    const S t44 = t33 * t39;
-    const S t45 = t34 * t43;
-    const S t46 = t44 + t45;
-    qdd(0) = t46;
-    qdd(1) = t43;
+    const S t35 = t7 * t34;
+    const S t36 = S(0.32093750000000004) - t35;
+    const S t37 = S(1.0) / t36;
+    const S t38 = tau(0) - t32;
+    const S t39 = tau(1) - t24;
+    const S t40 = t34 * t38;
+    const S t41 = t39 + t40;
+    const S t42 = t37 * t41;
+    const S t43 = t33 * t38;
+    const S t44 = t34 * t42;
+    const S t45 = t43 + t44;
+    qdd(0) = t45;
+    qdd(1) = t42;
   }
 
   // p = M qd, g(q) and S^T qd = dT/dq at one state, sharing trig and kinematics (momentum residual)
@@ -884,7 +883,7 @@ struct planar2r {
   }
 
   // p, g, S^T qd, h = c + g and the LDL^T factors of M at one state (CycleTerms), sharing trig and kinematics
-  // ops: 19 add, 34 mul, 2 div, 2 neg, 4 sin/cos (61 total)
+  // ops: 19 add, 33 mul, 2 div, 2 neg, 4 sin/cos (60 total)
   template <class S>
   static void cycle_terms(const Vector<S>& q, const Vector<S>& qd, CycleTerms<S>& w) {
     (void)q;
@@ -946,10 +945,9 @@ struct planar2r {
     const S t54 = S(1.0) / t37;
     const S t55 = t51 * t54;
     const S t56 = -t55;
-    const S t57 = t55 * t55;
-    const S t58 = t37 * t57;
-    const S t59 = S(0.32093750000000004) - t58;
-    const S t60 = S(1.0) / t59;
+    const S t57 = t51 * t55;
+    const S t58 = S(0.32093750000000004) - t57;
+    const S t59 = S(1.0) / t58;
     w.p(0) = t33;
     w.p(1) = t18;
     w.g(0) = t44;
@@ -960,7 +958,7 @@ struct planar2r {
     w.h(1) = t53;
     w.L(1, 0) = t56;
     w.d_inv(0) = t54;
-    w.d_inv(1) = t60;
+    w.d_inv(1) = t59;
   }
 
   // G(q) = dg/dq, G(i, j) = d g_i / d q_j (symmetric: the Hessian of U)
