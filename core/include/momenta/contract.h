@@ -3,8 +3,11 @@
 //
 //   store_params      set_params' common part: keep the parameters (invalid ones too),
 //                     validate them, remember their fault bits, OR the bits into *faults.
+//   fail              what every failing row does: set its bits, return its Status.
 //   gate_params       first gate of every update: stored parameters invalid ->
 //                     kInvalidParameter + their bits.
+//   gate_initialised  an update before reset/engage (or with too few samples) ->
+//                     kNotInitialised + kNotInitialised.
 //   gate_sample_time  the dt_s argument <= 0 or not finite -> kInvalidInput + kBadSampleTime.
 //   gate_finite       NaN/Inf in an input -> kInvalidInput + kNonFiniteInput.
 //   gate_position_jump, gate_result  the jump and the overflow rows (kPositionJump,
@@ -42,40 +45,43 @@ inline Status report(std::uint32_t bits, FaultWord* faults) {
   return bits == 0u ? Status::kOk : Status::kInvalidParameter;
 }
 
+// Every failing row of the table: OR its bits into the faults word and report its Status
+// (the caller returns it at once, outputs held). The gates below are this with the row's
+// condition, bits and Status filled in.
+inline Status fail(std::uint32_t bits, Status status, FaultWord& faults) {
+  faults.set(bits);
+  return status;
+}
+
 // Row "every update while the stored parameters are invalid".
 inline Status gate_params(std::uint32_t stored_bits, FaultWord& faults) {
-  if (stored_bits == 0u) return Status::kOk;
-  faults.set(stored_bits);
-  return Status::kInvalidParameter;
+  return stored_bits == 0u ? Status::kOk : fail(stored_bits, Status::kInvalidParameter, faults);
+}
+
+// Row "an update before the state it needs exists" (reset/engage/enough samples first).
+inline Status gate_initialised(bool initialised, FaultWord& faults) {
+  return initialised ? Status::kOk : fail(fault::kNotInitialised, Status::kNotInitialised, faults);
 }
 
 // Row "the dt_s argument of an update <= 0 / NaN".
 template <class S>
 Status gate_sample_time(S dt_s, FaultWord& faults) {
-  if (checks::sample_time_ok(dt_s)) return Status::kOk;
-  faults.set(fault::kBadSampleTime);
-  return Status::kInvalidInput;
+  return checks::sample_time_ok(dt_s) ? Status::kOk : fail(fault::kBadSampleTime, Status::kInvalidInput, faults);
 }
 
 // Row "NaN/Inf in an input"; `finite`: every input of the update is finite.
 inline Status gate_finite(bool finite, FaultWord& faults) {
-  if (finite) return Status::kOk;
-  faults.set(fault::kNonFiniteInput);
-  return Status::kInvalidInput;
+  return finite ? Status::kOk : fail(fault::kNonFiniteInput, Status::kInvalidInput, faults);
 }
 
 // Row "|q_k - q_{k-1}| beyond the jump limit"; `jump`: the class's jump test.
 inline Status gate_position_jump(bool jump, FaultWord& faults) {
-  if (!jump) return Status::kOk;
-  faults.set(fault::kPositionJump);
-  return Status::kInvalidInput;
+  return jump ? fail(fault::kPositionJump, Status::kInvalidInput, faults) : Status::kOk;
 }
 
 // Row "finite inputs whose result overflows"; `finite`: the result is finite.
 inline Status gate_result(bool finite, FaultWord& faults) {
-  if (finite) return Status::kOk;
-  faults.set(fault::kResultOverflow);
-  return Status::kInvalidInput;
+  return finite ? Status::kOk : fail(fault::kResultOverflow, Status::kInvalidInput, faults);
 }
 
 // The three gates in the table's order, stopping at the first failure.

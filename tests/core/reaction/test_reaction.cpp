@@ -192,6 +192,17 @@ TEST(ElasticGravity, ContractionConditionAndBadParametersAreChecked) {
   faults.raw = 0;
   CHECK(gravity.link_position_and_gravity(ur5::Vector<double>::Zero(), q_bar, g_bar, faults) == Status::kIllConditioned);
   CHECK(faults.has(momenta::fault::kIllConditioned));
+  // θ_d = q_d + K⁻¹ g(q_d) is exact (no iteration, header): it needs K > 0 only, so the failed
+  // contraction condition does not stop it. Checked on the equilibrium set K(θ_d − q_d) = g(q_d).
+  {
+    const ur5::Vector<double> q_d = test_pose<ur5>();
+    ur5::Vector<double> theta_d = ur5::Vector<double>::Zero(), g = ur5::Vector<double>::Zero();
+    faults.raw = 0;
+    CHECK(gravity.motor_reference(q_d, theta_d, faults) == Status::kOk);
+    CHECK(faults.raw == 0u);
+    ur5::gravity_torque(q_d, g);
+    CHECK((20.0 * (theta_d - q_d) - g).cwiseAbs().maxCoeff() < 1e-12 * (1 + g.cwiseAbs().maxCoeff()));
+  }
   faults.raw = 0;
   CHECK(gravity.set_params(momenta::ElasticGravity<ur5, double>::Params::uniform(-1.0), &faults) ==
         Status::kInvalidParameter);

@@ -22,6 +22,7 @@
 #include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 #include <Eigen/Core>
@@ -34,7 +35,7 @@ namespace momenta {
 template <class Robot, class S = double>
 class CartesianImpedance {
  public:
-  using Vector = typename Robot::template Vector<S>;
+  MOMENTA_ROBOT_TYPES(Robot, S);
   using Vector3 = typename Robot::template Vector3<S>;
   using Vector6 = typename Robot::template Vector6<S>;
   using Matrix3 = Eigen::Matrix<S, 3, 3>;
@@ -73,8 +74,7 @@ class CartesianImpedance {
     }
   };
 
-  CartesianImpedance() { set_params(Params{}); }
-  explicit CartesianImpedance(const Params& params) { set_params(params); }
+  explicit CartesianImpedance(const Params& params = Params{}) { set_params(params); }
   Status set_params(const Params& params, FaultWord* faults = nullptr) {
     return contract::store_params(params_, param_bits_, params, faults);
   }
@@ -99,10 +99,7 @@ class CartesianImpedance {
     if (contract::gate_params(param_bits_, faults) != Status::kOk) return Status::kInvalidParameter;
     bool finite = checks::all_finite(q) && checks::all_finite(qd) && checks::all_finite(p_d) && checks::all_finite(v_d);
     for (int c = 0; c < 3; ++c) finite = checks::all_finite(Vector3(R_d.col(c))) && finite;
-    if (!finite) {
-      faults.set(fault::kNonFiniteInput);
-      return Status::kInvalidInput;
-    }
+    if (contract::gate_finite(finite, faults) != Status::kOk) return Status::kInvalidInput;
     typename Robot::template Pose<S> tip;
     Jacobian J;
     Robot::tip_pose_and_jacobian(q, tip, J);

@@ -35,6 +35,7 @@
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/model_types.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 #include <Eigen/Core>
@@ -47,8 +48,7 @@ namespace momenta {
 template <class Robot, class S = double>
 class ElasticGravity {
  public:
-  using Vector = typename Robot::template Vector<S>;
-  static constexpr int kDof = Robot::kDof;
+  MOMENTA_ROBOT_TYPES(Robot, S);
   static constexpr int kMaxIterations = 64;
 
   struct Params {
@@ -86,8 +86,7 @@ class ElasticGravity {
     }
   };
 
-  ElasticGravity() { set_params(Params{}); }
-  explicit ElasticGravity(const Params& params) { set_params(params); }
+  explicit ElasticGravity(const Params& params = Params{}) { set_params(params); }
 
   // kOk; kInvalidParameter + kBadGain (K <= 0 / not finite, iterations outside
   // 1..kMaxIterations); kIllConditioned + kIllConditioned when the contraction condition
@@ -119,10 +118,7 @@ class ElasticGravity {
 
   // q̄(θ) by params.iterations fixed-point steps, and ḡ(θ) = g(q̄) (same work every call).
   Status link_position_and_gravity(const Vector& theta, Vector& q_bar, Vector& g_bar, FaultWord& faults) const {
-    if (param_bits_ != 0u) {
-      faults.set(param_bits_);
-      return status_;
-    }
+    if (contract::gate_params(param_bits_, faults) != Status::kOk) return status_;
     if (contract::gate_finite(checks::all_finite(theta), faults) != Status::kOk) return Status::kInvalidInput;
     q_bar = theta;
     Vector g;
@@ -140,10 +136,8 @@ class ElasticGravity {
 
   // θ_d = q_d + K⁻¹ g(q_d) (exact, no iteration).
   Status motor_reference(const Vector& q_d, Vector& theta_d, FaultWord& faults) const {
-    if (param_bits_ != 0u && (param_bits_ & fault::kBadGain) != 0u) {
-      faults.set(param_bits_);
-      return status_;
-    }
+    // Needs K only: a failed contraction condition (kIllConditioned alone) does not stop it.
+    if ((param_bits_ & fault::kBadGain) != 0u) return contract::fail(param_bits_, status_, faults);
     if (contract::gate_finite(checks::all_finite(q_d), faults) != Status::kOk) return Status::kInvalidInput;
     Vector g;
     Robot::gravity_torque(q_d, g);

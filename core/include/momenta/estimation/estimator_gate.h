@@ -24,33 +24,23 @@ template <class V, class S, class Finite>
 Status estimator_gate(std::uint32_t params_faults, bool& initialised, S& pending_s, S max_gap_s,
                       S max_joint_speed_rad_s, S dt_s, const Finite& finite, const V& q, const V& q_prev, S& h,
                       FaultWord& faults) {
-  if (params_faults != 0u) {
-    faults.set(params_faults);
-    return Status::kInvalidParameter;
-  }
-  if (!initialised) {
-    faults.set(fault::kNotInitialised);
-    return Status::kNotInitialised;
-  }
-  if (!checks::sample_time_ok(dt_s)) {
-    faults.set(fault::kBadSampleTime);
-    return Status::kInvalidInput;
-  }
+  // One row of the table per line (contract.h), early returns as before: the cycle's code
+  // does not change.
+  if (params_faults != 0u) return contract::fail(params_faults, Status::kInvalidParameter, faults);
+  if (!initialised) return contract::fail(fault::kNotInitialised, Status::kNotInitialised, faults);
+  if (!checks::sample_time_ok(dt_s)) return contract::fail(fault::kBadSampleTime, Status::kInvalidInput, faults);
   h = pending_s + dt_s;
   if (max_gap_s < h) {
     initialised = false;
-    faults.set(fault::kNotInitialised);
-    return Status::kNotInitialised;
+    return contract::fail(fault::kNotInitialised, Status::kNotInitialised, faults);
   }
   if (!finite()) {
-    faults.set(fault::kNonFiniteInput);
     pending_s = h;
-    return Status::kInvalidInput;
+    return contract::fail(fault::kNonFiniteInput, Status::kInvalidInput, faults);
   }
   if (checks::position_jump(q, q_prev, max_joint_speed_rad_s * h)) {
-    faults.set(fault::kPositionJump);
     pending_s = h;
-    return Status::kInvalidInput;
+    return contract::fail(fault::kPositionJump, Status::kInvalidInput, faults);
   }
   return Status::kOk;
 }

@@ -31,6 +31,7 @@
 #include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 #include <Eigen/Core>
@@ -43,8 +44,7 @@ namespace momenta {
 template <class Robot, class S = double, int kMaxSegments = 64>
 class CurrentSignRetrieval {
  public:
-  using Vector = typename Robot::template Vector<S>;
-  static constexpr int kDof = Robot::kDof;
+  MOMENTA_ROBOT_TYPES(Robot, S);
 
   struct Segment {
     std::int32_t first_sample = 0;  // sample index (counted from reset) of the first |τ| >= ε_on
@@ -68,8 +68,7 @@ class CurrentSignRetrieval {
     }
   };
 
-  CurrentSignRetrieval() { set_params(Params{}); }
-  explicit CurrentSignRetrieval(const Params& p) { set_params(p); }
+  explicit CurrentSignRetrieval(const Params& p = Params{}) { set_params(p); }
 
   Status set_params(const Params& p, FaultWord* faults = nullptr) {
     const Status st = contract::store_params(params_, param_bits_, p, faults);

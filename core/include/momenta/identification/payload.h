@@ -45,6 +45,7 @@
 #include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/fixed_point.h>
+#include <momenta/robot_types.h>
 #include <momenta/symmetric_eigen.h>
 #include <momenta/scalar.h>
 
@@ -57,8 +58,7 @@ namespace momenta {
 template <class Robot, class S = double>
 class PayloadEstimator {
  public:
-  static constexpr int kDof = Robot::kDof;
-  using Vector = typename Robot::template Vector<S>;
+  MOMENTA_ROBOT_TYPES(Robot, S);
   using Vector3 = Eigen::Matrix<S, 3, 1>;
   using Vector4 = Eigen::Matrix<S, 4, 1>;
   using Matrix4 = Eigen::Matrix<S, 4, 4>;
@@ -96,8 +96,7 @@ class PayloadEstimator {
     bool accepted = false;             // passed every check of estimate()
   };
 
-  PayloadEstimator() { set_params(Params{}); }
-  explicit PayloadEstimator(const Params& params) { set_params(params); }
+  explicit PayloadEstimator(const Params& params = Params{}) { set_params(params); }
 
   Status set_params(const Params& params, FaultWord* faults = nullptr) {
     const Status status = contract::store_params(params_, params_faults_, params, faults);
@@ -231,8 +230,7 @@ class PayloadEstimator {
 template <class Robot, class S = double>
 class PayloadCompensation {
  public:
-  static constexpr int kDof = Robot::kDof;
-  using Vector = typename Robot::template Vector<S>;
+  MOMENTA_ROBOT_TYPES(Robot, S);
   using Vector3 = Eigen::Matrix<S, 3, 1>;
 
   // No payload: every torque is zero.

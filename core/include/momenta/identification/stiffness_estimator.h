@@ -46,9 +46,11 @@
 // Fixed size, no heap; scalar::-only math (double / float).
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/residuals/friction_residual.h>
 #include <momenta/residuals/residual_common.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 #include <cstdint>
@@ -58,8 +60,7 @@ namespace momenta {
 template <class Robot, class S = double>
 class StiffnessEstimator {
  public:
-  using Vector = typename Robot::template Vector<S>;
-  static constexpr int kDof = Robot::kDof;
+  MOMENTA_ROBOT_TYPES(Robot, S);
 
   struct Params {
     Vector residual_gain_per_s = Vector::Zero();  // K [1/s] of r (and of the regressor filter), > 0
@@ -97,21 +98,15 @@ class StiffnessEstimator {
           if (!(min_deflection_rad(i) < max_deflection_rad(i))) bits |= fault::kBadThreshold;
         }
       }
-      if (faults != nullptr) faults->set(bits);
-      return bits == 0u ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(bits, faults);
     }
   };
 
-  StiffnessEstimator() { set_params(Params{}); }
-  explicit StiffnessEstimator(const Params& p) { set_params(p); }
+  explicit StiffnessEstimator(const Params& p = Params{}) { set_params(p); }
 
   // Stores and validates; restarts the estimate from the prior (reset()).
   Status set_params(const Params& p, FaultWord* faults = nullptr) {
-    params_ = p;
-    FaultWord bits;
-    const Status status = p.validate(&bits);
-    params_faults_ = bits.raw;
-    if (faults != nullptr) faults->set(bits.raw);
+    const Status status = contract::store_params(params_, params_faults_, p, faults);
     typename FrictionResidual<Robot, S>::Params rp;
     rp.gain_per_s = p.residual_gain_per_s;
     rp.motor_inertia = p.motor_inertia;
@@ -154,8 +149,7 @@ class StiffnessEstimator {
       anchored_ = false;
       return status;
     }
-    if (!residual_detail::all_finite(q)) {
-      faults.set(fault::kNonFiniteInput);
+    if (contract::gate_finite(residual_detail::all_finite(q), faults) != Status::kOk) {
       anchored_ = false;
       return Status::kInvalidInput;
     }

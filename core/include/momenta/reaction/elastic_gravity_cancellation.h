@@ -37,6 +37,7 @@
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/model_types.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 #include <Eigen/Core>
@@ -48,9 +49,7 @@ namespace momenta {
 template <class Robot, class S = double>
 class ElasticGravityCancellation {
  public:
-  using Vector = typename Robot::template Vector<S>;
-  using Matrix = typename Robot::template Matrix<S>;
-  static constexpr int kDof = Robot::kDof;
+  MOMENTA_ROBOT_TYPES(Robot, S);
 
   struct Params {
     Vector stiffness_Nm_per_rad = Vector::Zero();     // K_i > 0
@@ -89,8 +88,7 @@ class ElasticGravityCancellation {
     Vector q_ddot = Vector::Zero();
   };
 
-  ElasticGravityCancellation() { set_params(Params{}); }
-  explicit ElasticGravityCancellation(const Params& params) { set_params(params); }
+  explicit ElasticGravityCancellation(const Params& params = Params{}) { set_params(params); }
 
   // kOk; kInvalidParameter + kBadGain when K or B is not > 0 and finite or a damping is
   // negative / not finite (stored either way; compute then fails with the same status).
@@ -125,10 +123,7 @@ class ElasticGravityCancellation {
 
  private:
   Status check(const Vector& q, const Vector& qd, const Vector& theta, const Vector& theta_dot, FaultWord& faults) const {
-    if (param_bits_ != 0u) {
-      faults.set(param_bits_);
-      return status_;
-    }
+    if (contract::gate_params(param_bits_, faults) != Status::kOk) return status_;
     if (contract::gate_finite(checks::all_finite(q) && checks::all_finite(qd) && checks::all_finite(theta) &&
                                   checks::all_finite(theta_dot),
                               faults) != Status::kOk)

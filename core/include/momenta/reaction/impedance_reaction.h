@@ -24,10 +24,12 @@
 // + kNonFiniteInput; compute() before engage() → kNotInitialised.
 #pragma once
 
+#include <momenta/contract.h>
 #include <momenta/control/joint_controllers.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/reaction/strategies.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 #include <Eigen/Core>
@@ -39,8 +41,7 @@ namespace momenta {
 template <class Robot, class S = double>
 class ImpedanceReaction {
  public:
-  using Vector = typename Robot::template Vector<S>;
-  using Matrix = typename Robot::template Matrix<S>;
+  MOMENTA_ROBOT_TYPES(Robot, S);
 
   struct Params {
     Vector stiffness = Vector::Zero();     // K_d [Nm/rad] > 0
@@ -54,30 +55,21 @@ class ImpedanceReaction {
                 control_detail::all_non_negative_finite(retract_rad_per_Nm) &&
                 control_detail::all_positive_finite(torque_limit_Nm);
       ok = ok && (control_detail::all_positive_finite(inertia) || inertia.isZero());
-      if (!ok && faults != nullptr) faults->set(fault::kBadGain);
-      return ok ? Status::kOk : Status::kInvalidParameter;
+      return contract::report(ok ? 0u : fault::kBadGain, faults);
     }
   };
 
-  ImpedanceReaction() { set_params(Params{}); }
-  explicit ImpedanceReaction(const Params& params) { set_params(params); }
+  explicit ImpedanceReaction(const Params& params = Params{}) { set_params(params); }
   Status set_params(const Params& params, FaultWord* faults = nullptr) {
-    params_ = params;
-    FaultWord bits;
-    const Status status = params.validate(&bits);
-    param_bits_ = bits.raw;
-    if (faults != nullptr) faults->set(bits.raw);
     engaged_ = false;
-    return status;
+    return contract::store_params(params_, param_bits_, params, faults);
   }
   const Params& params() const { return params_; }
 
   // q_r = q + ρ ⊙ r (the pose and residual at detection).
   Status engage(const Vector& q, const Vector& residual_Nm, FaultWord& faults) {
-    if (!(checks::all_finite(q) && checks::all_finite(residual_Nm))) {
-      faults.set(fault::kNonFiniteInput);
+    if (contract::gate_finite(checks::all_finite(q) && checks::all_finite(residual_Nm), faults) != Status::kOk)
       return Status::kInvalidInput;
-    }
     rest_ = q + params_.retract_rad_per_Nm.cwiseProduct(residual_Nm);
     engaged_ = true;
     return Status::kOk;
@@ -89,18 +81,11 @@ class ImpedanceReaction {
   // Law (2) or (3) (header), kTorque.
   Status compute(const Vector& q, const Vector& qd, const Vector& residual_Nm, Command<Robot, S>& out,
                  FaultWord& faults) const {
-    if (param_bits_ != 0u) {
-      faults.set(param_bits_);
-      return Status::kInvalidParameter;
-    }
-    if (!engaged_) {
-      faults.set(fault::kNotInitialised);
-      return Status::kNotInitialised;
-    }
-    if (!(checks::all_finite(q) && checks::all_finite(qd) && checks::all_finite(residual_Nm))) {
-      faults.set(fault::kNonFiniteInput);
+    if (contract::gate_params(param_bits_, faults) != Status::kOk) return Status::kInvalidParameter;
+    if (contract::gate_initialised(engaged_, faults) != Status::kOk) return Status::kNotInitialised;
+    if (contract::gate_finite(checks::all_finite(q) && checks::all_finite(qd) && checks::all_finite(residual_Nm),
+                              faults) != Status::kOk)
       return Status::kInvalidInput;
-    }
     const Vector spring = params_.stiffness.cwiseProduct(rest_ - q) - params_.damping.cwiseProduct(qd);
     Vector tau;
     if (params_.shapes_inertia()) {

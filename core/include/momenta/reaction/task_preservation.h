@@ -31,6 +31,7 @@
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/reaction/strategies.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 #include <Eigen/Core>
@@ -53,7 +54,7 @@ inline const char* to_string(TaskSupervisorState s) {
 template <class Robot, class S = double>
 class TaskPreservingReflex {
  public:
-  using Vector = typename Robot::template Vector<S>;
+  MOMENTA_ROBOT_TYPES(Robot, S);
   using Jacobian = typename Robot::template Jacobian<S>;
 
   struct Params {
@@ -81,8 +82,7 @@ class TaskPreservingReflex {
     }
   };
 
-  TaskPreservingReflex() { set_params(Params{}); }
-  explicit TaskPreservingReflex(const Params& params) { set_params(params); }
+  explicit TaskPreservingReflex(const Params& params = Params{}) { set_params(params); }
   Status set_params(const Params& params, FaultWord* faults = nullptr) {
     return contract::store_params(params_, param_bits_, params, faults);
   }

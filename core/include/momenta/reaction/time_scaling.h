@@ -60,8 +60,7 @@ class TimeScaling {
     }
   };
 
-  TimeScaling() { set_params(Params{}); }
-  explicit TimeScaling(const Params& params) { set_params(params); }
+  explicit TimeScaling(const Params& params = Params{}) { set_params(params); }
   // Stores and validates; keeps s, ṡ (a new s_end clamps s on the next step).
   Status set_params(const Params& params, FaultWord* faults = nullptr) {
     return contract::store_params(params_, param_bits_, params, faults);

@@ -18,6 +18,7 @@
 #include <momenta/faults.h>
 #include <momenta/residuals/momentum_residual.h>
 #include <momenta/residuals/residual_common.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 #include <cstdint>
@@ -27,8 +28,7 @@ namespace momenta {
 template <class Robot, class S = double>
 class ElasticJointResidual {
  public:
-  using Vector = typename Robot::template Vector<S>;
-  static constexpr int kDof = Robot::kDof;
+  MOMENTA_ROBOT_TYPES(Robot, S);
 
   struct Params {
     Vector gain_per_s = Vector::Zero();         // K_I,j [1/s], > 0 and finite
@@ -38,8 +38,7 @@ class ElasticJointResidual {
     static Params uniform(S gain_per_s, S max_position_step = scalar::from_double<S>(residual_detail::kDefaultMaxPositionStep)) {
       Params p;
       p.gain_per_s = Vector::Constant(gain_per_s);
-      p.max_position_step = Vector::Constant(max_position_step);
-      p.max_velocity = Vector::Constant(scalar::from_double<S>(residual_detail::kDefaultMaxVelocity));
+      residual_detail::set_uniform_limits(p, max_position_step);
       return p;
     }
     // kOk, or kInvalidParameter with kBadGain (gain <= 0 / not finite) and/or kBadThreshold
@@ -47,14 +46,12 @@ class ElasticJointResidual {
     Status validate(FaultWord* faults = nullptr) const {
       std::uint32_t bits = 0;
       if (!residual_detail::all_positive_finite(gain_per_s)) bits |= fault::kBadGain;
-      if (!residual_detail::all_positive_finite(max_position_step)) bits |= fault::kBadThreshold;
-      if (!residual_detail::all_positive_finite(max_velocity)) bits |= fault::kBadThreshold;
+      bits |= residual_detail::limit_faults(max_position_step, max_velocity);
       return contract::report(bits, faults);
     }
   };
 
-  ElasticJointResidual() { set_params(Params{}); }
-  explicit ElasticJointResidual(const Params& params) { set_params(params); }
+  explicit ElasticJointResidual(const Params& params = Params{}) { set_params(params); }
 
   // As MomentumResidual::set_params: stores, validates, keeps r, re-anchors.
   Status set_params(const Params& params, FaultWord* faults = nullptr) {

@@ -27,6 +27,7 @@
 #include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/residuals/residual_common.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 #include <cstdint>
@@ -41,8 +42,7 @@ enum class EnergyForm : std::uint8_t {
 template <class Robot, class S = double>
 class EnergyResidual {
  public:
-  using Vector = typename Robot::template Vector<S>;
-  static constexpr int kDof = Robot::kDof;
+  MOMENTA_ROBOT_TYPES(Robot, S);
 
   struct Params {
     S gain_per_s = residual_detail::zero<S>();  // k_D [1/s], > 0 and finite
@@ -55,8 +55,7 @@ class EnergyResidual {
                           EnergyForm form = EnergyForm::kTotalEnergy) {
       Params p;
       p.gain_per_s = gain_per_s;
-      p.max_position_step = Vector::Constant(max_position_step);
-      p.max_velocity = Vector::Constant(scalar::from_double<S>(residual_detail::kDefaultMaxVelocity));
+      residual_detail::set_uniform_limits(p, max_position_step);
       p.form = form;
       return p;
     }
@@ -65,14 +64,12 @@ class EnergyResidual {
     Status validate(FaultWord* faults = nullptr) const {
       std::uint32_t bits = 0;
       if (!residual_detail::positive_finite(gain_per_s)) bits |= fault::kBadGain;
-      if (!residual_detail::all_positive_finite(max_position_step)) bits |= fault::kBadThreshold;
-      if (!residual_detail::all_positive_finite(max_velocity)) bits |= fault::kBadThreshold;
+      bits |= residual_detail::limit_faults(max_position_step, max_velocity);
       return contract::report(bits, faults);
     }
   };
 
-  EnergyResidual() { set_params(Params{}); }
-  explicit EnergyResidual(const Params& params) { set_params(params); }
+  explicit EnergyResidual(const Params& params = Params{}) { set_params(params); }
 
   // Stores and validates; keeps σ; the next accepted update re-anchors (so a change of form
   // or torque_sampling is safe).

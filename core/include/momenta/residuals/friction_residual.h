@@ -22,6 +22,7 @@
 #include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/residuals/residual_common.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 #include <cstdint>
@@ -31,8 +32,7 @@ namespace momenta {
 template <class Robot, class S = double>
 class FrictionResidual {
  public:
-  using Vector = typename Robot::template Vector<S>;
-  static constexpr int kDof = Robot::kDof;
+  MOMENTA_ROBOT_TYPES(Robot, S);
 
   struct Params {
     Vector gain_per_s = Vector::Zero();         // K_F,i [1/s], > 0 and finite
@@ -46,8 +46,7 @@ class FrictionResidual {
       Params p;
       p.gain_per_s = Vector::Constant(gain_per_s);
       p.motor_inertia = motor_inertia;
-      p.max_position_step = Vector::Constant(max_position_step);
-      p.max_velocity = Vector::Constant(scalar::from_double<S>(residual_detail::kDefaultMaxVelocity));
+      residual_detail::set_uniform_limits(p, max_position_step);
       return p;
     }
     // kOk, or kInvalidParameter with kBadGain (a gain or a motor inertia <= 0 / not finite)
@@ -56,14 +55,12 @@ class FrictionResidual {
       std::uint32_t bits = 0;
       if (!residual_detail::all_positive_finite(gain_per_s)) bits |= fault::kBadGain;
       if (!residual_detail::all_positive_finite(motor_inertia)) bits |= fault::kBadGain;
-      if (!residual_detail::all_positive_finite(max_position_step)) bits |= fault::kBadThreshold;
-      if (!residual_detail::all_positive_finite(max_velocity)) bits |= fault::kBadThreshold;
+      bits |= residual_detail::limit_faults(max_position_step, max_velocity);
       return contract::report(bits, faults);
     }
   };
 
-  FrictionResidual() { set_params(Params{}); }
-  explicit FrictionResidual(const Params& params) { set_params(params); }
+  explicit FrictionResidual(const Params& params = Params{}) { set_params(params); }
 
   // Stores and validates; keeps r_F; the next accepted update re-anchors.
   Status set_params(const Params& params, FaultWord* faults = nullptr) {

@@ -32,6 +32,7 @@
 #include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/residuals/residual_common.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 #include <cstdint>
@@ -46,7 +47,7 @@ namespace residual_detail {
 template <class Robot, class S>
 class MomentumFilter {
  public:
-  using Vector = typename Robot::template Vector<S>;
+  MOMENTA_ROBOT_TYPES(Robot, S);
 
   void reset() {
     r_.setZero();
@@ -131,8 +132,7 @@ class MomentumFilter {
 template <class Robot, class S = double>
 class MomentumResidual {
  public:
-  using Vector = typename Robot::template Vector<S>;
-  static constexpr int kDof = Robot::kDof;
+  MOMENTA_ROBOT_TYPES(Robot, S);
 
   struct Params {
     Vector gain_per_s = Vector::Zero();         // K_I,j [1/s], > 0 and finite
@@ -149,8 +149,7 @@ class MomentumResidual {
     static Params uniform(S gain_per_s, S max_position_step = scalar::from_double<S>(residual_detail::kDefaultMaxPositionStep)) {
       Params p;
       p.gain_per_s = Vector::Constant(gain_per_s);
-      p.max_position_step = Vector::Constant(max_position_step);
-      p.max_velocity = Vector::Constant(scalar::from_double<S>(residual_detail::kDefaultMaxVelocity));
+      residual_detail::set_uniform_limits(p, max_position_step);
       return p;
     }
     // kOk, or kInvalidParameter with the reasons in `faults` (if given): kBadGain for a gain
@@ -158,16 +157,14 @@ class MomentumResidual {
     MOMENTA_CONFIGURATION Status validate(FaultWord* faults = nullptr) const {
       std::uint32_t bits = 0;
       if (!residual_detail::all_positive_finite(gain_per_s)) bits |= fault::kBadGain;
-      if (!residual_detail::all_positive_finite(max_position_step)) bits |= fault::kBadThreshold;
-      if (!residual_detail::all_positive_finite(max_velocity)) bits |= fault::kBadThreshold;
+      bits |= residual_detail::limit_faults(max_position_step, max_velocity);
       if (!checks::non_negative_finite(period_s)) bits |= fault::kBadSampleTime;
       return contract::report(bits, faults);
     }
   };
 
   // Default: no valid parameters (every update reports kInvalidParameter + kBadGain).
-  MOMENTA_CONFIGURATION MomentumResidual() { set_params(Params{}); }
-  MOMENTA_CONFIGURATION explicit MomentumResidual(const Params& params) { set_params(params); }
+  MOMENTA_CONFIGURATION explicit MomentumResidual(const Params& params = Params{}) { set_params(params); }
 
   // Validates and stores the parameters (also invalid ones: then every update fails with
   // kInvalidParameter and their fault bits until valid ones are set). Keeps r; the next

@@ -102,6 +102,21 @@ Status gate_parameters_and_time(std::uint32_t params_faults, S dt_s, FaultWord& 
 constexpr double kDefaultMaxPositionStep = 0.1;
 constexpr double kDefaultMaxVelocity = 100.0;
 
+// The input gate's two limits, as every residual's Params holds them (max_position_step,
+// max_velocity). validate()'s row for them: a jump or velocity limit <= 0 or not finite ->
+// kBadThreshold (0 when both are valid).
+template <class V>
+std::uint32_t limit_faults(const V& max_position_step, const V& max_velocity) {
+  return all_positive_finite(max_position_step) && all_positive_finite(max_velocity) ? 0u : fault::kBadThreshold;
+}
+// uniform()'s limits: the jump limit given (default kDefaultMaxPositionStep) on every joint,
+// kDefaultMaxVelocity.
+template <class P, class S>
+void set_uniform_limits(P& p, S max_position_step) {
+  p.max_position_step.setConstant(max_position_step);
+  p.max_velocity.setConstant(scalar::from_double<S>(kDefaultMaxVelocity));
+}
+
 // The state checks after gate_parameters_and_time (header comment "Input gate"): `finite`
 // (all inputs finite), then, for finite inputs only, the jump check against q_prev (if
 // has_prev) and the velocity range check. Returns the updated status.

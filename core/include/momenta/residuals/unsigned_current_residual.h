@@ -35,6 +35,7 @@
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
 #include <momenta/residuals/momentum_residual.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 #include <Eigen/Core>
@@ -46,8 +47,7 @@ namespace momenta {
 template <class Robot, class S = double>
 class UnsignedCurrentResidual {
  public:
-  using Vector = typename Robot::template Vector<S>;
-  static constexpr int kDof = Robot::kDof;
+  MOMENTA_ROBOT_TYPES(Robot, S);
 
   struct Params {
     typename MomentumResidual<Robot, S>::Params residual;  // K_I, input gate (held torque)
@@ -68,8 +68,7 @@ class UnsignedCurrentResidual {
     }
   };
 
-  UnsignedCurrentResidual() { set_params(Params{}); }
-  explicit UnsignedCurrentResidual(const Params& p) { set_params(p); }
+  explicit UnsignedCurrentResidual(const Params& p = Params{}) { set_params(p); }
 
   Status set_params(const Params& p, FaultWord* faults = nullptr) {
     status_ = contract::store_params(params_, param_bits_, p, faults);
@@ -88,10 +87,7 @@ class UnsignedCurrentResidual {
   // just ended, τ_known (e.g. −τ̂_F(q̇); zero if none), dt since the previous sample.
   Status update(const Vector& q, const Vector& qd, const Vector& abs_tau_m, const Vector& known_tau, S dt_s,
                 FaultWord& faults) {
-    if (param_bits_ != 0u) {
-      faults.set(param_bits_);
-      return status_;
-    }
+    if (contract::gate_params(param_bits_, faults) != Status::kOk) return status_;
     if (contract::gate_finite(checks::all_finite(abs_tau_m), faults) != Status::kOk) return Status::kInvalidInput;
     const Status s = total_.update(q, qd, Vector::Zero(), known_tau, dt_s, faults);  // (1): τ left out
     if (s != Status::kOk) {
