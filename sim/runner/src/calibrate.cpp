@@ -55,6 +55,13 @@ json channel_json(const ChannelCalibration& c, const char* unit) {
   return j;
 }
 
+// The per-joint channels [Nm] of a scenario or of one of its phases.
+json joint_channels_json(const std::vector<ChannelCalibration>& joints) {
+  json a = json::array();
+  for (const ChannelCalibration& ch : joints) a.push_back(channel_json(ch, "Nm"));
+  return a;
+}
+
 }  // namespace
 
 GumbelFit fit_gumbel_moments(const std::vector<double>& x) {
@@ -303,9 +310,7 @@ std::string calibration_json(const Calibration& c) {
     x["block_s"] = s.block_s;
     x["contacts_removed"] = s.contacts_removed;
     x["false_positive_probability_per_hour_own_thresholds"] = s.p_hour;
-    json joints = json::array();
-    for (const ChannelCalibration& ch : s.joints) joints.push_back(channel_json(ch, "Nm"));
-    x["joints"] = joints;
+    x["joints"] = joint_channels_json(s.joints);
     if (!s.phases.empty()) {
       json phases = json::array();
       for (const PhaseCalibration& p : s.phases) {
@@ -313,9 +318,7 @@ std::string calibration_json(const Calibration& c) {
         y["name"] = p.name;
         y["block_s"] = p.block_s;
         y["false_positive_probability_per_hour"] = p.p_hour;
-        json pj = json::array();
-        for (const ChannelCalibration& ch : p.joints) pj.push_back(channel_json(ch, "Nm"));
-        y["joints"] = pj;
+        y["joints"] = joint_channels_json(p.joints);
         phases.push_back(y);
       }
       x["phases"] = phases;

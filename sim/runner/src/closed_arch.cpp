@@ -83,22 +83,21 @@ void evaluate_closed_arch_expectations(const ClosedArchExpect& e, const ClosedAr
 void add_closed_arch_summary(const ClosedArchExpect& e, const ClosedArchResult& r, nlohmann::ordered_json& summary) {
   using json = nlohmann::ordered_json;
   if (!r.enabled) return;
-  auto or_null = [](double t) { return t >= 0.0 ? json(t) : json(nullptr); };
   json x;
-  x["t_stop_s"] = or_null(r.t_stop_s);
+  x["t_stop_s"] = text::or_null(r.t_stop_s);
   x["classification"] = r.classification;
   x["speed_at_stop_rad_s"] = r.speed_at_stop_rad_s;
   x["settle_s"] = e.settle_s;
-  x["max_speed_after_stop_rad_s"] = or_null(r.max_speed_after_stop_rad_s);
+  x["max_speed_after_stop_rad_s"] = text::or_null(r.max_speed_after_stop_rad_s);
   x["final_speed_rad_s"] = r.final_speed_rad_s;
-  x["max_reference_travel_after_stop_rad"] = or_null(r.max_reference_travel_after_stop_rad);
+  x["max_reference_travel_after_stop_rad"] = text::or_null(r.max_reference_travel_after_stop_rad);
   x["max_current_high_pass_over_threshold"] = r.max_high_pass_over_threshold;
   x["max_current_low_pass_over_threshold"] = r.max_low_pass_over_threshold;
   x["max_abs_current_A"] = r.max_abs_current_A;
   if (r.unknown_sign) {
     json u;
-    u["t_contact_s"] = or_null(r.t_contact_s);
-    u["t_detect_s"] = or_null(r.unknown_sign_t_detect_s);
+    u["t_contact_s"] = text::or_null(r.t_contact_s);
+    u["t_detect_s"] = text::or_null(r.unknown_sign_t_detect_s);
     u["delay_ms"] = r.unknown_sign_t_detect_s >= 0.0 && r.t_contact_s >= 0.0
                         ? json((r.unknown_sign_t_detect_s - r.t_contact_s) * 1e3)
                         : json(nullptr);

@@ -217,7 +217,6 @@ bool run_versus(const Scenario& s, RunResult& r, std::string& error) {
 namespace {
 nlohmann::ordered_json metrics_json(const ElasticMetrics& m) {
   using json = nlohmann::ordered_json;
-  auto or_null = [](double x) { return x >= 0.0 ? json(x) : json(nullptr); };
   json j;
   j["peak_head_acceleration_g"] = m.has_head ? json(m.peak_head_acceleration_g) : json(nullptr);
   j["contact_time_s"] = m.contact_time_s;
@@ -225,12 +224,12 @@ nlohmann::ordered_json metrics_json(const ElasticMetrics& m) {
   j["joint"] = m.joint > 0 ? json(m.joint) : json(nullptr);
   if (m.joint > 0) {
     j["qd_at_detect_rad_s"] = m.qd_at_detect_rad_s;
-    j["t_stop_ms"] = or_null(m.t_stop_ms);
-    j["t_reversal_ms"] = or_null(m.t_reversal_ms);
+    j["t_stop_ms"] = text::or_null(m.t_stop_ms);
+    j["t_reversal_ms"] = text::or_null(m.t_reversal_ms);
     j["max_reverse_speed_rad_s"] = m.max_reverse_speed_rad_s;
-    j["admittance_tracking_error"] = or_null(m.admittance_tracking_error);
+    j["admittance_tracking_error"] = text::or_null(m.admittance_tracking_error);
   }
-  j["gravity_free_deviation_rad"] = or_null(m.gravity_free_deviation_rad);
+  j["gravity_free_deviation_rad"] = text::or_null(m.gravity_free_deviation_rad);
   return j;
 }
 }  // namespace

@@ -52,7 +52,6 @@ void evaluate_phase_expectations(const std::vector<PhaseExpect>& expect, const s
 void add_phase_summary(const EnergyResidualSpec& energy, const std::vector<PhaseResult>& results,
                        nlohmann::ordered_json& summary) {
   using json = nlohmann::ordered_json;
-  auto time_or_null = [](double t) { return t >= 0.0 ? json(t) : json(nullptr); };
   if (energy.enabled) {
     summary["energy_residual"] = {{"gain_per_s", energy.gain_per_s},
                                   {"threshold_W", energy.threshold_W},
@@ -66,10 +65,10 @@ void add_phase_summary(const EnergyResidualSpec& energy, const std::vector<Phase
     x["t_start_s"] = p.t_start_s;
     x["t_end_s"] = p.t_end_s;
     x["r_detected"] = p.r_detected;
-    x["t_r_detect_s"] = time_or_null(p.t_r_detect_s);
+    x["t_r_detect_s"] = text::or_null(p.t_r_detect_s);
     if (energy.enabled) {
       x["sigma_detected"] = p.sigma_detected;
-      x["t_sigma_detect_s"] = time_or_null(p.t_sigma_detect_s);
+      x["t_sigma_detect_s"] = text::or_null(p.t_sigma_detect_s);
       x["max_abs_sigma_W"] = p.max_abs_sigma_W;
     }
     x["false_positives"] = p.false_positives;

@@ -1,18 +1,13 @@
 // momenta-sil — the "methods" block: expectation check and summary (methods.h).
 #include <momenta/sim/runner/methods.h>
+#include <momenta/sim/runner/text_format.h>
 
 #include <nlohmann/json.hpp>
-
-#include <cstdio>
 
 namespace momenta::sil_runner {
 namespace {
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+using text::fmt;  // text_format.h
 
 // Whether detector i ran: the four baselines with methods.baselines, the combinations with
 // methods.combinations.
@@ -161,8 +156,8 @@ void add_methods_summary(const MethodsResult& r, nlohmann::ordered_json& summary
     e["switches"] = o.switches;
     e["e0_rad_s"] = o.e0_rad_s;
     e["rho_per_s"] = o.rho_per_s;
-    e["t_predicted_s"] = o.t_predicted_s >= 0.0 ? json(o.t_predicted_s) : json(nullptr);
-    e["t_converged_s"] = o.t_converged_s >= 0.0 ? json(o.t_converged_s) : json(nullptr);
+    e["t_predicted_s"] = text::or_null(o.t_predicted_s);
+    e["t_converged_s"] = text::or_null(o.t_converged_s);
     e["max_error_after_rad_s"] = o.max_error_after_rad_s;
     x["observer"] = e;
   }
@@ -173,11 +168,11 @@ void add_methods_summary(const MethodsResult& r, nlohmann::ordered_json& summary
       e["contact_index"] = c.contact_index;
       e["link"] = c.link;
       e["outcome"] = c.outcome;
-      e["t_s"] = c.t_s >= 0.0 ? json(c.t_s) : json(nullptr);
+      e["t_s"] = text::or_null(c.t_s);
       e["applied_N"] = c.applied_N;
       e["estimated_N"] = c.estimated_N;
       e["force_N"] = c.force_N;
-      e["error_N"] = c.error_N >= 0.0 ? json(c.error_N) : json(nullptr);
+      e["error_N"] = text::or_null(c.error_N);
       e["singular_min_m"] = c.singular_min_m;
       e["condition_number"] = c.condition_number;
       e["fit_error_Nm"] = c.fit_error_Nm;
@@ -190,7 +185,7 @@ void add_methods_summary(const MethodsResult& r, nlohmann::ordered_json& summary
     json m;
     m["detected_events"] = r.momentum_detected_events;
     m["false_positives"] = r.momentum_false_positives;
-    m["mean_delay_ms"] = r.momentum_mean_delay_ms >= 0.0 ? json(r.momentum_mean_delay_ms) : json(nullptr);
+    m["mean_delay_ms"] = text::or_null(r.momentum_mean_delay_ms);
     b["momentum_residual"] = m;
     for (int i = 0; i < static_cast<int>(r.baseline_results.size()); ++i) {
       if (!ran(r, i)) continue;
@@ -198,9 +193,9 @@ void add_methods_summary(const MethodsResult& r, nlohmann::ordered_json& summary
       json e;
       e["detected_events"] = d.detected_events;
       e["false_positives"] = d.false_positives;
-      e["mean_delay_ms"] = d.mean_delay_ms >= 0.0 ? json(d.mean_delay_ms) : json(nullptr);
+      e["mean_delay_ms"] = text::or_null(d.mean_delay_ms);
       json delays = json::array();
-      for (double v : d.delays_ms) delays.push_back(v >= 0.0 ? json(v) : json(nullptr));
+      for (double v : d.delays_ms) delays.push_back(text::or_null(v));
       e["delays_ms"] = delays;
       e["peak_signal_over_threshold"] = d.max_abs_signal;
       b[d.name] = e;

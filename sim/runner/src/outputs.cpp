@@ -1,9 +1,10 @@
 // momenta-sil — outputs (outputs.h): staging directory, CSV trace, summary.json, gnuplot plots.
-#include <momenta/sim/runner/outputs.h>
 
 #include <momenta/sim/runner/elastic_outputs.h>
-#include <momenta/sim/runner/vsa_spec.h>
+#include <momenta/sim/runner/outputs.h>
 #include <momenta/sim/runner/staging_cleanup.h>
+#include <momenta/sim/runner/text_format.h>
+#include <momenta/sim/runner/vsa_spec.h>
 
 #include <nlohmann/json.hpp>
 
@@ -256,26 +257,24 @@ std::string run_gnuplot_script(const std::string& dir, const std::string& script
 
 std::string summary_json(const Scenario& s, const RunResult& r, const std::string& plots_reason, bool plots_written) {
   using json = nlohmann::ordered_json;
-  auto time_or_null = [](double t) { return t >= 0.0 ? json(t) : json(nullptr); };
   json j;
   j["scenario"] = s.name;
   j["file"] = s.file;
   j["robot"] = s.robot;
   j["detected"] = r.detected;
-  j["t_contact_s"] = time_or_null(r.t_contact_s);
-  j["t_detect_s"] = time_or_null(r.t_detect_s);
-  auto ms_or_null = [](double ms) { return ms >= 0.0 ? json(ms) : json(nullptr); };
-  j["delay_ms"] = ms_or_null(r.delay_ms);  // the first event's own (SCENARIO_FORMAT.md "Outputs")
-  j["min_delay_ms"] = ms_or_null(r.min_delay_ms);
-  j["worst_delay_ms"] = ms_or_null(r.worst_delay_ms);
-  j["median_delay_ms"] = ms_or_null(r.median_delay_ms);
+  j["t_contact_s"] = text::or_null(r.t_contact_s);
+  j["t_detect_s"] = text::or_null(r.t_detect_s);
+  j["delay_ms"] = text::or_null(r.delay_ms);  // the first event's own (SCENARIO_FORMAT.md "Outputs")
+  j["min_delay_ms"] = text::or_null(r.min_delay_ms);
+  j["worst_delay_ms"] = text::or_null(r.worst_delay_ms);
+  j["median_delay_ms"] = text::or_null(r.median_delay_ms);
   j["worst_delay_over_min_ms"] = r.worst_delay_over_min_ms ? json(*r.worst_delay_over_min_ms) : json(nullptr);
   j["isolated_link"] = r.isolated_link;
   j["isolable_link"] = r.isolable_link;
   j["true_link"] = r.true_link;
   j["peak_contact_force_N"] = r.peak_contact_force_N;
   j["reaction"] = r.reaction;
-  j["t_reaction_s"] = time_or_null(r.t_reaction_s);
+  j["t_reaction_s"] = text::or_null(r.t_reaction_s);
   j["false_positives"] = r.false_positives;
   j["false_isolations"] = r.false_isolations;
   j["false_isolations_vs_true_link"] = r.false_isolations_vs_true_link;
@@ -292,10 +291,10 @@ std::string summary_json(const Scenario& s, const RunResult& r, const std::strin
     x["t_contact_s"] = e.t_contact_s;
     x["t_release_s"] = e.t_release_s;
     x["detected"] = e.detected;
-    x["t_detect_s"] = time_or_null(e.t_detect_s);
-    x["delay_ms"] = ms_or_null(e.delay_ms);
-    x["t_min_detect_s"] = time_or_null(e.t_min_detect_s);
-    x["min_delay_ms"] = ms_or_null(e.min_delay_ms);
+    x["t_detect_s"] = text::or_null(e.t_detect_s);
+    x["delay_ms"] = text::or_null(e.delay_ms);
+    x["t_min_detect_s"] = text::or_null(e.t_min_detect_s);
+    x["min_delay_ms"] = text::or_null(e.min_delay_ms);
     x["isolable_link"] = e.isolable_link;
     x["isolated_link"] = e.isolated_link;
     x["isolated_link_at_detection"] = e.isolated_link_at_detection;
@@ -305,7 +304,7 @@ std::string summary_json(const Scenario& s, const RunResult& r, const std::strin
     x["peak_force_N"] = e.peak_force_N;
     x["contact_point_error_m"] = e.contact_point_error_m < 0.0 ? json(nullptr) : json(e.contact_point_error_m);
     x["contact_point_outcome"] = e.contact_point_outcome;
-    x["contact_point_t_s"] = time_or_null(e.contact_point_t_s);
+    x["contact_point_t_s"] = text::or_null(e.contact_point_t_s);
     if (!e.body_region.empty()) {
       const sil::BodyRegionVerdict& v = e.iso;
       x["body_region"] = {{"region", e.body_region},
@@ -327,7 +326,7 @@ std::string summary_json(const Scenario& s, const RunResult& r, const std::strin
   j["events"] = events;
   j["strategy_sequence"] = r.strategy_sequence;
   j["supervisor_sequence"] = r.supervisor_sequence;
-  j["max_task_error_m"] = r.max_task_error_m >= 0.0 ? json(r.max_task_error_m) : json(nullptr);
+  j["max_task_error_m"] = text::or_null(r.max_task_error_m);
   j["guided_displacement_m"] = r.guided_displacement_m;
   j["max_residual_over_contact_threshold"] = r.max_abs_residual_ratio;
   j["fault_word"] = r.fault_word;

@@ -86,7 +86,7 @@ void add_payload_summary(const PayloadResult& r, nlohmann::ordered_json& summary
     x["com_error_mm"] = r.solved ? json(r.com_error_mm) : json(nullptr);
     x["excitation"] = r.excitation;
     x["fit_rms_Nm"] = r.fit_rms_Nm;
-    x["t_model_update_s"] = r.t_applied_s >= 0.0 ? json(r.t_applied_s) : json(nullptr);
+    x["t_model_update_s"] = text::or_null(r.t_applied_s);
     if (r.dynamic) {
       x["method"] = "dynamic";
       x["estimated_inertia_com_kgm2"] = r.inertia_com_kgm2;
@@ -94,10 +94,9 @@ void add_payload_summary(const PayloadResult& r, nlohmann::ordered_json& summary
       x["parameters"] = r.pi;
       x["true_parameters"] = r.pi_true;
       x["parameter_sigma"] = r.pi_sigma;
-      auto opt = [](double v) { return v >= 0.0 ? json(v) : json(nullptr); };
-      x["velocity_error_rms_rad_s"] = {{"bare", opt(r.velocity_error_rms_bare)},
-                                       {"unknown", opt(r.velocity_error_rms_unknown)},
-                                       {"identified", opt(r.velocity_error_rms_identified)}};
+      x["velocity_error_rms_rad_s"] = {{"bare", text::or_null(r.velocity_error_rms_bare)},
+                                       {"unknown", text::or_null(r.velocity_error_rms_unknown)},
+                                       {"identified", text::or_null(r.velocity_error_rms_identified)}};
     }
   }
   summary["payload"] = x;

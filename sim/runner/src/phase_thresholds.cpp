@@ -1,10 +1,10 @@
 // momenta-sil — phase-dependent thresholds: parsing, expectation check, summary
 // (phase_thresholds.h).
 #include <momenta/sim/runner/phase_thresholds.h>
+#include <momenta/sim/runner/text_format.h>
 
 #include <nlohmann/json.hpp>
 
-#include <cstdio>
 #include <set>
 
 namespace momenta::sil_runner {
@@ -12,11 +12,7 @@ namespace {
 
 using json = nlohmann::json;
 
-std::string fmt(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
+using text::fmt;  // text_format.h
 
 void keys(const json& o, const std::string& file, const std::string& path, const std::set<std::string>& known,
           std::vector<std::string>& errors) {

@@ -4,6 +4,7 @@
 #include <momenta/sim/runner/quality.h>
 #include <momenta/sim/runner/run.h>
 #include <momenta/sim/runner/staging_cleanup.h>
+#include <momenta/sim/runner/text_format.h>
 
 #ifdef MOMENTA_SIL_EXTRA_ROBOT  // a runner built for a URDF robot, and only for it (robots.cpp, robot_variant.h)
 #include MOMENTA_SIL_EXTRA_ROBOT_HEADER
@@ -29,6 +30,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 #include <unistd.h>
 
@@ -39,11 +41,8 @@ using json = nlohmann::ordered_json;
 namespace fs = std::filesystem;
 constexpr double kPi = 3.14159265358979323846;
 
-std::string fmt(double v, const char* f = "%.4g") {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+// the report's tables: 4 significant digits unless a call names its format (text_format.h)
+std::string fmt(double v, const char* f = "%.4g") { return text::fmt(v, f); }
 
 // Reproducible random numbers (std distributions differ between library versions).
 class Rng {
@@ -385,49 +384,76 @@ const std::array<VelocitySource, 2>& estimators() {
   return e;
 }
 
+// The shard file's fields of one draw and of one run, listed once for the writer (draw_json,
+// run_json) and the reader (parse_quality_shard), so the two cannot drift apart: f(key,
+// member) in the file's order. Draw and Run are the structs, const for the writer.
+template <class Draw, class F>
+void draw_fields(Draw& d, F&& f) {
+  f("index", d.index);
+  f("seed", d.seed);
+  f("link", d.link);
+  f("body", d.body);
+  f("point_in_link_m", d.point_in_link);
+  f("direction_root", d.direction_root);
+  f("magnitude_N", d.magnitude_N);
+  f("duration_s", d.duration_s);
+  f("t0_s", d.t0_s);
+  f("speed_factor", d.speed_factor);
+  f("mass_scale", d.mass_scale);
+  f("friction", d.friction);
+  f("noise_counts", d.noise_counts);
+  f("sensor_seed", d.sensor_seed);
+  f("visibility", d.visibility);
+  f("min_delay_ms", d.min_delay_ms);
+  f("region", d.region);
+  f("impact_speed_m_s", d.impact.speed_m_s);
+  f("robot_effective_mass_kg", d.impact.robot_effective_mass_kg);
+  f("impact_force_N", d.impact.force_N);
+  f("impact_pressure_N_per_cm2", d.impact.pressure_N_per_cm2);
+  f("impact_limit_force_N", d.impact.limit_force_N);
+  f("impact_limit_pressure_N_per_cm2", d.impact.limit_pressure_N_per_cm2);
+  f("impact_within_limits", d.impact.within_limits);
+}
+template <class Run, class F>
+void run_fields(Run& r, F&& f) {
+  f("estimator", r.estimator);
+  f("detected", r.detected);
+  f("delay_ms", r.delay_ms);
+  f("true_link", r.true_link);
+  f("isolated_link", r.isolated_link);
+  f("isolable_link", r.isolable_link);
+  f("false_isolation", r.false_isolation);
+  f("false_positives", r.false_positives);
+  f("collision_free_s", r.collision_free_s);
+  f("peak_force_N", r.peak_force_N);
+  f("sigma_detected", r.sigma_detected);
+  f("sigma_delay_ms", r.sigma_delay_ms);
+  f("sigma_false_positives", r.sigma_false_positives);
+  f("wall_time_s", r.wall_time_s);
+  f("scripted_within_region_limits", r.scripted_within_region_limits);
+}
+
+// One field into the shard file: a 64-bit seed as a decimal string (JSON readers may hold
+// numbers as doubles, which cannot carry every 64-bit value).
+template <class T>
+void put_shard_field(json& j, const char* key, const T& v) {
+  if constexpr (std::is_same_v<T, unsigned long long>) {
+    j[key] = std::to_string(v);
+  } else {
+    j[key] = v;
+  }
+}
+
 json draw_json(const QualityDraw& d) {
-  return json{{"index", d.index},
-              {"seed", std::to_string(d.seed)},
-              {"link", d.link},
-              {"body", d.body},
-              {"point_in_link_m", d.point_in_link},
-              {"direction_root", d.direction_root},
-              {"magnitude_N", d.magnitude_N},
-              {"duration_s", d.duration_s},
-              {"t0_s", d.t0_s},
-              {"speed_factor", d.speed_factor},
-              {"mass_scale", d.mass_scale},
-              {"friction", d.friction},
-              {"noise_counts", d.noise_counts},
-              {"sensor_seed", d.sensor_seed},
-              {"visibility", d.visibility},
-              {"min_delay_ms", d.min_delay_ms},
-              {"region", d.region},
-              {"impact_speed_m_s", d.impact.speed_m_s},
-              {"robot_effective_mass_kg", d.impact.robot_effective_mass_kg},
-              {"impact_force_N", d.impact.force_N},
-              {"impact_pressure_N_per_cm2", d.impact.pressure_N_per_cm2},
-              {"impact_limit_force_N", d.impact.limit_force_N},
-              {"impact_limit_pressure_N_per_cm2", d.impact.limit_pressure_N_per_cm2},
-              {"impact_within_limits", d.impact.within_limits}};
+  json j;
+  draw_fields(d, [&j](const char* key, const auto& v) { put_shard_field(j, key, v); });
+  return j;
 }
 
 json run_json(const QualityRun& r) {
-  return json{{"estimator", r.estimator},
-              {"detected", r.detected},
-              {"delay_ms", r.delay_ms},
-              {"true_link", r.true_link},
-              {"isolated_link", r.isolated_link},
-              {"isolable_link", r.isolable_link},
-              {"false_isolation", r.false_isolation},
-              {"false_positives", r.false_positives},
-              {"collision_free_s", r.collision_free_s},
-              {"peak_force_N", r.peak_force_N},
-              {"sigma_detected", r.sigma_detected},
-              {"sigma_delay_ms", r.sigma_delay_ms},
-              {"sigma_false_positives", r.sigma_false_positives},
-              {"wall_time_s", r.wall_time_s},
-              {"scripted_within_region_limits", r.scripted_within_region_limits}};
+  json j;
+  run_fields(r, [&j](const char* key, const auto& v) { put_shard_field(j, key, v); });
+  return j;
 }
 
 // JSON readers for the shard file: every key required, a clear error naming it.
@@ -438,6 +464,16 @@ T need(const nlohmann::json& j, const char* key, const std::string& where) {
     return j.at(key).get<T>();
   } catch (const nlohmann::json::exception&) {
     throw std::runtime_error(where + ": '" + key + "' has the wrong type");
+  }
+}
+
+// One field of the shard file (put_shard_field's inverse).
+template <class T>
+void read_shard_field(const nlohmann::json& j, const char* key, const std::string& where, T& v) {
+  if constexpr (std::is_same_v<T, unsigned long long>) {
+    v = std::stoull(need<std::string>(j, key, where));
+  } else {
+    v = need<T>(j, key, where);
   }
 }
 
@@ -573,16 +609,26 @@ bool run_quality_shard(const QualityOptions& o, QualityShard& out, std::string& 
   return true;
 }
 
+namespace {
+
+// The settings every shard of one sweep shares (merge_quality_shards refuses shards whose
+// settings differ), written the same in a shard file and in quality.json.
+void put_sweep_settings(const QualityShard& s, json& j) {
+  j["master_seed"] = std::to_string(s.master_seed);
+  j["base_file"] = s.base_file;
+  j["contact_Nm"] = s.contact_Nm;
+  j["sigma_threshold_W"] = s.sigma_threshold_W;
+}
+
+}  // namespace
+
 std::string quality_shard_json(const QualityShard& s) {
   json j;
   j["format"] = "momenta-quality-shard/3";
   j["runs_total"] = s.runs_total;
   j["shard_index"] = s.shard_index;
   j["shard_count"] = s.shard_count;
-  j["master_seed"] = std::to_string(s.master_seed);
-  j["base_file"] = s.base_file;
-  j["contact_Nm"] = s.contact_Nm;
-  j["sigma_threshold_W"] = s.sigma_threshold_W;
+  put_sweep_settings(s, j);
   json recs = json::array();
   for (const QualityRecord& r : s.records) {
     json x;
@@ -616,52 +662,15 @@ bool parse_quality_shard(const std::string& text, const std::string& where, Qual
       const std::string w = where + ": records[" + std::to_string(i) + "]";
       QualityRecord r;
       const nlohmann::json& d = recs[i].at("draw");
-      r.draw.index = need<int>(d, "index", w);
-      r.draw.seed = std::stoull(need<std::string>(d, "seed", w));
-      r.draw.link = need<std::string>(d, "link", w);
-      r.draw.body = need<int>(d, "body", w);
-      r.draw.point_in_link = need<Vec3>(d, "point_in_link_m", w);
-      r.draw.direction_root = need<Vec3>(d, "direction_root", w);
-      r.draw.magnitude_N = need<double>(d, "magnitude_N", w);
-      r.draw.duration_s = need<double>(d, "duration_s", w);
-      r.draw.t0_s = need<double>(d, "t0_s", w);
-      r.draw.speed_factor = need<double>(d, "speed_factor", w);
-      r.draw.mass_scale = need<double>(d, "mass_scale", w);
-      r.draw.friction = need<bool>(d, "friction", w);
-      r.draw.noise_counts = need<double>(d, "noise_counts", w);
-      r.draw.sensor_seed = need<unsigned>(d, "sensor_seed", w);
-      r.draw.visibility = need<double>(d, "visibility", w);
-      r.draw.min_delay_ms = need<double>(d, "min_delay_ms", w);
-      r.draw.region = need<std::string>(d, "region", w);
+      draw_fields(r.draw, [&d, &w](const char* key, auto& v) { read_shard_field(d, key, w, v); });
       {
         sil::BodyRegion br = sil::BodyRegion::kHandFinger;
         if (!sil::body_region_from_name(r.draw.region.c_str(), br))
           throw std::runtime_error(w + ": 'region' " + r.draw.region + " is not a body region");
       }
-      r.draw.impact.speed_m_s = need<double>(d, "impact_speed_m_s", w);
-      r.draw.impact.robot_effective_mass_kg = need<double>(d, "robot_effective_mass_kg", w);
-      r.draw.impact.force_N = need<double>(d, "impact_force_N", w);
-      r.draw.impact.pressure_N_per_cm2 = need<double>(d, "impact_pressure_N_per_cm2", w);
-      r.draw.impact.limit_force_N = need<double>(d, "impact_limit_force_N", w);
-      r.draw.impact.limit_pressure_N_per_cm2 = need<double>(d, "impact_limit_pressure_N_per_cm2", w);
-      r.draw.impact.within_limits = need<bool>(d, "impact_within_limits", w);
       for (const nlohmann::json& x : recs[i].at("runs")) {
         QualityRun q;
-        q.estimator = need<std::string>(x, "estimator", w);
-        q.detected = need<bool>(x, "detected", w);
-        q.delay_ms = need<double>(x, "delay_ms", w);
-        q.true_link = need<std::string>(x, "true_link", w);
-        q.isolated_link = need<std::string>(x, "isolated_link", w);
-        q.isolable_link = need<std::string>(x, "isolable_link", w);
-        q.false_isolation = need<bool>(x, "false_isolation", w);
-        q.false_positives = need<int>(x, "false_positives", w);
-        q.collision_free_s = need<double>(x, "collision_free_s", w);
-        q.peak_force_N = need<double>(x, "peak_force_N", w);
-        q.sigma_detected = need<bool>(x, "sigma_detected", w);
-        q.sigma_delay_ms = need<double>(x, "sigma_delay_ms", w);
-        q.sigma_false_positives = need<int>(x, "sigma_false_positives", w);
-        q.wall_time_s = need<double>(x, "wall_time_s", w);
-        q.scripted_within_region_limits = need<bool>(x, "scripted_within_region_limits", w);
+        run_fields(q, [&x, &w](const char* key, auto& v) { read_shard_field(x, key, w, v); });
         r.runs.push_back(q);
       }
       out.records.push_back(r);
@@ -819,10 +828,7 @@ std::string quality_json(const QualityShard& s, const QualityAggregate& a) {
   j["format"] = "momenta-quality/1";
   j["runs_total"] = s.runs_total;
   j["draws"] = a.draws;
-  j["master_seed"] = std::to_string(s.master_seed);
-  j["base_file"] = s.base_file;
-  j["contact_Nm"] = s.contact_Nm;
-  j["sigma_threshold_W"] = s.sigma_threshold_W;
+  put_sweep_settings(s, j);
   j["force_bin_edges_N"] = a.force_bin_edges_N;
   j["delay_bin_edges_ms"] = a.delay_bin_edges_ms;
   json dets = json::array();
@@ -841,7 +847,7 @@ std::string quality_json(const QualityShard& s, const QualityAggregate& a) {
     x["delay_p90_ms"] = d.delay_p90_ms;
     x["delay_max_ms"] = d.delay_max_ms;
     x["excess_delay_median_ms"] = d.excess_delay_median_ms;
-    x["false_isolations"] = d.false_isolations >= 0 ? json(d.false_isolations) : json(nullptr);
+    x["false_isolations"] = text::or_null(d.false_isolations);
     x["false_isolation_rate"] =
         d.false_isolations >= 0 && d.detected > 0 ? json(static_cast<double>(d.false_isolations) / d.detected)
                                                   : json(nullptr);

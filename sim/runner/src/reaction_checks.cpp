@@ -2,11 +2,13 @@
 // scenario keys, the expectation check and the summary block (reaction_checks.h).
 #include <momenta/sim/runner/reaction_checks.h>
 #include <momenta/sim/runner/suite.h>
+#include <momenta/sim/runner/text_format.h>
 
 #include <nlohmann/json.hpp>
 
 #include <cmath>
-#include <cstdio>
+#include <initializer_list>
+#include <optional>
 #include <set>
 
 namespace momenta::sil_runner {
@@ -17,11 +19,7 @@ namespace {
 
 using json = nlohmann::json;
 
-std::string fmt(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
+using text::fmt;  // text_format.h
 
 struct Out {
   const std::string& file;
@@ -154,6 +152,40 @@ void read_reaction_sequence(const json& v, const std::string& file, const std::s
   }
 }
 
+// One number of an expectation block (expect.floating, .impedance, .time_scaling): its key
+// and range, and the field it fills: `given` (set only when the key is there) or `value`
+// (its default kept when absent).
+struct BlockNumber {
+  const char* key;
+  double lo, hi;
+  bool lo_open;
+  std::optional<double>* given;
+  double* value;
+};
+
+// An expectation block of numbers: absent (v == nullptr) is fine; otherwise an object with
+// only these keys, each a finite number in its range.
+void read_bounds(const json* v, const std::string& path, std::initializer_list<BlockNumber> keys, const Out& out) {
+  if (v == nullptr) return;
+  std::string list;
+  std::set<std::string> known;
+  for (const BlockNumber& k : keys) {
+    list += (list.empty() ? "" : ", ") + std::string(k.key);
+    known.insert(k.key);
+  }
+  if (!v->is_object()) {
+    out.add(path, "expected an object {" + list + "}");
+    return;
+  }
+  only_keys(*v, path, known, out);
+  for (const BlockNumber& k : keys) {
+    double x = 0.0;
+    if (!number(*v, k.key, path, k.lo, k.hi, k.lo_open, x, out)) continue;
+    if (k.value != nullptr) *k.value = x;
+    if (k.given != nullptr) *k.given = x;
+  }
+}
+
 void read_reaction_impedance(const json& v, const std::string& file, const std::string& path, int dof,
                              ImpedanceSpec& imp, std::vector<std::string>& errors) {
   const Out out{file, errors};
@@ -205,42 +237,22 @@ void read_reaction_checks_expect(const json* sequence, const json* floating, con
       }
     }
   }
-  if (floating != nullptr) {
-    const std::string path = "expect.floating";
-    if (!floating->is_object()) {
-      out.add(path, "expected an object {window_s, max_speed_rad_s, max_drift_rad}");
-    } else {
-      only_keys(*floating, path, {"window_s", "max_speed_rad_s", "max_drift_rad"}, out);
-      number(*floating, "window_s", path, 0.0, 1e6, true, e.floating_window_s, out);
-      if (number(*floating, "max_speed_rad_s", path, 0.0, 1e3, false, x, out)) e.floating_max_speed_rad_s = x;
-      if (number(*floating, "max_drift_rad", path, 0.0, 10.0, false, x, out)) e.floating_max_drift_rad = x;
-    }
-  }
-  if (impedance != nullptr) {
-    const std::string path = "expect.impedance";
-    if (!impedance->is_object()) {
-      out.add(path, "expected an object {max_deflection_error_rad, min_deflection_rad}");
-    } else {
-      only_keys(*impedance, path, {"max_deflection_error_rad", "min_deflection_rad"}, out);
-      if (number(*impedance, "max_deflection_error_rad", path, 0.0, 10.0, false, x, out))
-        e.impedance_max_deflection_error_rad = x;
-      if (number(*impedance, "min_deflection_rad", path, 0.0, 10.0, false, x, out)) e.impedance_min_deflection_rad = x;
-    }
-  }
-  if (time_scaling != nullptr) {
-    const std::string path = "expect.time_scaling";
-    if (!time_scaling->is_object()) {
-      out.add(path, "expected an object {min_rate, max_rate, max_path_error_rad, min_end_delay_s, max_end_delay_s}");
-    } else {
-      only_keys(*time_scaling, path, {"min_rate", "max_rate", "max_path_error_rad", "min_end_delay_s", "max_end_delay_s"},
-                out);
-      if (number(*time_scaling, "min_rate", path, -1.0, 1.0, false, x, out)) e.ts_min_rate = x;
-      if (number(*time_scaling, "max_rate", path, -1.0, 1.0, false, x, out)) e.ts_max_rate = x;
-      if (number(*time_scaling, "max_path_error_rad", path, 0.0, 10.0, false, x, out)) e.ts_max_path_error_rad = x;
-      if (number(*time_scaling, "min_end_delay_s", path, -1e6, 1e6, false, x, out)) e.ts_min_end_delay_s = x;
-      if (number(*time_scaling, "max_end_delay_s", path, -1e6, 1e6, false, x, out)) e.ts_max_end_delay_s = x;
-    }
-  }
+  read_bounds(floating, "expect.floating",
+              {{"window_s", 0.0, 1e6, true, nullptr, &e.floating_window_s},
+               {"max_speed_rad_s", 0.0, 1e3, false, &e.floating_max_speed_rad_s, nullptr},
+               {"max_drift_rad", 0.0, 10.0, false, &e.floating_max_drift_rad, nullptr}},
+              out);
+  read_bounds(impedance, "expect.impedance",
+              {{"max_deflection_error_rad", 0.0, 10.0, false, &e.impedance_max_deflection_error_rad, nullptr},
+               {"min_deflection_rad", 0.0, 10.0, false, &e.impedance_min_deflection_rad, nullptr}},
+              out);
+  read_bounds(time_scaling, "expect.time_scaling",
+              {{"min_rate", -1.0, 1.0, false, &e.ts_min_rate, nullptr},
+               {"max_rate", -1.0, 1.0, false, &e.ts_max_rate, nullptr},
+               {"max_path_error_rad", 0.0, 10.0, false, &e.ts_max_path_error_rad, nullptr},
+               {"min_end_delay_s", -1e6, 1e6, false, &e.ts_min_end_delay_s, nullptr},
+               {"max_end_delay_s", -1e6, 1e6, false, &e.ts_max_end_delay_s, nullptr}},
+              out);
 }
 
 void evaluate_reaction_checks(const ReactionChecksExpect& e, const ReactionChecksResult& r, std::vector<std::string>& f) {

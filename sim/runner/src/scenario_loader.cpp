@@ -5,6 +5,7 @@
 #include <momenta/sim/runner/calibrate.h>
 #include <momenta/sim/runner/scenario.h>
 #include <momenta/sim/runner/suite.h>
+#include <momenta/sim/runner/text_format.h>
 #include <momenta/sim/plant/body_regions.h>
 
 #include <momenta/strict_json.h>
@@ -43,11 +44,8 @@ const char* type_name(const json& j) {
   }
 }
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
+// an ostream's default double output is printf's %.6g: the same text as before
+using text::fmt;  // text_format.h
 
 struct Errors {
   std::string file;
@@ -235,6 +233,22 @@ class ObjectReader {
   const Errors& errors_;
   std::set<std::string> known_;
 };
+
+// An array of objects (waypoints, phases, events, VSA joints, contacts): fn reads each
+// element that is an object, as an ObjectReader at "<where>[i]"; any other element is
+// reported there ("expected an object<shape>, got <type>") and skipped.
+template <class F>
+void for_each_object(const json& a, const std::string& where, const Errors& err, const char* shape, F&& fn) {
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const std::string at = where + "[" + std::to_string(i) + "]";
+    if (!a[i].is_object()) {
+      err.add(at, std::string("expected an object") + shape + ", got " + type_name(a[i]));
+      continue;
+    }
+    ObjectReader reader(a[i], at, err);
+    fn(reader);
+  }
+}
 
 // A per-joint vector given either as N numbers or as one number for every joint.
 bool per_joint(ObjectReader& o, const std::string& key, std::vector<double>& out, bool required, int dof, double lo,
@@ -550,13 +564,7 @@ void read_trajectory(ObjectReader o, const RobotInfo& robot, const Scenario& s, 
       // the runner's JointWaypoints holds 32 segments (capacity lives in the type)
       if (w->size() > 33) o.errors().add(o.key_path("waypoints"), "at most 33 waypoints (32 segments), got " + std::to_string(w->size()));
       double previous = -1.0;
-      for (std::size_t i = 0; i < w->size(); ++i) {
-        const std::string where = o.key_path("waypoints") + "[" + std::to_string(i) + "]";
-        if (!(*w)[i].is_object()) {
-          o.errors().add(where, std::string("expected an object {t_s, q}, got ") + type_name((*w)[i]));
-          continue;
-        }
-        ObjectReader wp((*w)[i], where, o.errors());
+      for_each_object(*w, o.key_path("waypoints"), o.errors(), " {t_s, q}", [&](ObjectReader& wp) {
         WaypointSpec spec;
         if (wp.number("t_s", spec.t_s, true, 0.0, 1e6)) {
           if (!(spec.t_s > previous)) wp.errors().add(wp.key_path("t_s"), "waypoint times must increase strictly (previous " + fmt(previous) + ")");
@@ -565,7 +573,7 @@ void read_trajectory(ObjectReader o, const RobotInfo& robot, const Scenario& s, 
         if (wp.vector("q", spec.q, true, n)) check_within_limits(robot, spec.q, wp.key_path("q"), o.errors());
         wp.finish();
         t.waypoints.push_back(spec);
-      }
+      });
       if (!t.waypoints.empty()) t.q0 = t.waypoints.front().q;
     }
   } else {  // cartesian_line
@@ -852,13 +860,7 @@ void read_energy_residual(ObjectReader o, EnergyResidualSpec& e) {
 void read_phases(const json& a, const std::string& where, const Scenario& s, const Errors& err,
                  std::vector<PhaseSpec>& phases) {
   if (a.empty()) err.add(where, "needs at least one phase");
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const std::string at = where + "[" + std::to_string(i) + "]";
-    if (!a[i].is_object()) {
-      err.add(at, std::string("expected an object {name, t_start_s, t_end_s}, got ") + type_name(a[i]));
-      continue;
-    }
-    ObjectReader o(a[i], at, err);
+  for_each_object(a, where, err, " {name, t_start_s, t_end_s}", [&](ObjectReader& o) {
     PhaseSpec p;
     if (o.string("name", p.name, true)) {
       if (p.name.empty()) o.errors().add(o.key_path("name"), "must not be empty");
@@ -874,7 +876,7 @@ void read_phases(const json& a, const std::string& where, const Scenario& s, con
     }
     o.finish();
     phases.push_back(p);
-  }
+  });
 }
 
 void read_closed_architecture(ObjectReader o, const RobotInfo& robot, ClosedArchSpec& c) {
@@ -1234,13 +1236,7 @@ void read_expect_events(ObjectReader& o, const RobotInfo& robot, std::vector<Eve
   const json* a = o.array("events", false);
   if (a == nullptr) return;
   if (a->empty()) o.errors().add(o.key_path("events"), "expected at least one event object");
-  for (std::size_t i = 0; i < a->size(); ++i) {
-    const std::string where = o.key_path("events") + "[" + std::to_string(i) + "]";
-    if (!(*a)[i].is_object()) {
-      o.errors().add(where, std::string("expected an object, got ") + type_name((*a)[i]));
-      continue;
-    }
-    ObjectReader ev((*a)[i], where, o.errors());
+  for_each_object(*a, o.key_path("events"), o.errors(), "", [&](ObjectReader& ev) {
     EventExpect x;
     bool b = false;
     double d = 0.0;
@@ -1266,7 +1262,7 @@ void read_expect_events(ObjectReader& o, const RobotInfo& robot, std::vector<Eve
     const bool iso_named = x.isolated_link && *x.isolated_link != "none";
     if (x.detected && !*x.detected && (iso_named || x.false_isolation || x.max_delay_ms || x.max_delay_over_min_ms ||
                                          x.max_contact_point_error_m)) {
-      ev.errors().add(where, "detected is false: isolation and delay keys cannot apply");
+      ev.errors().add(ev.path(), "detected is false: isolation and delay keys cannot apply");
     }
     if (x.isolated_link && x.false_isolation && *x.isolated_link == "isolable" && *x.false_isolation) {
       ev.errors().add(ev.key_path("false_isolation"), "contradicts isolated_link: no run can pass");
@@ -1277,7 +1273,7 @@ void read_expect_events(ObjectReader& o, const RobotInfo& robot, std::vector<Eve
     }
     ev.finish();
     out.push_back(x);
-  }
+  });
 }
 
 void read_expect(ObjectReader o, const RobotInfo& robot, const Scenario& s, ExpectSpec& e) {
@@ -1430,13 +1426,7 @@ void read_variable_stiffness(ObjectReader o, const RobotInfo& robot, const Scena
   if (const json* a = o.array("joints", true)) {
     if (a->empty()) o.errors().add(o.key_path("joints"), "expected at least one joint object");
     std::vector<bool> seen(static_cast<std::size_t>(n), false);
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      const std::string where = o.key_path("joints") + "[" + std::to_string(i) + "]";
-      if (!(*a)[i].is_object()) {
-        o.errors().add(where, std::string("expected an object, got ") + type_name((*a)[i]));
-        continue;
-      }
-      ObjectReader j((*a)[i], where, o.errors());
+    for_each_object(*a, o.key_path("joints"), o.errors(), "", [&](ObjectReader& j) {
       VsaJointSpec js;
       if (j.integer("joint", js.joint, true, 1, n)) {
         if (seen[static_cast<std::size_t>(js.joint - 1)]) j.errors().add(j.key_path("joint"), "joint given twice");
@@ -1470,7 +1460,7 @@ void read_variable_stiffness(ObjectReader o, const RobotInfo& robot, const Scena
         }
       }
       v.joints.push_back(js);
-    }
+    });
   }
   if (auto e = o.object("estimator", false)) {
     e->number("residual_gain_per_s", v.residual_gain_per_s, false, 0.0, 1e4, true);
@@ -1789,16 +1779,11 @@ bool parse_scenario_checked(const std::string& text, const std::string& file, Sc
   if (auto o = top.object("trajectory", true)) read_trajectory(*o, *robot, s, s.trajectory);
   if (auto o = top.object("controller", true)) read_controller(*o, *robot, s.controller);
   if (const json* c = top.array("contacts", false)) {
-    for (std::size_t i = 0; i < c->size(); ++i) {
-      const std::string where = "contacts[" + std::to_string(i) + "]";
-      if (!(*c)[i].is_object()) {
-        err.add(where, std::string("expected an object, got ") + type_name((*c)[i]));
-        continue;
-      }
+    for_each_object(*c, "contacts", err, "", [&](ObjectReader& o) {
       ContactSpec spec;
-      read_contact(ObjectReader((*c)[i], where, err), *robot, s, spec);
+      read_contact(o, *robot, s, spec);
       s.contacts.push_back(spec);
-    }
+    });
   }
   if (auto o = top.object("estimator", false)) read_estimator(*o, s.estimator);
   if (auto o = top.object("detector", true)) read_detector(*o, *robot, file, s.detector);

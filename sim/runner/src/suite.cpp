@@ -3,6 +3,7 @@
 #include <momenta/sim/runner/outputs.h>
 #include <momenta/sim/runner/suite.h>
 #include <momenta/sim/runner/suite_control.h>
+#include <momenta/sim/runner/text_format.h>
 
 #include <nlohmann/json.hpp>
 
@@ -44,11 +45,8 @@ bool strategy_from_name(const std::string& name, Strategy& out) {
 
 namespace {
 
-std::string fmt(double v, const char* f = "%.4g") {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
+// the suite table: 4 significant digits unless a call names its format (text_format.h)
+std::string fmt(double v, const char* f = "%.4g") { return text::fmt(v, f); }
 
 std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
   std::string s;
@@ -264,19 +262,18 @@ std::string suite_json(const std::vector<SuiteRow>& rows) {
       x["contact_events"] = r.events.size();
       x["false_positives"] = r.false_positives;
       x["false_isolations"] = r.false_isolations;
-      auto ms = [](double v) { return v >= 0.0 ? json(v) : json(nullptr); };
       x["false_isolations_vs_true_link"] = r.false_isolations_vs_true_link;
-      x["delay_ms"] = ms(r.delay_ms);
-      x["min_delay_ms"] = ms(r.min_delay_ms);
-      x["median_delay_ms"] = ms(r.median_delay_ms);
-      x["worst_delay_ms"] = ms(r.worst_delay_ms);
+      x["delay_ms"] = text::or_null(r.delay_ms);
+      x["min_delay_ms"] = text::or_null(r.min_delay_ms);
+      x["median_delay_ms"] = text::or_null(r.median_delay_ms);
+      x["worst_delay_ms"] = text::or_null(r.worst_delay_ms);
       x["isolated_link"] = r.isolated_link;
       x["isolable_link"] = r.isolable_link;
       x["true_link"] = r.true_link;
       json events = json::array();
       for (const ContactEvent& e : r.events) {
-        events.push_back({{"t_contact_s", e.t_contact_s}, {"detected", e.detected}, {"delay_ms", ms(e.delay_ms)},
-                          {"min_delay_ms", ms(e.min_delay_ms)}, {"isolated_link", e.isolated_link},
+        events.push_back({{"t_contact_s", e.t_contact_s}, {"detected", e.detected}, {"delay_ms", text::or_null(e.delay_ms)},
+                          {"min_delay_ms", text::or_null(e.min_delay_ms)}, {"isolated_link", e.isolated_link},
                           {"isolable_link", e.isolable_link}, {"true_link", e.true_link},
                           {"false_isolation", e.false_isolation}, {"peak_force_N", e.peak_force_N}});
       }

@@ -4,29 +4,35 @@
 #include <momenta/sim/runner/outputs.h>
 #include <momenta/sim/runner/run.h>
 #include <momenta/sim/runner/scenario.h>
+#include <momenta/sim/runner/text_format.h>
 #include <momenta/sim/runner/vsa_spec.h>
 
 #include <nlohmann/json.hpp>
 
-#include <cstdio>
 #include <sstream>
 
 namespace momenta::sil_runner {
 namespace {
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+using text::fmt;  // text_format.h
 
-// The comparison run: same file, no expectations, no trace/plots; the tracking joint kept.
-bool run_plain(Scenario v, const Scenario& s, RunResult& vr, std::string& error) {
+// One comparison run of the variant v of s: the same file, no expectations, no trace/plots,
+// the tracking joint kept. Its tracking RMS goes to tracking_rms_rad, its wall time is added
+// to r's; `what` names the expectation in an error.
+bool run_comparison(Scenario v, const Scenario& s, const char* what, double& tracking_rms_rad, RunResult& r,
+                    std::string& error) {
   v.expect = ExpectSpec{};
   v.expect.vsa.tracking_joint = s.expect.vsa.tracking_joint;
   v.expect.vsa.from_s = s.expect.vsa.from_s;
   v.output.plots = false;
-  return run_scenario(v, nullptr, vr, error);
+  RunResult vr;
+  if (!run_scenario(v, nullptr, vr, error)) {
+    error = std::string(what) + ": " + error;
+    return false;
+  }
+  tracking_rms_rad = vr.vsa.tracking_rms_rad;
+  r.wall_time_s += vr.wall_time_s;
+  return true;
 }
 
 }  // namespace
@@ -41,24 +47,16 @@ bool run_versus(const Scenario& s, RunResult& r, std::string& error) {
   if (s.expect.vsa.max_tracking_rms_ratio) {
     Scenario v = s;
     v.controller.friction_compensation_gain_per_s = 0.0;
-    RunResult vr;
-    if (!run_plain(v, s, vr, error)) {
-      error = "expect.missing_terms.max_tracking_rms_ratio (run without compensation): " + error;
+    if (!run_comparison(v, s, "expect.missing_terms.max_tracking_rms_ratio (run without compensation)",
+                        r.vsa.versus_tracking_rms_rad, r, error))
       return false;
-    }
-    r.vsa.versus_tracking_rms_rad = vr.vsa.tracking_rms_rad;
-    r.wall_time_s += vr.wall_time_s;
   }
   if (s.expect.vsa.max_estimate_control_rms_ratio) {
     Scenario v = s;
     v.vsa.controller_uses_estimate = false;
-    RunResult vr;
-    if (!run_plain(v, s, vr, error)) {
-      error = "expect.missing_terms.max_estimate_control_rms_ratio (run with the nominal K): " + error;
+    if (!run_comparison(v, s, "expect.missing_terms.max_estimate_control_rms_ratio (run with the nominal K)",
+                        r.vsa.versus_estimate_rms_rad, r, error))
       return false;
-    }
-    r.vsa.versus_estimate_rms_rad = vr.vsa.tracking_rms_rad;
-    r.wall_time_s += vr.wall_time_s;
   }
   return true;
 }

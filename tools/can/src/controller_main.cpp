@@ -90,40 +90,16 @@ int main(int argc, char** argv) {
   double rate_hz = 1000.0, seconds = 0.0, cycles_d = 1000.0, wait_ms = 2000.0;
   bool fd = false, timer = false;
   double bitrate = 0.0, data_bitrate = 0.0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const bool has_value = i + 1 < argc;
-    if (a == "--help" || a == "-h") {
-      usage(stdout);
-      return 0;
-    } else if (a == "--iface" && has_value) {
-      iface = argv[++i];
-    } else if (a == "--robot" && has_value) {
-      robot = argv[++i];
-    } else if (a == "--rate" && has_value) {
-      if (!momenta::tools::parse_positive(kProgram, "--rate", argv[++i], rate_hz)) return 2;
-    } else if (a == "--cycles" && has_value) {
-      if (!momenta::tools::parse_positive(kProgram, "--cycles", argv[++i], cycles_d)) return 2;
-    } else if (a == "--seconds" && has_value) {
-      if (!momenta::tools::parse_positive(kProgram, "--seconds", argv[++i], seconds)) return 2;
-    } else if (a == "--wait-ms" && has_value) {
-      if (!momenta::tools::parse_positive(kProgram, "--wait-ms", argv[++i], wait_ms)) return 2;
-    } else if (a == "--bitrate" && has_value) {
-      if (!momenta::tools::parse_positive(kProgram, "--bitrate", argv[++i], bitrate)) return 2;
-    } else if (a == "--data-bitrate" && has_value) {
-      if (!momenta::tools::parse_positive(kProgram, "--data-bitrate", argv[++i], data_bitrate)) return 2;
-    } else if (a == "--thresholds" && has_value) {
-      thresholds_file = argv[++i];
-    } else if (a == "--fd") {
-      fd = true;
-    } else if (a == "--timer") {
-      timer = true;
-    } else {
-      std::fprintf(stderr, "%s: unknown option or missing value: '%s'\n", kProgram, a.c_str());
-      usage(stderr);
-      return 2;
-    }
-  }
+  using namespace momenta::tools;
+  const ParseResult parsed = parse_options(
+      kProgram, argc, argv,
+      {string_option("--iface", iface), string_option("--robot", robot), positive_option("--rate", rate_hz),
+       positive_option("--cycles", cycles_d), positive_option("--seconds", seconds),
+       positive_option("--wait-ms", wait_ms), positive_option("--bitrate", bitrate),
+       positive_option("--data-bitrate", data_bitrate), string_option("--thresholds", thresholds_file),
+       flag_option("--fd", fd), flag_option("--timer", timer)},
+      usage);
+  if (parsed != ParseResult::kRun) return parsed == ParseResult::kHelp ? 0 : 2;
   if (iface.empty()) {
     std::fprintf(stderr, "%s: --iface IFACE is required\n", kProgram);
     usage(stderr);

@@ -1,5 +1,6 @@
-// momenta tools/can — small command-line helpers shared by momenta-controller and
-// momenta-sil-drives (host tools: the standard library is fine here).
+// momenta tools/can — the command-line parsing shared by momenta-controller and
+// momenta-sil-drives (momenta-can-timing uses the number parsers; host tools: the standard
+// library is fine here).
 #pragma once
 
 #include <cerrno>
@@ -54,6 +55,71 @@ inline bool parse_vector3(const char* program, const char* option, const char* t
     if (!parse_double(program, option, parts[static_cast<std::size_t>(i)].c_str(), out[i])) return false;
   }
   return true;
+}
+
+// One command-line option of these programs, by what it fills: a flag (--fd), a string
+// (--iface IFACE), a finite number, a number > 0, or "x,y,z". `given` (optional) is set when
+// the option appears, also when its value is then refused.
+struct Option {
+  enum class Kind { kFlag, kString, kNumber, kPositive, kVector3 };
+  const char* name;
+  Kind kind;
+  bool* flag;         // kFlag
+  std::string* text;  // kString
+  double* number;     // kNumber, kPositive; kVector3: three doubles
+  bool* given;
+};
+inline Option flag_option(const char* name, bool& out) {
+  return {name, Option::Kind::kFlag, &out, nullptr, nullptr, nullptr};
+}
+inline Option string_option(const char* name, std::string& out) {
+  return {name, Option::Kind::kString, nullptr, &out, nullptr, nullptr};
+}
+inline Option number_option(const char* name, double& out) {
+  return {name, Option::Kind::kNumber, nullptr, nullptr, &out, nullptr};
+}
+inline Option positive_option(const char* name, double& out) {
+  return {name, Option::Kind::kPositive, nullptr, nullptr, &out, nullptr};
+}
+inline Option vector3_option(const char* name, double (&out)[3], bool* given = nullptr) {
+  return {name, Option::Kind::kVector3, nullptr, nullptr, out, given};
+}
+
+// kRun: every argument read; kHelp: --help / -h, usage printed on stdout (exit 0); kError: a
+// bad value or an unknown option, said on stderr (exit 2).
+enum class ParseResult { kRun, kHelp, kError };
+
+// The programs' one option loop: each argument is one of `options` (a value after it unless a
+// flag), or --help / -h. An unknown option or a missing value is said with the usage on stderr.
+inline ParseResult parse_options(const char* program, int argc, char** argv, const std::vector<Option>& options,
+                                 void (*usage)(std::FILE*)) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      usage(stdout);
+      return ParseResult::kHelp;
+    }
+    const Option* o = nullptr;
+    for (const Option& x : options) {
+      if (a == x.name && (x.kind == Option::Kind::kFlag || i + 1 < argc)) o = &x;
+    }
+    if (o == nullptr) {
+      std::fprintf(stderr, "%s: unknown option or missing value: '%s'\n", program, a.c_str());
+      usage(stderr);
+      return ParseResult::kError;
+    }
+    if (o->given != nullptr) *o->given = true;
+    bool ok = true;
+    switch (o->kind) {
+      case Option::Kind::kFlag: *o->flag = true; break;
+      case Option::Kind::kString: *o->text = argv[++i]; break;
+      case Option::Kind::kNumber: ok = parse_double(program, o->name, argv[++i], *o->number); break;
+      case Option::Kind::kPositive: ok = parse_positive(program, o->name, argv[++i], *o->number); break;
+      case Option::Kind::kVector3: ok = parse_vector3(program, o->name, argv[++i], o->number); break;
+    }
+    if (!ok) return ParseResult::kError;
+  }
+  return ParseResult::kRun;
 }
 
 }  // namespace tools

@@ -56,52 +56,21 @@ int main(int argc, char** argv) {
   double rate_hz = 1000.0, periods_d = 1000.0, seconds = 0.0, idle_ms = 10000.0;
   double body_d = 3.0, start_s = 0.2, duration_s = 0.1, torque_Nm = 10.0, force_N = 0.0;
   double point[3] = {0.1, 0.1, 0.0}, direction[3] = {0.0, 0.0, 0.0};
-  bool fd = false, contact = true, have_direction = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const bool v = i + 1 < argc;
-    bool ok = true;
-    if (a == "--help" || a == "-h") {
-      usage(stdout);
-      return 0;
-    } else if (a == "--iface" && v) {
-      iface = argv[++i];
-    } else if (a == "--robot" && v) {
-      robot = argv[++i];
-    } else if (a == "--rate" && v) {
-      ok = momenta::tools::parse_positive(kProgram, "--rate", argv[++i], rate_hz);
-    } else if (a == "--periods" && v) {
-      ok = momenta::tools::parse_positive(kProgram, "--periods", argv[++i], periods_d);
-    } else if (a == "--seconds" && v) {
-      ok = momenta::tools::parse_positive(kProgram, "--seconds", argv[++i], seconds);
-    } else if (a == "--idle-ms" && v) {
-      ok = momenta::tools::parse_positive(kProgram, "--idle-ms", argv[++i], idle_ms);
-    } else if (a == "--contact-body" && v) {
-      ok = momenta::tools::parse_double(kProgram, "--contact-body", argv[++i], body_d);
-    } else if (a == "--contact-point" && v) {
-      ok = momenta::tools::parse_vector3(kProgram, "--contact-point", argv[++i], point);
-    } else if (a == "--contact-start" && v) {
-      ok = momenta::tools::parse_double(kProgram, "--contact-start", argv[++i], start_s);
-    } else if (a == "--contact-duration" && v) {
-      ok = momenta::tools::parse_positive(kProgram, "--contact-duration", argv[++i], duration_s);
-    } else if (a == "--contact-torque" && v) {
-      ok = momenta::tools::parse_positive(kProgram, "--contact-torque", argv[++i], torque_Nm);
-    } else if (a == "--contact-force" && v) {
-      ok = momenta::tools::parse_positive(kProgram, "--contact-force", argv[++i], force_N);
-    } else if (a == "--contact-direction" && v) {
-      ok = momenta::tools::parse_vector3(kProgram, "--contact-direction", argv[++i], direction);
-      have_direction = true;
-    } else if (a == "--no-contact") {
-      contact = false;
-    } else if (a == "--fd") {
-      fd = true;
-    } else {
-      std::fprintf(stderr, "%s: unknown option or missing value: '%s'\n", kProgram, a.c_str());
-      usage(stderr);
-      return 2;
-    }
-    if (!ok) return 2;
-  }
+  bool fd = false, have_direction = false;
+  bool no_contact = false;
+  using namespace momenta::tools;
+  const ParseResult parsed = parse_options(
+      kProgram, argc, argv,
+      {string_option("--iface", iface), string_option("--robot", robot), positive_option("--rate", rate_hz),
+       positive_option("--periods", periods_d), positive_option("--seconds", seconds),
+       positive_option("--idle-ms", idle_ms), number_option("--contact-body", body_d),
+       vector3_option("--contact-point", point), number_option("--contact-start", start_s),
+       positive_option("--contact-duration", duration_s), positive_option("--contact-torque", torque_Nm),
+       positive_option("--contact-force", force_N), vector3_option("--contact-direction", direction, &have_direction),
+       flag_option("--no-contact", no_contact), flag_option("--fd", fd)},
+      usage);
+  if (parsed != ParseResult::kRun) return parsed == ParseResult::kHelp ? 0 : 2;
+  const bool contact = !no_contact;
   if (iface.empty()) {
     std::fprintf(stderr, "%s: --iface IFACE is required\n", kProgram);
     return 2;

@@ -20,7 +20,6 @@ namespace momenta::sil_runner {
 template <class Robot>
 class PayloadIdentification {
  public:
-  static constexpr int N = Robot::kDof;
   using V = typename Robot::template Vector<double>;
   using Vector3 = Eigen::Vector3d;
 
