@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <iostream>
 #include <string>
+#include <type_traits>
 
 namespace {
 
@@ -77,6 +78,30 @@ void put_rows(std::string& out, const M& m) {
   out += ']';
 }
 
+// One `"key":value` of the output line, after `sep` (the layout of the file comment above,
+// written once): put_field for a number or a vector [..], put_rows_field for a matrix as rows
+// [[..],..] (named, not deduced: with one joint a vector and a matrix are the same type).
+void put_key(std::string& out, const char* key, const char* sep) {
+  out += sep;
+  out += '"';
+  out += key;
+  out += "\":";
+}
+template <class X>
+void put_field(std::string& out, const char* key, const X& x, const char* sep = ", ") {
+  put_key(out, key, sep);
+  if constexpr (std::is_arithmetic_v<X>) {
+    put(out, x);
+  } else {
+    put_vector(out, x);
+  }
+}
+template <class X>
+void put_rows_field(std::string& out, const char* key, const X& m, const char* sep = ", ") {
+  put_key(out, key, sep);
+  put_rows(out, m);
+}
+
 }  // namespace
 
 int main() {
@@ -124,28 +149,20 @@ int main() {
     const double U = Robot::potential_energy(q);
     Robot::tip_pose_and_jacobian(q, tip, J);
 
-    std::string out = "{\"M\":";
-    put_rows(out, M);
-    out += ", \"g\":";
-    put_vector(out, g);
-    out += ", \"c\":";
-    put_vector(out, c);
-    out += ", \"tau\":";
-    put_vector(out, tau);
-    out += ", \"p\":";
-    put_vector(out, p);
-    out += ", \"STqd\":";
-    put_vector(out, STqd);
-    out += ", \"T\":";
-    put(out, T);
-    out += ", \"U\":";
-    put(out, U);
-    out += ", \"tip\":{\"p\":";
-    put_vector(out, tip.p);
-    out += ",\"R\":";
-    put_rows(out, tip.R);
-    out += "}, \"J\":";
-    put_rows(out, J);
+    std::string out = "{";
+    put_rows_field(out, "M", M, "");
+    put_field(out, "g", g);
+    put_field(out, "c", c);
+    put_field(out, "tau", tau);
+    put_field(out, "p", p);
+    put_field(out, "STqd", STqd);
+    put_field(out, "T", T);
+    put_field(out, "U", U);
+    out += ", \"tip\":{";
+    put_field(out, "p", tip.p, "");
+    put_rows_field(out, "R", tip.R, ",");
+    out += "}";
+    put_rows_field(out, "J", J);
     out += "}\n";
     std::fputs(out.c_str(), stdout);
   }
