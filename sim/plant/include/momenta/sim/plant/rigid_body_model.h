@@ -371,26 +371,14 @@ class RigidBodyDynamics {
     gravity_ = rbd_detail::from(m.gravity);
   }
 
+  // The RNEA terms are one recursion with parts switched off (rnea_at): tau = M qdd + C + g,
+  // b = C + g (qdd = 0), g (qd = qdd = 0), C (gravity off, qdd = 0).
   void inverse_dynamics(const Vec& q, const Vec& qd, const Vec& qdd, Vec& tau) const {
-    Kin k;
-    kinematics(q, k);
-    rnea(k, &qd, &qdd, true, tau);
+    rnea_at(q, &qd, &qdd, true, tau);
   }
-  void bias_torque(const Vec& q, const Vec& qd, Vec& b) const {
-    Kin k;
-    kinematics(q, k);
-    rnea(k, &qd, nullptr, true, b);
-  }
-  void gravity_torque(const Vec& q, Vec& g) const {
-    Kin k;
-    kinematics(q, k);
-    rnea(k, nullptr, nullptr, true, g);
-  }
-  void coriolis_torque(const Vec& q, const Vec& qd, Vec& c) const {
-    Kin k;
-    kinematics(q, k);
-    rnea(k, &qd, nullptr, false, c);
-  }
+  void bias_torque(const Vec& q, const Vec& qd, Vec& b) const { rnea_at(q, &qd, nullptr, true, b); }
+  void gravity_torque(const Vec& q, Vec& g) const { rnea_at(q, nullptr, nullptr, true, g); }
+  void coriolis_torque(const Vec& q, const Vec& qd, Vec& c) const { rnea_at(q, &qd, nullptr, false, c); }
   void mass_matrix(const Vec& q, Mat& M) const {
     Kin k;
     kinematics(q, k);
@@ -504,6 +492,13 @@ class RigidBodyDynamics {
         k.p[s] = j.origin_p + q(i) * j.Oa;
       }
     }
+  }
+
+  // The kinematics of q, then rnea on them.
+  void rnea_at(const Vec& q, const Vec* qd, const Vec* qdd, bool with_gravity, Vec& tau) const {
+    Kin k;
+    kinematics(q, k);
+    rnea(k, qd, qdd, with_gravity, tau);
   }
 
   // RNEA (RBDA Table 5.1) in body coordinates; qd / qdd == nullptr mean 0; with_gravity:
