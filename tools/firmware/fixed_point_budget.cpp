@@ -41,8 +41,8 @@
 #include "symbolic.h"
 
 #include "momenta_firmware_inputs.h"
+#include "output_file.h"
 
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -367,18 +367,11 @@ int main(int argc, char** argv) {
     w_prev = w;
   }
   const std::string tmp = out_path + ".tmp";
-  std::FILE* out = std::fopen(tmp.c_str(), "w");
-  if (!out) fail("cannot write '" + tmp + "': " + std::strerror(errno));
+  std::string why;
+  std::FILE* out = momenta::firmware_tools::open_output(tmp, why);
+  if (!out) fail(why);
   for (const std::string& l : lines) std::fprintf(out, "%s\n", l.c_str());
-  const bool ok = std::ferror(out) == 0;
-  if (std::fclose(out) != 0 || !ok) {
-    std::remove(tmp.c_str());
-    fail("writing '" + tmp + "' failed");
-  }
-  if (std::rename(tmp.c_str(), out_path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    fail("cannot rename '" + tmp + "'");
-  }
+  if (!momenta::firmware_tools::commit_output(out, tmp, out_path, why)) fail(why);
   std::printf("  error budget (Q31.32 vs double): max over the run E_r %.3g Nm, E_v %.3g rad/s (per cycle in %s)\n",
               worst_r, worst_v, out_path.c_str());
   return 0;

@@ -12,34 +12,15 @@
  * runner always passes -icount), the way the inline add of every translated instruction is
  * exact. FILE: "<vcpu> <pass> <instructions>" per pass, then "total <vcpu> <instructions>".
  *
- * The plugin API subset is declared as in insn_count_plugin.c (Debian ships no qemu-plugin.h). */
+ * The plugin API subset and the argument parsing are qemu_plugin_api.h (shared with the
+ * single-vCPU plugin). */
 #include <inttypes.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-typedef uint64_t qemu_plugin_id_t;
-typedef struct qemu_info_t qemu_info_t;
-struct qemu_plugin_tb;
-struct qemu_plugin_insn;
-enum qemu_plugin_cb_flags { QEMU_PLUGIN_CB_NO_REGS = 0 };
-enum qemu_plugin_op { QEMU_PLUGIN_INLINE_ADD_U64 = 0 };
-typedef void (*qemu_plugin_vcpu_tb_trans_cb_t)(qemu_plugin_id_t id, struct qemu_plugin_tb* tb);
-typedef void (*qemu_plugin_vcpu_udata_cb_t)(unsigned int vcpu_index, void* userdata);
-typedef void (*qemu_plugin_udata_cb_t)(qemu_plugin_id_t id, void* userdata);
-void qemu_plugin_register_vcpu_tb_trans_cb(qemu_plugin_id_t id, qemu_plugin_vcpu_tb_trans_cb_t cb);
-void qemu_plugin_register_vcpu_tb_exec_cb(struct qemu_plugin_tb* tb, qemu_plugin_vcpu_udata_cb_t cb,
-                                          enum qemu_plugin_cb_flags flags, void* userdata);
-size_t qemu_plugin_tb_n_insns(const struct qemu_plugin_tb* tb);
-struct qemu_plugin_insn* qemu_plugin_tb_get_insn(const struct qemu_plugin_tb* tb, size_t idx);
-uint64_t qemu_plugin_insn_vaddr(const struct qemu_plugin_insn* insn);
-void qemu_plugin_register_vcpu_insn_exec_cb(struct qemu_plugin_insn* insn, qemu_plugin_vcpu_udata_cb_t cb,
-                                            enum qemu_plugin_cb_flags flags, void* userdata);
-void qemu_plugin_register_vcpu_insn_exec_inline(struct qemu_plugin_insn* insn, enum qemu_plugin_op op, void* ptr,
-                                                uint64_t imm);
-void qemu_plugin_register_atexit_cb(qemu_plugin_id_t id, qemu_plugin_udata_cb_t cb, void* userdata);
-#define QEMU_PLUGIN_EXPORT __attribute__((visibility("default")))
+#include "qemu_plugin_api.h"
 
 QEMU_PLUGIN_EXPORT int qemu_plugin_version = 1;
 
@@ -115,14 +96,7 @@ static void on_translate(qemu_plugin_id_t id, struct qemu_plugin_tb* tb) {
   }
 }
 
-static void on_plugin_exit(qemu_plugin_id_t id, void* userdata) {
-  (void)id;
-  (void)userdata;
-  FILE* f = fopen(g_out_path, "w");
-  if (!f) {
-    fprintf(stderr, "momenta-qemu-insn-percpu: cannot write '%s'\n", g_out_path);
-    return;
-  }
+static void write_counts(FILE* f) {
   size_t pass[MAX_VCPUS] = {0};
   for (size_t i = 0; i < g_n; ++i) fprintf(f, "%u %zu %" PRIu64 "\n", g_pass_vcpu[i], pass[g_pass_vcpu[i]]++, g_pass_count[i]);
   g_credited[g_running] += g_executed - g_switch_mark;
@@ -132,40 +106,31 @@ static void on_plugin_exit(qemu_plugin_id_t id, void* userdata) {
   }
   if (g_overflow) fprintf(f, "error more than %d passes: the rest were not recorded\n", MAX_PASSES);
   if (g_bad_vcpu) fprintf(f, "error a vCPU index >= %d: its instructions were not attributed\n", MAX_VCPUS);
-  fclose(f);
 }
 
-static const char* option(const char* arg, const char* key) {
-  const size_t n = strlen(key);
-  return strncmp(arg, key, n) == 0 && arg[n] == '=' ? arg + n + 1 : NULL;
+static void on_plugin_exit(qemu_plugin_id_t id, void* userdata) {
+  (void)id;
+  (void)userdata;
+  plugin_write_output(g_out_path, "momenta-qemu-insn-percpu", write_counts);
 }
 
-static int parse_address(const char* text, uint64_t* out) {
-  char* end = NULL;
-  const unsigned long long v = strtoull(text, &end, 0);
-  if (end == text || *end != '\0') return 0;
-  *out = (uint64_t)v & ~(uint64_t)1; /* a Thumb symbol's bit 0 is not part of the address */
-  return 1;
-}
-
-QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t* info, int argc, char** argv);
 int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t* info, int argc, char** argv) {
   (void)info;
   for (int i = 0; i < argc; ++i) {
     const char* v;
-    if ((v = option(argv[i], "begin"))) {
-      if (g_n_begin == MAX_MARKERS || !parse_address(v, &g_begin_addr[g_n_begin])) {
+    if ((v = plugin_option(argv[i], "begin"))) {
+      if (g_n_begin == MAX_MARKERS || !plugin_parse_address(v, &g_begin_addr[g_n_begin])) {
         fprintf(stderr, "momenta-qemu-insn-percpu: begin=%s: not an address, or more than %d\n", v, MAX_MARKERS);
         return -1;
       }
       ++g_n_begin;
-    } else if ((v = option(argv[i], "end"))) {
-      if (g_n_end == MAX_MARKERS || !parse_address(v, &g_end_addr[g_n_end])) {
+    } else if ((v = plugin_option(argv[i], "end"))) {
+      if (g_n_end == MAX_MARKERS || !plugin_parse_address(v, &g_end_addr[g_n_end])) {
         fprintf(stderr, "momenta-qemu-insn-percpu: end=%s: not an address, or more than %d\n", v, MAX_MARKERS);
         return -1;
       }
       ++g_n_end;
-    } else if ((v = option(argv[i], "out"))) {
+    } else if ((v = plugin_option(argv[i], "out"))) {
       snprintf(g_out_path, sizeof g_out_path, "%s", v);
     } else {
       fprintf(stderr, "momenta-qemu-insn-percpu: unknown argument '%s' (begin=ADDR,end=ADDR,out=FILE)\n", argv[i]);

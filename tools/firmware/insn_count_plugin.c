@@ -15,36 +15,15 @@
  * with mark=, by the segments' instructions: they sum to the pass's) and "total
  * <instructions of the whole run>".
  *
- * Debian's QEMU 7.2 loads plugins but ships no qemu-plugin.h: the few API entry points
- * used are declared below from the documented plugin API (version 1, docs/devel/tcg-plugins).
- * Single vCPU (Cortex-M boards have one). */
+ * The plugin API subset and the argument parsing are qemu_plugin_api.h (shared with the
+ * per-vCPU plugin). Single vCPU (Cortex-M boards have one). */
 #include <inttypes.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-/* ---- the QEMU plugin API subset (QEMU 7.2 include/qemu/qemu-plugin.h semantics) ---- */
-typedef uint64_t qemu_plugin_id_t;
-typedef struct qemu_info_t qemu_info_t; /* not read */
-struct qemu_plugin_tb;
-struct qemu_plugin_insn;
-enum qemu_plugin_cb_flags { QEMU_PLUGIN_CB_NO_REGS = 0 };
-enum qemu_plugin_op { QEMU_PLUGIN_INLINE_ADD_U64 = 0 };
-typedef void (*qemu_plugin_vcpu_tb_trans_cb_t)(qemu_plugin_id_t id, struct qemu_plugin_tb* tb);
-typedef void (*qemu_plugin_vcpu_udata_cb_t)(unsigned int vcpu_index, void* userdata);
-typedef void (*qemu_plugin_udata_cb_t)(qemu_plugin_id_t id, void* userdata);
-void qemu_plugin_register_vcpu_tb_trans_cb(qemu_plugin_id_t id, qemu_plugin_vcpu_tb_trans_cb_t cb);
-size_t qemu_plugin_tb_n_insns(const struct qemu_plugin_tb* tb);
-struct qemu_plugin_insn* qemu_plugin_tb_get_insn(const struct qemu_plugin_tb* tb, size_t idx);
-uint64_t qemu_plugin_insn_vaddr(const struct qemu_plugin_insn* insn);
-void qemu_plugin_register_vcpu_insn_exec_cb(struct qemu_plugin_insn* insn, qemu_plugin_vcpu_udata_cb_t cb,
-                                            enum qemu_plugin_cb_flags flags, void* userdata);
-void qemu_plugin_register_vcpu_insn_exec_inline(struct qemu_plugin_insn* insn, enum qemu_plugin_op op, void* ptr,
-                                                uint64_t imm);
-void qemu_plugin_register_atexit_cb(qemu_plugin_id_t id, qemu_plugin_udata_cb_t cb, void* userdata);
-#define QEMU_PLUGIN_EXPORT __attribute__((visibility("default")))
-/* ---- end of the API subset ---- */
+#include "qemu_plugin_api.h"
 
 QEMU_PLUGIN_EXPORT int qemu_plugin_version = 1;
 
@@ -122,14 +101,7 @@ static void on_translate(qemu_plugin_id_t id, struct qemu_plugin_tb* tb) {
   }
 }
 
-static void on_plugin_exit(qemu_plugin_id_t id, void* userdata) {
-  (void)id;
-  (void)userdata;
-  FILE* f = fopen(g_out_path, "w");
-  if (!f) {
-    fprintf(stderr, "momenta-qemu-insn: cannot write '%s'\n", g_out_path);
-    return;
-  }
+static void write_counts(FILE* f) {
   for (size_t i = 0; i < g_n; ++i) {
     const uint64_t* row = &g_counts[i * ROW];
     fprintf(f, "%zu %" PRIu64, i, row[0]);
@@ -139,43 +111,33 @@ static void on_plugin_exit(qemu_plugin_id_t id, void* userdata) {
   fprintf(f, "total %" PRIu64 "\n", g_executed);
   if (g_failed == 1) fprintf(f, "error out of memory: passes after %zu were not recorded\n", g_n);
   if (g_failed == 2) fprintf(f, "error a pass had more than %d segments: the rest were not recorded\n", MAX_SEGMENTS);
-  fclose(f);
+}
+
+static void on_plugin_exit(qemu_plugin_id_t id, void* userdata) {
+  (void)id;
+  (void)userdata;
+  plugin_write_output(g_out_path, "momenta-qemu-insn", write_counts);
   free(g_counts);
 }
 
-/* "key=value" -> value if the key matches, else NULL. */
-static const char* option(const char* arg, const char* key) {
-  const size_t n = strlen(key);
-  return strncmp(arg, key, n) == 0 && arg[n] == '=' ? arg + n + 1 : NULL;
-}
-
-static int parse_address(const char* text, uint64_t* out) {
-  char* end = NULL;
-  const unsigned long long v = strtoull(text, &end, 0);
-  if (end == text || *end != '\0') return 0;
-  *out = (uint64_t)v & ~(uint64_t)1; /* a Thumb symbol's bit 0 is not part of the address */
-  return 1;
-}
-
-QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t* info, int argc, char** argv);
 int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t* info, int argc, char** argv) {
   (void)info;
   int have_begin = 0, have_end = 0;
   for (int i = 0; i < argc; ++i) {
     const char* v;
-    if ((v = option(argv[i], "begin"))) {
-      have_begin = parse_address(v, &g_begin_addr);
+    if ((v = plugin_option(argv[i], "begin"))) {
+      have_begin = plugin_parse_address(v, &g_begin_addr);
       if (!have_begin) fprintf(stderr, "momenta-qemu-insn: begin=%s is not an address\n", v);
-    } else if ((v = option(argv[i], "end"))) {
-      have_end = parse_address(v, &g_end_addr);
+    } else if ((v = plugin_option(argv[i], "end"))) {
+      have_end = plugin_parse_address(v, &g_end_addr);
       if (!have_end) fprintf(stderr, "momenta-qemu-insn: end=%s is not an address\n", v);
-    } else if ((v = option(argv[i], "mark"))) {
-      g_have_mark = parse_address(v, &g_mark_addr);
+    } else if ((v = plugin_option(argv[i], "mark"))) {
+      g_have_mark = plugin_parse_address(v, &g_mark_addr);
       if (!g_have_mark) {
         fprintf(stderr, "momenta-qemu-insn: mark=%s is not an address\n", v);
         return -1;
       }
-    } else if ((v = option(argv[i], "out"))) {
+    } else if ((v = plugin_option(argv[i], "out"))) {
       snprintf(g_out_path, sizeof g_out_path, "%s", v);
     } else {
       fprintf(stderr, "momenta-qemu-insn: unknown argument '%s' (begin=ADDR,end=ADDR,out=FILE[,mark=ADDR])\n", argv[i]);

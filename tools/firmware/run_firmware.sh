@@ -48,8 +48,8 @@ V_TOL_FLOAT=1e-4   # rad/s
 # board clock, so one tick = 40/32 = 1.25 instructions (a check of the plugin's count).
 ICOUNT_SHIFT=5
 
-log() { printf '\033[1m[firmware]\033[0m %s\n' "$*" >&2; }
-die() { printf '[firmware] error: %s\n' "$*" >&2; exit 2; }
+# log, die and the checks both runners share
+source "$ROOT/tools/firmware/firmware_common.sh"
 
 target="" host_build="$ROOT/build/host" cross_build="" build_host=1 timeout_s=30 velocity_given=0 once=0
 urdf="" urdf_root="" urdf_tip="" urdf_config="" urdf_name="" urdf_locks=()
@@ -82,19 +82,12 @@ esac
 if [[ "$target" == cortex-m3 ]] && ((velocity_given)); then
   die "--velocity-given: there is no velocity-given Q31.32 image (cortex-m3 runs the full cycle only)"
 fi
-[[ "$timeout_s" =~ ^[0-9]+$ ]] || die "--timeout: not a number of seconds: '$timeout_s'"
-# absolute: the cross tree reads the generated inputs from the host tree
-if ((build_host)); then mkdir -p "$host_build"; fi
-[[ -d "$host_build" ]] || die "--host-build $host_build: no such directory"
-host_build="$(cd "$host_build" && pwd)"
+check_timeout_and_host_build
 variant="" velocity_flag=OFF
 if ((velocity_given)); then variant="-velocity" velocity_flag=ON; fi
 cross_given="$cross_build"
 cross_build="${cross_build:-$host_build/firmware-$target$variant}"
-for tool in qemu-system-arm:qemu-system-arm arm-none-eabi-g++:gcc-arm-none-eabi \
-            arm-none-eabi-size:binutils-arm-none-eabi arm-none-eabi-nm:binutils-arm-none-eabi; do
-  command -v "${tool%%:*}" >/dev/null || die "${tool%%:*} not found (Debian package: ${tool#*:})"
-done
+require_cross_tools
 
 # Any robot (--urdf): generate its model with this host tree's generator, then continue with
 # the entry's own host tree (default robot = that model) instead of this one.

@@ -40,8 +40,8 @@ STALL=200 SUP_FIRST=205 SUP_LAST=207
 # polls, so it trips just after 204 ms: the window is (204, 206] ms on the shared timer.
 CTL_MIN_MS=204 CTL_MAX_MS=206
 
-log() { printf '\033[1m[firmware]\033[0m %s\n' "$*" >&2; }
-die() { printf '[firmware] error: %s\n' "$*" >&2; exit 2; }
+# log, die and the checks both runners share
+source "$ROOT/tools/firmware/firmware_common.sh"
 
 host_build="$ROOT/build/host" cross_build="" build_host=1 timeout_s=60
 while (($#)); do
@@ -54,16 +54,10 @@ while (($#)); do
     *) die "unknown argument '$1' (try --help)" ;;
   esac
 done
-[[ "$timeout_s" =~ ^[0-9]+$ ]] || die "--timeout: not a number of seconds: '$timeout_s'"
-if ((build_host)); then mkdir -p "$host_build"; fi
-[[ -d "$host_build" ]] || die "--host-build $host_build: no such directory"
-host_build="$(cd "$host_build" && pwd)"
+check_timeout_and_host_build
 cross_build="${cross_build:-$host_build/firmware-$target}"
 cross_build0="$cross_build-core0"
-for tool in qemu-system-arm:qemu-system-arm arm-none-eabi-g++:gcc-arm-none-eabi \
-            arm-none-eabi-size:binutils-arm-none-eabi arm-none-eabi-nm:binutils-arm-none-eabi; do
-  command -v "${tool%%:*}" >/dev/null || die "${tool%%:*} not found (Debian package: ${tool#*:})"
-done
+require_cross_tools
 
 fw="$host_build/tools/firmware"
 inputs="$fw/generated/momenta_firmware_inputs.h"
