@@ -46,5 +46,7 @@ if(NOT MOMENTA_CROSS_UNIT_TESTS AND TARGET momenta-codegen)
   add_test(NAME consumer_package
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.sh ${CMAKE_BINARY_DIR}
                    ${CMAKE_BINARY_DIR}/consumer ${consumer_args})
-  set_tests_properties(consumer_package PROPERTIES TIMEOUT 900)
+  # COST: it compiles a project of its own (host and Cortex-M7); ctest -j starts the costliest
+  # tests first, and a clean clone has no timing data to tell it so
+  set_tests_properties(consumer_package PROPERTIES TIMEOUT 900 COST 60)
 endif()

@@ -8,7 +8,7 @@ foreach(target cortex-m7 cortex-m4f)
   add_test(NAME firmware_${target}
            COMMAND ${runner} --target ${target} --host-build ${CMAKE_BINARY_DIR} --no-host-build --timeout 30)
   # the first run compiles the robot model for the target (a minute or two on 2 cores)
-  set_tests_properties(firmware_${target} PROPERTIES LABELS firmware TIMEOUT 900)
+  set_tests_properties(firmware_${target} PROPERTIES LABELS firmware TIMEOUT 900 COST 30)
 endforeach()
 
 # The Cortex-M3 image (no FPU, mps2-an385): the whole cycle in Q31.32, bit for bit against the
@@ -16,7 +16,7 @@ endforeach()
 # software float or double linked. One run of the image (--once): ~2 s of QEMU.
 add_test(NAME firmware_cortex-m3
          COMMAND ${runner} --target cortex-m3 --host-build ${CMAKE_BINARY_DIR} --no-host-build --timeout 60 --once)
-set_tests_properties(firmware_cortex-m3 PROPERTIES LABELS firmware TIMEOUT 900)
+set_tests_properties(firmware_cortex-m3 PROPERTIES LABELS firmware TIMEOUT 900 COST 60)
 
 # The Q31.32 error budget and the comparer's --bounds check are not blind (budget_canary.sh):
 # host runs only, no QEMU.
@@ -38,7 +38,7 @@ endif()
 add_test(NAME firmware_cortex-m33-dual
          COMMAND ${PROJECT_SOURCE_DIR}/tools/firmware/run_firmware_dual.sh --host-build ${CMAKE_BINARY_DIR}
                  --no-host-build --timeout 60)
-set_tests_properties(firmware_cortex-m33-dual PROPERTIES LABELS firmware TIMEOUT 900)
+set_tests_properties(firmware_cortex-m33-dual PROPERTIES LABELS firmware TIMEOUT 900 COST 40)
 
 # The comparer and the scenario checks are not blind: single-bit and decision changes in a
 # copy of the host output must fail them.
@@ -53,7 +53,7 @@ add_test(NAME firmware_urdf_gen3_cortex-m7
          COMMAND ${runner} --target cortex-m7 --host-build ${CMAKE_BINARY_DIR} --no-host-build --timeout 30
                  --urdf ${PROJECT_SOURCE_DIR}/robots/thirdparty/kinova_gen3/gen3_2f85.urdf
                  --root gen3_base_link --tip gen3_end_effector_link --name kinova_gen3 ${gen3_locks})
-set_tests_properties(firmware_urdf_gen3_cortex-m7 PROPERTIES LABELS firmware TIMEOUT 1200)
+set_tests_properties(firmware_urdf_gen3_cortex-m7 PROPERTIES LABELS firmware TIMEOUT 1200 COST 120)
 
 add_test(NAME firmware_compare_canary
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compare_canary.sh

@@ -43,9 +43,9 @@ model_eval_vs_kdl(branchy3_gravity 50 3 ${branchy3} --gravity 1.5,-2,-9.7)
 add_test(NAME model_eval_bad_input
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh ${model_eval_sh} $<TARGET_FILE:momenta-codegen>
           ${work}/bad_input ${CMAKE_CURRENT_SOURCE_DIR}/data/branchy3.urdf base tool finger=0.01)
-set_tests_properties(model_eval_bad_input PROPERTIES LABELS model_eval TIMEOUT 600)
+set_tests_properties(model_eval_bad_input PROPERTIES LABELS model_eval TIMEOUT 600 COST 15)
 
 add_test(NAME model_eval_concurrent
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/concurrent.sh ${model_eval_sh} $<TARGET_FILE:momenta-codegen>
           ${work}/concurrent ${branchy3})
-set_tests_properties(model_eval_concurrent PROPERTIES LABELS model_eval TIMEOUT 600)
+set_tests_properties(model_eval_concurrent PROPERTIES LABELS model_eval TIMEOUT 600 COST 20)

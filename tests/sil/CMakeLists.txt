@@ -39,6 +39,9 @@ foreach(f ${scenario_files})
   add_test(NAME sil_scenario_${stem}
            COMMAND momenta-sil ${f} --out ${CMAKE_CURRENT_BINARY_DIR}/runs/${stem} --quiet)
   set_tests_properties(sil_scenario_${stem} PROPERTIES LABELS "sil;sil_scenario" TIMEOUT 600)
+  if(stem MATCHES "^10_")  # one simulated hour (~60-80 s): started early (COST: see sil_urdf_robots)
+    set_tests_properties(sil_scenario_${stem} PROPERTIES COST 80)
+  endif()
 endforeach()
 
 # Threshold calibration: the bound holds on fresh seeds (test_calibration.cpp; < 60 s).
@@ -62,4 +65,7 @@ add_test(NAME sil_urdf_robots
                  ${CMAKE_CURRENT_BINARY_DIR}/urdf_robots
                  ${CMAKE_CURRENT_SOURCE_DIR}/thirdparty/gen3_forearm_push.json
                  ${CMAKE_CURRENT_SOURCE_DIR}/thirdparty/ur5e_forearm_push.json)
-set_tests_properties(sil_urdf_robots PROPERTIES LABELS sil TIMEOUT 1800)
+# COST: ctest -j starts the costliest tests first. A clean clone (CI) has no timing data
+# (Testing/Temporary/CTestCostData.txt), so without a COST this test, which compiles two
+# runner variants (minutes there), would start late and finish the run alone.
+set_tests_properties(sil_urdf_robots PROPERTIES LABELS sil TIMEOUT 1800 COST 300)

@@ -24,7 +24,8 @@ set(vm_tools ${PROJECT_SOURCE_DIR}/tools/vm)
 set(guest ${CMAKE_CURRENT_SOURCE_DIR}/guest)
 
 add_test(NAME vm_image COMMAND ${vm_tools}/build_image.sh ${MOMENTA_VM_IMAGE_DIR})
-set_tests_properties(vm_image PROPERTIES FIXTURES_SETUP vm_image LABELS vm TIMEOUT 600)
+# COST: the setup of ~60 s of VM tests (vm_can, vm_harness, can_vm_loop) starts early
+set_tests_properties(vm_image PROPERTIES FIXTURES_SETUP vm_image LABELS vm TIMEOUT 600 COST 90)
 
 set(vm_can_files ${guest}/run.sh ${guest}/can_smoke.sh)
 if(TARGET momenta-can-contract-socketcan-static)
