@@ -106,12 +106,24 @@ momenta_random_robot(rand_14 SEED 114 DOF 5)
 momenta_random_robot(rand_15 SEED 115 DOF 6 LOCK finger_joint_1=0.02 finger_joint_2=-0.03)
 momenta_random_robot(rand_16 SEED 116 DOF 7 LOCK finger_joint_1=-0.045 GRAVITY -3.0,0.5,-9.0)
 
+# Optimisation of the identity executables in the test build (preset host, MomentaTest): a
+# random robot's TU instantiates every generated function and every check for one model, and
+# -O1 about doubles its compile time (rand_09, 9 DoF: 41-50 CPU-s at -O1, 22-23 at -O0) for
+# a run of 0.13 CPU-s at -O1 and 0.93 at -O0 (README.md "Build cost"). The results are the
+# same: x86-64 SSE2 arithmetic is IEEE double/float at every level (no excess precision, no
+# FMA contraction without -mfma). The generated code itself is still compiled optimised in
+# every other TU that uses a shipped model and in the -O2 cross builds.
+set(MOMENTA_IDENTITY_OPT "-O0" CACHE STRING
+    "Optimisation flag of the dynamics identity executables in the MomentaTest build (empty: the preset's)")
 function(momenta_identity_executable name)
   cmake_parse_arguments(E "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${E_SOURCES})
   target_link_libraries(${name} PRIVATE momenta_test_main ${E_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/random_urdf)
   target_compile_options(${name} PRIVATE -Wall -Wextra -Werror)
+  if(MOMENTA_IDENTITY_OPT)
+    target_compile_options(${name} PRIVATE $<$<CONFIG:MomentaTest>:${MOMENTA_IDENTITY_OPT}>)
+  endif()
 endfunction()
 
 momenta_identity_executable(dynamics_identities_random SOURCES ${random_sources} LIBS ${random_libs})
