@@ -70,11 +70,14 @@ foreach(instrumented scenario_loader robots calibrate suite)
   list(REMOVE_ITEM FUZZ_SIL_REST ${ROOT}/sim/runner/src/${instrumented}.cpp)
 endforeach()
 add_library(fuzz_sil_rest STATIC ${FUZZ_SIL_REST})
-target_compile_options(fuzz_sil_rest PRIVATE -O1)
+# Never run by the harness, only linked: -O0, and the loop and the quality draws (run.cpp,
+# quality.cpp) instantiated for planar2r alone (MOMENTA_SIL_PLANAR2R_ONLY, as in the sanitizer
+# subset) instead of for three robots at -O1, the fuzz build's two costliest files.
+target_compile_options(fuzz_sil_rest PRIVATE -O0)
 # robot_variant.cpp (in the shared list) needs the build's paths; the harness never builds a
 # variant, so no code generator (as in the sanitizer subset, tests/sanitize/CMakeLists.txt).
 target_compile_definitions(fuzz_sil_rest PRIVATE MOMENTA_SIL_SOURCE_DIR="${ROOT}" MOMENTA_SIL_CODEGEN=""
-                           MOMENTA_SIL_ROBOT_CACHE="${CMAKE_CURRENT_BINARY_DIR}")
+                           MOMENTA_SIL_ROBOT_CACHE="${CMAKE_CURRENT_BINARY_DIR}" MOMENTA_SIL_PLANAR2R_ONLY)
 target_include_directories(fuzz_sil_rest PRIVATE
   ${ROOT}/core/include ${ROOT}/hal/include ${ROOT}/robots/panda/generated
   ${ROOT}/robots/ur5/generated ${ROOT}/robots/planar2r/generated ${ROOT}/sim/runner/include
