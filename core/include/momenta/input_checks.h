@@ -95,9 +95,10 @@ bool all_non_negative_finite(const V& v) {
 }
 
 // Bit i set when |v_i| >= threshold_i (the seed's per-joint test "|x_i| >= eps_i").
-// (Vectors of at most 32 joints; the classes static_assert that.)
+// Asserted here, where the mask is built, for every detector that reports joint masks.
 template <class V, class W>
 std::uint32_t exceed_mask(const V& v, const W& threshold) {
+  static_assert(static_cast<int>(V::RowsAtCompileTime) <= 32, "joint masks are 32 bits");
   std::uint32_t mask = 0u;
   for (int i = 0; i < static_cast<int>(V::RowsAtCompileTime); ++i) {
     const std::uint32_t over = threshold(i) <= scalar::abs(v(i)) ? 1u : 0u;

@@ -52,49 +52,57 @@ inline void by_quadrant(int q, T sr, T cr, T& s, T& c) {
 }
 }  // namespace detail
 
-inline void sincos(double x, double& s, double& c) {
-  // islessequal: a quiet comparison. `fabs(x) <= 1e5` is an ordered comparison, which raises
-  // FE_INVALID for a NaN x (IEEE 754 5.11; C11 F.9.3); at -O1 GCC folded it for constant
-  // NaNs and only the -O0 / sanitizer builds saw the flag (issue 13).
-  if (!std::islessequal(std::fabs(x), 1e5)) {  // also NaN/Inf: libm gives NaN (quietly)
-    s = std::sin(x);
-    c = std::cos(x);
-    return;
-  }
-  // k = nearest integer to x * 2/pi (round-to-nearest by the 1.5*2^52 shift, exact for
-  // |k| < 2^51); pi/2 split in three parts, the first two with trailing zero bits so k*P1
-  // and k*P2 are exact for |k| < 2^20.
-  constexpr double kTwoOverPi = 0.63661977236758134308;
-  constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52
-  constexpr double kP1 = 1.5707963267341256141e+00;
-  constexpr double kP2 = 6.07710050630396597660e-11;
-  constexpr double kP3 = 2.02226624879595063154e-21;
-  const double shifted = x * kTwoOverPi + kShift;
-  const double k = shifted - kShift;
-  const double r = ((x - k * kP1) - k * kP2) - k * kP3;
-  double sr, cr;
-  detail::sincos_kernel(r, sr, cr);
-  detail::by_quadrant(static_cast<int>(k), sr, cr, s, c);
-}
+namespace detail {
+// Cody–Waite reduction constants per type: beyond kLimit (and for NaN/Inf) libm is used;
+// adding and subtracting kShift = 1.5 * 2^(mantissa bits) rounds to the nearest integer;
+// pi/2 = kP1 + kP2 + kP3, split so that the leading products k * kP are exact.
+template <class T>
+struct Reduction;
+// double: the shift is exact for |k| < 2^51; kP1 and kP2 have trailing zero bits, so k*kP1
+// and k*kP2 are exact for |k| < 2^20.
+template <>
+struct Reduction<double> {
+  static constexpr double kLimit = 1e5;
+  static constexpr double kTwoOverPi = 0.63661977236758134308;
+  static constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52
+  static constexpr double kP1 = 1.5707963267341256141e+00;
+  static constexpr double kP2 = 6.07710050630396597660e-11;
+  static constexpr double kP3 = 2.02226624879595063154e-21;
+};
+template <>
+struct Reduction<float> {
+  static constexpr float kLimit = 1e4f;
+  static constexpr float kTwoOverPi = 0.636619772f;
+  static constexpr float kShift = 12582912.0f;  // 1.5 * 2^23
+  static constexpr float kP1 = 1.5703125f;       // 8 significant bits: k*P1 exact
+  static constexpr float kP2 = 4.83751297e-04f;  // next bits of pi/2
+  static constexpr float kP3 = 7.54978995e-08f;
+};
 
-inline void sincos(float x, float& s, float& c) {
-  if (!std::islessequal(std::fabs(x), 1e4f)) {  // quiet for NaN, as above
+// One algorithm for double and float, in the type's own arithmetic: k = nearest integer to
+// x * 2/pi, r = x - k pi/2 (three parts), the kernel on r, rotated by k's quadrant.
+template <class T>
+inline void sincos_reduced(T x, T& s, T& c) {
+  using R = Reduction<T>;
+  // islessequal: a quiet comparison. `fabs(x) <= limit` is an ordered comparison, which
+  // raises FE_INVALID for a NaN x (IEEE 754 5.11; C11 F.9.3); at -O1 GCC folded it for
+  // constant NaNs and only the -O0 / sanitizer builds saw the flag (issue 13).
+  if (!std::islessequal(std::fabs(x), R::kLimit)) {  // also NaN/Inf: libm gives NaN (quietly)
     s = std::sin(x);
     c = std::cos(x);
     return;
   }
-  constexpr float kTwoOverPi = 0.636619772f;
-  constexpr float kShift = 12582912.0f;  // 1.5 * 2^23
-  constexpr float kP1 = 1.5703125f;               // 8 significant bits: k*P1 exact
-  constexpr float kP2 = 4.83751297e-04f;          // next bits of pi/2
-  constexpr float kP3 = 7.54978995e-08f;
-  const float shifted = x * kTwoOverPi + kShift;
-  const float k = shifted - kShift;
-  const float r = ((x - k * kP1) - k * kP2) - k * kP3;
-  float sr, cr;
-  detail::sincos_kernel(r, sr, cr);
-  detail::by_quadrant(static_cast<int>(k), sr, cr, s, c);
+  const T shifted = x * R::kTwoOverPi + R::kShift;
+  const T k = shifted - R::kShift;
+  const T r = ((x - k * R::kP1) - k * R::kP2) - k * R::kP3;
+  T sr, cr;
+  sincos_kernel(r, sr, cr);
+  by_quadrant(static_cast<int>(k), sr, cr, s, c);
 }
+}  // namespace detail
+
+inline void sincos(double x, double& s, double& c) { detail::sincos_reduced(x, s, c); }
+inline void sincos(float x, float& s, float& c) { detail::sincos_reduced(x, s, c); }
 
 // Any other scalar: its own sin and cos, found by argument-dependent lookup.
 template <class S>

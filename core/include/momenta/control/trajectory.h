@@ -75,6 +75,61 @@ bool evaluate_gate(bool ready, S s, FaultWord& faults, Status& status) {
   return true;
 }
 
+// One rest-to-rest quintic segment from `from` by `delta` over [s0, s0 + duration_s],
+// evaluated at s: x = from + σ delta, x′ = σ′ delta, x″ = σ″ delta. Every path is made of
+// such segments, so the evaluation is written once.
+template <class V, class S>
+void blend_segment(S s, S s0, S duration_s, const V& from, const V& delta, V& x, V& dx_ds, V& d2x_ds2) {
+  S sigma, d1, d2;
+  quintic_blend(s, s0, duration_s, sigma, d1, d2);
+  x = from + sigma * delta;
+  dx_ds = d1 * delta;
+  d2x_ds2 = d2 * delta;
+}
+
+// The reasons a segment is refused (header comment "Bad input"): kNonFiniteInput when its
+// end points are not `finite`, kBadSampleTime for a duration <= 0 or not finite.
+template <class S>
+std::uint32_t segment_faults(bool finite, S duration_s) {
+  std::uint32_t bits = 0;
+  if (!finite) bits |= fault::kNonFiniteInput;
+  if (!checks::positive_finite(duration_s)) bits |= fault::kBadSampleTime;
+  return bits;
+}
+
+// A path of one segment x0 → x1 over [0, duration_s]: the joint quintic (V a joint vector)
+// and the Cartesian line's position (V a 3-vector) are both exactly this.
+template <class V, class S>
+class SingleSegment {
+ public:
+  // kOk, or kInvalidParameter with kNonFiniteInput (`finite`: the caller's check of all its
+  // inputs) or kBadSampleTime set in *faults; the path then stays unset.
+  Status set(bool finite, const V& x0, const V& x1, S duration_s, FaultWord* faults) {
+    const std::uint32_t bits = segment_faults(finite, duration_s);
+    if (faults != nullptr) faults->set(bits);
+    ready_ = bits == 0u;
+    if (!ready_) return Status::kInvalidParameter;
+    x0_ = x0;
+    delta_ = x1 - x0;
+    duration_s_ = duration_s;
+    return Status::kOk;
+  }
+  bool ready() const { return ready_; }
+  S s_end() const { return ready_ ? duration_s_ : S(0); }
+
+  Status evaluate(S s, V& x, V& dx_ds, V& d2x_ds2, FaultWord& faults) const {
+    Status status;
+    if (!evaluate_gate(ready_, s, faults, status)) return status;
+    blend_segment(s, S(0), duration_s_, x0_, delta_, x, dx_ds, d2x_ds2);
+    return Status::kOk;
+  }
+
+ private:
+  V x0_ = V::Zero(), delta_ = V::Zero();
+  S duration_s_ = S(1);
+  bool ready_ = false;
+};
+
 }  // namespace trajectory_detail
 
 // q0 → q1 over duration_s, rest to rest: q(s) = q0 + σ(s)(q1 − q0).
@@ -87,35 +142,17 @@ class JointQuintic {
   // kOk, or kInvalidParameter with kNonFiniteInput (q0/q1 not finite) or kBadSampleTime
   // (duration <= 0 or not finite) set in *faults; the path then stays unset.
   Status set(const Vector& q0, const Vector& q1, S duration_s, FaultWord* faults = nullptr) {
-    std::uint32_t bits = 0;
-    if (!checks::all_finite(q0) || !checks::all_finite(q1)) bits |= fault::kNonFiniteInput;
-    if (!checks::positive_finite(duration_s)) bits |= fault::kBadSampleTime;
-    if (faults != nullptr) faults->set(bits);
-    ready_ = bits == 0u;
-    if (!ready_) return Status::kInvalidParameter;
-    q0_ = q0;
-    delta_ = q1 - q0;
-    duration_s_ = duration_s;
-    return Status::kOk;
+    return segment_.set(checks::all_finite(q0) && checks::all_finite(q1), q0, q1, duration_s, faults);
   }
-  bool ready() const { return ready_; }
-  S s_end() const { return ready_ ? duration_s_ : S(0); }
+  bool ready() const { return segment_.ready(); }
+  S s_end() const { return segment_.s_end(); }
 
   Status evaluate(S s, Sample& out, FaultWord& faults) const {
-    Status status;
-    if (!trajectory_detail::evaluate_gate(ready_, s, faults, status)) return status;
-    S sigma, d1, d2;
-    trajectory_detail::quintic_blend(s, S(0), duration_s_, sigma, d1, d2);
-    out.position = q0_ + sigma * delta_;
-    out.d_ds = d1 * delta_;
-    out.d2_ds2 = d2 * delta_;
-    return Status::kOk;
+    return segment_.evaluate(s, out.position, out.d_ds, out.d2_ds2, faults);
   }
 
  private:
-  Vector q0_ = Vector::Zero(), delta_ = Vector::Zero();
-  S duration_s_ = S(1);
-  bool ready_ = false;
+  trajectory_detail::SingleSegment<Vector, S> segment_;
 };
 
 // A sequence of quintic rest-to-rest segments through waypoints, at most kCapacity
@@ -146,11 +183,9 @@ class JointWaypoints {
   // (no reset yet), kSensorRange (capacity full), kNonFiniteInput or kBadSampleTime; the
   // path is unchanged then.
   Status append(const Vector& q_next, S duration_s, FaultWord* faults = nullptr) {
-    std::uint32_t bits = 0;
+    std::uint32_t bits = trajectory_detail::segment_faults(checks::all_finite(q_next), duration_s);
     if (!started_) bits |= fault::kNotInitialised;
     if (count_ >= kCapacity) bits |= fault::kSensorRange;
-    if (!checks::all_finite(q_next)) bits |= fault::kNonFiniteInput;
-    if (!checks::positive_finite(duration_s)) bits |= fault::kBadSampleTime;
     if (faults != nullptr) faults->set(bits);
     if (bits != 0u) return Status::kInvalidParameter;
     const Vector& from = count_ == 0 ? start_ : end_[static_cast<std::size_t>(count_ - 1)];
@@ -182,12 +217,9 @@ class JointWaypoints {
       k = take ? i : k;
     }
     const std::size_t ks = static_cast<std::size_t>(k);
-    S sigma, d1, d2;
-    trajectory_detail::quintic_blend(s, s_begin_[ks], duration_[ks], sigma, d1, d2);
     const Vector delta = end_[ks] - begin_[ks];
-    out.position = begin_[ks] + sigma * delta;
-    out.d_ds = d1 * delta;
-    out.d2_ds2 = d2 * delta;
+    trajectory_detail::blend_segment(s, s_begin_[ks], duration_[ks], begin_[ks], delta, out.position, out.d_ds,
+                                     out.d2_ds2);
     return Status::kOk;
   }
 
@@ -216,40 +248,24 @@ class CartesianLine {
 
   Status set(const Vector3& p0, const Vector3& p1, const Matrix3& rotation, S duration_s,
              FaultWord* faults = nullptr) {
-    std::uint32_t bits = 0;
     bool finite = checks::all_finite(p0) && checks::all_finite(p1);
     for (int c = 0; c < 3; ++c) finite = checks::all_finite(Vector3(rotation.col(c))) && finite;
-    if (!finite) bits |= fault::kNonFiniteInput;
-    if (!checks::positive_finite(duration_s)) bits |= fault::kBadSampleTime;
-    if (faults != nullptr) faults->set(bits);
-    ready_ = bits == 0u;
-    if (!ready_) return Status::kInvalidParameter;
-    p0_ = p0;
-    delta_ = p1 - p0;
-    rotation_ = rotation;
-    duration_s_ = duration_s;
-    return Status::kOk;
+    const Status status = segment_.set(finite, p0, p1, duration_s, faults);
+    if (status == Status::kOk) rotation_ = rotation;
+    return status;
   }
-  bool ready() const { return ready_; }
-  S s_end() const { return ready_ ? duration_s_ : S(0); }
+  bool ready() const { return segment_.ready(); }
+  S s_end() const { return segment_.s_end(); }
 
   Status evaluate(S s, Sample& out, FaultWord& faults) const {
-    Status status;
-    if (!trajectory_detail::evaluate_gate(ready_, s, faults, status)) return status;
-    S sigma, d1, d2;
-    trajectory_detail::quintic_blend(s, S(0), duration_s_, sigma, d1, d2);
-    out.position = p0_ + sigma * delta_;
-    out.d_ds = d1 * delta_;
-    out.d2_ds2 = d2 * delta_;
-    out.rotation = rotation_;
-    return Status::kOk;
+    const Status status = segment_.evaluate(s, out.position, out.d_ds, out.d2_ds2, faults);
+    if (status == Status::kOk) out.rotation = rotation_;
+    return status;
   }
 
  private:
-  Vector3 p0_ = Vector3::Zero(), delta_ = Vector3::Zero();
+  trajectory_detail::SingleSegment<Vector3, S> segment_;
   Matrix3 rotation_ = Matrix3::Identity();
-  S duration_s_ = S(1);
-  bool ready_ = false;
 };
 
 // Time-scaled joint reference from a path sample and the timing law (s, ṡ, s̈):

@@ -66,13 +66,39 @@ void friction_torque(FrictionCompensation mode, const typename Robot::template V
   }
 }
 
+// The last accepted sample (q, q̇) of the state-based baselines (model torque, parallel
+// simulation) and their update gate, in the order of the header's failure table:
+// parameters -> dt_s -> NaN/Inf in q, q̇, τ -> a jump of q beyond max_joint_speed * dt_s from
+// that sample. Not anchored after construction, set_params() and reset(): the next accepted
+// sample is the first one again.
+template <class Robot, class S>
+struct SampleMemory {
+  using Vector = typename Robot::template Vector<S>;
+  bool anchored = false;
+  Vector q = Vector::Zero(), qd = Vector::Zero();
+
+  Status gate(std::uint32_t params_faults, S max_joint_speed_rad_s, const Vector& q_now, const Vector& qd_now,
+              const Vector& tau_Nm, S dt_s, FaultWord& faults) const {
+    using estimation::detail::all_finite;
+    const Status st = contract::gate_params_time_finite(
+        params_faults, dt_s, all_finite(q_now) && all_finite(qd_now) && all_finite(tau_Nm), faults);
+    if (st != Status::kOk) return st;
+    return contract::gate_position_jump(
+        anchored && estimation::detail::position_jump(q_now, q, max_joint_speed_rad_s * dt_s), faults);
+  }
+  void remember(const Vector& q_now, const Vector& qd_now) {
+    q = q_now;
+    qd = qd_now;
+    anchored = true;
+  }
+};
+
 }  // namespace baseline_detail
 
 // |tau_i(t_k) - tau_i(t_{k-1})| >= eps_i. tau may be commanded torques or motor currents.
 template <class Robot, class S = double>
 class TorqueVariationDetector {
  public:
-  static_assert(Robot::kDof <= 32, "joint masks are 32 bits");
   using Vector = typename Robot::template Vector<S>;
 
   struct Params {
@@ -82,11 +108,9 @@ class TorqueVariationDetector {
     }
   };
 
-  TorqueVariationDetector() { set_params(Params{}); }
-  explicit TorqueVariationDetector(const Params& p) { set_params(p); }
+  explicit TorqueVariationDetector(const Params& p = Params{}) { set_params(p); }
   Status set_params(const Params& p, FaultWord* faults = nullptr) {
-    const Status st = contract::store_params(params_, params_faults_, p, faults);
-    return st;
+    return contract::store_params(params_, params_faults_, p, faults);
   }
   void reset() {
     anchored_ = false;
@@ -121,7 +145,6 @@ class TorqueVariationDetector {
 template <class Robot, class S = double>
 class NominalTorqueDetector {
  public:
-  static_assert(Robot::kDof <= 32, "joint masks are 32 bits");
   using Vector = typename Robot::template Vector<S>;
 
   struct Params {
@@ -135,11 +158,9 @@ class NominalTorqueDetector {
     }
   };
 
-  NominalTorqueDetector() { set_params(Params{}); }
-  explicit NominalTorqueDetector(const Params& p) { set_params(p); }
+  explicit NominalTorqueDetector(const Params& p = Params{}) { set_params(p); }
   Status set_params(const Params& p, FaultWord* faults = nullptr) {
-    const Status st = contract::store_params(params_, params_faults_, p, faults);
-    return st;
+    return contract::store_params(params_, params_faults_, p, faults);
   }
 
   Status update(const Vector& tau_Nm, const Vector& q_d, const Vector& qd_d, const Vector& qdd_d,
@@ -179,7 +200,6 @@ class NominalTorqueDetector {
 template <class Robot, class S = double>
 class ModelTorqueDetector {
  public:
-  static_assert(Robot::kDof <= 32, "joint masks are 32 bits");
   using Vector = typename Robot::template Vector<S>;
 
   struct Params {
@@ -198,15 +218,13 @@ class ModelTorqueDetector {
     }
   };
 
-  ModelTorqueDetector() { set_params(Params{}); }
-  explicit ModelTorqueDetector(const Params& p) { set_params(p); }
+  explicit ModelTorqueDetector(const Params& p = Params{}) { set_params(p); }
   Status set_params(const Params& p, FaultWord* faults = nullptr) {
-    const Status st = contract::store_params(params_, params_faults_, p, faults);
-    anchored_ = false;
-    return st;
+    last_.anchored = false;
+    return contract::store_params(params_, params_faults_, p, faults);
   }
   void reset() {
-    anchored_ = false;
+    last_.anchored = false;
     error_.setZero();
     filtered_.setZero();
     mask_ = 0u;
@@ -214,19 +232,13 @@ class ModelTorqueDetector {
 
   // q, qd: measured position and a velocity estimate at t_k; tau: held over the interval.
   Status update(const Vector& q, const Vector& qd, const Vector& tau_Nm, S dt_s, FaultWord& faults) {
-    using estimation::detail::all_finite;
-    const Status gate = contract::gate_params_time_finite(
-        params_faults_, dt_s, all_finite(q) && all_finite(qd) && all_finite(tau_Nm), faults);
+    const Status gate = last_.gate(params_faults_, params_.max_joint_speed_rad_s, q, qd, tau_Nm, dt_s, faults);
     if (gate != Status::kOk) return gate;
-    if (contract::gate_position_jump(
-            anchored_ && estimation::detail::position_jump(q, q_prev_, params_.max_joint_speed_rad_s * dt_s), faults) !=
-        Status::kOk)
-      return Status::kInvalidInput;
-    if (anchored_) {
+    if (last_.anchored) {
       const S half = scalar::from_double<S>(0.5);
-      const Vector q_mid = half * (q + q_prev_);
-      const Vector qd_mid = half * (qd + qd_prev_);
-      const Vector qdd_N = (qd - qd_prev_) / dt_s;
+      const Vector q_mid = half * (q + last_.q);
+      const Vector qd_mid = half * (qd + last_.qd);
+      const Vector qdd_N = (qd - last_.qd) / dt_s;
       Vector tau_N, tau_F;
       Robot::inverse_dynamics(q_mid, qd_mid, qdd_N, tau_N);
       baseline_detail::friction_torque<Robot, S>(params_.friction, qd_mid, tau_F);
@@ -235,9 +247,7 @@ class ModelTorqueDetector {
       filtered_ = a * filtered_ + (scalar::from_double<S>(1.0) - a) * error_;
     }
     mask_ = estimation::detail::exceed_mask(filtered_, params_.threshold_Nm);
-    q_prev_ = q;
-    qd_prev_ = qd;
-    anchored_ = true;
+    last_.remember(q, qd);
     return Status::kOk;
   }
 
@@ -249,8 +259,7 @@ class ModelTorqueDetector {
  private:
   Params params_{};
   std::uint32_t params_faults_ = 0u;
-  bool anchored_ = false;
-  Vector q_prev_ = Vector::Zero(), qd_prev_ = Vector::Zero();
+  baseline_detail::SampleMemory<Robot, S> last_;
   Vector error_ = Vector::Zero(), filtered_ = Vector::Zero();
   std::uint32_t mask_ = 0u;
 };
@@ -263,7 +272,6 @@ class ModelTorqueDetector {
 template <class Robot, class S = double>
 class ParallelSimulationDetector {
  public:
-  static_assert(Robot::kDof <= 32, "joint masks are 32 bits");
   using Vector = typename Robot::template Vector<S>;
 
   struct Params {
@@ -285,35 +293,27 @@ class ParallelSimulationDetector {
     }
   };
 
-  ParallelSimulationDetector() { set_params(Params{}); }
-  explicit ParallelSimulationDetector(const Params& p) { set_params(p); }
+  explicit ParallelSimulationDetector(const Params& p = Params{}) { set_params(p); }
   Status set_params(const Params& p, FaultWord* faults = nullptr) {
-    const Status st = contract::store_params(params_, params_faults_, p, faults);
-    anchored_ = false;
-    return st;
+    last_.anchored = false;
+    return contract::store_params(params_, params_faults_, p, faults);
   }
   void reset() {
-    anchored_ = false;
+    last_.anchored = false;
     velocity_error_.setZero();
     position_error_.setZero();
     velocity_mask_ = position_mask_ = 0u;
   }
 
   Status update(const Vector& q, const Vector& qd, const Vector& tau_Nm, S dt_s, FaultWord& faults) {
-    using estimation::detail::all_finite;
-    const Status gate = contract::gate_params_time_finite(
-        params_faults_, dt_s, all_finite(q) && all_finite(qd) && all_finite(tau_Nm), faults);
+    const Status gate = last_.gate(params_faults_, params_.max_joint_speed_rad_s, q, qd, tau_Nm, dt_s, faults);
     if (gate != Status::kOk) return gate;
-    if (contract::gate_position_jump(
-            anchored_ && estimation::detail::position_jump(q, q_prev_, params_.max_joint_speed_rad_s * dt_s), faults) !=
-        Status::kOk)
-      return Status::kInvalidInput;
-    if (!anchored_) {
+    if (!last_.anchored) {
       resync(q, qd);
     } else {
       Vector tau_F, qdd_C;
-      baseline_detail::friction_torque<Robot, S>(params_.friction, qd_prev_, tau_F);
-      Robot::forward_dynamics(q_prev_, qd_prev_, Vector(tau_Nm - tau_F), qdd_C);
+      baseline_detail::friction_torque<Robot, S>(params_.friction, last_.qd, tau_F);
+      Robot::forward_dynamics(last_.q, last_.qd, Vector(tau_Nm - tau_F), qdd_C);
       const Vector qd_C_next = qd_C_ + dt_s * qdd_C;
       q_C_ += (scalar::from_double<S>(0.5) * dt_s) * (qd_C_ + qd_C_next);
       qd_C_ = qd_C_next;
@@ -324,9 +324,7 @@ class ParallelSimulationDetector {
     velocity_mask_ = estimation::detail::exceed_mask(velocity_error_, params_.velocity_threshold_rad_s);
     position_mask_ = estimation::detail::exceed_mask(position_error_, params_.position_threshold_rad);
     if (S(0) < params_.resync_period_s && !(since_resync_s_ < params_.resync_period_s)) resync(q, qd);
-    q_prev_ = q;
-    qd_prev_ = qd;
-    anchored_ = true;
+    last_.remember(q, qd);
     return Status::kOk;
   }
 
@@ -347,8 +345,7 @@ class ParallelSimulationDetector {
 
   Params params_{};
   std::uint32_t params_faults_ = 0u;
-  bool anchored_ = false;
-  Vector q_prev_ = Vector::Zero(), qd_prev_ = Vector::Zero();
+  baseline_detail::SampleMemory<Robot, S> last_;
   Vector q_C_ = Vector::Zero(), qd_C_ = Vector::Zero();
   S since_resync_s_ = S(0);
   Vector velocity_error_ = Vector::Zero(), position_error_ = Vector::Zero();

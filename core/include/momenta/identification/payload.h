@@ -45,6 +45,7 @@
 #include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/fixed_point.h>
+#include <momenta/identification/payload_least_squares.h>
 #include <momenta/symmetric_eigen.h>
 #include <momenta/scalar.h>
 
@@ -108,10 +109,7 @@ class PayloadEstimator {
 
   // Drop all samples. Cannot fail.
   void reset() {
-    A_.setZero();
-    b_.setZero();
-    yy_ = S(0);
-    count_ = 0;
+    normal_.reset();
     estimate_ = Estimate{};
   }
 
@@ -143,10 +141,7 @@ class PayloadEstimator {
     if (status != Status::kOk) return status;
     Regressor Y;
     regressor(params_.body, q, Y);
-    A_.noalias() += Y.transpose() * Y;
-    b_.noalias() += Y.transpose() * torque_excess;
-    yy_ += torque_excess.squaredNorm();
-    ++count_;
+    normal_.add(Y, torque_excess);
     return Status::kOk;
   }
   // The same from the momentum residual of the payload-free model: torque_excess = −r.
@@ -159,42 +154,31 @@ class PayloadEstimator {
   Status estimate(FaultWord& faults) {
     if (contract::gate_params(params_faults_, faults) != Status::kOk) return Status::kInvalidParameter;
     Estimate e;
-    e.samples = count_;
-    if (count_ < params_.min_samples) {
-      faults.set(fault::kNotInitialised);
+    e.samples = normal_.count;
+    if (identification::too_few_samples(normal_.count, params_.min_samples, faults)) {
       estimate_ = e;
       return Status::kNotInitialised;
     }
-    const identification::SymmetricEigen<S, 4> eig = identification::symmetric_eigen<S, 4>(A_);
+    const identification::SymmetricEigen<S, 4> eig = identification::symmetric_eigen<S, 4>(normal_.A);
     const S lmin = eig.min_value(), lmax = eig.max_value();
     e.excitation = S(0) < lmax ? lmin / lmax : S(0);
-    Vector4 c = eig.vectors.transpose() * b_;
+    Vector4 c = eig.vectors.transpose() * normal_.b;
     for (int i = 0; i < 4; ++i) c(i) = S(0) < eig.values(i) ? c(i) / eig.values(i) : S(0);
     e.theta = eig.vectors * c;
     e.mass = e.theta(0);
     if (S(0) < e.mass) e.com = e.theta.template tail<3>() / e.mass;
-    // Σ‖y − Yθ‖² = Σyᵀy − 2θᵀb + θᵀAθ
-    S ssr = yy_ - S(2) * e.theta.dot(b_) + e.theta.dot(A_ * e.theta);
-    if (ssr < S(0)) ssr = S(0);
-    e.fit_rms = scalar::sqrt(ssr / S(count_ * kDof));
+    e.fit_rms = scalar::sqrt(normal_.residual_sum_of_squares(e.theta) / S(normal_.count * kDof));
     faults.set(fixed_point::take_saturation_fault_for<S>());
     estimate_ = e;
-    if (e.excitation < params_.min_excitation) {
-      faults.set(fault::kIllConditioned | fault::kEstimateRejected);
-      return Status::kIllConditioned;
-    }
-    const bool plausible = !(e.mass < params_.min_mass) && !(params_.max_mass < e.mass) &&
-                           !(params_.max_com_distance < e.com.norm()) && !(params_.max_fit_rms < e.fit_rms);
-    if (!plausible) {
-      faults.set(fault::kEstimateRejected);
-      return Status::kIllConditioned;
-    }
-    estimate_.accepted = true;
-    return Status::kOk;
+    const Status verdict = identification::judge_estimate(
+        e.excitation, params_.min_excitation, identification::plausible_payload(params_, e.mass, e.com, e.fit_rms),
+        faults);
+    estimate_.accepted = verdict == Status::kOk;
+    return verdict;
   }
 
   const Estimate& last_estimate() const { return estimate_; }
-  int samples() const { return count_; }
+  int samples() const { return normal_.count; }
 
   // Y(q) of the header comment (N x 4) for body `body`. Cannot fail for a valid body.
   static void regressor(int body, const Vector& q, Regressor& Y) {
@@ -220,10 +204,7 @@ class PayloadEstimator {
  private:
   Params params_;
   std::uint32_t params_faults_ = 0;
-  Matrix4 A_ = Matrix4::Zero();
-  Vector4 b_ = Vector4::Zero();
-  S yy_ = S(0);
-  int count_ = 0;
+  identification::NormalEquations<4, S> normal_;  // A = Σ YᵀY, b = Σ Yᵀy, Σ yᵀy
   Estimate estimate_;
 };
 

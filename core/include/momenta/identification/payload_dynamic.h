@@ -85,6 +85,7 @@
 #pragma once
 
 #include <momenta/faults.h>
+#include <momenta/identification/payload_least_squares.h>
 #include <momenta/symmetric_eigen.h>
 #include <momenta/scalar.h>
 
@@ -294,10 +295,7 @@ class PayloadInertialEstimator {
 
   // Drop samples and filter states (the next update() anchors). Cannot fail.
   void reset() {
-    A_.setZero();
-    b_.setZero();
-    yy_ = S(0);
-    count_ = 0;
+    normal_.reset();
     anchored_ = false;
     estimate_ = Estimate{};
   }
@@ -342,13 +340,7 @@ class PayloadInertialEstimator {
       Y_O_prev_ = Y_O_;
       Y_prev_ = Y;
     }
-    if (use) {
-      const Vector y = -r_f_;
-      A_.noalias() += Y_F_.transpose() * Y_F_;
-      b_.noalias() += Y_F_.transpose() * y;
-      yy_ += y.squaredNorm();
-      ++count_;
-    }
+    if (use) normal_.add(Y_F_, Vector(-r_f_));
     return Status::kOk;
   }
 
@@ -360,25 +352,24 @@ class PayloadInertialEstimator {
       return Status::kInvalidParameter;
     }
     Estimate e;
-    e.samples = count_;
-    if (count_ < params_.min_samples) {
-      faults.set(fault::kNotInitialised);
+    e.samples = normal_.count;
+    if (identification::too_few_samples(normal_.count, params_.min_samples, faults)) {
       estimate_ = e;
       return Status::kNotInitialised;
     }
+    const Normal& A = normal_.A;
     Params10 d;
-    for (int i = 0; i < kParams; ++i) d(i) = S(0) < A_(i, i) ? S(1) / scalar::sqrt(A_(i, i)) : S(0);
-    const Normal As = d.asDiagonal() * A_ * d.asDiagonal();
+    for (int i = 0; i < kParams; ++i) d(i) = S(0) < A(i, i) ? S(1) / scalar::sqrt(A(i, i)) : S(0);
+    const Normal As = d.asDiagonal() * A * d.asDiagonal();
     const identification::SymmetricEigen<S, kParams> eig = identification::symmetric_eigen<S, kParams>(As);
     const S lmin = eig.min_value(), lmax = eig.max_value();
     e.excitation = S(0) < lmax ? lmin / lmax : S(0);
     Params10 inv_values;
     for (int i = 0; i < kParams; ++i) inv_values(i) = S(0) < eig.values(i) ? S(1) / eig.values(i) : S(0);
     const Normal As_inv = eig.vectors * inv_values.asDiagonal() * eig.vectors.transpose();
-    e.pi = d.asDiagonal() * (As_inv * d.cwiseProduct(b_));
-    S ssr = yy_ - S(2) * e.pi.dot(b_) + e.pi.dot(A_ * e.pi);
-    if (ssr < S(0)) ssr = S(0);
-    const int dof_total = count_ * kDof;
+    e.pi = d.asDiagonal() * (As_inv * d.cwiseProduct(normal_.b));
+    const S ssr = normal_.residual_sum_of_squares(e.pi);
+    const int dof_total = normal_.count * kDof;
     e.fit_rms = scalar::sqrt(ssr / S(dof_total));
     const S sigma2 = dof_total > kParams ? ssr / S(dof_total - kParams) : S(0);
     for (int i = 0; i < kParams; ++i) e.sigma(i) = scalar::sqrt(sigma2 * As_inv(i, i)) * d(i);
@@ -389,12 +380,8 @@ class PayloadInertialEstimator {
       e.inertia_com = Dyn::inertia_origin(e.pi) - (mc.squaredNorm() * Matrix3::Identity() - mc * mc.transpose()) / e.mass;
     }
     estimate_ = e;
-    if (e.excitation < params_.min_excitation) {
-      faults.set(fault::kIllConditioned | fault::kEstimateRejected);
-      return Status::kIllConditioned;
-    }
-    bool plausible = !(e.mass < params_.min_mass) && !(params_.max_mass < e.mass) &&
-                     !(params_.max_com_distance < e.com.norm()) && !(params_.max_fit_rms < e.fit_rms);
+    // the payload checks, plus a physical inertia about the CoM (header comment "Checks")
+    bool plausible = identification::plausible_payload(params_, e.mass, e.com, e.fit_rms);
     if (plausible) {
       const identification::SymmetricEigen<S, 3> ei = identification::symmetric_eigen<S, 3>(e.inertia_com);
       S j0 = ei.values(0), j1 = ei.values(1), j2 = ei.values(2);  // sort ascending
@@ -404,16 +391,13 @@ class PayloadInertialEstimator {
       const S tol = params_.inertia_tolerance;
       plausible = !(j0 < -tol) && !(j0 + j1 < j2 - tol);
     }
-    if (!plausible) {
-      faults.set(fault::kEstimateRejected);
-      return Status::kIllConditioned;
-    }
-    estimate_.accepted = true;
-    return Status::kOk;
+    const Status verdict = identification::judge_estimate(e.excitation, params_.min_excitation, plausible, faults);
+    estimate_.accepted = verdict == Status::kOk;
+    return verdict;
   }
 
   const Estimate& last_estimate() const { return estimate_; }
-  int samples() const { return count_; }
+  int samples() const { return normal_.count; }
   // The filtered velocity / acceleration estimate of the last update (L(s) on q).
   const Vector& filtered_velocity() const { return qd_f_; }
 
@@ -430,10 +414,7 @@ class PayloadInertialEstimator {
   Params params_;
   std::uint32_t params_faults_ = 0;
   S a_ = S(0);
-  Normal A_ = Normal::Zero();
-  Params10 b_ = Params10::Zero();
-  S yy_ = S(0);
-  int count_ = 0;
+  identification::NormalEquations<kParams, S> normal_;  // A = Σ Y_FᵀY_F, b = Σ Y_Fᵀ(−L r)
   bool anchored_ = false;
   Vector q_f_ = Vector::Zero(), qd_f_ = Vector::Zero(), r_f_ = Vector::Zero(), rd_f_ = Vector::Zero();
   S b_obs_ = S(0);

@@ -111,30 +111,42 @@ Command<Robot, S> brake() {
   return c;
 }
 
+namespace detail {
+// The gravity-based strategies below share their checks and their form τ = law(g(q)): a
+// gain vector refused (`gains_ok` false: kInvalidParameter + kBadGain), then an input not
+// finite (kInvalidInput + kNonFiniteInput); otherwise the torque command law(g).
+template <class Robot, class S, class Law>
+Status gravity_based(bool gains_ok, bool inputs_finite, const typename Robot::template Vector<S>& q,
+                     Command<Robot, S>& out, FaultWord& faults, const Law& law) {
+  if (!gains_ok) {
+    faults.set(fault::kBadGain);
+    return Status::kInvalidParameter;
+  }
+  if (contract::gate_finite(inputs_finite, faults) != Status::kOk) return Status::kInvalidInput;
+  typename Robot::template Vector<S> g;
+  Robot::gravity_torque(q, g);
+  out.kind = Command<Robot, S>::kTorque;
+  out.value = law(g);
+  return Status::kOk;
+}
+}  // namespace detail
+
 // τ = g(q). Cannot fail for finite q (the caller gates q); kInvalidInput otherwise.
 template <class Robot, class S>
 Status zero_gravity(const typename Robot::template Vector<S>& q, Command<Robot, S>& out, FaultWord& faults) {
-  if (contract::gate_finite(checks::all_finite(q), faults) != Status::kOk) return Status::kInvalidInput;
-  out.kind = Command<Robot, S>::kTorque;
-  Robot::gravity_torque(q, out.value);
-  return Status::kOk;
+  using Vector = typename Robot::template Vector<S>;
+  return detail::gravity_based<Robot, S>(true, checks::all_finite(q), q, out, faults,
+                                         [](const Vector& g) -> Vector { return g; });
 }
 
 // τ = K_R r + g(q).
 template <class Robot, class S>
 Status reflex(const typename Robot::template Vector<S>& q, const typename Robot::template Vector<S>& residual_Nm,
               const typename Robot::template Vector<S>& reflex_gain, Command<Robot, S>& out, FaultWord& faults) {
-  if (!control_detail::all_positive_finite(reflex_gain)) {
-    faults.set(fault::kBadGain);
-    return Status::kInvalidParameter;
-  }
-  if (contract::gate_finite(checks::all_finite(q) && checks::all_finite(residual_Nm), faults) != Status::kOk)
-    return Status::kInvalidInput;
-  typename Robot::template Vector<S> g;
-  Robot::gravity_torque(q, g);
-  out.kind = Command<Robot, S>::kTorque;
-  out.value = reflex_gain.cwiseProduct(residual_Nm) + g;
-  return Status::kOk;
+  using Vector = typename Robot::template Vector<S>;
+  return detail::gravity_based<Robot, S>(
+      control_detail::all_positive_finite(reflex_gain), checks::all_finite(q) && checks::all_finite(residual_Nm), q,
+      out, faults, [&](const Vector& g) -> Vector { return reflex_gain.cwiseProduct(residual_Nm) + g; });
 }
 
 // τ = g(q) − D_c q̇ (D_c >= 0): manual guidance, the damping keeps a released arm from
@@ -142,17 +154,10 @@ Status reflex(const typename Robot::template Vector<S>& q, const typename Robot:
 template <class Robot, class S>
 Status collaboration(const typename Robot::template Vector<S>& q, const typename Robot::template Vector<S>& qd,
                      const typename Robot::template Vector<S>& damping, Command<Robot, S>& out, FaultWord& faults) {
-  if (!control_detail::all_non_negative_finite(damping)) {
-    faults.set(fault::kBadGain);
-    return Status::kInvalidParameter;
-  }
-  if (contract::gate_finite(checks::all_finite(q) && checks::all_finite(qd), faults) != Status::kOk)
-    return Status::kInvalidInput;
-  typename Robot::template Vector<S> g;
-  Robot::gravity_torque(q, g);
-  out.kind = Command<Robot, S>::kTorque;
-  out.value = g - damping.cwiseProduct(qd);
-  return Status::kOk;
+  using Vector = typename Robot::template Vector<S>;
+  return detail::gravity_based<Robot, S>(control_detail::all_non_negative_finite(damping),
+                                         checks::all_finite(q) && checks::all_finite(qd), q, out, faults,
+                                         [&](const Vector& g) -> Vector { return g - damping.cwiseProduct(qd); });
 }
 
 }  // namespace reaction
