@@ -42,10 +42,11 @@
 //     in q̈ is small; the rotational inertia stays neglected (it is not identified).
 #pragma once
 
+#include <momenta/identification/payload_least_squares.h>
+
 #include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/fixed_point.h>
-#include <momenta/identification/payload_least_squares.h>
 #include <momenta/symmetric_eigen.h>
 #include <momenta/scalar.h>
 
