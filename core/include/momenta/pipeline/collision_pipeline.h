@@ -172,13 +172,26 @@ class CollisionPipeline {
   // the residual keeps r and re-anchors; the detector restarts its decision state. The
   // stage refuses invalid parameters (kInvalidParameter, its bits) and keeps the old ones.
   MOMENTA_CONFIGURATION Status set_residual_params(const typename Residual::Params& p, FaultWord* faults = nullptr) {
-    return retune(residual_, params_.with_period(p), p, params_.residual, faults);
+    const typename Residual::Params installed = params_.with_period(p);
+    const Status st = installed.validate(faults);
+    if (st != Status::kOk) return st;
+    residual_.set_params(installed);
+    params_.residual = p;
+    return Status::kOk;
   }
   MOMENTA_CONFIGURATION Status set_detector_params(const typename Detector::Params& p, FaultWord* faults = nullptr) {
-    return retune(detector_, p, p, params_.detector, faults);
+    const Status st = p.validate(faults);
+    if (st != Status::kOk) return st;
+    detector_.set_params(p);
+    params_.detector = p;
+    return Status::kOk;
   }
   MOMENTA_CONFIGURATION Status set_isolator_params(const typename Isolator::Params& p, FaultWord* faults = nullptr) {
-    return retune(isolator_, p, p, params_.isolator, faults);
+    const Status st = p.validate(faults);
+    if (st != Status::kOk) return st;
+    isolator_.set_params(p);
+    params_.isolator = p;
+    return Status::kOk;
   }
 
   // Restart the estimators: the next step() is the initial sample, the observer starts
@@ -223,19 +236,6 @@ class CollisionPipeline {
   bool started() const { return started_; }
 
  private:
-  // The three set_*_params above: validate what the stage would run with (`installed`), and
-  // only when valid hand it to the stage and keep the caller's `given` in params_ (`stored`),
-  // so a refused retune leaves both the stage and params() as they were.
-  template <class Stage, class P>
-  MOMENTA_CONFIGURATION static Status retune(Stage& stage, const P& installed, const P& given, P& stored,
-                                             FaultWord* faults) {
-    const Status st = installed.validate(faults);
-    if (st != Status::kOk) return st;
-    stage.set_params(installed);
-    stored = given;
-    return Status::kOk;
-  }
-
   // kGiven: step_with_velocity (no observer; the residual evaluates Robot::residual_terms),
   // else the observer and one Robot::cycle_terms. A compile-time choice, so an image that
   // uses one form links only that form's model functions.
