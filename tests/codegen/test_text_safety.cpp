@@ -153,7 +153,20 @@ TEST(GeneratorDefence, HostileNamesCannotChangeTheHeader) {
     CHECK_TEXT(line.empty() || line.back() != '\\', line.c_str());  // no line continuation anywhere
     const std::size_t first = line.find_first_not_of(' ');
     if (first != std::string::npos && line[first] == '#') {
-      CHECK_TEXT(line == "#pragma once" || line.rfind("#include <", 0) == 0, line.c_str());
+      // Only the generator's own fixed directives: #pragma once, the includes, and the
+      // GCC-on-32-bit-Arm option block around the graph-emitted functions (emit_header.cpp,
+      // kGccScheduleOptionsPush/Pop), each line compared whole, so no name reaches one.
+      static const char* const kFixed[] = {
+          "#pragma once",
+          "#if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)",
+          "#pragma GCC push_options",
+          "#pragma GCC optimize(\"no-schedule-insns\", \"no-tree-ter\", \"no-gcse\")",
+          "#pragma GCC pop_options",
+          "#endif",
+      };
+      bool fixed = line.rfind("#include <", 0) == 0;
+      for (const char* f : kFixed) fixed = fixed || line == f;
+      CHECK_TEXT(fixed, line.c_str());
       CHECK_TEXT(line.find("passwd") == std::string::npos, line.c_str());
     }
     // every joint's kDrive assignments stay live code: its own gear ratio (100 + joint index)
