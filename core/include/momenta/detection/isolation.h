@@ -93,10 +93,8 @@ class CollisionIsolator {
   // comes from a finite residual (the detector rejected any other): the only gate left is the
   // parameters' (kInvalidParameter + their bits, result held), as in update().
   Status update_from_mask(std::uint32_t mask, FaultWord& faults) {
-    if (params_faults_ != 0u) {
-      faults.set(params_faults_);
-      return Status::kInvalidParameter;
-    }
+    const Status st = contract::gate_params(params_faults_, faults);
+    if (st != Status::kOk) return st;
     result_ = isolate_from_mask(mask);
     return Status::kOk;
   }
