@@ -308,19 +308,32 @@ class ChainAlgorithms {
       const std::size_t u = static_cast<std::size_t>(i);
       Vec3<T> L, H;
       body_momentum(i, w[u], v[u], L, H);
-      if (i + 1 < n_) {
-        const JointMotion<T>& m = motion_[u + 1];
-        const Vec3<T> L_c = m.to_parent(L_child);
-        L = L + L_c;
-        H = H + m.to_parent(H_child) + cross(m.d, L_c);
-      }
-      const Vec3<T> s = axis(i);
-      p[u] = dot(s, revolute(i) ? H : L);
-      const Vec3<T> ws = cross(w[u], s);
-      STqd[u] = revolute(i) ? dot(ws, H) + dot(cross(v[u], s), L) : dot(ws, L);
+      if (i + 1 < n_) add_child_subtree(motion_[u + 1], L_child, H_child, L, H);
+      momentum_rows(i, w[u], v[u], L, H, p[u], STqd[u]);
       L_child = L;
       H_child = H;
     }
+  }
+
+  // A child's subtree momentum (L linear, H angular about the child's origin, child
+  // coordinates) added to its parent's, about the parent's origin: H gains d x L. The same
+  // step moves the momenta's rates in momentum_terms (a wrench moves alike).
+  static void add_child_subtree(const JointMotion<T>& m, const Vec3<T>& L_child, const Vec3<T>& H_child, Vec3<T>& L,
+                                Vec3<T>& H) {
+    const Vec3<T> L_c = m.to_parent(L_child);
+    L = L + L_c;
+    H = H + m.to_parent(H_child) + cross(m.d, L_c);
+  }
+
+  // Joint i's rows from its subtree momentum (L, H) and its body velocity (w, v):
+  // p_i = S_i' H^sub (revolute s . H, prismatic s . L) and (S^T qd)_i = (v_i x S_i)' H^sub
+  // (revolute (w x s) . H + (v x s) . L, prismatic (w x s) . L).
+  void momentum_rows(int i, const Vec3<T>& w, const Vec3<T>& v, const Vec3<T>& L, const Vec3<T>& H, T& p,
+                     T& STqd) const {
+    const Vec3<T> s = axis(i);
+    p = dot(s, revolute(i) ? H : L);
+    const Vec3<T> ws = cross(w, s);
+    STqd = revolute(i) ? dot(ws, H) + dot(cross(v, s), L) : dot(ws, L);
   }
 
   // g(q) from the subtree first moments of the composite inertias (composite_inertias()):
@@ -422,9 +435,7 @@ class ChainAlgorithms {
       Vec3<T> GL = I.mass * beta[u] + cross(alpha[u], I.h);
       if (i + 1 < n_) {
         const JointMotion<T>& m = motion_[u + 1];
-        const Vec3<T> L_c = m.to_parent(L_child);
-        L = L + L_c;
-        H = H + m.to_parent(H_child) + cross(m.d, L_c);
+        add_child_subtree(m, L_child, H_child, L, H);
         const Vec3<T> sc = axis(i + 1);
         const T qc = qd[u + 1];
         Vec3<T> gh = GH_child, gl = GL_child;
@@ -434,14 +445,10 @@ class ChainAlgorithms {
         } else {
           gh = gh + qc * cross(sc, L_child);
         }
-        const Vec3<T> gl_p = m.to_parent(gl);
-        GL = GL + gl_p;
-        GH = GH + m.to_parent(gh) + cross(m.d, gl_p);
+        add_child_subtree(m, gl, gh, GL, GH);
       }
+      momentum_rows(i, w[u], v[u], L, H, p[u], STqd[u]);
       const Vec3<T> s = axis(i);
-      p[u] = dot(s, revolute(i) ? H : L);
-      const Vec3<T> ws = cross(w[u], s);
-      STqd[u] = revolute(i) ? dot(ws, H) + dot(cross(v[u], s), L) : dot(ws, L);
       c[u] = dot(s, revolute(i) ? GH : GL) - STqd[u];
       L_child = L;
       H_child = H;
