@@ -8,6 +8,7 @@
 #include "catalogue_cases.h"
 
 #include <momenta/dbc/dbc.h>
+#include <momenta/reaction/strategies.h>
 
 #include <cstring>
 #include <random>
@@ -168,6 +169,16 @@ TEST(CatalogueVsDbc, EnumValueNamesCoverTheCodesOfTheCatalogue) {
   CHECK_EQUAL(3u, level->value_names.size());
   STRCMP_EQUAL("collision", level->value_names.at(static_cast<int>(momenta::can::EventLevel::kCollision)).c_str());
   CHECK_EQUAL(static_cast<std::size_t>(momenta::can::kMaxReactionCode) + 1u, e->signal("reaction")->value_names.size());
+  // The wire codes are core's Strategy values: every strategy core can choose has its code and
+  // its name in the DBC's value tables (CollisionEvent and Status), and nothing beyond them.
+  CHECK_EQUAL(momenta::kStrategyCount, static_cast<int>(momenta::can::kMaxReactionCode) + 1);
+  for (const char* message : {"CollisionEvent", "Status"}) {
+    const momenta::dbc::Signal* reaction = db.find(message)->signal("reaction");
+    CHECK_EQUAL(static_cast<std::size_t>(momenta::kStrategyCount), reaction->value_names.size());
+    for (int k = 0; k < momenta::kStrategyCount; ++k) {
+      STRCMP_EQUAL(momenta::to_string(static_cast<momenta::Strategy>(k)), reaction->value_names.at(k).c_str());
+    }
+  }
   const momenta::dbc::Message* ack = db.find("ConfigAck");
   CHECK_EQUAL(static_cast<std::size_t>(momenta::can::kMaxConfigResult) + 1u, ack->signal("result")->value_names.size());
   const momenta::dbc::Signal* parameter = ack->signal("parameter");

@@ -35,8 +35,10 @@ constexpr std::uint8_t kMaxControllerMode = 5;
 // Reaction strategy codes 0..kMaxReactionCode, as core's reaction Strategy enum:
 // 0 none, 1 stop (brake), 2 stop (freeze + high-gain hold), 3 reflex τ = K_R r + g(q),
 // 4 zero gravity, 5 floating, 6 reflex torque, 7 admittance, 8 time scaling,
-// 9 task preserving, 10 collaboration (seed: "Robot reaction strategy").
-constexpr std::uint8_t kMaxReactionCode = 10;
+// 9 task preserving, 10 collaboration (seed: "Robot reaction strategy"), 11 impedance
+// (core's reaction/impedance_reaction.h). tests/can_catalogue checks this list against core's
+// Strategy names and momenta.dbc's value table.
+constexpr std::uint8_t kMaxReactionCode = 11;
 constexpr int kMaxSeverity = 4;  // as CollisionDetector::kMaxSeverity
 
 // The bus a node is configured for (BusConfig in the node's configuration).
