@@ -10,6 +10,7 @@
 //   - an abandoned output stage leaves nothing behind; a committed one has every file.
 #include <momenta/faults.h>
 #include <momenta/robots/planar2r.h>
+#include <momenta/sim/runner/member_lists.h>
 #include <momenta/sim/runner/outputs.h>
 #include <momenta/sim/runner/run.h>
 #include <momenta/sim/runner/scenario.h>
@@ -516,6 +517,53 @@ TEST(SilOutputs, AbandonedStageLeavesNothingCommittedStageHasEveryFile) {
   CHECK_FALSE(bad.open((dir / "trace.csv" / "sub").string(), error));
   CHECK(error.find("cannot create the output directory") != std::string::npos);
   fs::remove_all(dir);
+}
+
+// member_lists.h: the writers of summary.json, suite_summary.json, quality.json and the
+// thresholds file list members once and take each key from the member's name. Expected
+// text written out by hand from the header's definitions: the key is the member's name, in
+// the order listed, after what the object already holds; OR_NULL writes null for a negative
+// (not reached) figure and the figure itself at 0 and above; VISIT hands each member to f
+// (writable through a non-const object); COPY copies exactly the members listed.
+namespace {
+struct MemberListsProbe {
+  std::string link = "link2";
+  double t_s = -1.0, delay_ms = 0.0, force_N = 12.5;
+  int count = 3;
+  bool flag = true;
+};
+}  // namespace
+
+TEST(SilOutputs, MemberListsWriteEachMemberUnderItsOwnNameInOrder) {
+  const MemberListsProbe p;
+  nlohmann::ordered_json j;
+  j["first"] = 0;
+  MOMENTA_JSON_MEMBERS(j, p, link, force_N, count);
+  MOMENTA_JSON_MEMBERS_OR_NULL(j, p, t_s, delay_ms);
+  MOMENTA_JSON_MEMBERS(j, p, flag);
+  STRCMP_EQUAL(R"({"first":0,"link":"link2","force_N":12.5,"count":3,"t_s":null,"delay_ms":0.0,"flag":true})",
+               j.dump().c_str());
+
+  MemberListsProbe q;
+  int calls = 0;
+  MOMENTA_VISIT_MEMBERS([&calls](const char* key, auto& v) {
+    ++calls;
+    if (std::string(key) == "count") v = 7;
+  }, q, count, force_N);
+  LONGS_EQUAL(2, calls);
+  LONGS_EQUAL(7, q.count);
+
+  MemberListsProbe to;
+  to.link = "none";
+  to.count = 0;
+  MemberListsProbe from;
+  from.link = "link7";
+  from.count = 5;
+  from.force_N = 99.0;
+  MOMENTA_COPY_MEMBERS(to, from, link, count);
+  STRCMP_EQUAL("link7", to.link.c_str());
+  LONGS_EQUAL(5, to.count);
+  DOUBLES_EQUAL(12.5, to.force_N, 0.0);  // not listed: unchanged
 }
 
 // Scenario text reaches gnuplot only as a single-quoted literal (issue 13): a quote is

@@ -1,5 +1,6 @@
 // momenta-sil — threshold calibration (calibrate.h has the method and the bound's formula).
 #include <momenta/sim/runner/calibrate.h>
+#include <momenta/sim/runner/member_lists.h>
 #include <momenta/sim/runner/text_format.h>
 #include <momenta/sim/runner/quality.h>
 #include <momenta/sim/runner/run.h>
@@ -287,10 +288,7 @@ bool calibrate(const CalibrationOptions& o, Calibration& out, std::string& error
 std::string calibration_json(const Calibration& c) {
   json j;
   j["format"] = "momenta-thresholds/1";
-  j["robot"] = c.robot;
-  j["joint_names"] = c.joint_names;
-  j["contact_Nm"] = c.contact_Nm;
-  j["collision_Nm"] = c.collision_Nm;
+  MOMENTA_JSON_MEMBERS(j, c, robot, joint_names, contact_Nm, collision_Nm);
   j["collision_over_contact"] = c.options.collision_ratio;
   j["false_positive_rate_per_hour"] = c.options.fp_rate_per_hour;
   j["false_positive_probability_per_hour_bound"] = c.p_hour_bound;
@@ -300,23 +298,18 @@ std::string calibration_json(const Calibration& c) {
       "runs taken as independent blocks; thresholds chosen with 1 - F_j(x_j) = (1 - (1 - P)^D)/n";
   j["model"] = "gumbel, method of moments";
   j["plant_draws"] = c.options.draw_plant;
-  j["seeds"] = c.options.seeds;
-  j["first_seed"] = c.options.first_seed;
+  MOMENTA_JSON_MEMBERS(j, c.options, seeds, first_seed);
   json scen = json::array();
   for (const ScenarioCalibration& s : c.scenarios) {
     json x;
-    x["file"] = s.file;
-    x["name"] = s.name;
-    x["block_s"] = s.block_s;
-    x["contacts_removed"] = s.contacts_removed;
+    MOMENTA_JSON_MEMBERS(x, s, file, name, block_s, contacts_removed);
     x["false_positive_probability_per_hour_own_thresholds"] = s.p_hour;
     x["joints"] = joint_channels_json(s.joints);
     if (!s.phases.empty()) {
       json phases = json::array();
       for (const PhaseCalibration& p : s.phases) {
         json y;
-        y["name"] = p.name;
-        y["block_s"] = p.block_s;
+        MOMENTA_JSON_MEMBERS(y, p, name, block_s);
         y["false_positive_probability_per_hour"] = p.p_hour;
         y["joints"] = joint_channels_json(p.joints);
         phases.push_back(y);
@@ -324,11 +317,11 @@ std::string calibration_json(const Calibration& c) {
       x["phases"] = phases;
     }
     if (s.has_sigma) x["energy_residual"] = channel_json(s.sigma, "W");
-    x["wall_time_s"] = s.wall_time_s;
+    MOMENTA_JSON_MEMBERS(x, s, wall_time_s);
     scen.push_back(x);
   }
   j["scenarios"] = scen;
-  j["warnings"] = c.warnings;
+  MOMENTA_JSON_MEMBERS(j, c, warnings);
   return j.dump(2) + "\n";
 }
 

@@ -1,5 +1,6 @@
 // momenta-sil — closed architecture: expectation check and summary (closed_arch.h).
 #include <momenta/sim/runner/closed_arch.h>
+#include <momenta/sim/runner/member_lists.h>
 #include <momenta/sim/runner/text_format.h>
 
 #include <nlohmann/json.hpp>
@@ -84,28 +85,25 @@ void add_closed_arch_summary(const ClosedArchExpect& e, const ClosedArchResult& 
   using json = nlohmann::ordered_json;
   if (!r.enabled) return;
   json x;
-  x["t_stop_s"] = text::or_null(r.t_stop_s);
-  x["classification"] = r.classification;
-  x["speed_at_stop_rad_s"] = r.speed_at_stop_rad_s;
-  x["settle_s"] = e.settle_s;
-  x["max_speed_after_stop_rad_s"] = text::or_null(r.max_speed_after_stop_rad_s);
-  x["final_speed_rad_s"] = r.final_speed_rad_s;
-  x["max_reference_travel_after_stop_rad"] = text::or_null(r.max_reference_travel_after_stop_rad);
+  MOMENTA_JSON_MEMBERS_OR_NULL(x, r, t_stop_s);
+  MOMENTA_JSON_MEMBERS(x, r, classification, speed_at_stop_rad_s);
+  MOMENTA_JSON_MEMBERS(x, e, settle_s);
+  MOMENTA_JSON_MEMBERS_OR_NULL(x, r, max_speed_after_stop_rad_s);
+  MOMENTA_JSON_MEMBERS(x, r, final_speed_rad_s);
+  MOMENTA_JSON_MEMBERS_OR_NULL(x, r, max_reference_travel_after_stop_rad);
   x["max_current_high_pass_over_threshold"] = r.max_high_pass_over_threshold;
   x["max_current_low_pass_over_threshold"] = r.max_low_pass_over_threshold;
-  x["max_abs_current_A"] = r.max_abs_current_A;
+  MOMENTA_JSON_MEMBERS(x, r, max_abs_current_A);
   if (r.unknown_sign) {
     json u;
-    u["t_contact_s"] = text::or_null(r.t_contact_s);
+    MOMENTA_JSON_MEMBERS_OR_NULL(u, r, t_contact_s);
     u["t_detect_s"] = text::or_null(r.unknown_sign_t_detect_s);
     u["delay_ms"] = r.unknown_sign_t_detect_s >= 0.0 && r.t_contact_s >= 0.0
                         ? json((r.unknown_sign_t_detect_s - r.t_contact_s) * 1e3)
                         : json(nullptr);
     u["isolated_body"] = r.unknown_sign_isolated_body;
     u["max_free_motion_ratio"] = r.unknown_sign_max_free_ratio;
-    u["segments"] = r.segments;
-    u["segments_right"] = r.segments_right;
-    u["min_segment_confidence"] = r.min_segment_confidence;
+    MOMENTA_JSON_MEMBERS(u, r, segments, segments_right, min_segment_confidence);
     u["segments_not_recorded"] = r.segment_overflow;
     x["unknown_sign"] = u;
   }

@@ -1,5 +1,6 @@
 // momenta-sil — phases and energy residual: expectation check and summary (energy_phases.h).
 #include <momenta/sim/runner/energy_phases.h>
+#include <momenta/sim/runner/member_lists.h>
 #include <momenta/sim/runner/text_format.h>
 
 #include <nlohmann/json.hpp>
@@ -61,20 +62,16 @@ void add_phase_summary(const EnergyResidualSpec& energy, const std::vector<Phase
   json phases = json::array();
   for (const PhaseResult& p : results) {
     json x;
-    x["name"] = p.name;
-    x["t_start_s"] = p.t_start_s;
-    x["t_end_s"] = p.t_end_s;
-    x["r_detected"] = p.r_detected;
-    x["t_r_detect_s"] = text::or_null(p.t_r_detect_s);
+    MOMENTA_JSON_MEMBERS(x, p, name, t_start_s, t_end_s, r_detected);
+    MOMENTA_JSON_MEMBERS_OR_NULL(x, p, t_r_detect_s);
     if (energy.enabled) {
-      x["sigma_detected"] = p.sigma_detected;
-      x["t_sigma_detect_s"] = text::or_null(p.t_sigma_detect_s);
-      x["max_abs_sigma_W"] = p.max_abs_sigma_W;
+      MOMENTA_JSON_MEMBERS(x, p, sigma_detected);
+      MOMENTA_JSON_MEMBERS_OR_NULL(x, p, t_sigma_detect_s);
+      MOMENTA_JSON_MEMBERS(x, p, max_abs_sigma_W);
     }
-    x["false_positives"] = p.false_positives;
-    x["detected_s"] = p.detected_s;
+    MOMENTA_JSON_MEMBERS(x, p, false_positives, detected_s);
     x["max_residual_over_contact_threshold"] = p.max_residual_ratio;
-    x["max_speed_rad_s"] = p.max_speed_rad_s;
+    MOMENTA_JSON_MEMBERS(x, p, max_speed_rad_s);
     phases.push_back(x);
   }
   summary["phases"] = phases;

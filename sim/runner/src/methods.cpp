@@ -1,4 +1,5 @@
 // momenta-sil — the "methods" block: expectation check and summary (methods.h).
+#include <momenta/sim/runner/member_lists.h>
 #include <momenta/sim/runner/methods.h>
 #include <momenta/sim/runner/text_format.h>
 
@@ -142,40 +143,23 @@ void add_methods_summary(const MethodsResult& r, nlohmann::ordered_json& summary
   if (r.observer.enabled) {
     const ObserverTheorem1Result& o = r.observer;
     json e;
-    e["switching"] = o.switching;
-    e["poses"] = o.poses;
-    e["c0"] = o.c0;
-    e["lambda_min"] = o.lambda_min;
-    e["lambda_max"] = o.lambda_max;
-    e["v_max_rad_s"] = o.v_max_rad_s;
-    e["eta"] = o.eta;
+    MOMENTA_JSON_MEMBERS(e, o, switching, poses, c0, lambda_min, lambda_max, v_max_rad_s, eta);
     e["k0_min_per_s"] = o.k0_min;
     e["k0_used_per_s"] = o.k0_used;
-    e["speed_bound_rad_s"] = o.speed_bound_rad_s;
-    e["final_gain_per_s"] = o.final_gain_per_s;
-    e["switches"] = o.switches;
-    e["e0_rad_s"] = o.e0_rad_s;
-    e["rho_per_s"] = o.rho_per_s;
-    e["t_predicted_s"] = text::or_null(o.t_predicted_s);
-    e["t_converged_s"] = text::or_null(o.t_converged_s);
-    e["max_error_after_rad_s"] = o.max_error_after_rad_s;
+    MOMENTA_JSON_MEMBERS(e, o, speed_bound_rad_s, final_gain_per_s, switches, e0_rad_s, rho_per_s);
+    MOMENTA_JSON_MEMBERS_OR_NULL(e, o, t_predicted_s, t_converged_s);
+    MOMENTA_JSON_MEMBERS(e, o, max_error_after_rad_s);
     x["observer"] = e;
   }
   if (r.contact_force) {
     json a = json::array();
     for (const ContactForceEstimate& c : r.contact_forces) {
       json e;
-      e["contact_index"] = c.contact_index;
-      e["link"] = c.link;
-      e["outcome"] = c.outcome;
-      e["t_s"] = text::or_null(c.t_s);
-      e["applied_N"] = c.applied_N;
-      e["estimated_N"] = c.estimated_N;
-      e["force_N"] = c.force_N;
-      e["error_N"] = text::or_null(c.error_N);
-      e["singular_min_m"] = c.singular_min_m;
-      e["condition_number"] = c.condition_number;
-      e["fit_error_Nm"] = c.fit_error_Nm;
+      MOMENTA_JSON_MEMBERS(e, c, contact_index, link, outcome);
+      MOMENTA_JSON_MEMBERS_OR_NULL(e, c, t_s);
+      MOMENTA_JSON_MEMBERS(e, c, applied_N, estimated_N, force_N);
+      MOMENTA_JSON_MEMBERS_OR_NULL(e, c, error_N);
+      MOMENTA_JSON_MEMBERS(e, c, singular_min_m, condition_number, fit_error_Nm);
       a.push_back(e);
     }
     x["contact_force"] = a;
@@ -191,9 +175,8 @@ void add_methods_summary(const MethodsResult& r, nlohmann::ordered_json& summary
       if (!ran(r, i)) continue;
       const BaselineResult& d = r.baseline_results[static_cast<std::size_t>(i)];
       json e;
-      e["detected_events"] = d.detected_events;
-      e["false_positives"] = d.false_positives;
-      e["mean_delay_ms"] = text::or_null(d.mean_delay_ms);
+      MOMENTA_JSON_MEMBERS(e, d, detected_events, false_positives);
+      MOMENTA_JSON_MEMBERS_OR_NULL(e, d, mean_delay_ms);
       json delays = json::array();
       for (double v : d.delays_ms) delays.push_back(text::or_null(v));
       e["delays_ms"] = delays;

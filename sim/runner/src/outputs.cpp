@@ -1,6 +1,7 @@
 // momenta-sil — outputs (outputs.h): staging directory, CSV trace, summary.json, gnuplot plots.
 
 #include <momenta/sim/runner/elastic_outputs.h>
+#include <momenta/sim/runner/member_lists.h>
 #include <momenta/sim/runner/outputs.h>
 #include <momenta/sim/runner/staging_cleanup.h>
 #include <momenta/sim/runner/text_format.h>
@@ -259,52 +260,27 @@ std::string summary_json(const Scenario& s, const RunResult& r, const std::strin
   using json = nlohmann::ordered_json;
   json j;
   j["scenario"] = s.name;
-  j["file"] = s.file;
-  j["robot"] = s.robot;
-  j["detected"] = r.detected;
-  j["t_contact_s"] = text::or_null(r.t_contact_s);
-  j["t_detect_s"] = text::or_null(r.t_detect_s);
-  j["delay_ms"] = text::or_null(r.delay_ms);  // the first event's own (SCENARIO_FORMAT.md "Outputs")
-  j["min_delay_ms"] = text::or_null(r.min_delay_ms);
-  j["worst_delay_ms"] = text::or_null(r.worst_delay_ms);
-  j["median_delay_ms"] = text::or_null(r.median_delay_ms);
+  MOMENTA_JSON_MEMBERS(j, s, file, robot);
+  MOMENTA_JSON_MEMBERS(j, r, detected);
+  // delay_ms: the first event's own (SCENARIO_FORMAT.md "Outputs")
+  MOMENTA_JSON_MEMBERS_OR_NULL(j, r, t_contact_s, t_detect_s, delay_ms, min_delay_ms, worst_delay_ms, median_delay_ms);
   j["worst_delay_over_min_ms"] = r.worst_delay_over_min_ms ? json(*r.worst_delay_over_min_ms) : json(nullptr);
-  j["isolated_link"] = r.isolated_link;
-  j["isolable_link"] = r.isolable_link;
-  j["true_link"] = r.true_link;
-  j["peak_contact_force_N"] = r.peak_contact_force_N;
-  j["reaction"] = r.reaction;
-  j["t_reaction_s"] = text::or_null(r.t_reaction_s);
-  j["false_positives"] = r.false_positives;
-  j["false_isolations"] = r.false_isolations;
-  j["false_isolations_vs_true_link"] = r.false_isolations_vs_true_link;
-  j["detected_events"] = r.detected_events;
-  j["passed"] = r.passed;
+  MOMENTA_JSON_MEMBERS(j, r, isolated_link, isolable_link, true_link, peak_contact_force_N, reaction);
+  MOMENTA_JSON_MEMBERS_OR_NULL(j, r, t_reaction_s);
+  MOMENTA_JSON_MEMBERS(j, r, false_positives, false_isolations, false_isolations_vs_true_link, detected_events, passed);
   j["failure_reason"] = r.failure_reason.empty() ? json(nullptr) : json(r.failure_reason);
-  j["failed_expectations"] = r.failed_expectations;
-  j["known_misses"] = r.known_misses;
+  MOMENTA_JSON_MEMBERS(j, r, failed_expectations, known_misses);
   json events = json::array();
   for (const ContactEvent& e : r.events) {
     json x;
     x["contact"] = e.contact_index;
-    x["true_link"] = e.true_link;
-    x["t_contact_s"] = e.t_contact_s;
-    x["t_release_s"] = e.t_release_s;
-    x["detected"] = e.detected;
-    x["t_detect_s"] = text::or_null(e.t_detect_s);
-    x["delay_ms"] = text::or_null(e.delay_ms);
-    x["t_min_detect_s"] = text::or_null(e.t_min_detect_s);
-    x["min_delay_ms"] = text::or_null(e.min_delay_ms);
-    x["isolable_link"] = e.isolable_link;
-    x["isolated_link"] = e.isolated_link;
-    x["isolated_link_at_detection"] = e.isolated_link_at_detection;
-    x["false_isolation"] = e.false_isolation;
-    x["false_isolation_vs_true_link"] = e.false_isolation_vs_true_link;
-    x["false_isolation_vs_isolable_link"] = e.false_isolation_vs_isolable_link;
-    x["peak_force_N"] = e.peak_force_N;
-    x["contact_point_error_m"] = e.contact_point_error_m < 0.0 ? json(nullptr) : json(e.contact_point_error_m);
-    x["contact_point_outcome"] = e.contact_point_outcome;
-    x["contact_point_t_s"] = text::or_null(e.contact_point_t_s);
+    MOMENTA_JSON_MEMBERS(x, e, true_link, t_contact_s, t_release_s, detected);
+    MOMENTA_JSON_MEMBERS_OR_NULL(x, e, t_detect_s, delay_ms, t_min_detect_s, min_delay_ms);
+    MOMENTA_JSON_MEMBERS(x, e, isolable_link, isolated_link, isolated_link_at_detection, false_isolation,
+                         false_isolation_vs_true_link, false_isolation_vs_isolable_link, peak_force_N);
+    MOMENTA_JSON_MEMBERS_OR_NULL(x, e, contact_point_error_m);  // -1: no estimate
+    MOMENTA_JSON_MEMBERS(x, e, contact_point_outcome);
+    MOMENTA_JSON_MEMBERS_OR_NULL(x, e, contact_point_t_s);
     if (!e.body_region.empty()) {
       const sil::BodyRegionVerdict& v = e.iso;
       x["body_region"] = {{"region", e.body_region},
@@ -319,24 +295,22 @@ std::string summary_json(const Scenario& s, const RunResult& r, const std::strin
                                             {"limit_pressure_N_per_cm2", v.limit_pressure_quasi_static_N_per_cm2}}},
                           {"within_iso_limits", v.within_limits}};
     }
-    x["classification"] = e.classification;
-    x["reaction"] = e.reaction;
+    MOMENTA_JSON_MEMBERS(x, e, classification, reaction);
     events.push_back(x);
   }
   j["events"] = events;
-  j["strategy_sequence"] = r.strategy_sequence;
-  j["supervisor_sequence"] = r.supervisor_sequence;
-  j["max_task_error_m"] = text::or_null(r.max_task_error_m);
-  j["guided_displacement_m"] = r.guided_displacement_m;
+  MOMENTA_JSON_MEMBERS(j, r, strategy_sequence, supervisor_sequence);
+  MOMENTA_JSON_MEMBERS_OR_NULL(j, r, max_task_error_m);
+  MOMENTA_JSON_MEMBERS(j, r, guided_displacement_m);
   j["max_residual_over_contact_threshold"] = r.max_abs_residual_ratio;
-  j["fault_word"] = r.fault_word;
+  MOMENTA_JSON_MEMBERS(j, r, fault_word);
   j["rejected_core_updates"] = r.rejected_updates;
   if (s.sensors.through_can != CanBus::kOff) {
     j["through_can"] = {{"mode", name_of(s.sensors.through_can)}, {"frames", r.can_frames},
                         {"rejected_samples", r.can_rejected_samples}, {"first_rejection", r.can_first_rejection}};
   }
   j["control_cycles"] = r.cycles;
-  j["wall_time_s"] = r.wall_time_s;
+  MOMENTA_JSON_MEMBERS(j, r, wall_time_s);
   add_elastic_summary(s, r, j);  // "elastic": elastic-joint metrics (elastic_outputs.h)
   add_phase_summary(s.energy_residual, r.phases, j);                   // "phases", "energy_residual" (energy_phases.h)
   add_closed_arch_summary(s.expect.closed_arch, r.closed_arch, j);    // "closed_architecture" (closed_arch.h)

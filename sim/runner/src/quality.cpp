@@ -1,5 +1,6 @@
 // momenta-sil — Monte-Carlo quality report (quality.h has the draws and the definitions).
 #include <momenta/sim/runner/calibrate.h>
+#include <momenta/sim/runner/member_lists.h>
 #include <momenta/sim/runner/outputs.h>
 #include <momenta/sim/runner/quality.h>
 #include <momenta/sim/runner/run.h>
@@ -389,23 +390,10 @@ const std::array<VelocitySource, 2>& estimators() {
 // member) in the file's order. Draw and Run are the structs, const for the writer.
 template <class Draw, class F>
 void draw_fields(Draw& d, F&& f) {
-  f("index", d.index);
-  f("seed", d.seed);
-  f("link", d.link);
-  f("body", d.body);
+  MOMENTA_VISIT_MEMBERS(f, d, index, seed, link, body);
   f("point_in_link_m", d.point_in_link);
-  f("direction_root", d.direction_root);
-  f("magnitude_N", d.magnitude_N);
-  f("duration_s", d.duration_s);
-  f("t0_s", d.t0_s);
-  f("speed_factor", d.speed_factor);
-  f("mass_scale", d.mass_scale);
-  f("friction", d.friction);
-  f("noise_counts", d.noise_counts);
-  f("sensor_seed", d.sensor_seed);
-  f("visibility", d.visibility);
-  f("min_delay_ms", d.min_delay_ms);
-  f("region", d.region);
+  MOMENTA_VISIT_MEMBERS(f, d, direction_root, magnitude_N, duration_s, t0_s, speed_factor, mass_scale, friction,
+                        noise_counts, sensor_seed, visibility, min_delay_ms, region);
   f("impact_speed_m_s", d.impact.speed_m_s);
   f("robot_effective_mass_kg", d.impact.robot_effective_mass_kg);
   f("impact_force_N", d.impact.force_N);
@@ -416,21 +404,9 @@ void draw_fields(Draw& d, F&& f) {
 }
 template <class Run, class F>
 void run_fields(Run& r, F&& f) {
-  f("estimator", r.estimator);
-  f("detected", r.detected);
-  f("delay_ms", r.delay_ms);
-  f("true_link", r.true_link);
-  f("isolated_link", r.isolated_link);
-  f("isolable_link", r.isolable_link);
-  f("false_isolation", r.false_isolation);
-  f("false_positives", r.false_positives);
-  f("collision_free_s", r.collision_free_s);
-  f("peak_force_N", r.peak_force_N);
-  f("sigma_detected", r.sigma_detected);
-  f("sigma_delay_ms", r.sigma_delay_ms);
-  f("sigma_false_positives", r.sigma_false_positives);
-  f("wall_time_s", r.wall_time_s);
-  f("scripted_within_region_limits", r.scripted_within_region_limits);
+  MOMENTA_VISIT_MEMBERS(f, r, estimator, detected, delay_ms, true_link, isolated_link, isolable_link, false_isolation,
+                        false_positives, collision_free_s, peak_force_N, sigma_detected, sigma_delay_ms,
+                        sigma_false_positives, wall_time_s, scripted_within_region_limits);
 }
 
 // One field into the shard file: a 64-bit seed as a decimal string (JSON readers may hold
@@ -570,15 +546,9 @@ bool run_quality_shard(const QualityOptions& o, QualityShard& out, std::string& 
       }
       QualityRun q;
       q.estimator = est;
-      if (!r.events.empty()) {
-        const ContactEvent& e = r.events.front();
-        q.detected = e.detected;
-        q.delay_ms = e.delay_ms;
-        q.true_link = e.true_link;
-        q.isolated_link = e.isolated_link;
-        q.isolable_link = e.isolable_link;
-        q.false_isolation = e.false_isolation;
-        q.peak_force_N = e.peak_force_N;
+      if (!r.events.empty()) {  // the draw's one contact event
+        MOMENTA_COPY_MEMBERS(q, r.events.front(), detected, delay_ms, true_link, isolated_link, isolable_link,
+                             false_isolation, peak_force_N);
       }
       {
         sil::BodyRegion br = sil::BodyRegion::kHandFinger;
@@ -615,9 +585,7 @@ namespace {
 // settings differ), written the same in a shard file and in quality.json.
 void put_sweep_settings(const QualityShard& s, json& j) {
   j["master_seed"] = std::to_string(s.master_seed);
-  j["base_file"] = s.base_file;
-  j["contact_Nm"] = s.contact_Nm;
-  j["sigma_threshold_W"] = s.sigma_threshold_W;
+  MOMENTA_JSON_MEMBERS(j, s, base_file, contact_Nm, sigma_threshold_W);
 }
 
 }  // namespace
@@ -625,9 +593,7 @@ void put_sweep_settings(const QualityShard& s, json& j) {
 std::string quality_shard_json(const QualityShard& s) {
   json j;
   j["format"] = "momenta-quality-shard/3";
-  j["runs_total"] = s.runs_total;
-  j["shard_index"] = s.shard_index;
-  j["shard_count"] = s.shard_count;
+  MOMENTA_JSON_MEMBERS(j, s, runs_total, shard_index, shard_count);
   put_sweep_settings(s, j);
   json recs = json::array();
   for (const QualityRecord& r : s.records) {
@@ -826,35 +792,26 @@ QualityAggregate aggregate_quality(const QualityShard& s) {
 std::string quality_json(const QualityShard& s, const QualityAggregate& a) {
   json j;
   j["format"] = "momenta-quality/1";
-  j["runs_total"] = s.runs_total;
-  j["draws"] = a.draws;
+  MOMENTA_JSON_MEMBERS(j, s, runs_total);
+  MOMENTA_JSON_MEMBERS(j, a, draws);
   put_sweep_settings(s, j);
-  j["force_bin_edges_N"] = a.force_bin_edges_N;
-  j["delay_bin_edges_ms"] = a.delay_bin_edges_ms;
+  MOMENTA_JSON_MEMBERS(j, a, force_bin_edges_N, delay_bin_edges_ms);
   json dets = json::array();
   for (const DetectorAggregate& d : a.detectors) {
     json x;
-    x["name"] = d.name;
-    x["events"] = d.events;
-    x["detected"] = d.detected;
+    MOMENTA_JSON_MEMBERS(x, d, name, events, detected);
     x["detection_rate"] = d.events > 0 ? static_cast<double>(d.detected) / d.events : 0.0;
     x["visible_events"] = d.visible;
-    x["visible_detected"] = d.visible_detected;
-    x["bin_events"] = d.bin_events;
-    x["bin_detected"] = d.bin_detected;
+    MOMENTA_JSON_MEMBERS(x, d, visible_detected, bin_events, bin_detected);
     x["delay_histogram"] = d.delay_hist;
-    x["delay_median_ms"] = d.delay_median_ms;
-    x["delay_p90_ms"] = d.delay_p90_ms;
-    x["delay_max_ms"] = d.delay_max_ms;
-    x["excess_delay_median_ms"] = d.excess_delay_median_ms;
-    x["false_isolations"] = text::or_null(d.false_isolations);
+    MOMENTA_JSON_MEMBERS(x, d, delay_median_ms, delay_p90_ms, delay_max_ms, excess_delay_median_ms);
+    MOMENTA_JSON_MEMBERS_OR_NULL(x, d, false_isolations);
     x["false_isolation_rate"] =
         d.false_isolations >= 0 && d.detected > 0 ? json(static_cast<double>(d.false_isolations) / d.detected)
                                                   : json(nullptr);
-    x["isolable_detected"] = d.isolable_detected;
+    MOMENTA_JSON_MEMBERS(x, d, isolable_detected);
     x["isolated_not_isolable"] = d.isolable_mismatch;
-    x["false_positives"] = d.false_positives;
-    x["collision_free_h"] = d.collision_free_h;
+    MOMENTA_JSON_MEMBERS(x, d, false_positives, collision_free_h);
     x["false_positives_per_h"] = d.collision_free_h > 0.0 ? d.false_positives / d.collision_free_h : 0.0;
     x["false_positives_per_h_upper95"] = poisson_upper95(d.false_positives, d.collision_free_h);
     x["false_positives_friction"] = d.fp_friction;

@@ -60,6 +60,7 @@
 #include <momenta/sim/runner/episode_tracker.h>
 #include <momenta/sim/runner/extension.h>
 #include <momenta/sim/runner/isolable.h>
+#include <momenta/sim/runner/member_lists.h>
 #include <momenta/sim/runner/reaction_checks.h>
 #include <momenta/sim/runner/suite_control.h>
 #include <momenta/sim/runner/trace_writer.h>
@@ -110,14 +111,8 @@ long long isolation_window_samples(double residual_gain_per_s, double T) {
 void summarise_events(RunResult& out) {
   out.detected = out.detected_events > 0;
   if (out.events.empty()) return;
-  const ContactEvent& first = out.events.front();
-  out.t_contact_s = first.t_contact_s;
-  out.true_link = first.true_link;
-  out.isolated_link = first.isolated_link;
-  out.isolable_link = first.isolable_link;
-  out.t_detect_s = first.t_detect_s;
-  out.delay_ms = first.delay_ms;
-  out.min_delay_ms = first.min_delay_ms;
+  MOMENTA_COPY_MEMBERS(out, out.events.front(), t_contact_s, true_link, isolated_link, isolable_link, t_detect_s,
+                       delay_ms, min_delay_ms);
   std::vector<double> delays;
   for (const ContactEvent& e : out.events) {
     if (!e.detected) continue;

@@ -1,5 +1,6 @@
 // momenta-sil — the scenario suite (suite.h), the strategy names of the format, and the
 // suite's expectation keys.
+#include <momenta/sim/runner/member_lists.h>
 #include <momenta/sim/runner/outputs.h>
 #include <momenta/sim/runner/suite.h>
 #include <momenta/sim/runner/suite_control.h>
@@ -248,28 +249,16 @@ std::string suite_json(const std::vector<SuiteRow>& rows) {
     passed += row.passed() ? 1 : 0;
     json x;
     x["scenario"] = row.stem;
-    x["name"] = row.name;
-    x["robot"] = row.robot;
-    x["file"] = row.file;
-    x["expected"] = row.expected;
-    x["ran"] = row.ran;
+    MOMENTA_JSON_MEMBERS(x, row, name, robot, file, expected, ran);
     if (!row.ran) {
-      x["error"] = row.error;
+      MOMENTA_JSON_MEMBERS(x, row, error);
     } else {
       const RunResult& r = row.result;
-      x["detected"] = r.detected;
-      x["detected_events"] = r.detected_events;
+      MOMENTA_JSON_MEMBERS(x, r, detected, detected_events);
       x["contact_events"] = r.events.size();
-      x["false_positives"] = r.false_positives;
-      x["false_isolations"] = r.false_isolations;
-      x["false_isolations_vs_true_link"] = r.false_isolations_vs_true_link;
-      x["delay_ms"] = text::or_null(r.delay_ms);
-      x["min_delay_ms"] = text::or_null(r.min_delay_ms);
-      x["median_delay_ms"] = text::or_null(r.median_delay_ms);
-      x["worst_delay_ms"] = text::or_null(r.worst_delay_ms);
-      x["isolated_link"] = r.isolated_link;
-      x["isolable_link"] = r.isolable_link;
-      x["true_link"] = r.true_link;
+      MOMENTA_JSON_MEMBERS(x, r, false_positives, false_isolations, false_isolations_vs_true_link);
+      MOMENTA_JSON_MEMBERS_OR_NULL(x, r, delay_ms, min_delay_ms, median_delay_ms, worst_delay_ms);
+      MOMENTA_JSON_MEMBERS(x, r, isolated_link, isolable_link, true_link);
       json events = json::array();
       for (const ContactEvent& e : r.events) {
         events.push_back({{"t_contact_s", e.t_contact_s}, {"detected", e.detected}, {"delay_ms", text::or_null(e.delay_ms)},
@@ -278,13 +267,9 @@ std::string suite_json(const std::vector<SuiteRow>& rows) {
                           {"false_isolation", e.false_isolation}, {"peak_force_N", e.peak_force_N}});
       }
       x["events"] = events;
-      x["known_misses"] = r.known_misses;
-      x["peak_contact_force_N"] = r.peak_contact_force_N;
-      x["reaction"] = r.reaction;
-      x["strategy_sequence"] = r.strategy_sequence;
-      x["failed_expectations"] = r.failed_expectations;
-      if (!r.failure_reason.empty()) x["failure_reason"] = r.failure_reason;
-      x["wall_time_s"] = r.wall_time_s;
+      MOMENTA_JSON_MEMBERS(x, r, known_misses, peak_contact_force_N, reaction, strategy_sequence, failed_expectations);
+      if (!r.failure_reason.empty()) MOMENTA_JSON_MEMBERS(x, r, failure_reason);
+      MOMENTA_JSON_MEMBERS(x, r, wall_time_s);
       x["summary"] = (fs::path(row.out_dir) / "summary.json").string();
       x["plots"] = (fs::path(row.out_dir) / "plots").string();
     }
