@@ -253,11 +253,8 @@ class ContactSet {
         !check_penalty(penalty, "sphere obstacle", error)) {
       return -1;
     }
-    Entry e;
-    e.kind = ContactKind::kSphereObstacle;
-    e.center = center_m;
+    Entry e = geometric_entry(ContactKind::kSphereObstacle, center_m, penalty);
     e.radius = radius_m;
-    e.penalty = penalty;
     return push(e);
   }
 
@@ -278,12 +275,9 @@ class ContactSet {
       set_error(error, "box obstacle: half_extents_m must be finite and > 0");
       return -1;
     }
-    Entry e;
-    e.kind = ContactKind::kBoxObstacle;
-    e.center = center_m;
+    Entry e = geometric_entry(ContactKind::kBoxObstacle, center_m, penalty);
     e.orientation = orientation;
     e.half_extents = half_extents_m;
-    e.penalty = penalty;
     return push(e);
   }
 
@@ -298,11 +292,8 @@ class ContactSet {
       set_error(error, "plane obstacle: normal must be finite and non-zero");
       return -1;
     }
-    Entry e;
-    e.kind = ContactKind::kPlaneObstacle;
-    e.center = point_m;
+    Entry e = geometric_entry(ContactKind::kPlaneObstacle, point_m, penalty);
     e.normal = normal.normalized();
-    e.penalty = penalty;
     return push(e);
   }
 
@@ -357,15 +348,10 @@ class ContactSet {
         !check_penalty(head.contact, "dummy head contact", error)) {
       return -1;
     }
-    Entry e;
-    e.kind = ContactKind::kDummyHead;
-    e.center = head.rest_position_m;
+    Entry e = geometric_entry(ContactKind::kDummyHead, head.rest_position_m, head.contact);
     e.radius = head.radius_m;
-    e.penalty = head.contact;
     e.head = head;
-    e.head_x = head.rest_position_m;
-    e.head_v.setZero();
-    e.head_a.setZero();
+    at_rest(e);
     return push(e);
   }
 
@@ -403,11 +389,8 @@ class ContactSet {
       set_error(error, "human body: a push needs mount_stiffness_N_per_m > 0 (the arm impedance)");
       return -1;
     }
-    Entry e;
-    e.kind = ContactKind::kHumanBody;
-    e.center = human.rest_position_m;
+    Entry e = geometric_entry(ContactKind::kHumanBody, human.rest_position_m, Penalty{K, dc});
     e.radius = human.radius_m;
-    e.penalty = Penalty{K, dc};
     e.head.mass_kg = m;
     e.head.stiffness_N_per_m = km;
     e.head.damping_Ns_per_m = dm;
@@ -415,25 +398,20 @@ class ContactSet {
     e.head.radius_m = human.radius_m;
     e.head.contact = e.penalty;
     e.human = human;
-    e.head_x = human.rest_position_m;
-    e.head_v.setZero();
-    e.head_a.setZero();
+    at_rest(e);
     e.report.body_region = static_cast<int>(human.region);
     return push(e);
   }
 
   int add_balloon(const Balloon& balloon, std::string* error) {
+    const Penalty penalty{balloon.stiffness_N_per_m, balloon.damping_Ns_per_m};
     if (!check_vec(balloon.center_m, "balloon center_m", error) ||
         !check_positive(balloon.radius_m, "balloon radius_m", error) ||
-        !check_penalty(Penalty{balloon.stiffness_N_per_m, balloon.damping_Ns_per_m}, "balloon",
-                       error)) {
+        !check_penalty(penalty, "balloon", error)) {
       return -1;
     }
-    Entry e;
-    e.kind = ContactKind::kBalloon;
-    e.center = balloon.center_m;
+    Entry e = geometric_entry(ContactKind::kBalloon, balloon.center_m, penalty);
     e.radius = balloon.radius_m;
-    e.penalty = Penalty{balloon.stiffness_N_per_m, balloon.damping_Ns_per_m};
     return push(e);
   }
 
@@ -718,53 +696,56 @@ class ContactSet {
     wrist.template tail<3>() += (p - sensor_p).cross(F);
   }
 
-  // RK4 bookkeeping of the dummy heads (the Plant drives the stages).
-  void heads_begin() {
+  // RK4 bookkeeping of the dummy heads (the Plant drives the stages). Every step visits only
+  // the bodies with their own state (moves()), and every step that sets the committed state
+  // (commit, restore, reset) starts the next stage from it.
+  template <class F>
+  void for_each_moving(F&& f) {
     for (auto& e : entries_) {
-      if (!moves(e.kind)) continue;
+      if (moves(e.kind)) f(e);
+    }
+  }
+  static void stage_from_head(Entry& e) {
+    e.stage_x = e.head_x;
+    e.stage_v = e.head_v;
+  }
+  void heads_begin() {
+    for_each_moving([](Entry& e) {
       e.start_x = e.head_x;
       e.start_v = e.head_v;
-      e.stage_x = e.head_x;
-      e.stage_v = e.head_v;
+      stage_from_head(e);
       e.sum_dx.setZero();
       e.sum_dv.setZero();
-    }
+    });
   }
   // After stage `weight` (1 or 2 of the 1-2-2-1 rule) was evaluated; next stage starts at
   // start + next_fraction * h * derivative.
   void heads_stage_done(double weight, double next_fraction_h) {
-    for (auto& e : entries_) {
-      if (!moves(e.kind)) continue;
+    for_each_moving([weight, next_fraction_h](Entry& e) {
       const Vec3 dx = e.stage_v;
       const Vec3 dv = e.stage_a;
       e.sum_dx += weight * dx;
       e.sum_dv += weight * dv;
       e.stage_x = e.start_x + next_fraction_h * dx;
       e.stage_v = e.start_v + next_fraction_h * dv;
-    }
+    });
   }
   void heads_commit(double h) {
-    for (auto& e : entries_) {
-      if (!moves(e.kind)) continue;
+    for_each_moving([h](Entry& e) {
       e.head_x = e.start_x + h / 6.0 * e.sum_dx;
       e.head_v = e.start_v + h / 6.0 * e.sum_dv;
-      e.stage_x = e.head_x;
-      e.stage_v = e.head_v;
-    }
+      stage_from_head(e);
+    });
   }
   void heads_restore() {
-    for (auto& e : entries_) {
-      if (!moves(e.kind)) continue;
+    for_each_moving([](Entry& e) {
       e.head_x = e.start_x;
       e.head_v = e.start_v;
-      e.stage_x = e.head_x;
-      e.stage_v = e.head_v;
-    }
+      stage_from_head(e);
+    });
   }
   void heads_latch_acceleration() {
-    for (auto& e : entries_) {
-      if (moves(e.kind)) e.head_a = e.stage_a;
-    }
+    for_each_moving([](Entry& e) { e.head_a = e.stage_a; });
   }
   bool heads_finite() const {
     for (const auto& e : entries_) {
@@ -775,14 +756,16 @@ class ContactSet {
     return true;
   }
   void reset_heads() {
-    for (auto& e : entries_) {
-      if (!moves(e.kind)) continue;
-      e.head_x = e.head.rest_position_m;
-      e.head_v.setZero();
-      e.head_a.setZero();
-      e.stage_x = e.head_x;
-      e.stage_v = e.head_v;
-    }
+    for_each_moving([](Entry& e) {
+      at_rest(e);
+      stage_from_head(e);
+    });
+  }
+  // A head or body region at rest on its mount: at its rest point, not moving.
+  static void at_rest(Entry& e) {
+    e.head_x = e.head.rest_position_m;
+    e.head_v.setZero();
+    e.head_a.setZero();
   }
 
   // Bodies with their own state: the dummy head and the human body regions.
@@ -1032,6 +1015,16 @@ class ContactSet {
   }
   static void set_error(std::string* error, const std::string& message) {
     if (error != nullptr) *error = message;
+  }
+
+  // What a contact with a geometric shape states first: its kind, its centre (a plane's
+  // reference point) and its penalty law; the caller adds the shape's own fields.
+  static Entry geometric_entry(ContactKind kind, const Vec3& center, const Penalty& penalty) {
+    Entry e;
+    e.kind = kind;
+    e.center = center;
+    e.penalty = penalty;
+    return e;
   }
 
   int push(Entry& e) {

@@ -15,6 +15,7 @@
 
 #include <momenta/identification/payload_dynamic.h>
 #include <momenta/sim/runner/payload_id.h>
+#include <momenta/sim/runner/payload_solve.h>
 
 #include <algorithm>
 #include <cmath>
@@ -80,11 +81,9 @@ class PayloadDynamicIdentification {
       if (st != Status::kOk) ++result.rejected_samples;
     }
     if (!result.solved && t >= spec_.apply_at_s) {
-      result.solved = true;
-      const Status st = estimator_.estimate(faults);
+      const Status st = solve_payload(estimator_, spec_, faults, result);
+      // what only this method estimates: the rotational inertia and the ten parameters
       const auto& e = estimator_.last_estimate();
-      result.mass_kg = e.mass;
-      result.com_m = {{e.com(0), e.com(1), e.com(2)}};
       const Eigen::Matrix3d& I = e.inertia_com;
       result.inertia_com_kgm2 = {{I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)}};
       result.inertia_error_kgm2 = (I - truth_inertia_).cwiseAbs().maxCoeff();
@@ -93,21 +92,12 @@ class PayloadDynamicIdentification {
         result.pi_true[static_cast<std::size_t>(i)] = truth_(i);
         result.pi_sigma[static_cast<std::size_t>(i)] = e.sigma(i);
       }
-      result.excitation = e.excitation;
-      result.fit_rms_Nm = e.fit_rms;
-      result.accepted = e.accepted;
-      const Eigen::Vector3d c_true(spec_.com_m[0], spec_.com_m[1], spec_.com_m[2]);
-      result.mass_error_kg = std::fabs(e.mass - spec_.mass_kg);
-      result.com_error_mm = 1e3 * (e.com - c_true).norm();
-      result.status = st == Status::kOk ? "accepted"
-                      : st == Status::kNotInitialised ? "too few samples"
-                                                       : "rejected (ill-conditioned or implausible)";
       if (st == Status::kOk) {
         pi_ = e.pi;
         applied_ = true;
         result.t_applied_s = t;
       }
-      status = st == Status::kInvalidParameter ? st : Status::kOk;
+      status = passed_on(st);
     }
     return status;
   }

@@ -6,6 +6,7 @@
 #include <momenta/identification/payload.h>
 #include <momenta/sim/runner/payload_dynamic_id.h>
 #include <momenta/sim/runner/payload_id.h>
+#include <momenta/sim/runner/payload_solve.h>
 #include <momenta/sim/runner/scenario.h>
 
 #include <momenta/sim/plant/plant.h>
@@ -147,27 +148,12 @@ class PayloadIdentification {
       }
     }
     if (!result_.solved && t >= spec_.apply_at_s) {
-      result_.solved = true;
-      const Status st = estimator_.estimate(faults);
-      const auto& e = estimator_.last_estimate();
-      result_.mass_kg = e.mass;
-      result_.com_m = {{e.com(0), e.com(1), e.com(2)}};
-      result_.excitation = e.excitation;
-      result_.fit_rms_Nm = e.fit_rms;
-      result_.accepted = e.accepted;
-      const Vector3 truth(spec_.com_m[0], spec_.com_m[1], spec_.com_m[2]);
-      result_.mass_error_kg = std::fabs(e.mass - spec_.mass_kg);
-      result_.com_error_mm = 1e3 * (e.com - truth).norm();
-      result_.status = st == Status::kOk ? "accepted"
-                       : st == Status::kNotInitialised ? "too few samples"
-                                                        : "rejected (ill-conditioned or implausible)";
-      if (st == Status::kOk && compensation_.set(e, Robot::kTipBody, faults) == Status::kOk) {
+      const Status st = solve_payload(estimator_, spec_, faults, result_);
+      if (st == Status::kOk && compensation_.set(estimator_.last_estimate(), Robot::kTipBody, faults) == Status::kOk) {
         applied_ = true;
         result_.t_applied_s = t;
       }
-      // A rejected estimate is a result of the experiment (reported, checked by expect),
-      // not a broken run: only a parameter error is passed to the caller.
-      status = st == Status::kInvalidParameter ? st : Status::kOk;
+      status = passed_on(st);
     }
     return status;
   }
