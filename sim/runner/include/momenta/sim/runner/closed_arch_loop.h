@@ -14,6 +14,7 @@
 
 #include <momenta/sim/plant/plant.h>
 #include <momenta/sim/plant/sensors.h>
+#include <momenta/sim/runner/trace_columns.h>
 
 #include <algorithm>
 #include <array>
@@ -246,27 +247,19 @@ class ClosedArchitecture {
 
   void trace_columns(std::vector<std::string>& c) const {
     if (!enabled()) return;
-    auto add = [&](const char* prefix) {
-      for (int j = 1; j <= N; ++j) c.push_back(prefix + std::to_string(j));
-    };
-    add("q_ref");
-    add("current_A");
-    add("current_hp_A");
-    add("current_hp_threshold_A");
-    add("current_lp_A");
-    add("current_lp_threshold_A");
+    for (const char* prefix : {"q_ref", "current_A", "current_hp_A", "current_hp_threshold_A", "current_lp_A",
+                               "current_lp_threshold_A"}) {
+      add_joint_columns(c, prefix, N);
+    }
   }
   void trace_row(const V& q_ref, const V& current_A, std::vector<double>& row) const {
     if (!enabled()) return;
-    auto put = [&](const V& v) {
-      for (int j = 0; j < N; ++j) row.push_back(v(j));
-    };
-    put(q_ref);
-    put(current_A);
-    put(detector_.high_pass());
-    put(detector_.collision_threshold());
-    put(detector_.low_pass());
-    put(detector_.contact_threshold());
+    append_joints(row, q_ref);
+    append_joints(row, current_A);
+    append_joints(row, detector_.high_pass());
+    append_joints(row, detector_.collision_threshold());
+    append_joints(row, detector_.low_pass());
+    append_joints(row, detector_.contact_threshold());
   }
 
   const ClosedArchResult& result() const { return result_; }

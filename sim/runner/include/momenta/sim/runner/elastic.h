@@ -44,6 +44,7 @@
 #include <momenta/sim/plant/sensors.h>
 #include <momenta/sim/runner/run.h>
 #include <momenta/sim/runner/scenario.h>
+#include <momenta/sim/runner/trace_columns.h>
 
 #include <Eigen/Dense>
 
@@ -280,16 +281,14 @@ class ElasticArm {
   // Trace columns after run.cpp's own (only on an elastic plant).
   void add_columns(std::vector<std::string>& c) const {
     if (!s_->plant.elastic) return;
-    for (const char* prefix : {"theta", "thetad", "tau_J"}) {
-      for (int j = 1; j <= N; ++j) c.push_back(prefix + std::to_string(j));
-    }
+    for (const char* prefix : {"theta", "thetad", "tau_J"}) add_joint_columns(c, prefix, N);
     c.push_back("head_acceleration_g");
   }
   void add_row(std::vector<double>& row, const sil::Plant<Robot>& plant) const {
     if (!s_->plant.elastic) return;
-    for (int j = 0; j < N; ++j) row.push_back(plant.theta()(j));
-    for (int j = 0; j < N; ++j) row.push_back(plant.theta_dot()(j));
-    for (int j = 0; j < N; ++j) row.push_back(plant.tau_joint()(j));
+    append_joints(row, plant.theta());
+    append_joints(row, plant.theta_dot());
+    append_joints(row, plant.tau_joint());
     row.push_back(head_acceleration_g_);
   }
 

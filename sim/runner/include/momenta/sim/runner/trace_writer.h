@@ -6,6 +6,7 @@
 
 #include <momenta/sim/runner/extension.h>
 #include <momenta/sim/runner/run.h>
+#include <momenta/sim/runner/trace_columns.h>
 
 #include <cstdint>
 #include <string>
@@ -34,16 +35,9 @@ class TraceWriter {
   void columns(const Extensions<Robot>& extensions) const {
     if (sink_ == nullptr) return;
     std::vector<std::string> c = {"t_s"};
-    auto add = [&](const char* prefix) {
-      for (int j = 1; j <= Robot::kDof; ++j) c.push_back(prefix + std::to_string(j));
-    };
-    add("q");
-    add("qd");
-    add("qd_est");
-    add("tau");
-    add("r");
-    add("th_contact");
-    add("th_collision");
+    for (const char* prefix : {"q", "qd", "qd_est", "tau", "r", "th_contact", "th_collision"}) {
+      add_joint_columns(c, prefix, Robot::kDof);
+    }
     c.insert(c.end(), {"detected", "level", "severity", "isolated_body", "reaction_active", "contact_active",
                        "contact_force_N", "strategy", "intentional", "task_error_m", "supervisor"});
     for (const auto& e : extensions) e->trace_columns(c);
@@ -57,13 +51,13 @@ class TraceWriter {
       const sil::Plant<Robot>& plant = *c.plant;
       row_.clear();
       row_.push_back(c.t);
-      append(plant.q());
-      append(plant.qd());
-      append(c.v);
-      append(c.command.value);  // kTorque (kBrake is emulated as a hold torque in ReactionPath)
-      append(c.r);
-      append(contact_);
-      append(collision_);
+      append_joints(row_, plant.q());
+      append_joints(row_, plant.qd());
+      append_joints(row_, c.v);
+      append_joints(row_, c.command.value);  // kTorque (kBrake is emulated as a hold torque in ReactionPath)
+      append_joints(row_, c.r);
+      append_joints(row_, contact_);
+      append_joints(row_, collision_);
       row_.push_back(c.d.detected ? 1.0 : 0.0);
       row_.push_back(static_cast<double>(c.d.level));
       row_.push_back(c.d.severity);
@@ -82,11 +76,6 @@ class TraceWriter {
   }
 
  private:
-  template <class X>
-  void append(const X& x) {
-    for (int j = 0; j < Robot::kDof; ++j) row_.push_back(x(j));
-  }
-
   TraceSink* sink_;
   int decimation_;
   long long last_;

@@ -25,6 +25,7 @@
 #include <momenta/sim/plant/sensors.h>
 #include <momenta/sim/runner/run.h>
 #include <momenta/sim/runner/scenario.h>
+#include <momenta/sim/runner/trace_columns.h>
 
 #include <Eigen/Dense>
 
@@ -172,9 +173,7 @@ class VsaArm {
         for (const char* p : {"k_true", "k_hat", "tau_e_hat"}) c.push_back(p + std::to_string(j.joint));
       }
     }
-    if (K_F_ > 0.0) {
-      for (int j = 1; j <= N; ++j) c.push_back("r_F" + std::to_string(j));
-    }
+    if (K_F_ > 0.0) add_joint_columns(c, "r_F", N);
   }
   void add_row(std::vector<double>& row, const sil::Plant<Robot>& plant) const {
     if (stiffness_) {
@@ -187,9 +186,7 @@ class VsaArm {
         row.push_back(tau_e(i));
       }
     }
-    if (K_F_ > 0.0) {
-      for (int j = 0; j < N; ++j) row.push_back(friction_.residual()(j));
-    }
+    if (K_F_ > 0.0) append_joints(row, friction_.residual());
   }
 
   void finish(RunResult& out) {
