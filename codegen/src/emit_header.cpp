@@ -60,11 +60,15 @@ constexpr int kScheduleRegisters = 16;
 // -O2/-O3 and merges single-use temporaries into their users at expansion (TER); both
 // reorder the straight-line bodies for latency and undo the emission order's short live
 // ranges; GCC's global CSE/PRE pass (-fgcse) adds a little pressure too (-23 instructions per
-// M7 cycle, -6 on the M4F without it). Switched off for the graph-emitted functions only (push/pop; not around the
+// M7 cycle, -6 on the M4F without it). GCC's -flive-range-shrinkage (a pass before register
+// allocation that moves single-use definitions next to their use when that lowers register
+// pressure; it only moves statements) is switched on: -61 instructions per M7 cycle (residual
+// stage 3,019 -> 2,958; cycle_terms 2,782 -> 2,726 static), -7 on the M4F (codegen/README.md
+// "Emission order"). Switched off/on for the graph-emitted functions only (push/pop; not around the
 // small hand-written ones such as forward_dynamics_from_terms: GCC does not inline a
 // function with other optimize options, which cost the observer 24 instructions), and on
 // other targets GCC does not schedule before allocation by default and clang ignores it.
-// Neither option changes an operation or its operands, so results stay bit for bit the
+// None of these options changes an operation or its operands, so results stay bit for bit the
 // same (the firmware run compares target and host exactly). Measured on the Panda's
 // cycle_terms, codegen/README.md "Emission order".
 constexpr const char* kGccScheduleOptionsPush =
@@ -72,7 +76,7 @@ constexpr const char* kGccScheduleOptionsPush =
     "  // schedule.h): keep GCC's pre-allocation scheduler and TER from reordering it on 32-bit Arm.\n"
     "#if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)\n"
     "#pragma GCC push_options\n"
-    "#pragma GCC optimize(\"no-schedule-insns\", \"no-tree-ter\", \"no-gcse\")\n"
+    "#pragma GCC optimize(\"no-schedule-insns\", \"no-tree-ter\", \"no-gcse\", \"live-range-shrinkage\")\n"
     "#endif\n";
 constexpr const char* kGccScheduleOptionsPop =
     "#if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)\n"

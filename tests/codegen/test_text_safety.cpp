@@ -160,7 +160,7 @@ TEST(GeneratorDefence, HostileNamesCannotChangeTheHeader) {
           "#pragma once",
           "#if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)",
           "#pragma GCC push_options",
-          "#pragma GCC optimize(\"no-schedule-insns\", \"no-tree-ter\", \"no-gcse\")",
+          "#pragma GCC optimize(\"no-schedule-insns\", \"no-tree-ter\", \"no-gcse\", \"live-range-shrinkage\")",
           "#pragma GCC pop_options",
           "#endif",
       };

@@ -241,7 +241,7 @@ struct panda {
   // schedule.h): keep GCC's pre-allocation scheduler and TER from reordering it on 32-bit Arm.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)
 #pragma GCC push_options
-#pragma GCC optimize("no-schedule-insns", "no-tree-ter", "no-gcse")
+#pragma GCC optimize("no-schedule-insns", "no-tree-ter", "no-gcse", "live-range-shrinkage")
 #endif
   // Pose of every body frame in the root frame
   // ops: 47 add, 77 mul, 0 div, 9 neg, 14 sin/cos (147 total)

@@ -183,7 +183,7 @@ struct planar2r {
   // schedule.h): keep GCC's pre-allocation scheduler and TER from reordering it on 32-bit Arm.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)
 #pragma GCC push_options
-#pragma GCC optimize("no-schedule-insns", "no-tree-ter", "no-gcse")
+#pragma GCC optimize("no-schedule-insns", "no-tree-ter", "no-gcse", "live-range-shrinkage")
 #endif
   // Pose of every body frame in the root frame
   // ops: 2 add, 4 mul, 0 div, 2 neg, 4 sin/cos (12 total)

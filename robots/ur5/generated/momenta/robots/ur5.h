@@ -229,7 +229,7 @@ struct ur5 {
   // schedule.h): keep GCC's pre-allocation scheduler and TER from reordering it on 32-bit Arm.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)
 #pragma GCC push_options
-#pragma GCC optimize("no-schedule-insns", "no-tree-ter", "no-gcse")
+#pragma GCC optimize("no-schedule-insns", "no-tree-ter", "no-gcse", "live-range-shrinkage")
 #endif
   // Pose of every body frame in the root frame
   // ops: 32 add, 61 mul, 0 div, 12 neg, 12 sin/cos (117 total)
