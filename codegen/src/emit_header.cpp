@@ -52,9 +52,18 @@ namespace {
 
 std::string number(double v) { return double_literal(v); }
 
-// The register file the emission order is chosen for: Cortex-M7 FPv5-D16 has 16 double
-// registers (the tightest shipped target; the M4F's FPv4-SP has 32 single ones).
+// The register files the emission order is chosen for. One header serves both shipped FPUs:
+// Cortex-M7 FPv5-D16 has 16 double registers, the M4F's FPv4-SP (and the M33's FPv5-SP) 32
+// single ones. register_schedule ranks its candidate orders by a spill estimate for a given
+// register count, and for the Panda's cycle_terms the best candidate differs: reverse greedy
+// for 16 (M7 4,246 instructions per cycle, sunk order 4,270), sunk order for 32 (M4F 4,201,
+// reverse greedy 4,297). Where the two orders differ the function gets both bodies, picked
+// at compile time on the scalar type (`if constexpr (std::is_same<S, float>::value)`; float
+// is the single-precision FPU, every other scalar (double, fixed point) takes the 16-register
+// order). Both bodies compute the same operations on the same operands, so they give the same
+// bits; only the statement order differs (codegen/README.md "Emission order").
 constexpr int kScheduleRegisters = 16;
+constexpr int kScheduleRegistersFloat = 32;
 
 // GCC for 32-bit Arm runs its pre-allocation instruction scheduler (-fschedule-insns) at
 // -O2/-O3 and merges single-use temporaries into their users at expansion (TER); both
@@ -113,10 +122,8 @@ struct EmittedBody {
 // outputs that are constants or inputs at the end). The outputs are written while inputs
 // are still read, so an output must not alias an input (the API takes them as separate
 // objects: Vector inputs, a result struct or matrix).
-EmittedBody emit_statements(const Graph& g, const std::vector<Output>& outputs) {
-  std::vector<int> roots;
-  for (const Output& o : outputs) roots.push_back(o.node);
-  const std::vector<int> order = register_schedule(g, roots, kScheduleRegisters);
+EmittedBody emit_in_order(const Graph& g, const std::vector<Output>& outputs, const std::vector<int>& order,
+                          const std::string& indent) {
   std::vector<char> reachable(static_cast<std::size_t>(g.size()), 0);
   for (int id : order) reachable[static_cast<std::size_t>(id)] = 1;
   std::unordered_map<int, std::vector<std::size_t>> outputs_of;  // node -> outputs it is final for
@@ -172,7 +179,7 @@ EmittedBody emit_statements(const Graph& g, const std::vector<Output>& outputs) 
   auto store_outputs = [&](int id) {
     auto it = outputs_of.find(id);
     if (it == outputs_of.end()) return;
-    for (std::size_t k : it->second) os << "    " << outputs[k].lhs << " = " << name.at(id) << ";\n";
+    for (std::size_t k : it->second) os << indent << outputs[k].lhs << " = " << name.at(id) << ";\n";
   };
   int next = 0;
   for (int id : order) {
@@ -184,8 +191,8 @@ EmittedBody emit_statements(const Graph& g, const std::vector<Output>& outputs) 
       const int cos_id = n.op == Op::kCos ? id : g.find(Op::kCos, n.a);
       const std::string ts = "t" + std::to_string(next++);
       const std::string tc = "t" + std::to_string(next++);
-      os << "    S " << ts << ", " << tc << ";\n";
-      os << "    momenta::trig::sincos(" << operand(n.a) << ", " << ts << ", " << tc << ");\n";
+      os << indent << "S " << ts << ", " << tc << ";\n";
+      os << indent << "momenta::trig::sincos(" << operand(n.a) << ", " << ts << ", " << tc << ");\n";
       if (sin_id >= 0) name.emplace(sin_id, ts);
       if (cos_id >= 0) name.emplace(cos_id, tc);
       for (int part : {sin_id, cos_id})
@@ -208,17 +215,34 @@ EmittedBody emit_statements(const Graph& g, const std::vector<Output>& outputs) 
     }
     const std::string t = "t" + std::to_string(next++);
     name.emplace(id, t);
-    os << "    const S " << t << " = " << expr << ";\n";
+    os << indent << "const S " << t << " = " << expr << ";\n";
     store_outputs(id);
   }
   for (const Output& o : outputs) {
     if (o.lhs == "return")
-      os << "    return " << operand(o.node) << ";\n";
+      os << indent << "return " << operand(o.node) << ";\n";
     else if (!reachable[static_cast<std::size_t>(o.node)])  // a constant or an input
-      os << "    " << o.lhs << " = " << operand(o.node) << ";\n";
+      os << indent << o.lhs << " = " << operand(o.node) << ";\n";
   }
   out.text = os.str();
   return out;
+}
+
+// The body of a generated function in the order of register_schedule (schedule.h) for the
+// 16-register file; with per_register_file, where the 32-register order differs, both orders
+// behind an `if constexpr` on the scalar type (kScheduleRegistersFloat above).
+EmittedBody emit_statements(const Graph& g, const std::vector<Output>& outputs, bool per_register_file) {
+  std::vector<int> roots;
+  for (const Output& o : outputs) roots.push_back(o.node);
+  const std::vector<int> order = register_schedule(g, roots, kScheduleRegisters);
+  if (!per_register_file) return emit_in_order(g, outputs, order, "    ");
+  const std::vector<int> order_float = register_schedule(g, roots, kScheduleRegistersFloat);
+  if (order_float == order) return emit_in_order(g, outputs, order, "    ");
+  EmittedBody d = emit_in_order(g, outputs, order, "      ");
+  const EmittedBody f = emit_in_order(g, outputs, order_float, "      ");
+  d.text = "    if constexpr (std::is_same<S, float>::value) {  // 32 single-precision registers\n" + f.text +
+           "    } else {  // 16 double-precision registers (and any other scalar)\n" + d.text + "    }\n";
+  return d;  // the operation counts of either order
 }
 
 std::vector<Sym> symbols(const std::string& base, int n) {
@@ -290,7 +314,9 @@ class Generator {
     f.doc = std::move(doc);
     f.signature = std::move(signature);
     f.params = std::move(params);
-    f.body = emit_statements(g, outputs);
+    // The per-cycle functions (the collision pipeline's, run every sample on the MCU) get a
+    // body per register file where the orders differ; the others one (header size).
+    f.body = emit_statements(g, outputs, f.name == "residual_terms" || f.name == "cycle_terms");
     return f;
   }
 
@@ -918,7 +944,7 @@ std::string generate_robot_header(const Chain& chain, const RobotConfig& config,
     << "// Straight-line code: constants folded, zeros and ones eliminated, common\n"
     << "// subexpressions shared, each joint's sin/cos computed once. API: codegen/README.md.\n"
     << "#pragma once\n\n"
-    << "#include <array>\n#include <cmath>\n\n#include <Eigen/Core>\n\n#include <momenta/model_types.h>\n#include <momenta/trig.h>\n\n"
+    << "#include <array>\n#include <cmath>\n#include <type_traits>\n\n#include <Eigen/Core>\n\n#include <momenta/model_types.h>\n#include <momenta/trig.h>\n\n"
     << "namespace momenta {\nnamespace robots {\n\n"
     << "struct " << opt.id << " {\n"
     << "  static constexpr const char* kName = " << quoted(opt.id) << ";\n"

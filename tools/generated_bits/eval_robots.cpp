@@ -52,6 +52,16 @@ void eval(const double* in, std::vector<double>& out) {
   for (const auto& pose : poses) { push(pose.R); push(pose.p); }
   R::tip_pose(q, T); push(T.R); push(T.p);
   R::tip_jacobian(q, J); push(J);
+  // The per-cycle functions in float too: their float instantiation may have its own emission
+  // order (emit_header.cpp, kScheduleRegistersFloat), which must give the same bits.
+  using Vf = typename R::template Vector<float>;
+  const Vf qf = q.template cast<float>(), qdf = qd.template cast<float>();
+  typename R::template CycleTerms<float> wf;
+  R::cycle_terms(qf, qdf, wf);
+  auto pushf = [&](const auto& m) { for (int i = 0; i < m.size(); ++i) out.push_back(static_cast<double>(m.data()[i])); };
+  pushf(wf.p); pushf(wf.g); pushf(wf.STqd); pushf(wf.h); pushf(wf.d_inv); pushf(wf.L);
+  Vf pf, gf, sf;
+  R::residual_terms(qf, qdf, pf, gf, sf); pushf(pf); pushf(gf); pushf(sf);
 }
 extern "C" void FN(int robot, const double* in, double* out, int* count) {
   std::vector<double> o;
