@@ -8,7 +8,8 @@
 //  - on a graph where a product is made early and first used late (its operands stay live
 //    for other uses anyway), register_schedule sinks it and the estimate drops by the spill
 //    store and reload worked out by hand;
-//  - the chosen order never costs more than creation order (it is one of the candidates).
+//  - the chosen order never costs more than creation order (it is one of the candidates),
+//    for 16 registers (M7 doubles) and for 32 (M4F floats: the float body's order).
 #include "chain.h"
 #include "dynamics_algorithms.h"
 #include "fixed_point_bounds.h"
@@ -123,6 +124,14 @@ TEST(Schedule, PandaCycleTermsOrdersAreTopologicalCompleteAndDeterministic) {
   const int chosen = cg::schedule_cost(g, order, roots, 16).total();
   const int creation = cg::schedule_cost(g, cg::creation_order(g, roots), roots, 16).total();
   CHECK_TRUE(chosen <= creation);
+
+  // The order for 32 registers (the float body of the per-cycle functions, emit_header.cpp):
+  // the same requirements, and never estimated worse than creation order at 32 either.
+  const std::vector<int> order32 = cg::register_schedule(g, roots, 32);
+  check_complete_topological_order(g, roots, order32);
+  CHECK_TRUE_TEXT(cg::register_schedule(g2, roots2, 32) == order32, "same graph, same order (32)");
+  CHECK_TRUE(cg::schedule_cost(g, order32, roots, 32).total() <=
+             cg::schedule_cost(g, cg::creation_order(g, roots), roots, 32).total());
 }
 
 // x, y inputs; a = x*y, b = a+x, c = a*b; output c. Two registers.
