@@ -82,7 +82,8 @@ constexpr int kScheduleRegistersFloat = 32;
 // cycle_terms, codegen/README.md "Emission order".
 constexpr const char* kGccScheduleOptionsPush =
     "  // The emission order below is chosen for few register spills (momenta-codegen\n"
-    "  // schedule.h): keep GCC's pre-allocation scheduler and TER from reordering it on 32-bit Arm.\n"
+    "  // schedule.h): keep GCC's pre-allocation scheduler and TER from reordering it on 32-bit Arm\n"
+    "  // (live-range shrinkage only moves a single-use value next to its use).\n"
     "#if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)\n"
     "#pragma GCC push_options\n"
     "#pragma GCC optimize(\"no-schedule-insns\", \"no-tree-ter\", \"no-gcse\", \"live-range-shrinkage\")\n"

@@ -227,7 +227,8 @@ struct ur5 {
   }
 
   // The emission order below is chosen for few register spills (momenta-codegen
-  // schedule.h): keep GCC's pre-allocation scheduler and TER from reordering it on 32-bit Arm.
+  // schedule.h): keep GCC's pre-allocation scheduler and TER from reordering it on 32-bit Arm
+  // (live-range shrinkage only moves a single-use value next to its use).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)
 #pragma GCC push_options
 #pragma GCC optimize("no-schedule-insns", "no-tree-ter", "no-gcse", "live-range-shrinkage")
