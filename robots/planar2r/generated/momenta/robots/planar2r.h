@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -180,10 +181,11 @@ struct planar2r {
   }
 
   // The emission order below is chosen for few register spills (momenta-codegen
-  // schedule.h): keep GCC's pre-allocation scheduler and TER from reordering it on 32-bit Arm.
+  // schedule.h): keep GCC's pre-allocation scheduler and TER from reordering it on 32-bit Arm
+  // (live-range shrinkage only moves a single-use value next to its use).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)
 #pragma GCC push_options
-#pragma GCC optimize("no-schedule-insns", "no-tree-ter", "no-gcse")
+#pragma GCC optimize("no-schedule-insns", "no-tree-ter", "no-gcse", "live-range-shrinkage")
 #endif
   // Pose of every body frame in the root frame
   // ops: 2 add, 4 mul, 0 div, 2 neg, 4 sin/cos (12 total)
@@ -894,77 +896,151 @@ struct planar2r {
   static void cycle_terms(const Vector<S>& q, const Vector<S>& qd, CycleTerms<S>& w) {
     (void)q;
     (void)qd;
-    S t0, t1;
-    momenta::trig::sincos(q(1), t0, t1);
-    const S t2 = t1 * qd(0);
-    const S t3 = qd(0) + qd(1);
-    const S t4 = S(0.6000000000000001) * t3;
-    const S t5 = S(1.5) * t2;
-    const S t6 = t4 + t5;
-    const S t7 = -(S(0.32093750000000004) * t3);
-    const S t8 = -(S(0.6000000000000001) * t2);
-    const S t9 = t8 + t7;
-    const S t10 = t0 * qd(0);
-    const S t11 = t0 * t10;
-    const S t12 = S(1.5) * t11;
-    const S t13 = t1 * t6;
-    const S t14 = t13 + t12;
-    const S t15 = S(-0.6679166666666667) * qd(0);
-    const S t16 = t9 + t15;
-    const S t17 = t14 - t16;
-    w.p(0) = t17;
-    const S t18 = qd(1) * t2;
-    const S t19 = S(1.5) * t18;
-    const S t20 = qd(1) * t6;
-    const S t21 = t19 - t20;
-    const S t22 = t0 * t21;
-    const S t23 = qd(1) * t10;
-    const S t24 = S(0.6000000000000001) * t23;
-    const S t25 = t22 - t24;
-    S t26, t27;
-    momenta::trig::sincos(q(0), t26, t27);
-    const S t28 = t26 * t0;
-    const S t29 = S(0.6000000000000001) * t1;
-    const S t30 = S(1.0) + t29;
-    const S t31 = S(1.5) + t30;
-    const S t32 = t27 * t31;
-    const S t33 = S(9.81) * t32;
-    const S t34 = S(5.886000000000001) * t28;
-    const S t35 = t33 - t34;
-    w.g(0) = t35;
-    const S t36 = t25 + t35;
-    w.h(0) = t36;
-    const S t37 = t10 * t6;
-    const S t38 = t10 * t2;
-    const S t39 = S(1.5) * t38;
-    const S t40 = t39 - t37;
-    w.STqd(1) = t40;
-    const S t41 = -(S(0.6000000000000001) * t23);
-    const S t42 = t41 - t40;
-    const S t43 = t27 * t1;
-    const S t44 = S(9.81) * t43;
-    const S t45 = -(S(9.81) * t28);
-    const S t46 = t44 + t45;
-    const S t47 = S(0.6000000000000001) * t46;
-    w.g(1) = t47;
-    const S t48 = t42 + t47;
-    w.h(1) = t48;
-    const S t49 = -t9;
-    w.p(1) = t49;
-    const S t50 = S(-1.2000000000000002) * t1;
-    const S t51 = S(2.4888541666666666) - t50;
-    const S t52 = -(S(0.6000000000000001) * t1);
-    const S t53 = t52 - S(0.32093750000000004);
-    const S t54 = S(1.0) / t51;
-    w.d_inv(0) = t54;
-    const S t55 = t53 * t54;
-    const S t56 = -t55;
-    w.L(1, 0) = t56;
-    const S t57 = t53 * t55;
-    const S t58 = S(0.32093750000000004) - t57;
-    const S t59 = S(1.0) / t58;
-    w.d_inv(1) = t59;
-    w.STqd(0) = S(0.0);
+    if constexpr (std::is_same<S, float>::value) {  // 32 single-precision registers
+      S t0, t1;
+      momenta::trig::sincos(q(0), t0, t1);
+      S t2, t3;
+      momenta::trig::sincos(q(1), t2, t3);
+      const S t4 = t2 * qd(0);
+      const S t5 = t3 * qd(0);
+      const S t6 = qd(0) + qd(1);
+      const S t7 = qd(1) * t5;
+      const S t8 = qd(1) * t4;
+      const S t9 = S(0.6000000000000001) * t6;
+      const S t10 = S(1.5) * t5;
+      const S t11 = t9 + t10;
+      const S t12 = -(S(0.6000000000000001) * t5);
+      const S t13 = -(S(0.32093750000000004) * t6);
+      const S t14 = t12 + t13;
+      const S t15 = -(S(0.6000000000000001) * t8);
+      const S t16 = S(0.6000000000000001) * t8;
+      const S t17 = S(1.5) * t7;
+      const S t18 = -t14;
+      w.p(1) = t18;
+      const S t19 = t4 * t11;
+      const S t20 = t4 * t5;
+      const S t21 = S(1.5) * t20;
+      const S t22 = t21 - t19;
+      w.STqd(1) = t22;
+      const S t23 = t15 - t22;
+      const S t24 = S(-0.6679166666666667) * qd(0);
+      const S t25 = t3 * t11;
+      const S t26 = t2 * t4;
+      const S t27 = S(1.5) * t26;
+      const S t28 = t25 + t27;
+      const S t29 = t14 + t24;
+      const S t30 = qd(1) * t11;
+      const S t31 = t17 - t30;
+      const S t32 = t2 * t31;
+      const S t33 = t28 - t29;
+      w.p(0) = t33;
+      const S t34 = t32 - t16;
+      const S t35 = S(0.6000000000000001) * t3;
+      const S t36 = S(-1.2000000000000002) * t3;
+      const S t37 = S(2.4888541666666666) - t36;
+      const S t38 = S(1.0) + t35;
+      const S t39 = S(1.5) + t38;
+      const S t40 = t1 * t39;
+      const S t41 = S(9.81) * t40;
+      const S t42 = t0 * t2;
+      const S t43 = S(5.886000000000001) * t42;
+      const S t44 = t41 - t43;
+      w.g(0) = t44;
+      const S t45 = t1 * t3;
+      const S t46 = S(9.81) * t45;
+      const S t47 = -(S(9.81) * t42);
+      const S t48 = t46 + t47;
+      const S t49 = S(0.6000000000000001) * t48;
+      w.g(1) = t49;
+      const S t50 = -(S(0.6000000000000001) * t3);
+      const S t51 = t50 - S(0.32093750000000004);
+      const S t52 = t34 + t44;
+      w.h(0) = t52;
+      const S t53 = t23 + t49;
+      w.h(1) = t53;
+      const S t54 = S(1.0) / t37;
+      w.d_inv(0) = t54;
+      const S t55 = t51 * t54;
+      const S t56 = -t55;
+      w.L(1, 0) = t56;
+      const S t57 = t51 * t55;
+      const S t58 = S(0.32093750000000004) - t57;
+      const S t59 = S(1.0) / t58;
+      w.d_inv(1) = t59;
+      w.STqd(0) = S(0.0);
+    } else {  // 16 double-precision registers (and any other scalar)
+      S t0, t1;
+      momenta::trig::sincos(q(1), t0, t1);
+      const S t2 = t1 * qd(0);
+      const S t3 = qd(0) + qd(1);
+      const S t4 = S(0.6000000000000001) * t3;
+      const S t5 = S(1.5) * t2;
+      const S t6 = t4 + t5;
+      const S t7 = -(S(0.32093750000000004) * t3);
+      const S t8 = -(S(0.6000000000000001) * t2);
+      const S t9 = t8 + t7;
+      const S t10 = t0 * qd(0);
+      const S t11 = t0 * t10;
+      const S t12 = S(1.5) * t11;
+      const S t13 = t1 * t6;
+      const S t14 = t13 + t12;
+      const S t15 = S(-0.6679166666666667) * qd(0);
+      const S t16 = t9 + t15;
+      const S t17 = t14 - t16;
+      w.p(0) = t17;
+      const S t18 = qd(1) * t2;
+      const S t19 = S(1.5) * t18;
+      const S t20 = qd(1) * t6;
+      const S t21 = t19 - t20;
+      const S t22 = t0 * t21;
+      const S t23 = qd(1) * t10;
+      const S t24 = S(0.6000000000000001) * t23;
+      const S t25 = t22 - t24;
+      S t26, t27;
+      momenta::trig::sincos(q(0), t26, t27);
+      const S t28 = t26 * t0;
+      const S t29 = S(0.6000000000000001) * t1;
+      const S t30 = S(1.0) + t29;
+      const S t31 = S(1.5) + t30;
+      const S t32 = t27 * t31;
+      const S t33 = S(9.81) * t32;
+      const S t34 = S(5.886000000000001) * t28;
+      const S t35 = t33 - t34;
+      w.g(0) = t35;
+      const S t36 = t25 + t35;
+      w.h(0) = t36;
+      const S t37 = t10 * t6;
+      const S t38 = t10 * t2;
+      const S t39 = S(1.5) * t38;
+      const S t40 = t39 - t37;
+      w.STqd(1) = t40;
+      const S t41 = -(S(0.6000000000000001) * t23);
+      const S t42 = t41 - t40;
+      const S t43 = t27 * t1;
+      const S t44 = S(9.81) * t43;
+      const S t45 = -(S(9.81) * t28);
+      const S t46 = t44 + t45;
+      const S t47 = S(0.6000000000000001) * t46;
+      w.g(1) = t47;
+      const S t48 = t42 + t47;
+      w.h(1) = t48;
+      const S t49 = -t9;
+      w.p(1) = t49;
+      const S t50 = S(-1.2000000000000002) * t1;
+      const S t51 = S(2.4888541666666666) - t50;
+      const S t52 = -(S(0.6000000000000001) * t1);
+      const S t53 = t52 - S(0.32093750000000004);
+      const S t54 = S(1.0) / t51;
+      w.d_inv(0) = t54;
+      const S t55 = t53 * t54;
+      const S t56 = -t55;
+      w.L(1, 0) = t56;
+      const S t57 = t53 * t55;
+      const S t58 = S(0.32093750000000004) - t57;
+      const S t59 = S(1.0) / t58;
+      w.d_inv(1) = t59;
+      w.STqd(0) = S(0.0);
+    }
   }
 
   // G(q) = dg/dq, G(i, j) = d g_i / d q_j (symmetric: the Hessian of U)
