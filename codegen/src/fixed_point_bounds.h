@@ -201,27 +201,28 @@ inline SymbolicLdl symbolic_ldlt(const std::vector<std::vector<sym::Sym>>& M, st
     for (const auto& t : fact_targets(x))
       facts->push_back({t.first, kind, M[i][i].id(), M[j][j].id(), static_cast<int>(pivot), t.second});
   };
-  for (std::size_t j = 0; j < n; ++j) {
-    sym::Sym d = M[j][j];
-    fact(d, K::kPivotPartial, j, j, j);
+  // Entry (i, j), i >= j, with the first j columns eliminated: M_ij - sum_{k<j} L_ik W_jk.
+  // The pivot D_j is the case i == j (L_jk W_jk = L_jk^2 D_k), the entries below it give
+  // W_ij; `partial` is what each running sum is (kPivotPartial on the diagonal, else
+  // kOffPartial).
+  auto eliminated = [&](std::size_t i, std::size_t j, K partial) {
+    sym::Sym s = M[i][j];
+    fact(s, partial, i, j, j);
     for (std::size_t k = 0; k < j; ++k) {
-      const sym::Sym lld = f.L[j][k] * W[j][k];
-      d = d - lld;
-      fact(lld, K::kLLD, j, j, k);
-      fact(d, K::kPivotPartial, j, j, j);
+      const sym::Sym lld = f.L[i][k] * W[j][k];
+      s = s - lld;
+      fact(lld, K::kLLD, i, j, k);
+      fact(s, partial, i, j, j);
     }
+    return s;
+  };
+  for (std::size_t j = 0; j < n; ++j) {
+    const sym::Sym d = eliminated(j, j, K::kPivotPartial);
     f.D[j] = d;
     f.Dinv[j] = sym::Sym(1.0) / d;
     fact(f.Dinv[j], K::kPivotInverse, j, j, j);
     for (std::size_t i = j + 1; i < n; ++i) {
-      sym::Sym s = M[i][j];
-      fact(s, K::kOffPartial, i, j, j);
-      for (std::size_t k = 0; k < j; ++k) {
-        const sym::Sym lld = f.L[i][k] * W[j][k];
-        s = s - lld;
-        fact(lld, K::kLLD, i, j, k);
-        fact(s, K::kOffPartial, i, j, j);
-      }
+      const sym::Sym s = eliminated(i, j, K::kOffPartial);
       W[i][j] = s;
       f.L[i][j] = s * f.Dinv[j];
       fact(f.L[i][j], K::kL, i, j, j);

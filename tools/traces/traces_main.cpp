@@ -175,6 +175,32 @@ std::string hex32(std::uint32_t v) {
   return buf;
 }
 
+// The node's report frames in the trace: "<kind> t=<t>" and the message's fields, one line
+// per frame that decodes (the field order and rounding are the trace format's).
+void print_fields(std::ostream& out, const can::Status& m) {
+  out << " mode=" << static_cast<int>(m.mode) << " faults=" << hex32(m.faults.raw)
+      << " reaction=" << static_cast<int>(m.reaction) << " dropped=" << m.dropped_reports
+      << " seq=" << static_cast<int>(m.sequence);
+}
+void print_fields(std::ostream& out, const can::CollisionEvent& m) {
+  out << " level=" << static_cast<int>(m.level) << " severity=" << static_cast<int>(m.severity)
+      << " reaction=" << static_cast<int>(m.reaction) << " body=" << m.isolated_body << " stamp_us=" << m.timestamp_us
+      << " seq=" << static_cast<int>(m.sequence);
+}
+void print_fields(std::ostream& out, const can::ConfigAck& m) {
+  out << " parameter=" << static_cast<int>(m.parameter) << " joint=" << static_cast<int>(m.joint)
+      << " result=" << static_cast<int>(m.result) << " transaction=" << static_cast<int>(m.transaction)
+      << " value=" << fixed(m.value, 4);
+}
+template <class Message>
+void print_report(std::ostream& out, const CanFrame& f, const char* kind, double t) {
+  Message m;
+  if (!can::decode(f, m).ok()) return;
+  out << kind << " t=" << fixed(t, 3);
+  print_fields(out, m);
+  out << '\n';
+}
+
 // The host's ConfigWrites: (cycle, parameter, joint, value). The first two are applied, the
 // third is refused by the detector's own rule (γ_contact >= γ_collision), the fourth by the
 // catalogue table (unknown parameter id).
@@ -284,26 +310,11 @@ int node_trace(std::string& text, std::string& error) {
       for (int b = 0; b < 4; ++b) mix(static_cast<std::uint8_t>(f.id >> (8 * b)));
       mix(f.length);
       for (int b = 0; b < f.length; ++b) mix(f.data[b]);
-      const can::Identified w = can::identify(f);
-      if (w.kind == can::MessageKind::kStatus) {
-        can::Status m;
-        if (can::decode(f, m).ok())
-          frames << "status t=" << fixed(t, 3) << " mode=" << static_cast<int>(m.mode) << " faults=" << hex32(m.faults.raw)
-                 << " reaction=" << static_cast<int>(m.reaction) << " dropped=" << m.dropped_reports
-                 << " seq=" << static_cast<int>(m.sequence) << '\n';
-      } else if (w.kind == can::MessageKind::kCollisionEvent) {
-        can::CollisionEvent m;
-        if (can::decode(f, m).ok())
-          frames << "event t=" << fixed(t, 3) << " level=" << static_cast<int>(m.level)
-                 << " severity=" << static_cast<int>(m.severity) << " reaction=" << static_cast<int>(m.reaction)
-                 << " body=" << m.isolated_body << " stamp_us=" << m.timestamp_us
-                 << " seq=" << static_cast<int>(m.sequence) << '\n';
-      } else if (w.kind == can::MessageKind::kConfigAck) {
-        can::ConfigAck m;
-        if (can::decode(f, m).ok())
-          frames << "ack t=" << fixed(t, 3) << " parameter=" << static_cast<int>(m.parameter)
-                 << " joint=" << static_cast<int>(m.joint) << " result=" << static_cast<int>(m.result)
-                 << " transaction=" << static_cast<int>(m.transaction) << " value=" << fixed(m.value, 4) << '\n';
+      switch (can::identify(f).kind) {
+        case can::MessageKind::kStatus: print_report<can::Status>(frames, f, "status", t); break;
+        case can::MessageKind::kCollisionEvent: print_report<can::CollisionEvent>(frames, f, "event", t); break;
+        case can::MessageKind::kConfigAck: print_report<can::ConfigAck>(frames, f, "ack", t); break;
+        default: break;  // commands and joint states: counted and hashed only
       }
     }
 

@@ -25,6 +25,7 @@
 // completed, 1 when the interface could not be opened, 2 on bad usage.
 #include "buffered_port.h"
 #include "node_thresholds.h"
+#include "open_port.h"
 #include "options.h"
 
 #include <momenta/platform/controller/controller_node.h>
@@ -86,41 +87,30 @@ void on_watchdog(void* context, const momenta::platform::linux_rt::WatchdogEvent
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string iface, robot = "panda", thresholds_file;
-  double rate_hz = 1000.0, seconds = 0.0, cycles_d = 1000.0, wait_ms = 2000.0;
-  bool fd = false, timer = false;
+  std::string thresholds_file;
+  double cycles_d = 1000.0, wait_ms = 2000.0;
+  bool timer = false;
   double bitrate = 0.0, data_bitrate = 0.0;
   using namespace momenta::tools;
-  const ParseResult parsed = parse_options(
-      kProgram, argc, argv,
-      {string_option("--iface", iface), string_option("--robot", robot), positive_option("--rate", rate_hz),
-       positive_option("--cycles", cycles_d), positive_option("--seconds", seconds),
-       positive_option("--wait-ms", wait_ms), positive_option("--bitrate", bitrate),
-       positive_option("--data-bitrate", data_bitrate), string_option("--thresholds", thresholds_file),
-       flag_option("--fd", fd), flag_option("--timer", timer)},
-      usage);
-  if (parsed != ParseResult::kRun) return parsed == ParseResult::kHelp ? 0 : 2;
-  if (iface.empty()) {
-    std::fprintf(stderr, "%s: --iface IFACE is required\n", kProgram);
-    usage(stderr);
-    return 2;
-  }
-  if (robot != "panda") {
-    std::fprintf(stderr, "%s: --robot '%s' is not built into this program (built in: panda)\n", kProgram,
-                 robot.c_str());
-    return 2;
-  }
-  const long cycles = seconds > 0.0 ? static_cast<long>(seconds * rate_hz + 0.5) : static_cast<long>(cycles_d + 0.5);
-  if (cycles < 1 || rate_hz > 20000.0) {
+  BusOptions bus;
+  const int usage_exit = parse_bus_options(
+      kProgram, argc, argv, bus,
+      {positive_option("--cycles", cycles_d), positive_option("--wait-ms", wait_ms),
+       positive_option("--bitrate", bitrate), positive_option("--data-bitrate", data_bitrate),
+       string_option("--thresholds", thresholds_file), flag_option("--timer", timer)},
+      "panda", usage);
+  if (usage_exit >= 0) return usage_exit;
+  const long cycles = bus.periods(cycles_d);
+  if (cycles < 1 || bus.rate_hz > 20000.0) {
     std::fprintf(stderr, "%s: need at least one cycle and --rate <= 20000 (got %ld cycles at %g Hz)\n", kProgram,
-                 cycles, rate_hz);
+                 cycles, bus.rate_hz);
     return 2;
   }
 
   Node::Config config = Node::default_config();
-  config.period_s = 1.0 / rate_hz;
-  config.fd_commands = fd;
-  config.fd_reports = fd;
+  config.period_s = 1.0 / bus.rate_hz;
+  config.fd_commands = bus.fd;
+  config.fd_reports = bus.fd;
   if (!thresholds_file.empty()) {  // before the bus: a bad file is a usage error whatever the interface
     std::string why;
     if (!momenta::tools::load_node_thresholds<Robot>(thresholds_file, config, why)) {
@@ -135,19 +125,10 @@ int main(int argc, char** argv) {
   }
   config.bus.nominal_bit_rate_bps = static_cast<std::uint32_t>(bitrate);
   config.bus.data_bit_rate_bps = static_cast<std::uint32_t>(data_bitrate);
-  config.bus.joint_states_fd = fd && data_bitrate > 0.0;
+  config.bus.joint_states_fd = bus.fd && data_bitrate > 0.0;
 
   momenta::drivers::SocketCanPort socket_port;
-  momenta::drivers::SocketCanOptions so;
-  so.enable_fd = fd;
-  if (!socket_port.open(iface.c_str(), so)) {
-    std::fprintf(stderr, "%s: cannot open %s: %s\n", kProgram, iface.c_str(), socket_port.last_error());
-    return 1;
-  }
-  if (fd && !socket_port.fd_enabled()) {
-    std::fprintf(stderr, "%s: --fd asked but %s is classic-only (MTU 16)\n", kProgram, iface.c_str());
-    return 1;
-  }
+  if (!open_bus_port(kProgram, bus, socket_port)) return 1;
   // The node's big (Eigen, fixed-size) state lives on the heap once at start-up, not on the stack.
   auto buffered = std::make_unique<momenta::tools::BufferedPort>(socket_port, Robot::kDof, config.ids);
   auto node = std::make_unique<Node>(*buffered);
@@ -168,17 +149,17 @@ int main(int argc, char** argv) {
     }
     return 1;
   }
-  std::printf("%s: %s, %s frames, %g Hz, %ld cycles, %s\n", kProgram, iface.c_str(), fd ? "FD" : "classic",
-              rate_hz, cycles, timer ? "timer" : "lock-step");
+  std::printf("%s: %s, %s frames, %g Hz, %ld cycles, %s\n", kProgram, bus.iface.c_str(), bus.fd ? "FD" : "classic",
+              bus.rate_hz, cycles, timer ? "timer" : "lock-step");
   std::fflush(stdout);
 
   long waits_expired = 0;
   if (timer) {
-    momenta::platform::linux_rt::LinuxLoopTimer loop_timer(static_cast<std::int64_t>(1e9 / rate_hz));
+    momenta::platform::linux_rt::LinuxLoopTimer loop_timer(static_cast<std::int64_t>(1e9 / bus.rate_hz));
     loop_timer.timer().start();
     // Stuck-loop supervision: 20 periods (at least 20 ms) without a kick trips the watchdog.
     momenta::platform::LoopWatchdog watchdog;
-    const std::int64_t period_ns = static_cast<std::int64_t>(1e9 / rate_hz);
+    const std::int64_t period_ns = static_cast<std::int64_t>(1e9 / bus.rate_hz);
     const std::int64_t timeout_ns = std::max<std::int64_t>(20 * period_ns, 20000000);
     watchdog.arm(loop_timer.clock().now_ns(), timeout_ns);
     momenta::platform::linux_rt::WatchdogThread supervisor;

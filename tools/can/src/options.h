@@ -122,5 +122,42 @@ inline ParseResult parse_options(const char* program, int argc, char** argv, con
   return ParseResult::kRun;
 }
 
+// The options both CAN programs take, and the run length they share: --seconds S at the
+// rate when given, else the program's own count option (--cycles, --periods), each rounded
+// to the nearest whole period.
+struct BusOptions {
+  std::string iface;         // --iface IFACE (required)
+  std::string robot = "panda";  // --robot ID: must be the model compiled into the program
+  double rate_hz = 1000.0;   // --rate HZ
+  double seconds = 0.0;      // --seconds S (0: not given)
+  bool fd = false;           // --fd
+  long periods(double count) const {
+    return seconds > 0.0 ? static_cast<long>(seconds * rate_hz + 0.5) : static_cast<long>(count + 0.5);
+  }
+};
+
+// Reads the shared options and the program's `own`, then requires an interface and the robot
+// model compiled in (`built_in`). Returns the exit code to leave with: 0 after --help, 2 on
+// bad usage (said on stderr; a missing interface with the usage); -1: go on and run.
+inline int parse_bus_options(const char* program, int argc, char** argv, BusOptions& bus, std::vector<Option> own,
+                             const char* built_in, void (*usage)(std::FILE*)) {
+  own.insert(own.begin(), {string_option("--iface", bus.iface), string_option("--robot", bus.robot),
+                           positive_option("--rate", bus.rate_hz), positive_option("--seconds", bus.seconds),
+                           flag_option("--fd", bus.fd)});
+  const ParseResult parsed = parse_options(program, argc, argv, own, usage);
+  if (parsed != ParseResult::kRun) return parsed == ParseResult::kHelp ? 0 : 2;
+  if (bus.iface.empty()) {
+    std::fprintf(stderr, "%s: --iface IFACE is required\n", program);
+    usage(stderr);
+    return 2;
+  }
+  if (bus.robot != built_in) {
+    std::fprintf(stderr, "%s: --robot '%s' is not built into this program (built in: %s)\n", program,
+                 bus.robot.c_str(), built_in);
+    return 2;
+  }
+  return -1;
+}
+
 }  // namespace tools
 }  // namespace momenta

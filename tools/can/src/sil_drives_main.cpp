@@ -16,6 +16,7 @@
 // Exit 0 when all periods ran, 1 on a bus/plant failure or when the controller went silent
 // for --idle-ms, 2 on bad usage.
 #include "delay_bound.h"
+#include "open_port.h"
 #include "options.h"
 
 #include <momenta/platform/controller/controller_node.h>
@@ -52,34 +53,23 @@ void usage(FILE* out) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string iface, robot = "panda";
-  double rate_hz = 1000.0, periods_d = 1000.0, seconds = 0.0, idle_ms = 10000.0;
+  double periods_d = 1000.0, idle_ms = 10000.0;
   double body_d = 3.0, start_s = 0.2, duration_s = 0.1, torque_Nm = 10.0, force_N = 0.0;
   double point[3] = {0.1, 0.1, 0.0}, direction[3] = {0.0, 0.0, 0.0};
-  bool fd = false, have_direction = false;
+  bool have_direction = false;
   bool no_contact = false;
   using namespace momenta::tools;
-  const ParseResult parsed = parse_options(
-      kProgram, argc, argv,
-      {string_option("--iface", iface), string_option("--robot", robot), positive_option("--rate", rate_hz),
-       positive_option("--periods", periods_d), positive_option("--seconds", seconds),
-       positive_option("--idle-ms", idle_ms), number_option("--contact-body", body_d),
-       vector3_option("--contact-point", point), number_option("--contact-start", start_s),
-       positive_option("--contact-duration", duration_s), positive_option("--contact-torque", torque_Nm),
-       positive_option("--contact-force", force_N), vector3_option("--contact-direction", direction, &have_direction),
-       flag_option("--no-contact", no_contact), flag_option("--fd", fd)},
-      usage);
-  if (parsed != ParseResult::kRun) return parsed == ParseResult::kHelp ? 0 : 2;
+  BusOptions bus;
+  const int usage_exit = parse_bus_options(
+      kProgram, argc, argv, bus,
+      {positive_option("--periods", periods_d), positive_option("--idle-ms", idle_ms),
+       number_option("--contact-body", body_d), vector3_option("--contact-point", point),
+       number_option("--contact-start", start_s), positive_option("--contact-duration", duration_s),
+       positive_option("--contact-torque", torque_Nm), positive_option("--contact-force", force_N),
+       vector3_option("--contact-direction", direction, &have_direction), flag_option("--no-contact", no_contact)},
+      "panda", usage);
+  if (usage_exit >= 0) return usage_exit;
   const bool contact = !no_contact;
-  if (iface.empty()) {
-    std::fprintf(stderr, "%s: --iface IFACE is required\n", kProgram);
-    return 2;
-  }
-  if (robot != "panda") {
-    std::fprintf(stderr, "%s: --robot '%s' is not built into this program (built in: panda)\n", kProgram,
-                 robot.c_str());
-    return 2;
-  }
   const int body = static_cast<int>(body_d);
   if (static_cast<double>(body) != body_d || body < 0 || body >= Robot::kDof) {
     std::fprintf(stderr, "%s: --contact-body must be a body index 0..%d, got %g\n", kProgram, Robot::kDof - 1, body_d);
@@ -89,19 +79,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: --contact-force and --contact-direction go together\n", kProgram);
     return 2;
   }
-  const long periods = seconds > 0.0 ? static_cast<long>(seconds * rate_hz + 0.5) : static_cast<long>(periods_d + 0.5);
+  const long periods = bus.periods(periods_d);
 
   momenta::drivers::SocketCanPort port;
-  momenta::drivers::SocketCanOptions so;
-  so.enable_fd = fd;
-  if (!port.open(iface.c_str(), so)) {
-    std::fprintf(stderr, "%s: cannot open %s: %s\n", kProgram, iface.c_str(), port.last_error());
-    return 1;
-  }
+  if (!open_bus_port(kProgram, bus, port)) return 1;
   auto drives = std::make_unique<Drives>(port);
   Drives::Options o;
-  o.period_s = 1.0 / rate_hz;
-  o.fd_states = fd;
+  o.period_s = 1.0 / bus.rate_hz;
+  o.fd_states = bus.fd;
   Drives::Vec q0;
   q0 << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;  // the "ready" pose
   std::string error;
@@ -144,15 +129,15 @@ int main(int argc, char** argv) {
     const Drives::Vec tau_K = J.topRows<3>().transpose() * (magnitude * dir);
     const Node::Config c = Node::default_config();
     const momenta::tools::DelayBound b = momenta::tools::detection_delay_bound<Robot>(
-        tau_K, c.detector.cruising.contact, c.residual.gain_per_s(0), c.observer.gain_per_s, 1.0 / rate_hz);
+        tau_K, c.detector.cruising.contact, c.residual.gain_per_s(0), c.observer.gain_per_s, 1.0 / bus.rate_hz);
     std::printf("MOMENTA-CONTACT body=%d link=%s t_contact_us=%lld bound_us=%lld first_order_us=%lld force_N=%.3f tau_K=[",
                 body, Robot::kBodyLinkNames[static_cast<std::size_t>(body)], std::llround(start_s * 1e6),
                 std::llround(b.bound_s * 1e6), std::llround(b.first_order_s * 1e6), magnitude);
     for (int j = 0; j < Robot::kDof; ++j) std::printf("%s%.3f", j ? "," : "", tau_K(j));
     std::printf("]\n");
   }
-  std::printf("%s: %s, %s frames, %g Hz, %ld periods, lock-step\n", kProgram, iface.c_str(), fd ? "FD" : "classic",
-              rate_hz, periods);
+  std::printf("%s: %s, %s frames, %g Hz, %ld periods, lock-step\n", kProgram, bus.iface.c_str(), bus.fd ? "FD" : "classic",
+              bus.rate_hz, periods);
   std::fflush(stdout);
 
   drives->start();
