@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "chain.h"
@@ -195,26 +196,34 @@ class ChainAlgorithms {
     std::vector<Vec3<T>> w(static_cast<std::size_t>(n_)), wd(static_cast<std::size_t>(n_)),
         a(static_cast<std::size_t>(n_));
     forward_pass(qd, qdd, -gravity, w, wd, a);
-    std::vector<T> tau(static_cast<std::size_t>(n_), T(0.0));
-    Vec3<T> f_child, n_child;  // force/moment the child body exerts... in child coordinates
-    for (int i = n_ - 1; i >= 0; --i) {
-      const std::size_t u = static_cast<std::size_t>(i);
+    return subtree_projection([&](std::size_t u) {
       const SpatialInertia<T>& I = inertia_[u];
       // Body wrench about its origin: f = m a + wd x h + w x (w x h),
       //                                n = I_o wd + w x (I_o w) + h x a
-      Vec3<T> f = I.mass * a[u] + cross(wd[u], I.h) + cross(w[u], cross(w[u], I.h));
-      Vec3<T> n = I.I_o * wd[u] + cross(w[u], I.I_o * w[u]) + cross(I.h, a[u]);
-      if (i + 1 < n_) {
-        const JointMotion<T>& m = motion_[u + 1];
-        const Vec3<T> f_c = m.to_parent(f_child);
-        f = f + f_c;
-        n = n + m.to_parent(n_child) + cross(m.d, f_c);
-      }
-      tau[u] = dot(axis(i), revolute(i) ? n : f);
-      f_child = f;
-      n_child = n;
+      const Vec3<T> f = I.mass * a[u] + cross(wd[u], I.h) + cross(w[u], cross(w[u], I.h));
+      const Vec3<T> n = I.I_o * wd[u] + cross(w[u], I.I_o * w[u]) + cross(I.h, a[u]);
+      return std::make_pair(f, n);
+    });
+  }
+
+  // The backward pass RNEA and the generalised momentum share: a pair that moves like a wrench
+  // (force or linear momentum F, moment or angular momentum N about the body origin, body
+  // coordinates) summed over each body's subtree (add_child_subtree) and projected on the
+  // joint: out_i = S_i' (F, N)^sub (revolute s . N, prismatic s . F). body_pair(u) gives
+  // body u's own pair.
+  template <class BodyPair>
+  std::vector<T> subtree_projection(BodyPair body_pair) const {
+    std::vector<T> out(static_cast<std::size_t>(n_), T(0.0));
+    Vec3<T> F_child, N_child;  // the child subtree's pair, in child coordinates
+    for (int i = n_ - 1; i >= 0; --i) {
+      const std::size_t u = static_cast<std::size_t>(i);
+      auto [F, N] = body_pair(u);
+      if (i + 1 < n_) add_child_subtree(motion_[u + 1], F_child, N_child, F, N);
+      out[u] = dot(axis(i), revolute(i) ? N : F);
+      F_child = F;
+      N_child = N;
     }
-    return tau;
+    return out;
   }
 
   // Composite-rigid-body algorithm: the joint-space inertia matrix (full, symmetric).
@@ -255,25 +264,13 @@ class ChainAlgorithms {
   std::vector<T> momentum(const std::vector<T>& qd) const {
     std::vector<Vec3<T>> w, v;
     velocities(qd, w, v);
-    std::vector<T> p(static_cast<std::size_t>(n_), T(0.0));
-    Vec3<T> L_child, H_child;
-    for (int i = n_ - 1; i >= 0; --i) {
-      const std::size_t u = static_cast<std::size_t>(i);
+    return subtree_projection([&](std::size_t u) {
       const SpatialInertia<T>& I = inertia_[u];
       // Linear momentum m v + w x h; angular momentum about the origin I_o w + h x v.
-      Vec3<T> L = I.mass * v[u] + cross(w[u], I.h);
-      Vec3<T> H = I.I_o * w[u] + cross(I.h, v[u]);
-      if (i + 1 < n_) {
-        const JointMotion<T>& m = motion_[u + 1];
-        const Vec3<T> L_c = m.to_parent(L_child);
-        L = L + L_c;
-        H = H + m.to_parent(H_child) + cross(m.d, L_c);
-      }
-      p[u] = dot(axis(i), revolute(i) ? H : L);
-      L_child = L;
-      H_child = H;
-    }
-    return p;
+      const Vec3<T> L = I.mass * v[u] + cross(w[u], I.h);
+      const Vec3<T> H = I.I_o * w[u] + cross(I.h, v[u]);
+      return std::make_pair(L, H);
+    });
   }
 
   // p = M qd and S^T qd = dT/dq from one forward (velocities) and one backward (subtree
