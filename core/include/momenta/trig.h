@@ -2,8 +2,9 @@
 //
 // Every generated function starts with the sine and cosine of each joint angle it needs
 // (codegen emits one momenta::trig::sincos call per joint). For double and float this is a
-// short, branch-light kernel (Cody-Waite range reduction by pi/2, then Taylor polynomials
-// on [-pi/4, pi/4]) that is several times cheaper than two libm calls and keeps no state;
+// short kernel (Cody-Waite range reduction by pi/2, then Taylor polynomials on [-pi/4, pi/4],
+// the quadrant by a table read: no branch for |x| within the reduction's range) that is
+// several times cheaper than two libm calls and keeps no state;
 // any other scalar type (e.g. a fixed-point type) falls back to its own sin/cos found by
 // argument-dependent lookup.
 //
@@ -40,15 +41,18 @@ inline void sincos_kernel(float r, float& s, float& c) {
   c = 1.0f + r2 * (-0.5f + r2 * (1.0f / 24 + r2 * (-1.0f / 720 + r2 * (1.0f / 40320 +
       r2 * (-1.0f / 3628800)))));
 }
-// Rotate (sin r, cos r) by quadrant q * pi/2.
+// Rotate (sin r, cos r) by quadrant q * pi/2: sin(r + q pi/2) and cos(r + q pi/2) are
+// sr, cr, -sr, -cr read cyclically, sin from index q mod 4 and cos one step on
+// (cos(x) = sin(x + pi/2)). A table read, not a branch: the same instructions in every
+// quadrant (constant time, issue 10 item 5: a joint crossing a multiple of pi/4 does not
+// change the cycle's count). The values are the kernel's own or their exact negations, so
+// the bits are those of the former switch (tests/core/trig: every quadrant, against it).
 template <class T>
 inline void by_quadrant(int q, T sr, T cr, T& s, T& c) {
-  switch (q & 3) {
-    case 0: s = sr; c = cr; break;
-    case 1: s = cr; c = -sr; break;
-    case 2: s = -sr; c = -cr; break;
-    default: s = -cr; c = sr; break;
-  }
+  const T cyclic[4] = {sr, cr, -sr, -cr};
+  const unsigned i = static_cast<unsigned>(q) & 3u;  // two's complement: q mod 4 also for q < 0
+  s = cyclic[i];
+  c = cyclic[(i + 1u) & 3u];
 }
 }  // namespace detail
 

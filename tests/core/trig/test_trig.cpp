@@ -105,3 +105,70 @@ TEST(Trig, FloatWithinTwoUlpOfCorrectlyRounded) {
   }
   CHECK_TRUE(worst <= 2);
 }
+
+namespace {
+
+// The quadrant selection as it was before it became a table read (a switch on k mod 4),
+// applied to the same reduction and kernel: the table must give the same bits in every
+// quadrant, for negative k too (two's complement k & 3).
+template <class T>
+void sincos_by_switch(T x, T& s, T& c) {
+  using R = momenta::trig::detail::Reduction<T>;
+  const T shifted = x * R::kTwoOverPi + R::kShift;
+  const T k = shifted - R::kShift;
+  const T r = ((x - k * R::kP1) - k * R::kP2) - k * R::kP3;
+  T sr, cr;
+  momenta::trig::detail::sincos_kernel(r, sr, cr);
+  switch (static_cast<int>(k) & 3) {
+    case 0: s = sr; c = cr; break;
+    case 1: s = cr; c = -sr; break;
+    case 2: s = -sr; c = -cr; break;
+    default: s = -cr; c = sr; break;
+  }
+}
+
+template <class T, class Bits>
+bool same_bits(T a, T b) {
+  Bits ia, ib;
+  std::memcpy(&ia, &a, sizeof a);
+  std::memcpy(&ib, &b, sizeof b);
+  return ia == ib;
+}
+
+// Angles in every quadrant: uniform over +-4 pi (k = -8..8, every residue mod 4, both
+// signs) and within 1e-6 rad of each quadrant boundary (odd multiples of pi/4, where k
+// changes), for double and float. Returns the number of angles checked per quadrant.
+template <class T, class Bits>
+void check_table_equals_switch(std::uint64_t seed, int (&per_quadrant)[4], int& differing) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> wide(-4.0 * M_PI, 4.0 * M_PI);
+  std::uniform_int_distribution<int> boundary(-16, 15);
+  std::uniform_real_distribution<double> near(-1e-6, 1e-6);
+  for (int i = 0; i < 200000; ++i) {
+    const double xd = i % 2 ? wide(rng) : (2 * boundary(rng) + 1) * (M_PI / 4) + near(rng);
+    const T x = static_cast<T>(xd);
+    T s, c, s_ref, c_ref;
+    momenta::trig::sincos(x, s, c);
+    sincos_by_switch(x, s_ref, c_ref);
+    if (!same_bits<T, Bits>(s, s_ref) || !same_bits<T, Bits>(c, c_ref)) ++differing;
+    using R = momenta::trig::detail::Reduction<T>;
+    const int k = static_cast<int>((x * R::kTwoOverPi + R::kShift) - R::kShift);
+    ++per_quadrant[static_cast<unsigned>(k) & 3u];
+  }
+}
+
+}  // namespace
+
+TEST(Trig, QuadrantTableGivesTheBitsOfTheFormerSwitchInEveryQuadrant) {
+  int per_quadrant_d[4] = {0, 0, 0, 0}, per_quadrant_f[4] = {0, 0, 0, 0};
+  int differing_d = 0, differing_f = 0;
+  check_table_equals_switch<double, std::uint64_t>(11, per_quadrant_d, differing_d);
+  check_table_equals_switch<float, std::uint32_t>(12, per_quadrant_f, differing_f);
+  LONGS_EQUAL(0, differing_d);
+  LONGS_EQUAL(0, differing_f);
+  // every quadrant was exercised (about a quarter of the 200000 angles each)
+  for (int q = 0; q < 4; ++q) {
+    CHECK_TRUE(per_quadrant_d[q] > 40000);
+    CHECK_TRUE(per_quadrant_f[q] > 40000);
+  }
+}
