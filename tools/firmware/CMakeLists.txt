@@ -57,7 +57,8 @@ endforeach()
 # The comparer reads the same inputs header: its tracking reference (generate_inputs.cpp)
 # and the scenario's identity, which each run's M and X records must match.
 add_executable(momenta-firmware-compare compare.cpp ${inputs})
-target_include_directories(momenta-firmware-compare PRIVATE ${inputs_dir})
+target_include_directories(momenta-firmware-compare PRIVATE ${inputs_dir} ${fw_src})
+target_link_libraries(momenta-firmware-compare PRIVATE momenta_core)  # faults.h (scripted_rejects.h)
 momenta_tool_flags(momenta-firmware-compare)
 
 # The Q31.32 image's error budget against the double run (fixed_point_budget.cpp): the

@@ -6,7 +6,11 @@
 //
 // Both files: the records of platform/cortex_m/firmware/firmware_main.cpp. Checks:
 //  1. each file on its own (the physics of the scripted scenario, independent of the
-//     other run): every stage kOk in every cycle, no detection before the contact sample,
+//     other run): every stage kOk in every cycle except the scripted rejected samples the run
+//     applied (R records, platform/cortex_m/firmware/scripted_rejects.h), which must be
+//     rejected by the gating stage with the kind's fault bit, come after the first detection,
+//     and hold the residual (bit for bit), the level, the contact mask and the isolated body
+//     of the cycle before; no detection before the contact sample,
 //     detection within kMaxDetectionDelay samples after it, the isolated body at the end
 //     of the run = the body the force acts on (seed: "Momentum-based isolation"), |r| small
 //     before the contact and r close to the generator's tau_K = J_K^T F (X record) at the end,
@@ -58,6 +62,7 @@ constexpr double kMaxResidualWithoutContact = 0.05;  // Nm
 // before the contact by the same 0.05 Nm. (Before: 10 % of max |tau_K|, a figure measured
 // on the Panda's own output.)
 #include "momenta_firmware_inputs.h"
+#include "scripted_rejects.h"
 
 namespace inputs = momenta_firmware_inputs;
 
@@ -78,6 +83,7 @@ struct Run {
   bool has_end = false;
   int end_failed = -1;
   std::vector<double> contact_torque_end;  // X record: the generator's tau_K, last interval
+  std::vector<int> rejected;               // R records: the scripted rejected samples applied
 };
 
 [[noreturn]] void unreadable(const std::string& path, int line, const std::string& why) {
@@ -155,6 +161,13 @@ Run read_run(const std::string& path) {
       while (s >> word) run.contact_torque_end.push_back(decode(word, "double", path, n));
       if (static_cast<int>(run.contact_torque_end.size()) != run.dof)
         unreadable(path, n, "X record: expected " + std::to_string(run.dof) + " contact torques");
+    } else if (tag == "R") {
+      int sample = 0, kind = 0, joint = 0;
+      if (!(s >> sample >> kind >> joint)) unreadable(path, n, "malformed R record: " + text);
+      const int i = momenta::firmware::scripted_reject(sample);
+      if (i < 0 || inputs::kRejectedKind[i] != kind || inputs::kRejectedJoint[i] != joint)
+        unreadable(path, n, "R record: not a scripted rejected sample of this comparer's inputs: " + text);
+      run.rejected.push_back(sample);
     } else if (tag == "T" || tag == "S") {
       continue;  // target ticks and stack peak: not part of the comparison
     } else if (tag == "E") {
@@ -196,13 +209,38 @@ int check_scenario(const Run& run, bool velocity_given) {
     ++failures;
   };
   int first_detection = -1;
-  for (const Record& r : run.records) {
-    for (int st : r.status)
-      if (st != 0) {
-        fail("cycle " + std::to_string(r.sample) + ": a stage returned status " + std::to_string(st));
-        break;
-      }
+  const bool applied = !run.rejected.empty();
+  if (applied && static_cast<int>(run.rejected.size()) != inputs::kRejectedCount)
+    fail(std::to_string(run.rejected.size()) + " of the inputs' " + std::to_string(inputs::kRejectedCount) +
+         " scripted rejected samples applied");
+  for (std::size_t c = 0; c < run.records.size(); ++c) {
+    const Record& r = run.records[c];
+    const auto st = [&](int i) { return static_cast<momenta::Status>(r.status[i]); };
+    const std::uint32_t faults = static_cast<std::uint32_t>(std::strtoul(r.faults.c_str(), nullptr, 16));
+    if (!momenta::firmware::as_scripted(r.sample, applied, velocity_given, st(0), st(1), st(2), st(3), faults)) {
+      fail("cycle " + std::to_string(r.sample) + ": statuses " + std::to_string(r.status[0]) + " " +
+           std::to_string(r.status[1]) + " " + std::to_string(r.status[2]) + " " + std::to_string(r.status[3]) +
+           ", faults " + r.faults +
+           (applied && momenta::firmware::scripted_reject(r.sample) >= 0 ? " (a scripted rejected sample: must be rejected)"
+                                                                          : ""));
+    }
+    if (applied && momenta::firmware::scripted_reject(r.sample) >= 0) {
+      // Rejected: nothing decided on it, the residual and the decisions of the cycle before held.
+      const Record* before = c > 0 ? &run.records[c - 1] : nullptr;
+      if (before == nullptr || r.r_bits != before->r_bits || r.level != before->level || r.mask != before->mask ||
+          r.body != before->body)
+        fail("cycle " + std::to_string(r.sample) + " (scripted rejected sample): residual, level, contact mask or "
+             "isolated body not held from the cycle before");
+      if (first_detection < 0)
+        fail("cycle " + std::to_string(r.sample) + " (scripted rejected sample) comes before the first detection");
+    }
     if (r.level != 0 && first_detection < 0) first_detection = r.sample;
+  }
+  if (applied) {
+    std::printf("  %s: rejected as scripted: %zu cycles,", run.path.c_str(), run.rejected.size());
+    for (int k : run.rejected)
+      std::printf(" %d (%s)", k, inputs::kRejectedKind[momenta::firmware::scripted_reject(k)] == 0 ? "non-finite tau" : "position jump");
+    std::printf(", each after the first detection, residual and decisions held\n");
   }
   if (run.end_failed != 0) fail("E record: " + std::to_string(run.end_failed) + " failed cycles");
   if (first_detection >= 0 && first_detection < run.contact_sample)

@@ -69,6 +69,22 @@ long parse_int(const char* option, const char* text) {
   return v;
 }
 
+// Rejected samples (issue 10 item 5: a rejected sample must take the cycle's usual count):
+// one sample whose torque is not finite (a quiet NaN on joint kNonFiniteJoint) and one whose
+// position jumps by kJumpRad on joint kJumpJoint, kNonFiniteAfterContact and
+// kJumpAfterContact samples after the contact: after the first detection, which
+// compare.cpp requires within 50 samples of the contact. 0.5 rad is beyond both plausibility
+// limits a pipeline applies: the observer's max_joint_speed_rad_s * T (20 rad/s * 1 ms =
+// 0.02 rad) and the residual's max_position_step (0.1 rad per update, the velocity-given
+// image's). The tables hold the clean trajectory; the images apply these when they load the
+// sample (platform/cortex_m/firmware/scripted_rejects.h), except the Q31.32 image (no NaN in
+// the format; tools/firmware/README.md).
+constexpr long kNonFiniteAfterContact = 60;
+constexpr long kJumpAfterContact = 100;
+constexpr int kNonFiniteJoint = 2;
+constexpr int kJumpJoint = 1;
+constexpr double kJumpRad = 0.5;
+
 struct Trajectory {
   Vector centre, amplitude, omega;
   void at(double t, Vector& q, Vector& qd, Vector& qdd) const {
@@ -86,19 +102,38 @@ struct Trajectory {
 // `max_amplitude` (--force auto, any robot): at most that [rad|m], since a robot with +-2 pi
 // joints would otherwise swing ~1 rad during the contact and turn the fixed contact force
 // away from the joint it loads (and exceed its velocity limits).
-Trajectory make_trajectory(double max_amplitude = 1e300) {
+// Quadrant crossings (issue 10 item 5: the same instruction count every cycle, also when a
+// joint's sin/cos changes quadrant): then each revolute joint's centre is moved so that the
+// odd multiple of pi/4 nearest to the middle of its sweep over the run (t in [0, t_end]) is
+// crossed half way, where the whole motion c .. c + 2A stays inside the joint's limits
+// (momenta::trig::sincos reduces by pi/2 to k = nearest integer of 2x/pi, which changes at
+// x = (2m + 1) pi/4). A joint that cannot is left where it was.
+Trajectory make_trajectory(double t_end, double max_amplitude = 1e300) {
+  constexpr double kPi = 3.14159265358979323846;
   Trajectory tr;
   for (int j = 0; j < N; ++j) {
-    const double lo = Robot::kPositionLower[static_cast<std::size_t>(j)];
-    const double hi = Robot::kPositionUpper[static_cast<std::size_t>(j)];
-    const double range = Robot::kHasPositionLimits[static_cast<std::size_t>(j)] ? hi - lo : 2.0 * 3.14159265358979;
-    const double mid = Robot::kHasPositionLimits[static_cast<std::size_t>(j)] ? 0.5 * (lo + hi) : 0.0;
+    const std::size_t u = static_cast<std::size_t>(j);
+    const double lo = Robot::kPositionLower[u];
+    const double hi = Robot::kPositionUpper[u];
+    const double range = Robot::kHasPositionLimits[u] ? hi - lo : 2.0 * 3.14159265358979;
+    const double mid = Robot::kHasPositionLimits[u] ? 0.5 * (lo + hi) : 0.0;
     tr.amplitude(j) = std::min(range * (0.06 + 0.01 * j), max_amplitude);
     tr.centre(j) = mid - tr.amplitude(j);
-    tr.omega(j) = 2.0 * 3.14159265358979323846 * (0.4 + 0.1 * j);
+    tr.omega(j) = 2.0 * kPi * (0.4 + 0.1 * j);
+    if (Robot::kJointTypes[u] != momenta::JointType::kRevolute) continue;
+    const double sweep = tr.amplitude(j) * (1.0 - std::cos(tr.omega(j) * t_end));
+    const double middle = tr.centre(j) + 0.5 * sweep;
+    const double boundary = (2.0 * std::round((middle / (kPi / 4) - 1.0) / 2.0) + 1.0) * (kPi / 4);
+    const double centre = boundary - 0.5 * sweep;
+    const bool inside = !Robot::kHasPositionLimits[u] ||
+                        (lo + 0.01 * range <= centre && centre + 2.0 * tr.amplitude(j) <= hi - 0.01 * range);
+    if (inside) tr.centre(j) = centre;
   }
   return tr;
 }
+
+// The sincos quadrant of angle x (trig.h's reduction, in double): k mod 4.
+int quadrant(double x) { return static_cast<int>(std::lround(x * (2.0 / 3.14159265358979323846))) & 3; }
 
 void put_row(std::FILE* f, const Vector& v, bool as_float) {
   std::fputs("    {", f);
@@ -134,11 +169,15 @@ int main(int argc, char** argv) {
   long contact_body = 3;  // panda_link4 on the default robot
   Eigen::Vector3d force(0.0, 0.0, -60.0);
   bool auto_force = false;
+  // Rejected samples (issue 10 item 5): sample numbers, -1 = after the contact by default
+  // (kNonFiniteAfterContact, kJumpAfterContact), 0 = none.
+  long reject_nonfinite = -1, reject_jump = -1;
   for (int i = 1; i < argc; ++i) {
     const char* a = argv[i];
     const bool has_value = i + 1 < argc;
     if (!has_value) fail(std::string(a) + ": missing value (usage: --out FILE [--samples N] [--dt S] "
-                                          "[--contact-sample K] [--contact-body B] [--force FX,FY,FZ])");
+                                          "[--contact-sample K] [--contact-body B] [--force FX,FY,FZ] "
+                                          "[--reject-nonfinite K] [--reject-jump K])");
     const char* v = argv[++i];
     if (!std::strcmp(a, "--out")) out = v;
     else if (!std::strcmp(a, "--samples")) samples = parse_int(a, v);
@@ -146,6 +185,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(a, "--contact-sample")) contact_sample = parse_int(a, v);
     else if (!std::strcmp(a, "--contact-body")) contact_body = parse_int(a, v);
     else if (!std::strcmp(a, "--force") && !std::strcmp(v, "auto")) auto_force = true;
+    else if (!std::strcmp(a, "--reject-nonfinite")) reject_nonfinite = parse_int(a, v);
+    else if (!std::strcmp(a, "--reject-jump")) reject_jump = parse_int(a, v);
     else if (!std::strcmp(a, "--force")) {
       if (std::sscanf(v, "%lf,%lf,%lf", &force(0), &force(1), &force(2)) != 3 || !force.allFinite())
         fail(std::string("--force: expected FX,FY,FZ in N, got '") + v + "'");
@@ -158,8 +199,20 @@ int main(int argc, char** argv) {
   if (!(dt > 0.0 && dt <= 0.1)) fail("--dt: must be in (0, 0.1] s");
   if (contact_sample < 1 || contact_sample >= samples) fail("--contact-sample: must be in 1..samples-1");
   if (contact_body < 0 || contact_body >= N) fail("--contact-body: must be a body index 0.." + std::to_string(N - 1));
+  if (reject_nonfinite < 0) reject_nonfinite = contact_sample + kNonFiniteAfterContact;
+  if (reject_jump < 0) reject_jump = contact_sample + kJumpAfterContact;
+  // Each on its own cycle, not the initial sample (0), not the last one (the end checks read it).
+  for (const long k : {reject_nonfinite, reject_jump}) {
+    if (k != 0 && (k < 1 || k >= samples - 1))
+      fail("--reject-nonfinite / --reject-jump: sample " + std::to_string(k) + " is not in 1.." +
+           std::to_string(samples - 2) + " (0 = none; default: " + std::to_string(kNonFiniteAfterContact) + " and " +
+           std::to_string(kJumpAfterContact) + " samples after the contact)");
+  }
+  if (reject_nonfinite != 0 && reject_nonfinite == reject_jump)
+    fail("--reject-nonfinite and --reject-jump: the same sample " + std::to_string(reject_jump) + " (each on its own cycle)");
 
-  const Trajectory tr = auto_force ? make_trajectory(0.2) : make_trajectory();
+  const double t_end = static_cast<double>(samples - 1) * dt;
+  const Trajectory tr = auto_force ? make_trajectory(t_end, 0.2) : make_trajectory(t_end);
   const Eigen::Vector3d contact_point(-0.04, 0.2, 0.0);  // in the contact body's frame [m]
   if (auto_force) {
     Vector qm, qdm, qddm;
@@ -203,6 +256,11 @@ int main(int argc, char** argv) {
     qd_rows.push_back(qd);
     tau_rows.push_back(tau);
   }
+  // Quadrant changes of each joint's sin/cos over the run (trig.h's k mod 4 of q), written
+  // into the header for the firmware table.
+  std::vector<int> crossings(static_cast<std::size_t>(N), 0);
+  for (std::size_t k = 1; k < q_rows.size(); ++k)
+    for (int j = 0; j < N; ++j) crossings[static_cast<std::size_t>(j)] += quadrant(q_rows[k](j)) != quadrant(q_rows[k - 1](j));
   if (min_isolating_torque < 2.0)
     fail("the contact force gives only " + std::to_string(min_isolating_torque) +
          " x the isolation threshold on joint " + std::to_string(contact_body) + ": choose another --force");
@@ -298,6 +356,34 @@ int main(int argc, char** argv) {
   std::fprintf(f, "constexpr const char* kRobotName = \"%s\";\nconstexpr int kDof = %d;\nconstexpr int kSamples = %ld;\n",
                Robot::kName, N, samples);
   std::fprintf(f, "constexpr int kContactSample = %ld;\nconstexpr int kContactBody = %ld;\n", contact_sample, contact_body);
+  {
+    const long rejected[2] = {reject_nonfinite, reject_jump};
+    const int kinds[2] = {0, 1};
+    const int joints[2] = {std::min(kNonFiniteJoint, N - 1), std::min(kJumpJoint, N - 1)};
+    int count = 0;
+    std::string samples_text, kinds_text, joints_text;
+    for (int i = 0; i < 2; ++i) {
+      if (rejected[i] == 0) continue;
+      const char* sep = count++ ? ", " : "";
+      samples_text += sep + std::to_string(rejected[i]);
+      kinds_text += sep + std::to_string(kinds[i]);
+      joints_text += sep + std::to_string(joints[i]);
+    }
+    if (count == 0) samples_text = kinds_text = joints_text = "-1";
+    std::fprintf(f,
+                 "// Rejected samples, applied when an image loads sample kRejectedSample[i] (the tables hold the\n"
+                 "// clean trajectory; platform/cortex_m/firmware/scripted_rejects.h): kind 0 = tau of joint\n"
+                 "// kRejectedJoint[i] not finite (quiet NaN), kind 1 = q of that joint + kRejectedJumpRad.\n"
+                 "constexpr int kRejectedCount = %d;\nconstexpr int kRejectedSample[%d] = {%s};\n"
+                 "constexpr int kRejectedKind[%d] = {%s};\nconstexpr int kRejectedJoint[%d] = {%s};\n"
+                 "constexpr double kRejectedJumpRad = %a;\n",
+                 count, std::max(count, 1), samples_text.c_str(), std::max(count, 1), kinds_text.c_str(),
+                 std::max(count, 1), joints_text.c_str(), kJumpRad);
+    std::fputs("// Quadrant changes of each joint's sin/cos over the run (momenta::trig: k mod 4 of q).\n"
+               "constexpr int kQuadrantCrossings[kDof] = {", f);
+    for (int j = 0; j < N; ++j) std::fprintf(f, "%s%d", j ? ", " : "", crossings[static_cast<std::size_t>(j)]);
+    std::fputs("};\n", f);
+  }
   std::fprintf(f, "constexpr double kDt = %a;\nconstexpr float kDtFloat = %af;\n", dt,
                static_cast<double>(static_cast<float>(dt)));
   std::fprintf(f, "// dt and the kQ31 tables: raw Q31.32 integers (value = raw * 2^-32), round to nearest.\n"

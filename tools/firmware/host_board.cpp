@@ -3,6 +3,8 @@
 #include "board.h"
 
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 
 extern "C" void momenta_fw_cycle_begin() {}
 extern "C" void momenta_fw_cycle_end() {}
@@ -17,6 +19,10 @@ void write(const char* text) { std::fputs(text, stdout); }
 std::int64_t last_cycle_ticks() { return -1; }
 std::int64_t stack_peak_bytes() { return -1; }
 std::int64_t stack_reserve_bytes() { return -1; }
+bool scripted_rejects() {
+  const char* clean = std::getenv("MOMENTA_FIRMWARE_CLEAN_INPUTS");
+  return clean == nullptr || std::strcmp(clean, "1") != 0;
+}
 
 }  // namespace board
 }  // namespace firmware

@@ -256,7 +256,10 @@ elif [[ "$scalar" == q31_32 ]]; then
   # fixed_point_budget.cpp: input quantisation, 0.5 LSB per operation through the generator's
   # expression graph and the stages, the observer's and the residual's growth over the run,
   # along the double run's trajectory), not a measured figure.
-  "$fw/momenta-firmware-host-double" >"$run/host-double.txt" || { log "host double reference exited non-zero"; status=1; }
+  # The Q31.32 image runs the clean inputs (no NaN in the format: scripted_rejects.h), so its
+  # double reference does too.
+  MOMENTA_FIRMWARE_CLEAN_INPUTS=1 "$fw/momenta-firmware-host-double" >"$run/host-double.txt" ||
+    { log "host double reference exited non-zero"; status=1; }
   budget_robot=()
   if [[ -n "$urdf" ]]; then
     budget_robot=(--urdf "$urdf" --root "$urdf_root" --tip "$urdf_tip")
@@ -307,6 +310,20 @@ else
     <(awk '$1 != "total" {print $2}' "$run/insn.1.txt") | sort -n -k1,1 -k2,2 | awk '
       { if (!($1 in lo)) { lo[$1] = $2; order[++n] = $1 } hi[$1] = $2; c[$1]++ }
       END { for (i = 1; i <= n; i++) { l = order[i]; printf "%slevel %d: %d cycles, %d..%d", (i > 1 ? "; " : ""), l, c[l], lo[l], hi[l] } }')"
+  # The scripted rejected samples (R records; scripted_rejects.h) and the cycles after them,
+  # and the scripted quadrant crossings (inputs header): issue 10 item 5, the same count.
+  by_sample() { paste -d' ' <(awk '$1 == "C" {print $2}' "$run/target.1.txt") <(awk '$1 != "total" {print $2}' "$run/insn.1.txt"); }
+  rejected="$(awk '$1 == "R" {printf "%s%d", (n++ ? " " : ""), $2}' "$run/target.1.txt")"
+  if [[ -n "$rejected" ]]; then
+    log "$target:   rejected (scripted): $(wc -w <<<"$rejected") cycles, $(by_sample | awk -v list="$rejected" '
+      BEGIN { n = split(list, r, " "); for (i = 1; i <= n; i++) { want[r[i]] = i; want_next[r[i] + 1] = i } }
+      { if ($1 in want) at[want[$1]] = $2; if ($1 in want_next) after[want_next[$1]] = $2 }
+      END { for (i = 1; i <= n; i++) printf "%scycle %d: %s instructions (the cycle after: %s)", (i > 1 ? "; " : ""), r[i], at[i], after[i] }')"
+  else
+    log "$target:   rejected: none in this run$([[ "$scalar" == q31_32 ]] && echo ' (the Q31.32 image runs the clean inputs: scripted_rejects.h)')"
+  fi
+  crossings="$(sed -n 's/^constexpr int kQuadrantCrossings\[kDof\] = {\(.*\)};/\1/p' "$inputs" | tr -d ' ')"
+  [[ -n "$crossings" ]] && log "$target:   sin/cos quadrant changes in the run per joint (inputs): $crossings"
   # Per stage (segments between the stage markers; they must sum to the cycle's count).
   bad_rows=$(awk -v n=${#STAGES[@]} '$1 != "total" { s = 0; for (i = 3; i <= NF; i++) s += $i; if (NF - 2 != n || s != $2) b++ } END {print b + 0}' "$run/insn.1.txt")
   if ((bad_rows != 0)); then

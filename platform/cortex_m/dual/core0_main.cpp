@@ -18,6 +18,7 @@
 // Exit status: 0 when the run did what its mode expects, 1 otherwise, 2 on an input error.
 #include "core1_start.h"
 #include "dual_image.h"
+#include "scripted_rejects.h"  // platform/cortex_m/firmware: the scripted rejected samples
 
 #include <momenta/protocol/platform_faults.h>
 #include <momenta/control/joint_controllers.h>
@@ -52,6 +53,7 @@ void load(int k, float* q, float* tau) {
     q[j] = inputs::kQFloat[k][j];
     tau[j] = inputs::kTauFloat[k][j];
   }
+  momenta::firmware::apply_scripted_reject(k, q, tau);  // as the single-core image
 }
 
 // SYS_GET_CMDLINE (0x15, Arm semihosting v2): QEMU passes -semihosting-config arg=...
@@ -110,6 +112,11 @@ int main() {
   momenta_semihosting_write(g_line.c_str());
   momenta::firmware::format_contact_torque_end(inputs::kContactTorqueEndBits, g_line);
   momenta_semihosting_write(g_line.c_str());
+  for (int i = 0; i < inputs::kRejectedCount; ++i) {
+    momenta::firmware::format_int_record("R", {inputs::kRejectedSample[i], inputs::kRejectedKind[i], inputs::kRejectedJoint[i]},
+                                         g_line);
+    momenta_semihosting_write(g_line.c_str());
+  }
   g_line.clear();
   g_line.put("D mode ");
   g_line.put(mode == Mode::kNormal ? "normal" : mode == Mode::kStallSupervisor ? "stall-supervisor" : "stall-controller");
@@ -157,7 +164,10 @@ int main() {
       g_latency_report[n_latency] = t - report.published_ticks;
       if (n_latency + 1 < inputs::kSamples) ++n_latency;
       report_to_record(report, g_record);
-      failed += g_record.ok() ? 0 : 1;
+      failed += momenta::firmware::as_scripted(g_record.sample, true, false, g_record.observer, g_record.residual,
+                                               g_record.detector, g_record.isolator, g_record.faults)
+                    ? 0
+                    : 1;
       pipeline_faults |= g_record.faults;
       ++reports;
       momenta::firmware::format_record(g_record, g_line);

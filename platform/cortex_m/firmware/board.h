@@ -28,6 +28,10 @@ std::int64_t last_cycle_ticks();
 // Peak stack use so far and the size of the reserve [bytes]; -1 where not measured (host).
 std::int64_t stack_peak_bytes();
 std::int64_t stack_reserve_bytes();
+// Apply the scripted rejected samples (scripted_rejects.h): always on the target; on the
+// host unless MOMENTA_FIRMWARE_CLEAN_INPUTS=1 (the double reference of the Q31.32 image,
+// whose inputs carry none: run_firmware.sh --target cortex-m3).
+bool scripted_rejects();
 
 }  // namespace board
 }  // namespace firmware

@@ -34,6 +34,7 @@ void write(const char* text) { momenta_semihosting_write(text); }
 std::int64_t last_cycle_ticks() { return g_cycle_ticks; }
 std::int64_t stack_peak_bytes() { return momenta_stack_peak_bytes(); }
 std::int64_t stack_reserve_bytes() { return momenta_stack_reserve_bytes(); }
+bool scripted_rejects() { return true; }
 
 }  // namespace board
 }  // namespace firmware

@@ -9,12 +9,14 @@
 // is given, no observer; momenta_cycle.h). Output (tools/firmware/README.md "Record format"):
 //   M <robot> <scalar> <dof> <samples> <contact_sample> <contact_body>   once
 //   X <tau_K,0 .. tau_K,N-1 over the last interval: double bits>          once
+//   R <sample> <kind> <joint>                     per scripted rejected sample applied
 //   C ...                                                                per cycle
 //     (scalars as IEEE bits for double/float, as the raw two's complement integer for Q31.32)
 //   T <k> <ticks>                                                        per cycle, target only
 //   S <peak stack bytes> <stack reserve bytes>                           once, target only
-//   E <cycles> <failed cycles> <OR of all fault words, hex>              once
-// Exit status: 0 when every stage of every cycle returned kOk, 1 otherwise (all records
+//   E <cycles> <failed cycles: not as scripted> <OR of all fault words, hex>  once
+// Exit status: 0 when every cycle's statuses are as scripted (every stage kOk, except that
+// the scripted rejected samples of scripted_rejects.h are rejected), 1 otherwise (all records
 // are still printed), 2 when the inputs do not belong to this robot or a line overflowed.
 #include <momenta/fixed_point.h>  // first: core/ templates must see the Fixed overloads
 
@@ -23,6 +25,7 @@
 #include "board.h"
 #include "momenta_cycle.h"
 #include "momenta_firmware_inputs.h"
+#include "scripted_rejects.h"
 
 #include <cstring>
 #include <type_traits>
@@ -79,11 +82,17 @@ T pick(double d, float f, long long raw) {
   }
 }
 
-// Sample k of the scripted inputs in S.
+// The scripted rejected samples are applied (scripted_rejects.h), except in Q31.32 (no NaN).
+bool g_rejects = false;
+
+// Sample k of the scripted inputs in S, with its scripted rejection (if any) applied.
 void load(int k, Vector& q, Vector& tau) {
   for (int j = 0; j < Robot::kDof; ++j) {
     q(j) = pick<S>(inputs::kQ[k][j], inputs::kQFloat[k][j], inputs::kQQ31[k][j]);
     tau(j) = pick<S>(inputs::kTau[k][j], inputs::kTauFloat[k][j], inputs::kTauQ31[k][j]);
+  }
+  if constexpr (!kQ31) {
+    if (g_rejects) momenta::firmware::apply_scripted_reject(k, q.data(), tau.data());
   }
 }
 
@@ -119,6 +128,12 @@ int main() {
   board::write(g_line.c_str());
   momenta::firmware::format_contact_torque_end(inputs::kContactTorqueEndBits, g_line);
   board::write(g_line.c_str());
+  g_rejects = !kQ31 && board::scripted_rejects();
+  for (int i = 0; g_rejects && i < inputs::kRejectedCount; ++i) {
+    momenta::firmware::format_int_record("R", {inputs::kRejectedSample[i], inputs::kRejectedKind[i], inputs::kRejectedJoint[i]},
+                                         g_line);
+    board::write(g_line.c_str());
+  }
 
   Vector q, tau;
   load(0, q, tau);
@@ -151,7 +166,10 @@ int main() {
     momenta_fw_cycle_end();
 #endif
     g_cycle.record(k, g_record);
-    failed += g_record.ok() ? 0 : 1;
+    failed += momenta::firmware::as_scripted(k, g_rejects, MOMENTA_FIRMWARE_VELOCITY_GIVEN != 0, g_record.observer,
+                                             g_record.residual, g_record.detector, g_record.isolator, g_record.faults)
+                  ? 0
+                  : 1;
     all_faults.set(g_record.faults);
     momenta::firmware::format_record(g_record, g_line);
     overflow = overflow || g_line.overflowed();

@@ -15,10 +15,11 @@
 // scripted exact velocity replaces the observer (step_with_velocity), the residual stage is
 // one Robot::residual_terms instead of the observer's solve plus one Robot::cycle_terms.
 //
-// Determinism: the dynamics (cycle_terms / residual_terms and the solve), the detector and the
-// isolator are branch-free, so the instruction count is the same every cycle; what can still
-// change it is a joint's sin/cos quadrant and a rejected sample (none in the scripted run):
-// tools/firmware/README.md.
+// Determinism: the dynamics (cycle_terms / residual_terms and the solve, sin/cos by a quadrant
+// table), the detector and the isolator are branch-free, and a rejected sample runs the same
+// stages as an accepted one (collision_pipeline.h, "Rejected samples"), so the instruction
+// count is the same every cycle; the scripted run has quadrant crossings and two rejected
+// samples (scripted_rejects.h) to show it: tools/firmware/README.md.
 // No heap, no I/O: formatting into a caller's buffer (format_record) is the only output.
 #pragma once
 
@@ -217,8 +218,9 @@ MOMENTA_RECORD_OUTPUT void format_int_record(const char* tag, const std::int64_t
   line.put_char('\n');
 }
 
-// "E <cycles> <failed> <faults hex>\n": the run's end (cycles reported, cycles with a status
-// other than kOk, the OR of every cycle's fault word).
+// "E <cycles> <failed> <faults hex>\n": the run's end (cycles reported, cycles whose statuses
+// are not as scripted: not kOk, or a scripted rejected sample not rejected (scripted_rejects.h);
+// the OR of every cycle's fault word).
 MOMENTA_RECORD_OUTPUT inline void format_end_record(int cycles, int failed, std::uint32_t faults, LineWriter& line) {
   line.clear();
   line.put("E ");
