@@ -281,6 +281,36 @@ class CollisionDetector {
     int under_run = 0;  // consecutive samples without
   };
 
+ public:
+  // What a momentum-only update (update / update_prechecked) writes, for CollisionPipeline's
+  // constant-time rejected sample (collision_pipeline.h, "Rejected samples"): it saves this,
+  // runs the update on the held residual and, with undo = 1, puts it back, so the detector is
+  // left exactly as if it had not run; undo = 0 keeps the update. Table reads, no branch.
+  struct DecisionState {
+    std::array<LevelState, 2> level_state{};
+    std::array<std::int64_t, 2> last_raw_start{};
+    Output out;
+    std::int64_t sample = 0;
+  };
+  void save(DecisionState& s) const {
+    s.level_state = level_state_;
+    s.last_raw_start = last_raw_start_;
+    s.out = out_;
+    s.sample = sample_;
+  }
+  void restore_if(std::uint32_t undo, const DecisionState& s) {
+    const std::size_t u = undo & 1u;
+    const std::array<LevelState, 2>* const levels[2] = {&level_state_, &s.level_state};
+    const std::array<std::int64_t, 2>* const starts[2] = {&last_raw_start_, &s.last_raw_start};
+    const Output* const outs[2] = {&out_, &s.out};
+    const std::int64_t samples[2] = {sample_, s.sample};
+    level_state_ = *levels[u];
+    last_raw_start_ = *starts[u];
+    out_ = *outs[u];
+    sample_ = samples[u];
+  }
+
+ private:
   // Phase from q̈_d with the hold time; only advances when the sample is accepted by the
   // caller path (called right before step()).
   MotionPhase derive_phase(const Vector& qdd_desired) {

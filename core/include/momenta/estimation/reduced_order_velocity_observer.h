@@ -323,6 +323,20 @@ class ReducedOrderVelocityObserver {
   int switch_count() const { return switches_; }
   bool gain_latched() const { return settled_; }
   bool initialised() const { return initialised_; }
+  // The time of rejected samples carried over to the next accepted one [s] (the gate's h is
+  // pending_s() + dt_s).
+  S pending_s() const { return pending_s_; }
+  // CollisionPipeline's constant-time rejected sample (collision_pipeline.h, "Rejected
+  // samples"): it runs update() on a stand-in sample (q = position(), a finite torque) and
+  // then, with undo = 1, puts back the estimate and the carried-over time that rejecting the
+  // real sample would have left (qd_hat before the update, pending_s = the gate's h); with
+  // undo = 0 the update stands. A table read, not a branch.
+  void restore_if(std::uint32_t undo, const Vector& qd_hat_before, S pending_s_rejected) {
+    const Vector* const estimate[2] = {&qd_hat_, &qd_hat_before};
+    qd_hat_ = *estimate[undo & 1u];
+    const S pending[2] = {pending_s_, pending_s_rejected};
+    pending_s_ = pending[undo & 1u];
+  }
 
  private:
   void start_window(const Vector& q) {

@@ -73,6 +73,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 namespace momenta {
 
@@ -173,6 +174,7 @@ class CollisionPipeline {
     isolator_.set_params(params.isolator);
     share_mask_ = same_thresholds(params_);
     velocity_in_range_ = speed_within_velocity_limit(params_);
+    constant_time_ = constant_time_applies(params_);
     reset(Vector::Zero());
     return st;
   }
@@ -196,6 +198,7 @@ class CollisionPipeline {
     detector_.set_params(p);
     params_.detector = p;
     share_mask_ = same_thresholds(params_);
+    constant_time_ = constant_time_applies(params_);
     return Status::kOk;
   }
   MOMENTA_CONFIGURATION Status set_isolator_params(const typename Isolator::Params& p, FaultWord* faults = nullptr) {
@@ -204,6 +207,7 @@ class CollisionPipeline {
     isolator_.set_params(p);
     params_.isolator = p;
     share_mask_ = same_thresholds(params_);
+    constant_time_ = constant_time_applies(params_);
     return Status::kOk;
   }
 
@@ -271,6 +275,9 @@ class CollisionPipeline {
     // dt = T exactly for one period (the coefficients precomputed for T apply).
     const S dt = periods == 1 ? params_.period_s : params_.period_s * static_cast<S>(periods);
     use_given_ = kGiven;
+    if constexpr (!kGiven) {
+      if (started_ && constant_time_) return run_screened(q, tau, known_tau, out, faults, dt);
+    }
     if constexpr (kGiven) {
       given_ = *qd_given;
     } else {
@@ -330,6 +337,115 @@ class CollisionPipeline {
     return finish(out, f, faults);
   }
 
+  // One sample after the initial one, observer mode, in constant time (header comment
+  // "Rejected samples"): the same stages and instructions whether the sample is accepted or
+  // rejected. Statuses, bits, outputs and every stage's state are those of the branchy form
+  // in run() (tests/core/pipeline and the firmware's exact comparison check that).
+  Status run_screened(const Vector& q, const Vector& tau, const Vector* known_tau, Output& out, FaultWord& faults,
+                      S dt) {
+    // 1. The observer's gate rows for the sample (reduced_order_velocity_observer.h and
+    //    estimator_gate.h, in their order): q and the torque it is given (tau + known_tau)
+    //    finite, then no joint beyond max_joint_speed_rad_s * h from its last accepted
+    //    position, h = pending_s + dt: the same expressions, so the same decision bit for bit.
+    //    Every coefficient is inspected (no early exit); nothing is computed on a non-finite
+    //    value (the jump is evaluated on the stand-in position when q is not finite).
+    const Vector& q_last = observer_.position();
+    if (known_tau != nullptr) applied_ = tau + *known_tau;
+    const Vector& torque = known_tau != nullptr ? applied_ : tau;
+    const std::uint32_t finite =
+        static_cast<std::uint32_t>(checks::all_finite(q)) & static_cast<std::uint32_t>(checks::all_finite(torque));
+    const Vector* const q_or_last[2] = {&q_last, &q};
+    const Vector& q_finite = *q_or_last[finite];
+    const S h = observer_.pending_s() + dt;
+    const S max_step = observer_.params().max_joint_speed_rad_s * h;
+    std::uint32_t jump = 0u;
+    for (int j = 0; j < kDof; ++j) jump |= static_cast<std::uint32_t>(max_step < scalar::abs(q_finite(j) - q_last(j)));
+    const std::uint32_t reject = (finite ^ 1u) | jump;
+    const std::uint32_t reject_bit = finite != 0u ? fault::kPositionJump : fault::kNonFiniteInput;
+    // 2. The stand-in sample: the real one when it passes, else the last accepted position and
+    //    a zero torque (finite; what they give is discarded below).
+    const Vector* const sample_q[2] = {&q, &q_last};
+    const Vector* const finite_or_zero[2] = {&zero_, &torque};
+    const Vector& q_in = *sample_q[reject];
+    const Vector& torque_in = *finite_or_zero[reject ^ 1u];
+    const Vector* const tau_or_zero[2] = {&tau, &zero_};
+    const Vector& tau_in = *tau_or_zero[reject];
+    const Vector* const known_or_zero[2] = {known_tau != nullptr ? known_tau : &zero_, &zero_};
+    const Vector& known_in = *known_or_zero[reject];
+    // 3. Observer. Rejected (its gate passed, so the rows before NaN/jump did not fire): the
+    //    estimate and carried-over time are put back as the gate's early return would have
+    //    left them (restore_if); the stand-in step left the position as it was (q_in = its
+    //    position) and touched nothing else a fixed-gain observer reads (the divergence path's
+    //    dwell window is read only by the switching gain, which takes run()).
+    held_velocity_ = observer_.velocity();
+    FaultWord f_observer;
+    const Status observed = observer_.update(q_in, torque_in, dt, f_observer, terms_);
+    const std::uint32_t gate_passed =
+        static_cast<std::uint32_t>(observed == Status::kOk) | static_cast<std::uint32_t>(observed == Status::kIllConditioned);
+    const std::uint32_t rejected = reject & gate_passed;
+    observer_.restore_if(rejected, held_velocity_, h);
+    const Status observer_status[2] = {observed, Status::kInvalidInput};
+    out.observer = observer_status[rejected];
+    const std::uint32_t observer_bits[2] = {f_observer.raw, reject_bit};
+    std::uint32_t bits = observer_bits[rejected];
+    const std::uint32_t observer_ok = static_cast<std::uint32_t>(out.observer == Status::kOk);
+    StageHook::done(PipelineStage::kObserver);
+    // 4. The one model evaluation at the observer's state (as in run()), then the residual on
+    //    the stand-in sample, committed only when the observer accepted (else its state is
+    //    that of reanchor(), as in run(); its status and bits are then not reported).
+    Robot::cycle_terms(observer_.position(), observer_.velocity(), terms_);
+    FaultWord f_residual;
+    const Status residual = residual_.update_prechecked(q_in, observer_.velocity(), tau_in, known_in, dt, f_residual,
+                                                        terms_, velocity_in_range_, observer_ok);
+    const Status residual_status[2] = {Status::kOk, residual};
+    out.residual = residual_status[observer_ok];
+    bits |= f_residual.raw & (0u - observer_ok);
+    StageHook::done(PipelineStage::kResidual);
+    const std::uint32_t accepted = observer_ok & static_cast<std::uint32_t>(out.residual == Status::kOk);
+    started_ = out.observer != Status::kNotInitialised;  // a gap the observer cannot bridge: start again
+    // 5. Detector on the residual (held when not accepted, and finite: it was accepted once),
+    //    put back when the sample is not decided on (restore_if): as if it had not run.
+    detector_.save(held_decision_);
+    FaultWord f_detector;
+    const Status detected = detector_.update_prechecked(residual_.residual(), params_.phase, f_detector);
+    detector_.restore_if(accepted ^ 1u, held_decision_);
+    const Status detector_status[2] = {Status::kOk, detected};
+    out.detector = detector_status[accepted];
+    bits |= f_detector.raw & (0u - accepted);
+    StageHook::done(PipelineStage::kDetector);
+    // 6. Isolator from the detector's contact mask (constant_time_ implies share_mask_), or,
+    //    when not decided on, from its own last mask: the same result again (isolate_from_mask
+    //    is a function of the mask), i.e. held.
+    const std::uint32_t masks[2] = {isolator_.result().joint_mask, detector_.output().contact_joints};
+    FaultWord f_isolator;
+    const Status isolated = isolator_.update_from_mask(masks[accepted], f_isolator);
+    const Status isolator_status[2] = {Status::kOk, isolated};
+    out.isolator = isolator_status[accepted];
+    bits |= f_isolator.raw & (0u - accepted);
+    StageHook::done(PipelineStage::kIsolator);
+    out.decided = accepted != 0u;
+    out.status = first_failing(out.observer, first_failing(out.residual, first_failing(out.detector, out.isolator)));
+    FaultWord f;
+    f.set(bits);
+    return finish(out, f, faults);
+  }
+
+  // a if it is not kOk, else b: a mask, not a branch (run_screened's status in pipeline order).
+  static Status first_failing(Status a, Status b) {
+    const auto ua = static_cast<std::uint32_t>(a), ub = static_cast<std::uint32_t>(b);
+    const std::uint32_t keep_a = 0u - static_cast<std::uint32_t>(ua != 0u);
+    return static_cast<Status>((ua & keep_a) | (ub & ~keep_a));
+  }
+
+  // The constant-time form applies (run_screened): floating-point scalar (a Fixed detector
+  // takes the saturation flag per update, which a discarded update would lose), the fixed-gain
+  // observer (the switching gain's dwell window would need putting back too), a momentum-only
+  // detector (otherwise its status is not kOk) whose contact mask is the isolator's.
+  MOMENTA_CONFIGURATION static bool constant_time_applies(const Params& p) {
+    return std::is_floating_point<S>::value && p.observer.gain_mode == ObserverGainMode::kFixed &&
+           p.detector.combination == ResidualCombination::kMomentumOnly && same_thresholds(p);
+  }
+
   // The isolator's significance thresholds equal the detector's contact thresholds of the
   // pipeline's phase, coefficient by coefficient (then the detector's contact_joints is the
   // isolator's mask: the same comparisons).
@@ -374,6 +490,11 @@ class CollisionPipeline {
   bool started_ = false;
   bool share_mask_ = false;  // same_thresholds(params_): the isolator takes the detector's mask
   bool velocity_in_range_ = false;  // speed_within_velocity_limit(params_)
+  bool constant_time_ = false;      // constant_time_applies(params_): run_screened
+  // run_screened's copies: what a rejected sample puts back, tau + known_tau.
+  Vector held_velocity_ = Vector::Zero();
+  Vector applied_ = Vector::Zero();
+  typename Detector::DecisionState held_decision_{};
 };
 
 namespace pipeline_detail {

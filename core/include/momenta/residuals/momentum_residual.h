@@ -130,6 +130,17 @@ class MomentumFilter {
     anchored_ = true;
     has_position_ = true;
   }
+  // commit(q) when accept = 1; when 0, the candidate is dropped and the next step() anchors
+  // (unanchor(): r and the last accepted position kept). Index flips and table reads, no
+  // branch (CollisionPipeline's constant-time rejected sample, collision_pipeline.h).
+  void commit_if(std::uint32_t accept, const Vector& q) {
+    const std::uint32_t a = accept & 1u;
+    cur_ ^= a;
+    const Vector* const position[2] = {&q_prev_, &q};
+    q_prev_ = *position[a];
+    anchored_ = a != 0u;
+    has_position_ = has_position_ || a != 0u;
+  }
 
  private:
   // [cur_]: the current sample (r_k, p_k, s_k); [cur_ ^ 1]: step()'s candidate.
@@ -227,10 +238,13 @@ class MomentumResidual {
   // with the same statuses, bits and result. A non-finite input here is the caller's bug.
   // velocity_in_range: the caller also knows |qd_j| <= max_velocity_j (the observer's speed
   // limit is within this class's velocity limit), so the range row cannot fail and is left out.
+  // accept = 0 (CollisionPipeline's constant-time rejected sample): the whole update runs but
+  // is not committed, the state is then that of reanchor() (the status and bits are the
+  // caller's to discard).
   Status update_prechecked(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm,
                            S dt_s, FaultWord& faults, const typename Robot::template CycleTerms<S>& terms,
-                           bool velocity_in_range) {
-    return update_impl<true, true>(q, qd, tau_Nm, known_tau_Nm, dt_s, faults, &terms, velocity_in_range);
+                           bool velocity_in_range, std::uint32_t accept = 1u) {
+    return update_impl<true, true>(q, qd, tau_Nm, known_tau_Nm, dt_s, faults, &terms, velocity_in_range, accept);
   }
 
   // r [Nm|N]: ≈ τ_K filtered by K_I/(s + K_I). Held on a rejected sample.
@@ -247,7 +261,7 @@ class MomentumResidual {
   [[gnu::always_inline]] Status update_impl(const Vector& q, const Vector& qd, const Vector& tau_Nm,
                                             const Vector& known_tau_Nm, S dt_s, FaultWord& faults,
                                             const typename Robot::template CycleTerms<S>* terms,
-                                            bool velocity_in_range = false) {
+                                            bool velocity_in_range = false, std::uint32_t accept = 1u) {
     const auto finite = [&] {  // evaluated by the gate, after the parameter/time checks
       if constexpr (kPrechecked) {
         return true;
@@ -271,7 +285,7 @@ class MomentumResidual {
       filter_.unanchor();
       return Status::kInvalidInput;
     }
-    filter_.commit(q);
+    filter_.commit_if(accept, q);
     return Status::kOk;
   }
 
