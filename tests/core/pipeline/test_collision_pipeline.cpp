@@ -545,3 +545,90 @@ TEST(CollisionPipeline, StageHookSeesEveryStageInOrderOnEveryStep) {
   CHECK(Recorder::in_order);
   for (int c : Recorder::count) CHECK_EQUAL(5, c);  // the rejected step (glitch) included
 }
+
+// Issue 10 item 5: the pipeline screens a sample itself and runs every stage on a stand-in
+// when it rejects it (collision_pipeline.h, "Rejected samples"), then puts the stages' state
+// back. Proof that what it puts back is exact: on a script with rejections of every kind
+// and in every situation (NaN in q, NaN in tau, jumps; the first cycle after the initial
+// sample; two and three in a row, so the next sample spans 3T and 4T; during the contact's
+// onset, while the detector's levels change), every output and every piece of state a later
+// sample depends on equals the stages wired by hand the branchy way, bit for bit, on every
+// sample: the detector's whole Output (incl. first detection, onset, peak severity, ratio)
+// and its sample count, the observer's estimate, position and carried-over time, the
+// residual, the isolation.
+template <class S>
+void check_rejections_exact() {
+  using Pipe = CollisionPipeline<Panda, S>;
+  using V = typename Pipe::Vector;
+  std::vector<Sample> samples = script();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<int> rejected_at;
+  auto reject = [&](int k, int kind) {
+    Sample& s = samples[static_cast<std::size_t>(k)];
+    if (kind == 0) s.q(5) = nan;
+    if (kind == 1) s.tau(3) = nan;
+    if (kind == 2) s.q(0) -= 0.3;  // beyond 20 rad/s * h for any h the script has
+    rejected_at.push_back(k);
+  };
+  reject(1, 1);                                  // the first cycle after the initial sample
+  reject(60, 0);                                 // NaN in q
+  reject(61, 2);                                 // then a jump: the next sample spans 3T
+  reject(90, 1), reject(91, 0), reject(92, 2);   // three in a row: 4T
+  for (int k = kContactFrom + 3; k < kContactFrom + 40; k += 4) reject(k, k % 3);  // onset, levels changing
+  reject(kContactFrom + 120, 2);
+  Pipe pipe;
+  FaultWord setup;
+  CHECK(pipe.set_params(momenta::default_params<Panda, S>(), &setup) == Status::kOk);
+  HandWired<Panda, S, true> ref;
+  const S dt = static_cast<S>(kT);
+  int rejected = 0, levels_seen = 0, previous_level = 0;
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    // (samples 120 and 150 of script() are rejected too: a jump and a NaN)
+    const V q = samples[k].q.template cast<S>(), tau = samples[k].tau.template cast<S>();
+    FaultWord fp, fr;
+    typename Pipe::Output out;
+    const Status st = pipe.step(q, tau, out, fp);
+    ref.step(q, tau, dt, fr);
+    CHECK(out.observer == ref.st_obs);
+    CHECK(out.residual == ref.st_res);
+    CHECK(out.detector == ref.st_det);
+    CHECK(out.isolator == ref.st_iso);
+    CHECK_EQUAL(ref.decided, out.decided);
+    CHECK_EQUAL(fr.raw, fp.raw);
+    const auto& d = ref.detector.output();
+    const auto& o = pipe.detection();
+    CHECK_EQUAL(d.detected, o.detected);
+    CHECK(d.level == o.level);
+    CHECK_EQUAL(d.severity, o.severity);
+    CHECK_EQUAL(d.peak_severity, o.peak_severity);
+    CHECK(same_scalar_bits(d.ratio, o.ratio));
+    CHECK(d.phase == o.phase);
+    CHECK_EQUAL(d.first_detection_sample, o.first_detection_sample);
+    CHECK_EQUAL(d.onset_sample, o.onset_sample);
+    CHECK_EQUAL(d.contact_joints, o.contact_joints);
+    CHECK_EQUAL(d.collision_joints, o.collision_joints);
+    CHECK_EQUAL(ref.detector.samples(), pipe.detector().samples());
+    CHECK(same_bits(ref.observer.velocity(), pipe.observer().velocity()));
+    CHECK(same_bits(ref.observer.position(), pipe.observer().position()));
+    CHECK(same_scalar_bits(ref.observer.pending_s(), pipe.observer().pending_s()));
+    CHECK(same_bits(ref.residual.residual(), pipe.residual()));
+    CHECK_EQUAL(ref.isolator.result().body, pipe.isolation().body);
+    CHECK_EQUAL(ref.isolator.result().joint_mask, pipe.isolation().joint_mask);
+    CHECK(ref.isolator.result().link_name == pipe.isolation().link_name);
+    rejected += st != Status::kOk ? 1 : 0;
+    levels_seen += static_cast<int>(o.level) != previous_level ? 1 : 0;
+    previous_level = static_cast<int>(o.level);
+  }
+  // The script exercises what it claims: every scripted sample (and script()'s two) rejected,
+  // and the detector's level changed while samples around it were rejected.
+  CHECK_EQUAL(static_cast<int>(rejected_at.size()) + 2, rejected);
+  CHECK(levels_seen >= 2);
+  CHECK_EQUAL(3, pipe.isolation().body);
+}
+
+TEST(CollisionPipeline, RejectedSamplesInConstantTimeLeaveEveryStageAsTheBranchyFormDouble) {
+  check_rejections_exact<double>();
+}
+TEST(CollisionPipeline, RejectedSamplesInConstantTimeLeaveEveryStageAsTheBranchyFormFloat) {
+  check_rejections_exact<float>();
+}

@@ -20,10 +20,12 @@ namespace detail {
 // max_gap_s cannot be bridged: initialised := false, kNotInitialised (reset() needed).
 // `finite()`: every input of the step is finite (evaluated after the gap check, as the
 // estimators' tables order it). Rejected samples add their dt_s to pending_s.
+// check_sample = false: the caller has screened the sample itself (q and the inputs finite,
+// no jump: CollisionPipeline's constant-time form), so those two rows are left out.
 template <class V, class S, class Finite>
 Status estimator_gate(std::uint32_t params_faults, bool& initialised, S& pending_s, S max_gap_s,
                       S max_joint_speed_rad_s, S dt_s, const Finite& finite, const V& q, const V& q_prev, S& h,
-                      FaultWord& faults) {
+                      FaultWord& faults, bool check_sample = true) {
   // One row of the table per line (contract.h), early returns as before: the cycle's code
   // does not change.
   if (params_faults != 0u) return contract::fail(params_faults, Status::kInvalidParameter, faults);
@@ -34,6 +36,7 @@ Status estimator_gate(std::uint32_t params_faults, bool& initialised, S& pending
     initialised = false;
     return contract::fail(fault::kNotInitialised, Status::kNotInitialised, faults);
   }
+  if (!check_sample) return Status::kOk;
   if (!finite()) {
     pending_s = h;
     return contract::fail(fault::kNonFiniteInput, Status::kInvalidInput, faults);

@@ -179,6 +179,8 @@ class ReducedOrderVelocityObserver {
     fixed_period_ = S(0) < params.period_s;
     for (int j = 0; j < kMaxGainLevels && fixed_period_; ++j) {
       fixed_[static_cast<std::size_t>(j)] = Coefficients<S>::of(gains_[static_cast<std::size_t>(j)], params.period_s);
+      fixed_after_reject_[static_cast<std::size_t>(j)] =
+          Coefficients<S>::of(gains_[static_cast<std::size_t>(j)], params.period_s + params.period_s);
     }
     // windows at the top gain k spanning >= 5 time constants 1/k (at most 1000 windows)
     top_windows_ = 1;
@@ -227,18 +229,27 @@ class ReducedOrderVelocityObserver {
                 const typename Robot::template CycleTerms<S>& terms) {
     return update_impl<true>(q_rad, tau_Nm, dt_s, faults, &terms);
   }
+  // The same for a sample the caller has screened with this observer's own rows (q and tau
+  // finite, no joint beyond max_joint_speed_rad_s * (pending_s() + dt_s) from position()):
+  // those two rows are not evaluated again, every other row is, with the same statuses and
+  // bits (CollisionPipeline's constant-time form, which screens once for all its stages).
+  Status update_screened(const Vector& q_rad, const Vector& tau_Nm, S dt_s, FaultWord& faults,
+                         const typename Robot::template CycleTerms<S>& terms) {
+    return update_impl<true, true>(q_rad, tau_Nm, dt_s, faults, &terms);
+  }
 
  private:
   // kTerms: a from `terms`, else from forward_dynamics; a compile-time choice, so a caller
   // of one form does not link the other's model function (flash on a target).
-  template <bool kTerms>
+  // kScreened: the caller screened NaN and jumps (update_screened).
+  template <bool kTerms, bool kScreened = false>
   Status update_impl(const Vector& q_rad, const Vector& tau_Nm, S dt_s, FaultWord& faults,
                      const typename Robot::template CycleTerms<S>* terms) {
     using estimation::detail::all_finite;
     S h = S(0);
     const Status gate = estimation::detail::estimator_gate(
         params_faults_, initialised_, pending_s_, params_.max_gap_s, params_.max_joint_speed_rad_s, dt_s,
-        [&] { return all_finite(q_rad) && all_finite(tau_Nm); }, q_rad, q_prev_, h, faults);
+        [&] { return all_finite(q_rad) && all_finite(tau_Nm); }, q_rad, q_prev_, h, faults, !kScreened);
     if (gate != Status::kOk) return gate;
 
     // a_{k-1} = M^-1(q_{k-1}) (tau - S(q_{k-1}, v) v - g(q_{k-1}) - f(v))
@@ -261,7 +272,15 @@ class ReducedOrderVelocityObserver {
     Vector next;
     // h == T exactly (no rejected sample carried over): the coefficients of set_params.
     const auto level = static_cast<std::size_t>(level_);
-    const Coefficients<S> c = fixed_period_ && h == params_.period_s ? fixed_[level] : Coefficients<S>::of(gains_[level], h);
+    // h == 2T (one rejected sample carried over: pending_s + dt = T + T, the same addition
+    // as in set_params, so the same bits): those of set_params too, by the same table read,
+    // so the sample after a rejected one takes the usual count (issue 10 item 5); any other h
+    // (several rejected in a row, lost periods) computes them for that span.
+    const std::uint32_t after_reject = static_cast<std::uint32_t>(h == params_.period_s + params_.period_s);
+    const std::uint32_t tabled =
+        static_cast<std::uint32_t>(fixed_period_) & (static_cast<std::uint32_t>(h == params_.period_s) | after_reject);
+    const Coefficients<S>* const table[2] = {&fixed_[level], &fixed_after_reject_[level]};
+    const Coefficients<S> c = tabled != 0u ? *table[after_reject] : Coefficients<S>::of(gains_[level], h);
     integrate_step(c, qd_hat_, q_rad, q_prev_, acc, next);
     pending_s_ = S(0);
     // not finite or above the speed limit, in one comparison per joint (checks::all_within)
@@ -391,6 +410,7 @@ class ReducedOrderVelocityObserver {
   bool speed_proxy_on_ = false;
   bool fixed_period_ = false;
   std::array<Coefficients<S>, kMaxGainLevels> fixed_{};
+  std::array<Coefficients<S>, kMaxGainLevels> fixed_after_reject_{};  // for h = 2T
   std::array<S, kMaxGainLevels> gains_{};
   std::array<S, kMaxGainLevels> speed_bound_sq_{};
   S pending_s_ = S(0);

@@ -250,6 +250,7 @@ class CollisionPipeline {
   const typename Detector::Output& detection() const { return detector_.output(); }
   const IsolationResult& isolation() const { return isolator_.result(); }
   const Observer& observer() const { return observer_; }
+  const Detector& detector() const { return detector_; }
   bool started() const { return started_; }
 
  private:
@@ -341,8 +342,10 @@ class CollisionPipeline {
   // "Rejected samples"): the same stages and instructions whether the sample is accepted or
   // rejected. Statuses, bits, outputs and every stage's state are those of the branchy form
   // in run() (tests/core/pipeline and the firmware's exact comparison check that).
-  Status run_screened(const Vector& q, const Vector& tau, const Vector* known_tau, Output& out, FaultWord& faults,
-                      S dt) {
+  // Always inlined into run(): one call site per step() form, so known_tau's presence is known
+  // at compile time (measured on the Cortex-M7 image: out of line it cost ~25 instructions more).
+  [[gnu::always_inline]] Status run_screened(const Vector& q, const Vector& tau, const Vector* known_tau, Output& out,
+                                             FaultWord& faults, S dt) {
     // 1. The observer's gate rows for the sample (reduced_order_velocity_observer.h and
     //    estimator_gate.h, in their order): q and the torque it is given (tau + known_tau)
     //    finite, then no joint beyond max_joint_speed_rad_s * h from its last accepted
@@ -372,14 +375,15 @@ class CollisionPipeline {
     const Vector& tau_in = *tau_or_zero[reject];
     const Vector* const known_or_zero[2] = {known_tau != nullptr ? known_tau : &zero_, &zero_};
     const Vector& known_in = *known_or_zero[reject];
-    // 3. Observer. Rejected (its gate passed, so the rows before NaN/jump did not fire): the
+    // 3. Observer, on the stand-in (finite, no jump: its own NaN and jump rows, screened in
+    //    1., are not evaluated again). Rejected (its gate passed, so the rows before NaN/jump did not fire): the
     //    estimate and carried-over time are put back as the gate's early return would have
     //    left them (restore_if); the stand-in step left the position as it was (q_in = its
     //    position) and touched nothing else a fixed-gain observer reads (the divergence path's
     //    dwell window is read only by the switching gain, which takes run()).
     held_velocity_ = observer_.velocity();
     FaultWord f_observer;
-    const Status observed = observer_.update(q_in, torque_in, dt, f_observer, terms_);
+    const Status observed = observer_.update_screened(q_in, torque_in, dt, f_observer, terms_);
     const std::uint32_t gate_passed =
         static_cast<std::uint32_t>(observed == Status::kOk) | static_cast<std::uint32_t>(observed == Status::kIllConditioned);
     const std::uint32_t rejected = reject & gate_passed;

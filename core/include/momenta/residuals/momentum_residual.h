@@ -104,10 +104,6 @@ class MomentumFilter {
       const S w = (*stqd)(j) + (known_tau(j) - (*g)(j));
       s_next(j) = held ? w : w + tau(j);
     }
-    if (!anchored_) {
-      r_next = r_prev;
-      return r_next;
-    }
     const S h = half<S>();
     // One loop for both cases: without precomputed coefficients they are computed here,
     // with the same expressions (FixedPeriodCoefficients = first_order_step's a, (1 - a)/T).
@@ -119,6 +115,11 @@ class MomentumFilter {
       const S integral_beta = held_part + h * dt_s * (s_next(j) + s_prev(j));
       r_next(j) = first_order_step_fixed(r_prev(j), c.a(j), c.c(j), p_next(j) - p_prev(j) - integral_beta);
     }
+    // Not anchored (the first accepted sample after reset() / unanchor(): no previous sample
+    // to integrate from): r is held, the step above dropped (on the previous memory, finite).
+    // A table read, not a branch: the sample after a rejected one takes the usual count.
+    const Vector* const kept[2] = {&r_prev, &r_next};
+    r_next = *kept[static_cast<std::size_t>(anchored_)];
     return r_next;
   }
 
