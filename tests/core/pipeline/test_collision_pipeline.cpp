@@ -632,3 +632,90 @@ TEST(CollisionPipeline, RejectedSamplesInConstantTimeLeaveEveryStageAsTheBranchy
 TEST(CollisionPipeline, RejectedSamplesInConstantTimeLeaveEveryStageAsTheBranchyFormFloat) {
   check_rejections_exact<float>();
 }
+
+// The velocity-given form's constant-time rejection (run_screened_given): against the
+// residual, detector and isolator wired by hand the branchy way (the residual's own gate;
+// detector and isolator only on an accepted sample), bit for bit on every sample, with NaN
+// in q, qd and tau, a velocity beyond the residual's limit (kSensorRange), jumps beyond its
+// step limit (script()'s 0.5 rad at 120, and one combined with an out-of-range velocity:
+// both bits), two in a row and during the contact's onset.
+template <class S>
+void check_given_rejections_exact() {
+  using Pipe = CollisionPipeline<Panda, S>;
+  using V = typename Pipe::Vector;
+  const std::vector<Sample> samples = script();
+  const auto params = momenta::default_params<Panda, S>();
+  Pipe pipe;
+  FaultWord setup;
+  CHECK(pipe.set_params(params, &setup) == Status::kOk);
+  typename Pipe::Residual residual;
+  typename Pipe::Detector detector;
+  typename Pipe::Isolator isolator;
+  CHECK(residual.set_params(params.with_period(params.residual)) == Status::kOk);
+  CHECK(detector.set_params(params.detector) == Status::kOk);
+  CHECK(isolator.set_params(params.isolator) == Status::kOk);
+  const S dt = static_cast<S>(kT);
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  int rejected = 0, rejected_by_hand = 0, range_rejections = 0;
+  bool both_bits = false;
+  V q_before = samples[0].q.template cast<S>();
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    V q = samples[k].q.template cast<S>(), tau = samples[k].tau.template cast<S>();
+    V qd = k == 0 ? V::Zero() : V((q - q_before) / dt);  // a velocity source of the caller's
+    if (k != 120) q_before = q;
+    const int i = static_cast<int>(k);
+    if (i == 2 || i == kContactFrom + 9) qd(1) = nan;
+    if (i == 70 || i == kContactFrom + 13) qd(4) = S(150);  // beyond the residual's 100 rad/s
+    if (i == 71) q(6) = nan;
+    if (i == 170) q(0) += S(0.3), qd(0) = S(-300);        // jump and range: both bits
+    if (i == kContactFrom + 17) tau(2) = nan;
+    FaultWord fp, fr;
+    typename Pipe::Output out;
+    const Status st = pipe.step_with_velocity(q, qd, tau, out, fp);
+    const Status st_res = residual.update(q, qd, tau, dt, fr);
+    Status st_det = Status::kOk, st_iso = Status::kOk;
+    if (st_res == Status::kOk) {
+      st_det = detector.update(residual.residual(), momenta::MotionPhase::kCruising, fr);
+      st_iso = isolator.update(residual.residual(), fr);
+    }
+    CHECK(out.observer == Status::kOk);
+    CHECK(out.residual == st_res);
+    CHECK(out.detector == st_det);
+    CHECK(out.isolator == st_iso);
+    CHECK_EQUAL(st_res == Status::kOk, out.decided);
+    CHECK_EQUAL(fr.raw, fp.raw);
+    CHECK(same_bits(residual.residual(), pipe.residual()));
+    CHECK(same_bits(qd, out.velocity));
+    const auto& d = detector.output();
+    const auto& o = pipe.detection();
+    CHECK(d.level == o.level);
+    CHECK_EQUAL(d.severity, o.severity);
+    CHECK_EQUAL(d.peak_severity, o.peak_severity);
+    CHECK(same_scalar_bits(d.ratio, o.ratio));
+    CHECK_EQUAL(d.first_detection_sample, o.first_detection_sample);
+    CHECK_EQUAL(d.onset_sample, o.onset_sample);
+    CHECK_EQUAL(d.contact_joints, o.contact_joints);
+    CHECK_EQUAL(detector.samples(), pipe.detector().samples());
+    CHECK_EQUAL(isolator.result().body, pipe.isolation().body);
+    CHECK_EQUAL(isolator.result().joint_mask, pipe.isolation().joint_mask);
+    rejected += st != Status::kOk ? 1 : 0;
+    rejected_by_hand += st_res != Status::kOk ? 1 : 0;
+    range_rejections += fp.has(fault::kSensorRange) ? 1 : 0;
+    both_bits = both_bits || (fp.has(fault::kSensorRange) && fp.has(fault::kPositionJump));
+  }
+  // The script exercises what it claims: at least the 9 bad samples above and script()'s two
+  // rejected (a NaN q also spoils the next difference quotient), the range row and the jump
+  // row together at least once.
+  CHECK_EQUAL(rejected_by_hand, rejected);
+  CHECK(rejected >= 9);
+  CHECK(range_rejections >= 3);
+  CHECK(both_bits);
+  CHECK_EQUAL(3, pipe.isolation().body);
+}
+
+TEST(CollisionPipeline, GivenVelocityRejectionsInConstantTimeAreTheBranchyFormDouble) {
+  check_given_rejections_exact<double>();
+}
+TEST(CollisionPipeline, GivenVelocityRejectionsInConstantTimeAreTheBranchyFormFloat) {
+  check_given_rejections_exact<float>();
+}

@@ -175,6 +175,7 @@ class CollisionPipeline {
     share_mask_ = same_thresholds(params_);
     velocity_in_range_ = speed_within_velocity_limit(params_);
     constant_time_ = constant_time_applies(params_);
+    constant_time_given_ = constant_time_given_applies(params_);
     reset(Vector::Zero());
     return st;
   }
@@ -199,6 +200,7 @@ class CollisionPipeline {
     params_.detector = p;
     share_mask_ = same_thresholds(params_);
     constant_time_ = constant_time_applies(params_);
+    constant_time_given_ = constant_time_given_applies(params_);
     return Status::kOk;
   }
   MOMENTA_CONFIGURATION Status set_isolator_params(const typename Isolator::Params& p, FaultWord* faults = nullptr) {
@@ -208,6 +210,7 @@ class CollisionPipeline {
     params_.isolator = p;
     share_mask_ = same_thresholds(params_);
     constant_time_ = constant_time_applies(params_);
+    constant_time_given_ = constant_time_given_applies(params_);
     return Status::kOk;
   }
 
@@ -278,6 +281,8 @@ class CollisionPipeline {
     use_given_ = kGiven;
     if constexpr (!kGiven) {
       if (started_ && constant_time_) return run_screened(q, tau, known_tau, out, faults, dt);
+    } else {
+      if (constant_time_given_) return run_screened_given(q, *qd_given, tau, known_tau, out, faults, dt);
     }
     if constexpr (kGiven) {
       given_ = *qd_given;
@@ -407,8 +412,70 @@ class CollisionPipeline {
     StageHook::done(PipelineStage::kResidual);
     const std::uint32_t accepted = observer_ok & static_cast<std::uint32_t>(out.residual == Status::kOk);
     started_ = out.observer != Status::kNotInitialised;  // a gap the observer cannot bridge: start again
-    // 5. Detector on the residual (held when not accepted, and finite: it was accepted once),
-    //    put back when the sample is not decided on (restore_if): as if it had not run.
+    // 5., 6. Detector and isolator, put back when the sample is not decided on (decide()).
+    decide(accepted, out, bits);
+    FaultWord f;
+    f.set(bits);
+    return finish(out, f, faults);
+  }
+
+  // The velocity-given form in constant time (header comment "Rejected samples"): the
+  // residual's own gate rows screened here (q, qd, tau, known finite; then no joint beyond
+  // max_position_step from the last accepted position, |qd_j| within max_velocity_j: the
+  // same expressions as residual_common.h's gate_state, so the same decision and bits), the
+  // residual run on the sample or on a stand-in (the last accepted position, zero velocity
+  // and torques) and committed only when accepted (commit_if: else the state of its early
+  // return, unanchored); detector and isolator as in run_screened.
+  [[gnu::always_inline]] Status run_screened_given(const Vector& q, const Vector& qd, const Vector& tau,
+                                                   const Vector* known_tau, Output& out, FaultWord& faults, S dt) {
+    given_ = qd;
+    started_ = true;  // as run(): the observer's status is kOk in this form
+    const Vector& known = known_tau != nullptr ? *known_tau : zero_;
+    const std::uint32_t finite = static_cast<std::uint32_t>(checks::all_finite(q)) &
+                                 static_cast<std::uint32_t>(checks::all_finite(qd)) &
+                                 static_cast<std::uint32_t>(checks::all_finite(tau)) &
+                                 static_cast<std::uint32_t>(checks::all_finite(known));
+    const Vector& q_last = residual_.last_position();
+    const Vector* const q_or_last[2] = {&q_last, &q};
+    const Vector* const qd_or_zero[2] = {&zero_, &qd};
+    const Vector& q_finite = *q_or_last[finite];
+    const Vector& qd_finite = *qd_or_zero[finite];
+    const typename Residual::Params& rp = residual_.params();
+    std::uint32_t jump = 0u, out_of_range = 0u;
+    for (int j = 0; j < kDof; ++j) {
+      jump |= static_cast<std::uint32_t>(rp.max_position_step(j) < scalar::abs(q_finite(j) - q_last(j)));
+      out_of_range |= static_cast<std::uint32_t>(scalar::abs(qd_finite(j)) > rp.max_velocity(j));
+    }
+    jump &= static_cast<std::uint32_t>(residual_.has_position());
+    const std::uint32_t reject = (finite ^ 1u) | jump | out_of_range;
+    const std::uint32_t state_bits = (fault::kPositionJump & (0u - jump)) | (fault::kSensorRange & (0u - out_of_range));
+    const std::uint32_t reject_bits[2] = {fault::kNonFiniteInput, state_bits};
+    const Vector* const sample_q[2] = {&q, &q_last};
+    const Vector* const sample_or_zero_qd[2] = {&qd, &zero_};
+    const Vector* const sample_or_zero_tau[2] = {&tau, &zero_};
+    const Vector* const sample_or_zero_known[2] = {&known, &zero_};
+    out.observer = Status::kOk;
+    StageHook::done(PipelineStage::kObserver);
+    FaultWord f_residual;
+    const Status residual = residual_.update_screened(*sample_q[reject], *sample_or_zero_qd[reject],
+                                                      *sample_or_zero_tau[reject], *sample_or_zero_known[reject], dt,
+                                                      f_residual, reject ^ 1u);
+    const Status residual_status[2] = {residual, Status::kInvalidInput};
+    out.residual = residual_status[reject];
+    const std::uint32_t residual_bits[2] = {f_residual.raw, reject_bits[finite]};
+    std::uint32_t bits = residual_bits[reject];
+    StageHook::done(PipelineStage::kResidual);
+    const std::uint32_t accepted = static_cast<std::uint32_t>(out.residual == Status::kOk);
+    decide(accepted, out, bits);
+    FaultWord f;
+    f.set(bits);
+    return finish(out, f, faults);
+  }
+
+  // Detector and isolator of the constant-time forms: run on the residual (held when not
+  // accepted, and finite: it was accepted once) and put back when the sample is not decided
+  // on, so that they are left as if they had not run (run_screened step 5 and 6).
+  [[gnu::always_inline]] void decide(std::uint32_t accepted, Output& out, std::uint32_t& bits) {
     detector_.save(held_decision_);
     FaultWord f_detector;
     const Status detected = detector_.update_prechecked(residual_.residual(), params_.phase, f_detector);
@@ -417,9 +484,9 @@ class CollisionPipeline {
     out.detector = detector_status[accepted];
     bits |= f_detector.raw & (0u - accepted);
     StageHook::done(PipelineStage::kDetector);
-    // 6. Isolator from the detector's contact mask (constant_time_ implies share_mask_), or,
-    //    when not decided on, from its own last mask: the same result again (isolate_from_mask
-    //    is a function of the mask), i.e. held.
+    // From the detector's contact mask (the constant-time forms require share_mask_), or,
+    // when not decided on, from the isolator's own last mask: the same result again
+    // (isolate_from_mask is a function of the mask), i.e. held.
     const std::uint32_t masks[2] = {isolator_.result().joint_mask, detector_.output().contact_joints};
     FaultWord f_isolator;
     const Status isolated = isolator_.update_from_mask(masks[accepted], f_isolator);
@@ -428,17 +495,20 @@ class CollisionPipeline {
     bits |= f_isolator.raw & (0u - accepted);
     StageHook::done(PipelineStage::kIsolator);
     out.decided = accepted != 0u;
-    out.status = first_failing(out.observer, first_failing(out.residual, first_failing(out.detector, out.isolator)));
-    FaultWord f;
-    f.set(bits);
-    return finish(out, f, faults);
+    out.status = first_failing(out.observer, out.residual, out.detector, out.isolator);
   }
 
-  // a if it is not kOk, else b: a mask, not a branch (run_screened's status in pipeline order).
-  static Status first_failing(Status a, Status b) {
-    const auto ua = static_cast<std::uint32_t>(a), ub = static_cast<std::uint32_t>(b);
-    const std::uint32_t keep_a = 0u - static_cast<std::uint32_t>(ua != 0u);
-    return static_cast<Status>((ua & keep_a) | (ub & ~keep_a));
+  // The first status other than kOk in pipeline order, else kOk, without a branch: the four
+  // statuses (values < 128) as the bytes of one word, lowest first; the lowest set bit's byte
+  // is the first failing stage's (count trailing zeros: rbit + clz on a Cortex-M). Written
+  // this way because GCC turned a chain of masks into compare-and-branch (measured: the
+  // velocity-given image's reports stage 3 instructions shorter on a rejected sample).
+  static Status first_failing(Status observer, Status residual, Status detector, Status isolator) {
+    const std::uint32_t word = static_cast<std::uint32_t>(observer) | (static_cast<std::uint32_t>(residual) << 8u) |
+                               (static_cast<std::uint32_t>(detector) << 16u) |
+                               (static_cast<std::uint32_t>(isolator) << 24u);
+    const auto byte = static_cast<std::uint32_t>(__builtin_ctz(word | 0x80000000u)) & ~7u;
+    return static_cast<Status>((word >> byte) & 0xFFu);
   }
 
   // The constant-time form applies (run_screened): floating-point scalar (a Fixed detector
@@ -446,8 +516,12 @@ class CollisionPipeline {
   // observer (the switching gain's dwell window would need putting back too), a momentum-only
   // detector (otherwise its status is not kOk) whose contact mask is the isolator's.
   MOMENTA_CONFIGURATION static bool constant_time_applies(const Params& p) {
-    return std::is_floating_point<S>::value && p.observer.gain_mode == ObserverGainMode::kFixed &&
-           p.detector.combination == ResidualCombination::kMomentumOnly && same_thresholds(p);
+    return constant_time_given_applies(p) && p.observer.gain_mode == ObserverGainMode::kFixed;
+  }
+  // The velocity-given form (no observer): the same without the observer's condition.
+  MOMENTA_CONFIGURATION static bool constant_time_given_applies(const Params& p) {
+    return std::is_floating_point<S>::value && p.detector.combination == ResidualCombination::kMomentumOnly &&
+           same_thresholds(p);
   }
 
   // The isolator's significance thresholds equal the detector's contact thresholds of the
@@ -495,6 +569,7 @@ class CollisionPipeline {
   bool share_mask_ = false;  // same_thresholds(params_): the isolator takes the detector's mask
   bool velocity_in_range_ = false;  // speed_within_velocity_limit(params_)
   bool constant_time_ = false;      // constant_time_applies(params_): run_screened
+  bool constant_time_given_ = false;  // constant_time_given_applies(params_): run_screened_given
   // run_screened's copies: what a rejected sample puts back, tau + known_tau.
   Vector held_velocity_ = Vector::Zero();
   Vector applied_ = Vector::Zero();

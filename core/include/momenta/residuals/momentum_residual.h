@@ -248,6 +248,18 @@ class MomentumResidual {
     return update_impl<true, true>(q, qd, tau_Nm, known_tau_Nm, dt_s, faults, &terms, velocity_in_range, accept);
   }
 
+  // The same without the model terms (one Robot::residual_terms here) for a sample the
+  // caller has screened with this class's own rows (q, qd, tau, known finite, |qd_j| within
+  // max_velocity_j; CollisionPipeline's constant-time velocity-given form): the NaN and
+  // range rows are not evaluated again, the jump row is. accept as in update_prechecked.
+  Status update_screened(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm,
+                         S dt_s, FaultWord& faults, std::uint32_t accept) {
+    return update_impl<false, true>(q, qd, tau_Nm, known_tau_Nm, dt_s, faults, nullptr, true, accept);
+  }
+  // The last accepted position (the jump row's reference) and whether there is one.
+  bool has_position() const { return filter_.has_position(); }
+  const Vector& last_position() const { return filter_.last_position(); }
+
   // r [Nm|N]: ≈ τ_K filtered by K_I/(s + K_I). Held on a rejected sample.
   const Vector& residual() const { return filter_.residual(); }
 
