@@ -20,7 +20,8 @@
 //   - a sample the observer or the residual rejects is not decided on: detector and
 //     isolator keep their outputs (Output::decided = false), and the residual re-anchors
 //     at the next accepted sample (reanchor(): its integral never spans a gap it was not
-//     given), while the observer bridges the gap itself (its header);
+//     given), while the observer bridges the gap itself (its header); in the same number of
+//     instructions as an accepted sample ("Rejected samples" below);
 //   - the fixed period T (Params::period_s) is handed to observer and residual, which
 //     compute exp(-k T), (1 - a)/T and (1 - alpha)/k once in set_params, not per cycle;
 //   - a check a previous stage of the same sample has already made is not made again
@@ -44,6 +45,42 @@
 // S^T qd comes from an O(N) recursion instead of the symbolic gradient, and the solve is
 // not reassociated with the factors' constants (tests/core/pipeline compares with the
 // stages wired by hand). With a given velocity: one Robot::residual_terms in the residual.
+//
+// Rejected samples, in constant time (issue 10 item 5; run_screened): a rejected sample
+// must not be a cycle of another length (the cycle's budget and its timing checks assume one
+// count; a shorter path also hides the cost of the stages it skips). With the
+// default configuration (floating-point scalar, fixed observer gain, momentum-only detector
+// whose contact mask is the isolator's: constant_time_applies) every sample after the
+// initial one runs the same instructions:
+//   1. the pipeline screens the sample with the observer's own gate rows (q and the torque
+//      it is given finite, then no joint beyond max_joint_speed_rad_s * (pending_s + dt)
+//      from its last accepted position: the same expressions, so the same decision), every
+//      coefficient inspected;
+//   2. every stage runs, on the sample or, when rejected, on a stand-in: the observer's
+//      last accepted position and a zero torque (finite, no jump);
+//   3. what the stand-in changed is put back by table reads (index 0/1, no branch):
+//      observer.restore_if (the estimate and the carried-over time the gate's early return
+//      would have left; the stand-in step leaves the position as it was, q = position()),
+//      residual commit_if (not committed: the state of reanchor()), detector.restore_if
+//      (its whole decision state saved before the update: level states, run starts, Output,
+//      sample count), the isolator from its own last mask (isolate_from_mask is a function
+//      of the mask: the same result again). Statuses and bits of the stages that would not
+//      have run are dropped (masks), those of the rejection reported as the observer's.
+// Why this is exact: each put-back restores every member the stage's update writes on the
+// path taken (listed at each restore), from a copy taken before it, and the only inputs that
+// differ from the branchy form's (the stand-in) are never kept. tests/core/pipeline proves it
+// bit for bit against the stages wired by hand the branchy way, on every sample of a script
+// with NaN in q and in tau, jumps, rejections right after the initial sample, two and three
+// in a row, and during a contact's onset (every output and every piece of state a later
+// sample reads). The sample after a rejected one takes the usual count too (the observer's
+// 2T coefficients precomputed, the residual's anchoring step a table read); after several
+// rejected in a row (a span of 3T or more) the observer computes its coefficients (exp).
+// The velocity-given form likewise (run_screened_given: the residual's own gate rows, the
+// residual on the sample or on a stand-in: last accepted position, zero velocity and torques).
+// Any other configuration, and the initial sample, take the branchy form (run): the stages
+// after the rejecting one do not run, so that cycle is shorter. What it costs on the
+// Cortex-M7 image (the screening, the stand-in selects, the copies put back, the detector's
+// decision state saved and put back every cycle): tools/firmware/README.md, "Constant time".
 //
 // Timing: step() once per period T with the newest encoder positions and the torque the
 // drive applied over the interval that just ended (zero-order hold). `periods` > 1 tells
@@ -284,6 +321,18 @@ class CollisionPipeline {
     } else {
       if (constant_time_given_) return run_screened_given(q, *qd_given, tau, known_tau, out, faults, dt);
     }
+    return run_branchy<kGiven>(q, qd_given, tau, known_tau, out, faults, dt);
+  }
+
+  // The branchy form: the initial sample, and every sample of a configuration the
+  // constant-time forms do not cover (constant_time_applies). Out of line and compiled for
+  // size (`cold`, as the configuration path): with the default configuration it runs once per
+  // reset, and inlined next to run_screened it doubled the stages' code (measured: +8 KB of
+  // the Cortex-M7 image).
+  template <bool kGiven>
+  [[gnu::cold, gnu::noinline]] Status run_branchy(const Vector& q, const Vector* qd_given, const Vector& tau,
+                                                  const Vector* known_tau, Output& out, FaultWord& faults, S dt) {
+    FaultWord f;
     if constexpr (kGiven) {
       given_ = *qd_given;
     } else {
@@ -381,16 +430,16 @@ class CollisionPipeline {
     const Vector* const known_or_zero[2] = {known_tau != nullptr ? known_tau : &zero_, &zero_};
     const Vector& known_in = *known_or_zero[reject];
     // 3. Observer, on the stand-in (finite, no jump: its own NaN and jump rows, screened in
-    //    1., are not evaluated again). Rejected (its gate passed, so the rows before NaN/jump did not fire): the
-    //    estimate and carried-over time are put back as the gate's early return would have
-    //    left them (restore_if); the stand-in step left the position as it was (q_in = its
-    //    position) and touched nothing else a fixed-gain observer reads (the divergence path's
-    //    dwell window is read only by the switching gain, which takes run()).
+    //    1., are not evaluated again). Rejected (its gate passed, so the rows before NaN/jump
+    //    did not fire): the estimate and carried-over time are put back as the gate's early
+    //    return would have left them (restore_if); the stand-in step left the position as it
+    //    was (q_in = its position) and touched nothing else a fixed-gain observer reads (the
+    //    divergence path's dwell window is read only by the switching gain, which takes run()).
     held_velocity_ = observer_.velocity();
     FaultWord f_observer;
     const Status observed = observer_.update_screened(q_in, torque_in, dt, f_observer, terms_);
-    const std::uint32_t gate_passed =
-        static_cast<std::uint32_t>(observed == Status::kOk) | static_cast<std::uint32_t>(observed == Status::kIllConditioned);
+    const std::uint32_t gate_passed = static_cast<std::uint32_t>(observed == Status::kOk) |
+                                      static_cast<std::uint32_t>(observed == Status::kIllConditioned);
     const std::uint32_t rejected = reject & gate_passed;
     observer_.restore_if(rejected, held_velocity_, h);
     const Status observer_status[2] = {observed, Status::kInvalidInput};
