@@ -77,8 +77,8 @@
 // rejected in a row (a span of 3T or more) the observer computes its coefficients (exp).
 // The velocity-given form likewise (run_screened_given: the residual's own gate rows, the
 // residual on the sample or on a stand-in: last accepted position, zero velocity and torques).
-// Any other configuration, and the initial sample, take the branchy form (run): the stages
-// after the rejecting one do not run, so that cycle is shorter. What it costs on the
+// Any other configuration, and the initial sample, take the branchy form (run_branchy): the
+// stages after the rejecting one do not run, so that cycle is shorter. What it costs on the
 // Cortex-M7 image (the screening, the stand-in selects, the copies put back, the detector's
 // decision state saved and put back every cycle): tools/firmware/README.md, "Constant time".
 //
@@ -395,7 +395,7 @@ class CollisionPipeline {
   // One sample after the initial one, observer mode, in constant time (header comment
   // "Rejected samples"): the same stages and instructions whether the sample is accepted or
   // rejected. Statuses, bits, outputs and every stage's state are those of the branchy form
-  // in run() (tests/core/pipeline and the firmware's exact comparison check that).
+  // in run_branchy() (tests/core/pipeline and the firmware's exact comparison check that).
   // Always inlined into run(): one call site per step() form, so known_tau's presence is known
   // at compile time (measured on the Cortex-M7 image: out of line it cost ~25 instructions more).
   [[gnu::always_inline]] Status run_screened(const Vector& q, const Vector& tau, const Vector* known_tau, Output& out,
@@ -434,7 +434,7 @@ class CollisionPipeline {
     //    did not fire): the estimate and carried-over time are put back as the gate's early
     //    return would have left them (restore_if); the stand-in step left the position as it
     //    was (q_in = its position) and touched nothing else a fixed-gain observer reads (the
-    //    divergence path's dwell window is read only by the switching gain, which takes run()).
+    //    divergence path's dwell window is read only by the switching gain, which takes run_branchy()).
     held_velocity_ = observer_.velocity();
     FaultWord f_observer;
     const Status observed = observer_.update_screened(q_in, torque_in, dt, f_observer, terms_);
@@ -448,9 +448,10 @@ class CollisionPipeline {
     std::uint32_t bits = observer_bits[rejected];
     const std::uint32_t observer_ok = static_cast<std::uint32_t>(out.observer == Status::kOk);
     StageHook::done(PipelineStage::kObserver);
-    // 4. The one model evaluation at the observer's state (as in run()), then the residual on
-    //    the stand-in sample, committed only when the observer accepted (else its state is
-    //    that of reanchor(), as in run(); its status and bits are then not reported).
+    // 4. The one model evaluation at the observer's state (as in run_branchy()), then the
+    //    residual on the stand-in sample, committed only when the observer accepted (else its
+    //    state is that of reanchor(), as in run_branchy(); its status and bits are then not
+    //    reported).
     Robot::cycle_terms(observer_.position(), observer_.velocity(), terms_);
     FaultWord f_residual;
     const Status residual = residual_.update_prechecked(q_in, observer_.velocity(), tau_in, known_in, dt, f_residual,
@@ -478,7 +479,7 @@ class CollisionPipeline {
   [[gnu::always_inline]] Status run_screened_given(const Vector& q, const Vector& qd, const Vector& tau,
                                                    const Vector* known_tau, Output& out, FaultWord& faults, S dt) {
     given_ = qd;
-    started_ = true;  // as run(): the observer's status is kOk in this form
+    started_ = true;  // as run_branchy(): the observer's status is kOk in this form
     const Vector& known = known_tau != nullptr ? *known_tau : zero_;
     const std::uint32_t finite = static_cast<std::uint32_t>(checks::all_finite(q)) &
                                  static_cast<std::uint32_t>(checks::all_finite(qd)) &
