@@ -10,7 +10,8 @@ set -uo pipefail
 compare="$1" host_double="$2" host_q31="$3" budget="$4" urdf="$5" root="$6" tip="$7" config="$8" dir="$9"
 mkdir -p "$dir"
 fail() { echo "budget_canary: FAIL: $*" >&2; exit 1; }
-"$host_double" >"$dir/double.txt" || fail "host double reference failed"
+# the Q31.32 run has no scripted rejected samples (scripted_rejects.h): nor has its double reference
+MOMENTA_FIRMWARE_CLEAN_INPUTS=1 "$host_double" >"$dir/double.txt" || fail "host double reference failed"
 "$host_q31" >"$dir/q31.txt" || fail "host Q31.32 reference failed"
 "$budget" --urdf "$urdf" --root "$root" --tip "$tip" --config "$config" --reference "$dir/double.txt" \
   --out "$dir/bounds.txt" || fail "the budget tool failed"
