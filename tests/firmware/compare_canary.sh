@@ -37,6 +37,15 @@ expect 1 "false alarm fails" --reference "$work/alarm.txt" --exact --target "$wo
 # A stage status not kOk.
 awk '$1 == "C" && $2 == 50 { $4 = 1 } {print}' "$work/ref.txt" >"$work/status.txt"
 expect 1 "a failed stage fails" --reference "$work/status.txt" --exact --target "$work/status.txt"
+# A scripted rejected sample (the first R record's) accepted: statuses kOk, no fault bit.
+awk '$1 == "R" && !k { k = $2 } $1 == "C" && $2 == k { $3 = 0; $7 = "00000000" } {print}' "$work/ref.txt" >"$work/accepted.txt"
+expect 1 "a scripted rejected sample accepted fails" --reference "$work/accepted.txt" --exact --target "$work/accepted.txt"
+# A rejected sample whose residual is not the cycle before's (not held).
+awk '$1 == "R" && !k { k = $2 } $1 == "C" && $2 == k { $13 = "3fb999999999999a" } {print}' "$work/ref.txt" >"$work/unheld.txt"
+expect 1 "a rejected sample that does not hold the residual fails" --reference "$work/unheld.txt" --exact --target "$work/unheld.txt"
+# The R records dropped while the samples are still rejected: statuses not kOk.
+awk '$1 != "R" {print}' "$work/ref.txt" >"$work/norecord.txt"
+expect 1 "rejections the run does not declare fail" --reference "$work/norecord.txt" --exact --target "$work/norecord.txt"
 # No detection at all (every level cleared): missed contact.
 awk '$1 == "C" { $8 = 0 } {print}' "$work/ref.txt" >"$work/missed.txt"
 expect 1 "missed contact fails" --reference "$work/missed.txt" --exact --target "$work/missed.txt"
