@@ -20,7 +20,8 @@
 //   - a sample the observer or the residual rejects is not decided on: detector and
 //     isolator keep their outputs (Output::decided = false), and the residual re-anchors
 //     at the next accepted sample (reanchor(): its integral never spans a gap it was not
-//     given), while the observer bridges the gap itself (its header);
+//     given), while the observer bridges the gap itself (its header); in the same number of
+//     instructions as an accepted sample ("Rejected samples" below);
 //   - the fixed period T (Params::period_s) is handed to observer and residual, which
 //     compute exp(-k T), (1 - a)/T and (1 - alpha)/k once in set_params, not per cycle;
 //   - a check a previous stage of the same sample has already made is not made again
@@ -44,6 +45,42 @@
 // S^T qd comes from an O(N) recursion instead of the symbolic gradient, and the solve is
 // not reassociated with the factors' constants (tests/core/pipeline compares with the
 // stages wired by hand). With a given velocity: one Robot::residual_terms in the residual.
+//
+// Rejected samples, in constant time (issue 10 item 5; run_screened): a rejected sample
+// must not be a cycle of another length (the cycle's budget and its timing checks assume one
+// count; a shorter path also hides the cost of the stages it skips). With the
+// default configuration (floating-point scalar, fixed observer gain, momentum-only detector
+// whose contact mask is the isolator's: constant_time_applies) every sample after the
+// initial one runs the same instructions:
+//   1. the pipeline screens the sample with the observer's own gate rows (q and the torque
+//      it is given finite, then no joint beyond max_joint_speed_rad_s * (pending_s + dt)
+//      from its last accepted position: the same expressions, so the same decision), every
+//      coefficient inspected;
+//   2. every stage runs, on the sample or, when rejected, on a stand-in: the observer's
+//      last accepted position and a zero torque (finite, no jump);
+//   3. what the stand-in changed is put back by table reads (index 0/1, no branch):
+//      observer.restore_if (the estimate and the carried-over time the gate's early return
+//      would have left; the stand-in step leaves the position as it was, q = position()),
+//      residual commit_if (not committed: the state of reanchor()), detector.restore_if
+//      (its whole decision state saved before the update: level states, run starts, Output,
+//      sample count), the isolator from its own last mask (isolate_from_mask is a function
+//      of the mask: the same result again). Statuses and bits of the stages that would not
+//      have run are dropped (masks), those of the rejection reported as the observer's.
+// Why this is exact: each put-back restores every member the stage's update writes on the
+// path taken (listed at each restore), from a copy taken before it, and the only inputs that
+// differ from the branchy form's (the stand-in) are never kept. tests/core/pipeline proves it
+// bit for bit against the stages wired by hand the branchy way, on every sample of a script
+// with NaN in q and in tau, jumps, rejections right after the initial sample, two and three
+// in a row, and during a contact's onset (every output and every piece of state a later
+// sample reads). The sample after a rejected one takes the usual count too (the observer's
+// 2T coefficients precomputed, the residual's anchoring step a table read); after several
+// rejected in a row (a span of 3T or more) the observer computes its coefficients (exp).
+// The velocity-given form likewise (run_screened_given: the residual's own gate rows, the
+// residual on the sample or on a stand-in: last accepted position, zero velocity and torques).
+// Any other configuration, and the initial sample, take the branchy form (run_branchy): the
+// stages after the rejecting one do not run, so that cycle is shorter. What it costs on the
+// Cortex-M7 image (the screening, the stand-in selects, the copies put back, the detector's
+// decision state saved and put back every cycle): tools/firmware/README.md, "Constant time".
 //
 // Timing: step() once per period T with the newest encoder positions and the torque the
 // drive applied over the interval that just ended (zero-order hold). `periods` > 1 tells
@@ -73,6 +110,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 namespace momenta {
 
@@ -173,6 +211,8 @@ class CollisionPipeline {
     isolator_.set_params(params.isolator);
     share_mask_ = same_thresholds(params_);
     velocity_in_range_ = speed_within_velocity_limit(params_);
+    constant_time_ = constant_time_applies(params_);
+    constant_time_given_ = constant_time_given_applies(params_);
     reset(Vector::Zero());
     return st;
   }
@@ -196,6 +236,8 @@ class CollisionPipeline {
     detector_.set_params(p);
     params_.detector = p;
     share_mask_ = same_thresholds(params_);
+    constant_time_ = constant_time_applies(params_);
+    constant_time_given_ = constant_time_given_applies(params_);
     return Status::kOk;
   }
   MOMENTA_CONFIGURATION Status set_isolator_params(const typename Isolator::Params& p, FaultWord* faults = nullptr) {
@@ -204,6 +246,8 @@ class CollisionPipeline {
     isolator_.set_params(p);
     params_.isolator = p;
     share_mask_ = same_thresholds(params_);
+    constant_time_ = constant_time_applies(params_);
+    constant_time_given_ = constant_time_given_applies(params_);
     return Status::kOk;
   }
 
@@ -246,6 +290,7 @@ class CollisionPipeline {
   const typename Detector::Output& detection() const { return detector_.output(); }
   const IsolationResult& isolation() const { return isolator_.result(); }
   const Observer& observer() const { return observer_; }
+  const Detector& detector() const { return detector_; }
   bool started() const { return started_; }
 
  private:
@@ -271,6 +316,23 @@ class CollisionPipeline {
     // dt = T exactly for one period (the coefficients precomputed for T apply).
     const S dt = periods == 1 ? params_.period_s : params_.period_s * static_cast<S>(periods);
     use_given_ = kGiven;
+    if constexpr (!kGiven) {
+      if (started_ && constant_time_) return run_screened(q, tau, known_tau, out, faults, dt);
+    } else {
+      if (constant_time_given_) return run_screened_given(q, *qd_given, tau, known_tau, out, faults, dt);
+    }
+    return run_branchy<kGiven>(q, qd_given, tau, known_tau, out, faults, dt);
+  }
+
+  // The branchy form: the initial sample, and every sample of a configuration the
+  // constant-time forms do not cover (constant_time_applies). Out of line and compiled for
+  // size (`cold`, as the configuration path): with the default configuration it runs once per
+  // reset, and inlined next to run_screened it doubled the stages' code (measured: +8 KB of
+  // the Cortex-M7 image).
+  template <bool kGiven>
+  [[gnu::cold, gnu::noinline]] Status run_branchy(const Vector& q, const Vector* qd_given, const Vector& tau,
+                                                  const Vector* known_tau, Output& out, FaultWord& faults, S dt) {
+    FaultWord f;
     if constexpr (kGiven) {
       given_ = *qd_given;
     } else {
@@ -330,6 +392,188 @@ class CollisionPipeline {
     return finish(out, f, faults);
   }
 
+  // One sample after the initial one, observer mode, in constant time (header comment
+  // "Rejected samples"): the same stages and instructions whether the sample is accepted or
+  // rejected. Statuses, bits, outputs and every stage's state are those of the branchy form
+  // in run_branchy() (tests/core/pipeline and the firmware's exact comparison check that).
+  // Always inlined into run(): one call site per step() form, so known_tau's presence is known
+  // at compile time (measured on the Cortex-M7 image: out of line it cost ~25 instructions more).
+  [[gnu::always_inline]] Status run_screened(const Vector& q, const Vector& tau, const Vector* known_tau, Output& out,
+                                             FaultWord& faults, S dt) {
+    // 1. The observer's gate rows for the sample (reduced_order_velocity_observer.h and
+    //    estimator_gate.h, in their order): q and the torque it is given (tau + known_tau)
+    //    finite, then no joint beyond max_joint_speed_rad_s * h from its last accepted
+    //    position, h = pending_s + dt: the same expressions, so the same decision bit for bit.
+    //    Every coefficient is inspected (no early exit); nothing is computed on a non-finite
+    //    value (the jump is evaluated on the stand-in position when q is not finite).
+    const Vector& q_last = observer_.position();
+    if (known_tau != nullptr) applied_ = tau + *known_tau;
+    const Vector& torque = known_tau != nullptr ? applied_ : tau;
+    const std::uint32_t finite =
+        static_cast<std::uint32_t>(checks::all_finite(q)) & static_cast<std::uint32_t>(checks::all_finite(torque));
+    const Vector* const q_or_last[2] = {&q_last, &q};
+    const Vector& q_finite = *q_or_last[finite];
+    const S h = observer_.pending_s() + dt;
+    const S max_step = observer_.params().max_joint_speed_rad_s * h;
+    std::uint32_t jump = 0u;
+    for (int j = 0; j < kDof; ++j) jump |= static_cast<std::uint32_t>(max_step < scalar::abs(q_finite(j) - q_last(j)));
+    const std::uint32_t reject = (finite ^ 1u) | jump;
+    const std::uint32_t reject_bit = finite != 0u ? fault::kPositionJump : fault::kNonFiniteInput;
+    // 2. The stand-in sample: the real one when it passes, else the last accepted position and
+    //    a zero torque (finite; what they give is discarded below).
+    const Vector* const sample_q[2] = {&q, &q_last};
+    const Vector* const finite_or_zero[2] = {&zero_, &torque};
+    const Vector& q_in = *sample_q[reject];
+    const Vector& torque_in = *finite_or_zero[reject ^ 1u];
+    const Vector* const tau_or_zero[2] = {&tau, &zero_};
+    const Vector& tau_in = *tau_or_zero[reject];
+    const Vector* const known_or_zero[2] = {known_tau != nullptr ? known_tau : &zero_, &zero_};
+    const Vector& known_in = *known_or_zero[reject];
+    // 3. Observer, on the stand-in (finite, no jump: its own NaN and jump rows, screened in
+    //    1., are not evaluated again). Rejected (its gate passed, so the rows before NaN/jump
+    //    did not fire): the estimate and carried-over time are put back as the gate's early
+    //    return would have left them (restore_if); the stand-in step left the position as it
+    //    was (q_in = its position) and touched nothing else a fixed-gain observer reads (the
+    //    divergence path's dwell window is read only by the switching gain, which takes run_branchy()).
+    held_velocity_ = observer_.velocity();
+    FaultWord f_observer;
+    const Status observed = observer_.update_screened(q_in, torque_in, dt, f_observer, terms_);
+    const std::uint32_t gate_passed = static_cast<std::uint32_t>(observed == Status::kOk) |
+                                      static_cast<std::uint32_t>(observed == Status::kIllConditioned);
+    const std::uint32_t rejected = reject & gate_passed;
+    observer_.restore_if(rejected, held_velocity_, h);
+    const Status observer_status[2] = {observed, Status::kInvalidInput};
+    out.observer = observer_status[rejected];
+    const std::uint32_t observer_bits[2] = {f_observer.raw, reject_bit};
+    std::uint32_t bits = observer_bits[rejected];
+    const std::uint32_t observer_ok = static_cast<std::uint32_t>(out.observer == Status::kOk);
+    StageHook::done(PipelineStage::kObserver);
+    // 4. The one model evaluation at the observer's state (as in run_branchy()), then the
+    //    residual on the stand-in sample, committed only when the observer accepted (else its
+    //    state is that of reanchor(), as in run_branchy(); its status and bits are then not
+    //    reported).
+    Robot::cycle_terms(observer_.position(), observer_.velocity(), terms_);
+    FaultWord f_residual;
+    const Status residual = residual_.update_prechecked(q_in, observer_.velocity(), tau_in, known_in, dt, f_residual,
+                                                        terms_, velocity_in_range_, observer_ok);
+    const Status residual_status[2] = {Status::kOk, residual};
+    out.residual = residual_status[observer_ok];
+    bits |= f_residual.raw & (0u - observer_ok);
+    StageHook::done(PipelineStage::kResidual);
+    const std::uint32_t accepted = observer_ok & static_cast<std::uint32_t>(out.residual == Status::kOk);
+    started_ = out.observer != Status::kNotInitialised;  // a gap the observer cannot bridge: start again
+    // 5., 6. Detector and isolator, put back when the sample is not decided on (decide()).
+    decide(accepted, out, bits);
+    FaultWord f;
+    f.set(bits);
+    return finish(out, f, faults);
+  }
+
+  // The velocity-given form in constant time (header comment "Rejected samples"): the
+  // residual's own gate rows screened here (q, qd, tau, known finite; then no joint beyond
+  // max_position_step from the last accepted position, |qd_j| within max_velocity_j: the
+  // same expressions as residual_common.h's gate_state, so the same decision and bits), the
+  // residual run on the sample or on a stand-in (the last accepted position, zero velocity
+  // and torques) and committed only when accepted (commit_if: else the state of its early
+  // return, unanchored); detector and isolator as in run_screened.
+  [[gnu::always_inline]] Status run_screened_given(const Vector& q, const Vector& qd, const Vector& tau,
+                                                   const Vector* known_tau, Output& out, FaultWord& faults, S dt) {
+    given_ = qd;
+    started_ = true;  // as run_branchy(): the observer's status is kOk in this form
+    const Vector& known = known_tau != nullptr ? *known_tau : zero_;
+    const std::uint32_t finite = static_cast<std::uint32_t>(checks::all_finite(q)) &
+                                 static_cast<std::uint32_t>(checks::all_finite(qd)) &
+                                 static_cast<std::uint32_t>(checks::all_finite(tau)) &
+                                 static_cast<std::uint32_t>(checks::all_finite(known));
+    const Vector& q_last = residual_.last_position();
+    const Vector* const q_or_last[2] = {&q_last, &q};
+    const Vector* const qd_or_zero[2] = {&zero_, &qd};
+    const Vector& q_finite = *q_or_last[finite];
+    const Vector& qd_finite = *qd_or_zero[finite];
+    const typename Residual::Params& rp = residual_.params();
+    std::uint32_t jump = 0u, out_of_range = 0u;
+    for (int j = 0; j < kDof; ++j) {
+      jump |= static_cast<std::uint32_t>(rp.max_position_step(j) < scalar::abs(q_finite(j) - q_last(j)));
+      out_of_range |= static_cast<std::uint32_t>(scalar::abs(qd_finite(j)) > rp.max_velocity(j));
+    }
+    jump &= static_cast<std::uint32_t>(residual_.has_position());
+    const std::uint32_t reject = (finite ^ 1u) | jump | out_of_range;
+    const std::uint32_t state_bits = (fault::kPositionJump & (0u - jump)) | (fault::kSensorRange & (0u - out_of_range));
+    const std::uint32_t reject_bits[2] = {fault::kNonFiniteInput, state_bits};
+    const Vector* const sample_q[2] = {&q, &q_last};
+    const Vector* const sample_or_zero_qd[2] = {&qd, &zero_};
+    const Vector* const sample_or_zero_tau[2] = {&tau, &zero_};
+    const Vector* const sample_or_zero_known[2] = {&known, &zero_};
+    out.observer = Status::kOk;
+    StageHook::done(PipelineStage::kObserver);
+    FaultWord f_residual;
+    const Status residual = residual_.update_screened(*sample_q[reject], *sample_or_zero_qd[reject],
+                                                      *sample_or_zero_tau[reject], *sample_or_zero_known[reject], dt,
+                                                      f_residual, reject ^ 1u);
+    const Status residual_status[2] = {residual, Status::kInvalidInput};
+    out.residual = residual_status[reject];
+    const std::uint32_t residual_bits[2] = {f_residual.raw, reject_bits[finite]};
+    std::uint32_t bits = residual_bits[reject];
+    StageHook::done(PipelineStage::kResidual);
+    const std::uint32_t accepted = static_cast<std::uint32_t>(out.residual == Status::kOk);
+    decide(accepted, out, bits);
+    FaultWord f;
+    f.set(bits);
+    return finish(out, f, faults);
+  }
+
+  // Detector and isolator of the constant-time forms: run on the residual (held when not
+  // accepted, and finite: it was accepted once) and put back when the sample is not decided
+  // on, so that they are left as if they had not run (run_screened step 5 and 6).
+  [[gnu::always_inline]] void decide(std::uint32_t accepted, Output& out, std::uint32_t& bits) {
+    detector_.save(held_decision_);
+    FaultWord f_detector;
+    const Status detected = detector_.update_prechecked(residual_.residual(), params_.phase, f_detector);
+    detector_.restore_if(accepted ^ 1u, held_decision_);
+    const Status detector_status[2] = {Status::kOk, detected};
+    out.detector = detector_status[accepted];
+    bits |= f_detector.raw & (0u - accepted);
+    StageHook::done(PipelineStage::kDetector);
+    // From the detector's contact mask (the constant-time forms require share_mask_), or,
+    // when not decided on, from the isolator's own last mask: the same result again
+    // (isolate_from_mask is a function of the mask), i.e. held.
+    const std::uint32_t masks[2] = {isolator_.result().joint_mask, detector_.output().contact_joints};
+    FaultWord f_isolator;
+    const Status isolated = isolator_.update_from_mask(masks[accepted], f_isolator);
+    const Status isolator_status[2] = {Status::kOk, isolated};
+    out.isolator = isolator_status[accepted];
+    bits |= f_isolator.raw & (0u - accepted);
+    StageHook::done(PipelineStage::kIsolator);
+    out.decided = accepted != 0u;
+    out.status = first_failing(out.observer, out.residual, out.detector, out.isolator);
+  }
+
+  // The first status other than kOk in pipeline order, else kOk, without a branch: the four
+  // statuses (values < 128) as the bytes of one word, lowest first; the lowest set bit's byte
+  // is the first failing stage's (count trailing zeros: rbit + clz on a Cortex-M). Written
+  // this way because GCC turned a chain of masks into compare-and-branch (measured: the
+  // velocity-given image's reports stage 3 instructions shorter on a rejected sample).
+  static Status first_failing(Status observer, Status residual, Status detector, Status isolator) {
+    const std::uint32_t word = static_cast<std::uint32_t>(observer) | (static_cast<std::uint32_t>(residual) << 8u) |
+                               (static_cast<std::uint32_t>(detector) << 16u) |
+                               (static_cast<std::uint32_t>(isolator) << 24u);
+    const auto byte = static_cast<std::uint32_t>(__builtin_ctz(word | 0x80000000u)) & ~7u;
+    return static_cast<Status>((word >> byte) & 0xFFu);
+  }
+
+  // The constant-time form applies (run_screened): floating-point scalar (a Fixed detector
+  // takes the saturation flag per update, which a discarded update would lose), the fixed-gain
+  // observer (the switching gain's dwell window would need putting back too), a momentum-only
+  // detector (otherwise its status is not kOk) whose contact mask is the isolator's.
+  MOMENTA_CONFIGURATION static bool constant_time_applies(const Params& p) {
+    return constant_time_given_applies(p) && p.observer.gain_mode == ObserverGainMode::kFixed;
+  }
+  // The velocity-given form (no observer): the same without the observer's condition.
+  MOMENTA_CONFIGURATION static bool constant_time_given_applies(const Params& p) {
+    return std::is_floating_point<S>::value && p.detector.combination == ResidualCombination::kMomentumOnly &&
+           same_thresholds(p);
+  }
+
   // The isolator's significance thresholds equal the detector's contact thresholds of the
   // pipeline's phase, coefficient by coefficient (then the detector's contact_joints is the
   // isolator's mask: the same comparisons).
@@ -374,6 +618,12 @@ class CollisionPipeline {
   bool started_ = false;
   bool share_mask_ = false;  // same_thresholds(params_): the isolator takes the detector's mask
   bool velocity_in_range_ = false;  // speed_within_velocity_limit(params_)
+  bool constant_time_ = false;      // constant_time_applies(params_): run_screened
+  bool constant_time_given_ = false;  // constant_time_given_applies(params_): run_screened_given
+  // run_screened's copies: what a rejected sample puts back, tau + known_tau.
+  Vector held_velocity_ = Vector::Zero();
+  Vector applied_ = Vector::Zero();
+  typename Detector::DecisionState held_decision_{};
 };
 
 namespace pipeline_detail {

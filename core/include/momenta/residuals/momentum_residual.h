@@ -104,10 +104,6 @@ class MomentumFilter {
       const S w = (*stqd)(j) + (known_tau(j) - (*g)(j));
       s_next(j) = held ? w : w + tau(j);
     }
-    if (!anchored_) {
-      r_next = r_prev;
-      return r_next;
-    }
     const S h = half<S>();
     // One loop for both cases: without precomputed coefficients they are computed here,
     // with the same expressions (FixedPeriodCoefficients = first_order_step's a, (1 - a)/T).
@@ -119,6 +115,11 @@ class MomentumFilter {
       const S integral_beta = held_part + h * dt_s * (s_next(j) + s_prev(j));
       r_next(j) = first_order_step_fixed(r_prev(j), c.a(j), c.c(j), p_next(j) - p_prev(j) - integral_beta);
     }
+    // Not anchored (the first accepted sample after reset() / unanchor(): no previous sample
+    // to integrate from): r is held, the step above dropped (on the previous memory, finite).
+    // A table read, not a branch: the sample after a rejected one takes the usual count.
+    const Vector* const kept[2] = {&r_prev, &r_next};
+    r_next = *kept[static_cast<std::size_t>(anchored_)];
     return r_next;
   }
 
@@ -129,6 +130,17 @@ class MomentumFilter {
     q_prev_ = q;
     anchored_ = true;
     has_position_ = true;
+  }
+  // commit(q) when accept = 1; when 0, the candidate is dropped and the next step() anchors
+  // (unanchor(): r and the last accepted position kept). Index flips and table reads, no
+  // branch (CollisionPipeline's constant-time rejected sample, collision_pipeline.h).
+  void commit_if(std::uint32_t accept, const Vector& q) {
+    const std::uint32_t a = accept & 1u;
+    cur_ ^= a;
+    const Vector* const position[2] = {&q_prev_, &q};
+    q_prev_ = *position[a];
+    anchored_ = a != 0u;
+    has_position_ = has_position_ || a != 0u;
   }
 
  private:
@@ -227,11 +239,26 @@ class MomentumResidual {
   // with the same statuses, bits and result. A non-finite input here is the caller's bug.
   // velocity_in_range: the caller also knows |qd_j| <= max_velocity_j (the observer's speed
   // limit is within this class's velocity limit), so the range row cannot fail and is left out.
+  // accept = 0 (CollisionPipeline's constant-time rejected sample): the whole update runs but
+  // is not committed, the state is then that of reanchor() (the status and bits are the
+  // caller's to discard).
   Status update_prechecked(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm,
                            S dt_s, FaultWord& faults, const typename Robot::template CycleTerms<S>& terms,
-                           bool velocity_in_range) {
-    return update_impl<true, true>(q, qd, tau_Nm, known_tau_Nm, dt_s, faults, &terms, velocity_in_range);
+                           bool velocity_in_range, std::uint32_t accept = 1u) {
+    return update_impl<true, true>(q, qd, tau_Nm, known_tau_Nm, dt_s, faults, &terms, velocity_in_range, accept);
   }
+
+  // The same without the model terms (one Robot::residual_terms here) for a sample the
+  // caller has screened with this class's own rows (q, qd, tau, known finite, |qd_j| within
+  // max_velocity_j; CollisionPipeline's constant-time velocity-given form): the NaN and
+  // range rows are not evaluated again, the jump row is. accept as in update_prechecked.
+  Status update_screened(const Vector& q, const Vector& qd, const Vector& tau_Nm, const Vector& known_tau_Nm,
+                         S dt_s, FaultWord& faults, std::uint32_t accept) {
+    return update_impl<false, true>(q, qd, tau_Nm, known_tau_Nm, dt_s, faults, nullptr, true, accept);
+  }
+  // The last accepted position (the jump row's reference) and whether there is one.
+  bool has_position() const { return filter_.has_position(); }
+  const Vector& last_position() const { return filter_.last_position(); }
 
   // r [Nm|N]: ≈ τ_K filtered by K_I/(s + K_I). Held on a rejected sample.
   const Vector& residual() const { return filter_.residual(); }
@@ -247,7 +274,7 @@ class MomentumResidual {
   [[gnu::always_inline]] Status update_impl(const Vector& q, const Vector& qd, const Vector& tau_Nm,
                                             const Vector& known_tau_Nm, S dt_s, FaultWord& faults,
                                             const typename Robot::template CycleTerms<S>* terms,
-                                            bool velocity_in_range = false) {
+                                            bool velocity_in_range = false, std::uint32_t accept = 1u) {
     const auto finite = [&] {  // evaluated by the gate, after the parameter/time checks
       if constexpr (kPrechecked) {
         return true;
@@ -271,7 +298,7 @@ class MomentumResidual {
       filter_.unanchor();
       return Status::kInvalidInput;
     }
-    filter_.commit(q);
+    filter_.commit_if(accept, q);
     return Status::kOk;
   }
 
