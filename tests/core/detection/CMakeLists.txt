@@ -1,7 +1,7 @@
 # tests/core/detection: decision logic (thresholds, hysteresis, debounce, dual residual,
 # severity), isolation, contact wrench and payload identification on the shipped robots.
 momenta_add_cpputest(test_core_detection
-  SOURCES test_collision_detector.cpp test_isolation.cpp test_contact_wrench.cpp test_payload_identify.cpp test_payload_checks.cpp
+  SOURCES test_collision_detector.cpp test_detector_boundaries.cpp test_isolation.cpp test_contact_wrench.cpp test_payload_identify.cpp test_payload_checks.cpp
   LIBS momenta_core momenta_robot_panda momenta_robot_ur5 momenta_robot_planar2r
   LABELS core)
 target_compile_options(test_core_detection PRIVATE -Wconversion -Wshadow)

@@ -8,6 +8,7 @@
 #include <rigid_arm_sim.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include <CppUTest/TestHarness.h>
@@ -79,6 +80,28 @@ TEST(Isolation, NoSignificantResidualIsolatesNothing) {
   CHECK_EQUAL(-1, iso.result().body);
   CHECK(iso.result().link_name == nullptr);
   CHECK_EQUAL(0u, iso.result().joint_mask);
+}
+
+// The rule on every mask of the Panda's seven joints and with bits beyond them set: the
+// highest significant joint, found here by scanning down from the last joint (the rule as
+// the seed states it: r_i significant, r_(i+1..N) not).
+TEST(Isolation, EveryMaskIsolatesItsHighestSignificantJoint) {
+  for (std::uint32_t mask = 0; mask < (1u << Panda::kDof); ++mask) {
+    int expected = -1;
+    for (int j = Panda::kDof - 1; j >= 0 && expected < 0; --j) {
+      if ((mask >> static_cast<unsigned>(j)) & 1u) expected = j;
+    }
+    for (const std::uint32_t beyond : {0u, 0xFFFFFF80u, 0x80000000u}) {
+      const IsolationResult res = Isolator::isolate_from_mask(mask | beyond);
+      CHECK_EQUAL(expected, res.body);
+      CHECK_EQUAL(mask, res.joint_mask);
+      if (expected < 0) {
+        CHECK(res.link_name == nullptr);
+      } else {
+        STRCMP_EQUAL(Panda::kBodyLinkNames[static_cast<std::size_t>(expected)], res.link_name);
+      }
+    }
+  }
 }
 
 // The seed's non-generic case: a force through the last joint axis of its body isolates an

@@ -78,8 +78,12 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <limits>
+#include <type_traits>
 
 namespace momenta {
 
@@ -91,6 +95,41 @@ enum class ResidualCombination : std::uint8_t {
   kEither = 2,
   kBoth = 3,
 };
+
+namespace detector_detail {
+// Targets whose FPU has an IEEE maximum (VMAXNM on the Cortex-M7's FPv5 with double precision,
+// FMAXNM on AArch64): there std::fmax is one instruction. For operands that are not NaN and
+// not a +0/-0 pair, fmax(x, y) is the same value as x < y ? y : x, which other targets use.
+#if (defined(__ARM_ARCH_7EM__) && defined(__ARM_FP) && (__ARM_FP & 8)) || defined(__aarch64__) || \
+    defined(__ARM_FEATURE_NUMERIC_MAXMIN)
+constexpr bool kMaxInstruction = true;
+#else
+constexpr bool kMaxInstruction = false;
+#endif
+// double and float (IEEE 754 binary64/32): the detector compares by signs of differences
+// (step()); a Fixed scalar compares.
+template <class S>
+constexpr bool kIeee = std::is_floating_point<S>::value && std::numeric_limits<S>::is_iec559;
+template <class S>
+S ordered_max(S x, S y) {
+  if constexpr (kMaxInstruction && kIeee<S>) {
+    return std::fmax(x, y);
+  } else {
+    return x < y ? y : x;
+  }
+}
+// A word whose bit 31 is x's sign bit (double: the high word of its encoding).
+inline std::uint32_t sign_word(double x) {
+  std::uint64_t u = 0;
+  std::memcpy(&u, &x, sizeof u);
+  return static_cast<std::uint32_t>(u >> 32u);
+}
+inline std::uint32_t sign_word(float x) {
+  std::uint32_t u = 0;
+  std::memcpy(&u, &x, sizeof u);
+  return u;
+}
+}  // namespace detector_detail
 
 template <class Robot, class S = double>
 class CollisionDetector {
@@ -242,7 +281,7 @@ class CollisionDetector {
     out_ = Output{};
     sample_ = 0;
     hold_left_ = 0;
-    last_raw_start_ = {{-1, -1}};
+    last_raw_start_ = -1;
   }
 
   // Momentum residual only (combination must be kMomentumOnly, else kInvalidParameter +
@@ -358,18 +397,70 @@ class CollisionDetector {
     std::uint32_t contact_mask = 0u, collision_mask = 0u, held_contact = 0u, held_collision = 0u;
     std::uint32_t r_edge_over[kMaxSeverity - 1] = {};
     S ratio = S(0);
+    if constexpr (detector_detail::kIeee<S>) {
+      // IEEE scalars (detector_detail below): every comparison is the sign of a difference.
+      // For finite a >= 0 and t > 0, fl(a - t) is negative exactly when a < t (round-to-
+      // nearest never moves a nonzero difference across 0, and with gradual underflow a - t
+      // is 0 only for a = t, then +0), so
+      //   bit j of a mask    = NOT signbit(fl(a_j - t_j))
+      //   any_j (t_j <= a_j) <=> NOT AND_j signbit(fl(a_j - t_j))  <=>  max_j fl(a_j - t_j) >= 0
+      // (the maximum where the FPU has an instruction for it). Sign words are and-ed/or-ed
+      // as integers: no compare, no flag transfer, no predicated instruction per joint.
+      // ρ = max_j |r_j|·(1/γ_j): every term >= +0, so the maximum from the first term is the
+      // same value as the loop from 0 below.
+      std::uint32_t below_c = 0u, below_k = 0u;             // bit j: a_j under γ_contact / γ_collision
+      std::uint32_t all_under = 0xFFFFFFFFu;                // bit 31 of each: every joint under (no max)
+      std::uint32_t all_under_k = 0xFFFFFFFFu;
+      std::uint32_t all_under_e[kMaxSeverity - 1] = {0xFFFFFFFFu, 0xFFFFFFFFu, 0xFFFFFFFFu};
+      S held_c = S(0), held_k = S(0), edge[kMaxSeverity - 1] = {};  // the maxima (with max)
 #pragma GCC unroll 32  // straight-line per joint (GCC and Clang): no loop counter, no spills
-    for (int j = 0; j < kDof; ++j) {
-      const JointRow& row = rows[static_cast<std::size_t>(j)];
-      const S a = scalar::abs(r(j));
-      const auto shift = static_cast<std::uint32_t>(j);
-      contact_mask |= static_cast<std::uint32_t>(row.contact <= a) << shift;
-      collision_mask |= static_cast<std::uint32_t>(row.collision <= a) << shift;
-      held_contact |= static_cast<std::uint32_t>(row.held_contact <= a);  // any joint: 0/1
-      held_collision |= static_cast<std::uint32_t>(row.held_collision <= a);
-      for (int e = 0; e < kMaxSeverity - 1; ++e) r_edge_over[e] |= static_cast<std::uint32_t>(row.edge[e] <= a);
-      const S rj = a * row.inv_collision;
-      ratio = ratio < rj ? rj : ratio;
+      for (int j = 0; j < kDof; ++j) {
+        const JointRow& row = rows[static_cast<std::size_t>(j)];
+        const S a = scalar::abs(r(j));
+        const auto shift = static_cast<std::uint32_t>(j);
+        below_c |= (detector_detail::sign_word(a - row.contact) >> 31u) << shift;
+        below_k |= (detector_detail::sign_word(a - row.collision) >> 31u) << shift;
+        const S dc = a - row.held_contact, dk = a - row.held_collision, rj = a * row.inv_collision;
+        ratio = j == 0 ? rj : detector_detail::ordered_max(ratio, rj);
+        if constexpr (detector_detail::kMaxInstruction) {
+          held_c = j == 0 ? dc : detector_detail::ordered_max(held_c, dc);
+          held_k = j == 0 ? dk : detector_detail::ordered_max(held_k, dk);
+          for (int e = 0; e < kMaxSeverity - 1; ++e) {
+            const S de = a - row.edge[e];
+            edge[e] = j == 0 ? de : detector_detail::ordered_max(edge[e], de);
+          }
+        } else {
+          all_under &= detector_detail::sign_word(dc);
+          all_under_k &= detector_detail::sign_word(dk);
+          for (int e = 0; e < kMaxSeverity - 1; ++e) all_under_e[e] &= detector_detail::sign_word(a - row.edge[e]);
+        }
+      }
+      contact_mask = ~below_c & kAllJoints;
+      collision_mask = ~below_k & kAllJoints;
+      if constexpr (detector_detail::kMaxInstruction) {
+        held_contact = static_cast<std::uint32_t>(S(0) <= held_c);
+        held_collision = static_cast<std::uint32_t>(S(0) <= held_k);
+        for (int e = 0; e < kMaxSeverity - 1; ++e) r_edge_over[e] = static_cast<std::uint32_t>(S(0) <= edge[e]);
+      } else {
+        (void)held_c, (void)held_k, (void)edge;
+        held_contact = (~all_under) >> 31u;
+        held_collision = (~all_under_k) >> 31u;
+        for (int e = 0; e < kMaxSeverity - 1; ++e) r_edge_over[e] = (~all_under_e[e]) >> 31u;
+      }
+    } else {
+#pragma GCC unroll 32  // straight-line per joint (GCC and Clang): no loop counter, no spills
+      for (int j = 0; j < kDof; ++j) {
+        const JointRow& row = rows[static_cast<std::size_t>(j)];
+        const S a = scalar::abs(r(j));
+        const auto shift = static_cast<std::uint32_t>(j);
+        contact_mask |= static_cast<std::uint32_t>(row.contact <= a) << shift;
+        collision_mask |= static_cast<std::uint32_t>(row.collision <= a) << shift;
+        held_contact |= static_cast<std::uint32_t>(row.held_contact <= a);  // any joint: 0/1
+        held_collision |= static_cast<std::uint32_t>(row.held_collision <= a);
+        for (int e = 0; e < kMaxSeverity - 1; ++e) r_edge_over[e] |= static_cast<std::uint32_t>(row.edge[e] <= a);
+        const S rj = a * row.inv_collision;
+        ratio = ratio < rj ? rj : ratio;
+      }
     }
     const std::uint32_t held0 = static_cast<std::uint32_t>(level_state_[0].asserted);
     const std::uint32_t held1 = static_cast<std::uint32_t>(level_state_[1].asserted);
@@ -404,12 +495,11 @@ class CollisionDetector {
     }
 
     const std::uint32_t was_detected = static_cast<std::uint32_t>(out_.detected);
-    for (int level = 0; level < 2; ++level) advance(level, raw[level], k);
+    const std::uint32_t contact_on = advance<true>(0, raw[0], k);
+    const std::uint32_t collision_on = advance<false>(1, raw[1], k);
 
     // Written in place (every field of out_ is set or kept here, none is read after it is set).
     Output& o = out_;
-    const std::uint32_t collision_on = static_cast<std::uint32_t>(level_state_[1].asserted);
-    const std::uint32_t contact_on = static_cast<std::uint32_t>(level_state_[0].asserted);
     const std::uint32_t detected = collision_on | contact_on;
     // collision if asserted, else contact if asserted, else none (enum values 2, 1, 0)
     o.level = static_cast<ContactLevel>((collision_on << 1u) | (contact_on & (collision_on ^ 1u)));
@@ -421,11 +511,12 @@ class CollisionDetector {
       o.collision_joints = collision_mask & (0u - use_r_);
       o.sigma_over_contact = (sigma_contact_plain & use_s_) != 0u;
       o.sigma_over_collision = (sigma_collision_plain & use_s_) != 0u;
-    } else {  // kMomentumOnly: use_r_ = 1, use_s_ = 0
+    } else {
+      // kMomentumOnly (use_r_ = 1, use_s_ = 0): the σ flags are false and stay so: reset()
+      // clears them, and with this combination (fixed until set_params, which resets) every
+      // update writes (flag & use_s_) = false.
       o.contact_joints = contact_mask;
       o.collision_joints = collision_mask;
-      o.sigma_over_contact = false;
-      o.sigma_over_collision = false;
     }
     // Severity counted always, then zeroed when nothing is detected (no branch on the level).
     const int severity = (1 + static_cast<int>(edges_over)) * static_cast<int>(detected);
@@ -433,9 +524,12 @@ class CollisionDetector {
     const std::uint32_t rose = detected & (was_detected ^ 1u);
     o.first_detection_sample = select(rose, k, o.first_detection_sample);
     // contact is asserted no later than collision
-    o.onset_sample = select(rose, last_raw_start_[0], o.onset_sample);
-    const int peak = o.peak_severity < severity ? severity : o.peak_severity;
-    o.peak_severity = select(rose, severity, select(detected, peak, o.peak_severity));
+    o.onset_sample = select(rose, last_raw_start_, o.onset_sample);
+    // The peak since the event began: the running maximum of the event so far (none at
+    // the rise: 0 < severity), held while nothing is detected.
+    const int base = select(was_detected, o.peak_severity, 0);
+    const int peak = base < severity ? severity : base;
+    o.peak_severity = select(detected, peak, o.peak_severity);
     faults.set(fixed_point::take_saturation_fault_for<S>());
     return Status::kOk;
   }
@@ -454,21 +548,29 @@ class CollisionDetector {
   }
 
   // Debounce of one level (header comment), branch-free: counts saturate at the debounce
-  // lengths by adding the comparison's 0/1, and reset by multiplying with raw's 0/1.
-  void advance(int level, std::uint32_t raw, std::int64_t k) {
+  // lengths by adding the comparison's 0/1, and reset by and-ing with raw's mask. Returns
+  // the level's new asserted state (0/1). kStart: track where the current run of raw began
+  // (level 0 only: the onset a rise reports; contact is asserted no later than collision).
+  //   raw:  asserted stays, or becomes so when the run reached debounce_on_samples;
+  //   !raw: asserted stays unless the quiet run reached debounce_off_samples
+  // (the same as "assert when !asserted & raw & over >= on, release when asserted & !raw &
+  // under >= off": with raw only the first can happen, without it only the second).
+  template <bool kStart>
+  std::uint32_t advance(int level, std::uint32_t raw, std::int64_t k) {
     LevelState& s = level_state_[static_cast<std::size_t>(level)];
     const int on = params_.debounce_on_samples;
     const int off = params_.debounce_off_samples;
     const int over = s.over_run + static_cast<int>(s.over_run < on);
     const int under = s.under_run + static_cast<int>(s.under_run < off);
-    std::int64_t& start = last_raw_start_[static_cast<std::size_t>(level)];
-    start = select(raw & static_cast<std::uint32_t>(s.over_run == 0), k, start);
-    s.over_run = over * static_cast<int>(raw);
-    s.under_run = under * static_cast<int>(raw ^ 1u);
+    if constexpr (kStart) last_raw_start_ = select(raw & static_cast<std::uint32_t>(s.over_run == 0), k, last_raw_start_);
+    const int raw_mask = -static_cast<int>(raw);
+    s.over_run = over & raw_mask;
+    s.under_run = under & ~raw_mask;
     const std::uint32_t asserted = static_cast<std::uint32_t>(s.asserted);
-    const std::uint32_t assert_now = (asserted ^ 1u) & raw & static_cast<std::uint32_t>(over >= on);
-    const std::uint32_t release_now = asserted & (raw ^ 1u) & static_cast<std::uint32_t>(under >= off);
-    s.asserted = ((asserted | assert_now) & (release_now ^ 1u)) != 0u;
+    const std::uint32_t stays = select(raw, asserted | static_cast<std::uint32_t>(over >= on),
+                                       asserted & static_cast<std::uint32_t>(under < off));
+    s.asserted = stays != 0u;
+    return stays;
   }
 
   Params params_;
@@ -476,6 +578,8 @@ class CollisionDetector {
   S edge_sigma_[2][kMaxSeverity - 1];
   S inv_sigma_collision_[2];
   static constexpr std::size_t kJoints = static_cast<std::size_t>(kDof);
+  static constexpr std::uint32_t kAllJoints =
+      kDof == 32 ? 0xFFFFFFFFu : ((1u << static_cast<std::uint32_t>(kDof)) - 1u);
   struct JointRow {  // one joint's comparison values for one phase (set_params)
     S contact = S(0), collision = S(0);            // γ_contact,j, γ_collision,j
     S held_contact = S(0), held_collision = S(0);  // hysteresis_ratio·γ (release levels)
@@ -487,7 +591,7 @@ class CollisionDetector {
   std::uint32_t both_ = 0u, only_r_ = 1u, only_s_ = 0u;  // combination masks (set_params)
   std::uint32_t use_r_ = 1u, use_s_ = 0u;
   std::array<LevelState, 2> level_state_{};
-  std::array<std::int64_t, 2> last_raw_start_{{-1, -1}};
+  std::int64_t last_raw_start_ = -1;  // where level 0's current run of raw began
   Output out_;
   std::int64_t sample_ = 0;
   int hold_left_ = 0;

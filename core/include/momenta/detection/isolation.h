@@ -106,11 +106,15 @@ class CollisionIsolator {
   static IsolationResult isolate_from_mask(std::uint32_t mask) {
     IsolationResult out;
     out.joint_mask = mask & kAllJoints;
-    // Constant time: a mask select per joint and a table index for the name, no branch.
-    int body = -1;
-    for (int j = 0; j < kDof; ++j) {
-      const int set = static_cast<int>((out.joint_mask >> static_cast<std::uint32_t>(j)) & 1u);
-      body ^= (j ^ body) & -set;  // set ? j : body
+    // Constant time: the highest set bit by one count-leading-zeros (CLZ on Arm, BSR/LZCNT
+    // on x86: no loop, no branch) and a table index for the name. (m << 1) | 1 is never 0,
+    // so the count is defined, and its highest bit is m's highest bit + 1, or bit 0 for
+    // m = 0: body = (bit index) - 1 = -1 for an empty mask.
+    int body = 0;
+    if constexpr (kDof < 32) {
+      body = 30 - __builtin_clz((out.joint_mask << 1u) | 1u);
+    } else {
+      body = 62 - __builtin_clzll((static_cast<unsigned long long>(out.joint_mask) << 1u) | 1u);
     }
     out.body = body;
     out.link_name = kNamesOrNone[static_cast<std::size_t>(body + 1)];

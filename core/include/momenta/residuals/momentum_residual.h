@@ -37,6 +37,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 namespace momenta {
 
@@ -87,37 +88,59 @@ class MomentumFilter {
     const Vector& r_prev = r_[now];
     const Vector* g;
     const Vector* stqd;
+    const Vector* p_src;  // p_k: the caller's terms (copied into p_next below) or p_next itself
     Vector g_own, stqd_own;  // without terms: residual_terms' outputs
     if constexpr (kTerms) {
-      p_next = terms->p;
+      p_src = &terms->p;
       g = &terms->g;
       stqd = &terms->STqd;
     } else {
       Robot::residual_terms(q, qd, p_next, g_own, stqd_own);
+      p_src = &p_next;
       g = &g_own;
       stqd = &stqd_own;
     }
     // β = τ + w, w = S^T qd − g + τ_known, split into the part held over the interval
     // (integrated exactly) and the sampled part s (trapezoid with the previous sample).
+    // One pass per joint: this sample's memory (p_k, s_k) and, once anchored, r_k from the
+    // values just formed (no store and reload between two loops; the same expressions).
     const bool held = sampling == TorqueSampling::kHeldOverInterval;
-    for (int j = 0; j < Robot::kDof; ++j) {
-      const S w = (*stqd)(j) + (known_tau(j) - (*g)(j));
-      s_next(j) = held ? w : w + tau(j);
-    }
     if (!anchored_) {
+      for (int j = 0; j < Robot::kDof; ++j) {
+        if constexpr (kTerms) p_next(j) = (*p_src)(j);
+        const S w = (*stqd)(j) + (known_tau(j) - (*g)(j));
+        s_next(j) = held ? w : w + tau(j);
+      }
       r_next = r_prev;
       return r_next;
     }
     const S h = half<S>();
-    // One loop for both cases: without precomputed coefficients they are computed here,
-    // with the same expressions (FixedPeriodCoefficients = first_order_step's a, (1 - a)/T).
+    // Without precomputed coefficients they are computed here, with the same expressions
+    // (FixedPeriodCoefficients = first_order_step's a, (1 - a)/T).
     FixedPeriodCoefficients<Vector> computed;
     if (fixed == nullptr) computed.compute(gain_per_s, dt_s);
     const FixedPeriodCoefficients<Vector>& c = fixed != nullptr ? *fixed : computed;
-    for (int j = 0; j < Robot::kDof; ++j) {
-      const S held_part = held ? dt_s * tau(j) : zero<S>();
-      const S integral_beta = held_part + h * dt_s * (s_next(j) + s_prev(j));
-      r_next(j) = first_order_step_fixed(r_prev(j), c.a(j), c.c(j), p_next(j) - p_prev(j) - integral_beta);
+    const S h_dt = h * dt_s;  // (h dt_s)(s_k + s_{k-1}): the product's order as written before
+    // The pass for one sampling mode (a compile-time constant in each copy, unrolled: no
+    // per-joint test of `held`).
+    const auto pass = [&](auto held_mode) {
+      constexpr bool kHeld = decltype(held_mode)::value;
+#pragma GCC unroll 32
+      for (int j = 0; j < Robot::kDof; ++j) {
+        const S p_j = (*p_src)(j);
+        if constexpr (kTerms) p_next(j) = p_j;
+        const S w = (*stqd)(j) + (known_tau(j) - (*g)(j));
+        const S s_j = kHeld ? w : w + tau(j);
+        s_next(j) = s_j;
+        const S held_part = kHeld ? dt_s * tau(j) : zero<S>();
+        const S integral_beta = held_part + h_dt * (s_j + s_prev(j));
+        r_next(j) = first_order_step_fixed(r_prev(j), c.a(j), c.c(j), p_j - p_prev(j) - integral_beta);
+      }
+    };
+    if (held) {
+      pass(std::true_type{});
+    } else {
+      pass(std::false_type{});
     }
     return r_next;
   }
