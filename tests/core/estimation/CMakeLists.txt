@@ -7,8 +7,10 @@
 #   test_industrial_baselines.cpp    the four industrial detectors and their weaknesses
 #   test_contact_classification.cpp  motor-current detector, wrist F/T fusion
 #   strict_flags_check.cpp           compile check with the cross build's warnings
+#   test_estimator_gate.cpp          the observer's folded input gate against the table-order gate
 set(estimation_sources
   test_velocity_observer.cpp
+  test_estimator_gate.cpp
   test_seed_comparison.cpp
   test_industrial_baselines.cpp
   test_contact_classification.cpp

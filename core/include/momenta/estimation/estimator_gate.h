@@ -3,7 +3,9 @@
 // faults.h: parameters -> initialisation -> dt_s -> the gap to bridge -> NaN -> jump.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include <momenta/fixed_point.h>  // first: Fixed's scalar:: overloads bind here
 
@@ -43,6 +45,41 @@ Status estimator_gate(std::uint32_t params_faults, bool& initialised, S& pending
     return contract::fail(fault::kPositionJump, Status::kInvalidInput, faults);
   }
   return Status::kOk;
+}
+
+// estimator_gate with q's finiteness row and the jump row decided by one quiet comparison
+// per joint on the accepted path (S double or float; the caller ensures that
+// max_joint_speed_rad_s * max_gap_s is finite, so every bound max_joint_speed_rad_s * h with
+// h <= max_gap_s is finite too: rounding is monotone). With q_prev finite (it is an accepted
+// or a reset position), |q_j - q_prev_j| <= bound (islessequal: false for a NaN, no
+// FE_INVALID) holds exactly when q_j is finite and within the bound, i.e. neither row fails
+// for q_j; `finite_rest()` covers the other inputs. Only when that fails are the rows told
+// apart, in the table's order (NaN/Inf first), so statuses, bits and side effects are
+// estimator_gate's; the accepted path skips the separate finiteness pass over q.
+template <class V, class S, class FiniteRest>
+Status estimator_gate_folded(std::uint32_t params_faults, bool& initialised, S& pending_s, S max_gap_s,
+                             S max_joint_speed_rad_s, S dt_s, const FiniteRest& finite_rest, const V& q,
+                             const V& q_prev, S& h, FaultWord& faults) {
+  static_assert(std::is_floating_point<S>::value, "the folded gate is for IEEE scalars");
+  if (params_faults != 0u) return contract::fail(params_faults, Status::kInvalidParameter, faults);
+  if (!initialised) return contract::fail(fault::kNotInitialised, Status::kNotInitialised, faults);
+  if (!checks::sample_time_ok(dt_s)) return contract::fail(fault::kBadSampleTime, Status::kInvalidInput, faults);
+  h = pending_s + dt_s;
+  if (max_gap_s < h) {
+    initialised = false;
+    return contract::fail(fault::kNotInitialised, Status::kNotInitialised, faults);
+  }
+  const S bound = max_joint_speed_rad_s * h;
+  bool steps_ok = true;
+  for (int i = 0; i < static_cast<int>(V::RowsAtCompileTime); ++i) {
+    steps_ok = steps_ok && std::islessequal(scalar::abs(q(i) - q_prev(i)), bound);
+  }
+  if (steps_ok && finite_rest()) return Status::kOk;
+  pending_s = h;
+  if (!(checks::all_finite(q) && finite_rest())) {
+    return contract::fail(fault::kNonFiniteInput, Status::kInvalidInput, faults);
+  }
+  return contract::fail(fault::kPositionJump, Status::kInvalidInput, faults);
 }
 
 }  // namespace detail

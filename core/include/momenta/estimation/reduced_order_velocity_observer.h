@@ -75,6 +75,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 // fixed_point.h first: scalar:: calls bind where the templates are defined, so the Fixed
 // overloads must be declared before them.
@@ -176,6 +177,8 @@ class ReducedOrderVelocityObserver {
       }
     }
     speed_proxy_on_ = S(0) < params.velocity_bound_rad_s;
+    // Every step bound max_joint_speed * h (h <= max_gap) finite: the folded gate applies.
+    fold_gate_ = std::is_floating_point<S>::value && scalar::isfinite(params.max_joint_speed_rad_s * params.max_gap_s);
     fixed_period_ = S(0) < params.period_s;
     for (int j = 0; j < kMaxGainLevels && fixed_period_; ++j) {
       fixed_[static_cast<std::size_t>(j)] = Coefficients<S>::of(gains_[static_cast<std::size_t>(j)], params.period_s);
@@ -236,10 +239,23 @@ class ReducedOrderVelocityObserver {
                      const typename Robot::template CycleTerms<S>* terms) {
     using estimation::detail::all_finite;
     S h = S(0);
-    const Status gate = estimation::detail::estimator_gate(
-        params_faults_, initialised_, pending_s_, params_.max_gap_s, params_.max_joint_speed_rad_s, dt_s,
-        [&] { return all_finite(q_rad) && all_finite(tau_Nm); }, q_rad, q_prev_, h, faults);
-    if (gate != Status::kOk) return gate;
+    Status gate = Status::kOk;
+    if constexpr (std::is_floating_point<S>::value) {
+      // q's NaN/Inf row and the jump row in one comparison per joint (estimator_gate_folded:
+      // the same statuses and bits) whenever every step bound is finite (set_params).
+      if (fold_gate_) {
+        gate = estimation::detail::estimator_gate_folded(
+            params_faults_, initialised_, pending_s_, params_.max_gap_s, params_.max_joint_speed_rad_s, dt_s,
+            [&] { return all_finite(tau_Nm); }, q_rad, q_prev_, h, faults);
+        if (gate != Status::kOk) return gate;
+      }
+    }
+    if (!fold_gate_) {
+      gate = estimation::detail::estimator_gate(
+          params_faults_, initialised_, pending_s_, params_.max_gap_s, params_.max_joint_speed_rad_s, dt_s,
+          [&] { return all_finite(q_rad) && all_finite(tau_Nm); }, q_rad, q_prev_, h, faults);
+      if (gate != Status::kOk) return gate;
+    }
 
     // a_{k-1} = M^-1(q_{k-1}) (tau - S(q_{k-1}, v) v - g(q_{k-1}) - f(v))
     const Vector* tau_rigid = &tau_Nm;  // no copy without friction compensation
@@ -375,6 +391,7 @@ class ReducedOrderVelocityObserver {
   int top_windows_ = 1;
   bool settled_ = false;
   bool speed_proxy_on_ = false;
+  bool fold_gate_ = false;  // update_impl's gate: estimator_gate_folded (set_params)
   bool fixed_period_ = false;
   std::array<Coefficients<S>, kMaxGainLevels> fixed_{};
   std::array<S, kMaxGainLevels> gains_{};
