@@ -327,7 +327,7 @@ class CollisionDetector {
   // left exactly as if it had not run; undo = 0 keeps the update. Table reads, no branch.
   struct DecisionState {
     std::array<LevelState, 2> level_state{};
-    std::array<std::int64_t, 2> last_raw_start{};
+    std::int64_t last_raw_start = -1;
     Output out;
     std::int64_t sample = 0;
   };
@@ -340,11 +340,11 @@ class CollisionDetector {
   void restore_if(std::uint32_t undo, const DecisionState& s) {
     const std::size_t u = undo & 1u;
     const std::array<LevelState, 2>* const levels[2] = {&level_state_, &s.level_state};
-    const std::array<std::int64_t, 2>* const starts[2] = {&last_raw_start_, &s.last_raw_start};
+    const std::int64_t starts[2] = {last_raw_start_, s.last_raw_start};
     const Output* const outs[2] = {&out_, &s.out};
     const std::int64_t samples[2] = {sample_, s.sample};
     level_state_ = *levels[u];
-    last_raw_start_ = *starts[u];
+    last_raw_start_ = starts[u];
     out_ = *outs[u];
     sample_ = samples[u];
   }
