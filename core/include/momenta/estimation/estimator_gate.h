@@ -1,6 +1,7 @@
-// The input gate both velocity estimators (reduced-order observer, numerical
-// differentiation) run before a step, in the order of their failure tables and of
-// faults.h: parameters -> initialisation -> dt_s -> the gap to bridge -> NaN -> jump.
+// What both velocity estimators (reduced-order observer, numerical differentiation) share:
+// the input gate they run before a step, in the order of their failure tables and of
+// faults.h (parameters -> initialisation -> dt_s -> the gap to bridge -> NaN -> jump), and
+// the start of their reset().
 #pragma once
 
 #include <cstdint>
@@ -42,6 +43,23 @@ Status estimator_gate(std::uint32_t params_faults, bool& initialised, S& pending
     pending_s = h;
     return contract::fail(fault::kPositionJump, Status::kInvalidInput, faults);
   }
+  return Status::kOk;
+}
+
+// reset()'s common part: refuse invalid parameters (kInvalidParameter + their bits) or a
+// non-finite start (kInvalidInput + kNonFiniteInput) with nothing changed; otherwise the
+// estimator starts at encoder reading q0 with velocity qd0, no rejected time carried over,
+// initialised. The caller then resets its own state (ND's difference, the observer's
+// gain ladder); nothing between this and its return can fail.
+template <class V, class S>
+Status estimator_start(std::uint32_t params_faults, const V& q0, const V& qd0, V& q_prev, V& qd, S& pending_s,
+                       bool& initialised, FaultWord& faults) {
+  const Status gate = contract::gate_params_finite(params_faults, checks::all_finite(q0) && checks::all_finite(qd0), faults);
+  if (gate != Status::kOk) return gate;
+  q_prev = q0;
+  qd = qd0;
+  pending_s = S(0);
+  initialised = true;
   return Status::kOk;
 }
 

@@ -75,15 +75,10 @@ class NumericalDifferentiation {
   // Starts at encoder reading q0 with velocity qd0. Fails (nothing changed) with
   // kInvalidParameter (+ the parameters' bits) or kInvalidInput + kNonFiniteInput.
   Status reset(const Vector& q0_rad, const Vector& qd0_rad_s, FaultWord& faults) {
-    const Status gate = contract::gate_params_finite(
-        params_faults_, estimation::detail::all_finite(q0_rad) && estimation::detail::all_finite(qd0_rad_s), faults);
-    if (gate != Status::kOk) return gate;
-    q_prev_ = q0_rad;
-    qd_ = qd0_rad_s;
-    difference_ = qd0_rad_s;
-    pending_s_ = S(0);
-    initialised_ = true;
-    return Status::kOk;
+    const Status st = estimation::detail::estimator_start(params_faults_, q0_rad, qd0_rad_s, q_prev_, qd_, pending_s_,
+                                                          initialised_, faults);
+    if (st == Status::kOk) difference_ = qd0_rad_s;
+    return st;
   }
 
   // One sample; fault bits are only ever set in `faults`.

@@ -195,19 +195,15 @@ class ReducedOrderVelocityObserver {
   // robot is known to be at rest), at the lowest gain. Fails (nothing changed) with
   // kInvalidParameter (+ the parameters' bits) or kInvalidInput + kNonFiniteInput.
   Status reset(const Vector& q0_rad, const Vector& qd0_rad_s, FaultWord& faults) {
-    const Status gate = contract::gate_params_finite(
-        params_faults_, estimation::detail::all_finite(q0_rad) && estimation::detail::all_finite(qd0_rad_s), faults);
+    const Status gate = estimation::detail::estimator_start(params_faults_, q0_rad, qd0_rad_s, q_prev_, qd_hat_,
+                                                            pending_s_, initialised_, faults);
     if (gate != Status::kOk) return gate;
-    q_prev_ = q0_rad;
-    qd_hat_ = qd0_rad_s;
-    pending_s_ = S(0);
     level_ = 0;
     switches_ = 0;
     quiet_windows_ = 0;
     high_at_top_ = 0;
     settled_ = false;
     start_window(q0_rad);
-    initialised_ = true;
     return Status::kOk;
   }
 

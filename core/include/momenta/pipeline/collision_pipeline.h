@@ -171,8 +171,7 @@ class CollisionPipeline {
     residual_.set_params(params.with_period(params.residual));
     detector_.set_params(params.detector);
     isolator_.set_params(params.isolator);
-    share_mask_ = same_thresholds(params_);
-    velocity_in_range_ = speed_within_velocity_limit(params_);
+    derive_from_params();
     reset(Vector::Zero());
     return st;
   }
@@ -182,29 +181,13 @@ class CollisionPipeline {
   // the residual keeps r and re-anchors; the detector restarts its decision state. The
   // stage refuses invalid parameters (kInvalidParameter, its bits) and keeps the old ones.
   MOMENTA_CONFIGURATION Status set_residual_params(const typename Residual::Params& p, FaultWord* faults = nullptr) {
-    const typename Residual::Params installed = params_.with_period(p);
-    const Status st = installed.validate(faults);
-    if (st != Status::kOk) return st;
-    residual_.set_params(installed);
-    params_.residual = p;
-    velocity_in_range_ = speed_within_velocity_limit(params_);
-    return Status::kOk;
+    return retune(residual_, params_.with_period(p), p, params_.residual, faults);
   }
   MOMENTA_CONFIGURATION Status set_detector_params(const typename Detector::Params& p, FaultWord* faults = nullptr) {
-    const Status st = p.validate(faults);
-    if (st != Status::kOk) return st;
-    detector_.set_params(p);
-    params_.detector = p;
-    share_mask_ = same_thresholds(params_);
-    return Status::kOk;
+    return retune(detector_, p, p, params_.detector, faults);
   }
   MOMENTA_CONFIGURATION Status set_isolator_params(const typename Isolator::Params& p, FaultWord* faults = nullptr) {
-    const Status st = p.validate(faults);
-    if (st != Status::kOk) return st;
-    isolator_.set_params(p);
-    params_.isolator = p;
-    share_mask_ = same_thresholds(params_);
-    return Status::kOk;
+    return retune(isolator_, p, p, params_.isolator, faults);
   }
 
   // Restart the estimators: the next step() is the initial sample, the observer starts
@@ -339,6 +322,28 @@ class CollisionPipeline {
     bool same = true;
     for (int j = 0; j < kDof; ++j) same = same && p.isolator.significance_threshold(j) == t.contact(j);
     return same;
+  }
+
+  // The three set_*_params above: validate what the stage would run with (`installed`), and
+  // only when valid hand it to the stage, keep the caller's `given` in params_ (`stored`)
+  // and re-derive what step() reads from params_; a refused retune leaves the stage,
+  // params() and the derived flags as they were.
+  template <class Stage, class P>
+  MOMENTA_CONFIGURATION Status retune(Stage& stage, const P& installed, const P& given, P& stored, FaultWord* faults) {
+    const Status st = installed.validate(faults);
+    if (st != Status::kOk) return st;
+    stage.set_params(installed);
+    stored = given;
+    derive_from_params();
+    return Status::kOk;
+  }
+  // The facts about params_ that step() uses instead of re-evaluating them every cycle:
+  // the isolator may reuse the detector's contact mask (same thresholds), and the observer's
+  // speed limit keeps every estimate within the residual's velocity limit. Both are pure
+  // functions of params_, so set_params and every retune recompute both.
+  MOMENTA_CONFIGURATION void derive_from_params() {
+    share_mask_ = same_thresholds(params_);
+    velocity_in_range_ = speed_within_velocity_limit(params_);
   }
 
   // The observer's speed limit (an accepted estimate has |v_j| <= it) is within the

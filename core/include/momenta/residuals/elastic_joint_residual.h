@@ -30,25 +30,11 @@ class ElasticJointResidual {
  public:
   MOMENTA_ROBOT_TYPES(Robot, S);
 
-  struct Params {
-    Vector gain_per_s = Vector::Zero();         // K_I,j [1/s], > 0 and finite
-    Vector max_position_step = Vector::Zero();  // link position, per update [rad|m], > 0
-    Vector max_velocity = Vector::Zero();       // |velocity| plausibility limit [rad/s|m/s], > 0
-
-    static Params uniform(S gain_per_s, S max_position_step = scalar::from_double<S>(residual_detail::kDefaultMaxPositionStep)) {
-      Params p;
-      p.gain_per_s = Vector::Constant(gain_per_s);
-      residual_detail::set_uniform_limits(p, max_position_step);
-      return p;
-    }
+  // gain_per_s = K_I,j, max_position_step on the link position; uniform(): residual_params.h.
+  struct Params : residual_detail::ResidualParams<Params, Vector> {
     // kOk, or kInvalidParameter with kBadGain (gain <= 0 / not finite) and/or kBadThreshold
     // (jump or velocity limit <= 0 / not finite) in `faults` (if given).
-    Status validate(FaultWord* faults = nullptr) const {
-      std::uint32_t bits = 0;
-      if (!residual_detail::all_positive_finite(gain_per_s)) bits |= fault::kBadGain;
-      bits |= residual_detail::limit_faults(max_position_step, max_velocity);
-      return contract::report(bits, faults);
-    }
+    Status validate(FaultWord* faults = nullptr) const { return contract::report(this->shared_faults(), faults); }
   };
 
   explicit ElasticJointResidual(const Params& params = Params{}) { set_params(params); }

@@ -44,29 +44,21 @@ class EnergyResidual {
  public:
   MOMENTA_ROBOT_TYPES(Robot, S);
 
-  struct Params {
-    S gain_per_s = residual_detail::zero<S>();  // k_D [1/s], > 0 and finite
-    Vector max_position_step = Vector::Zero();  // per update [rad|m], > 0
-    Vector max_velocity = Vector::Zero();       // |velocity| plausibility limit [rad/s|m/s], > 0
+  // gain_per_s = k_D, one scalar (σ is one number); the limits: residual_params.h.
+  struct Params : residual_detail::ResidualParams<Params, Vector, false> {
+    using Base = residual_detail::ResidualParams<Params, Vector, false>;
     TorqueSampling torque_sampling = TorqueSampling::kHeldOverInterval;  // of tau_Nm
     EnergyForm form = EnergyForm::kTotalEnergy;
 
     static Params uniform(S gain_per_s, S max_position_step = scalar::from_double<S>(residual_detail::kDefaultMaxPositionStep),
                           EnergyForm form = EnergyForm::kTotalEnergy) {
-      Params p;
-      p.gain_per_s = gain_per_s;
-      residual_detail::set_uniform_limits(p, max_position_step);
+      Params p = Base::uniform(gain_per_s, max_position_step);
       p.form = form;
       return p;
     }
     // kOk, or kInvalidParameter with kBadGain (k_D <= 0 / not finite) and/or kBadThreshold
     // (jump or velocity limit <= 0 / not finite) in `faults` (if given).
-    Status validate(FaultWord* faults = nullptr) const {
-      std::uint32_t bits = 0;
-      if (!residual_detail::positive_finite(gain_per_s)) bits |= fault::kBadGain;
-      bits |= residual_detail::limit_faults(max_position_step, max_velocity);
-      return contract::report(bits, faults);
-    }
+    Status validate(FaultWord* faults = nullptr) const { return contract::report(this->shared_faults(), faults); }
   };
 
   explicit EnergyResidual(const Params& params = Params{}) { set_params(params); }

@@ -34,28 +34,23 @@ class FrictionResidual {
  public:
   MOMENTA_ROBOT_TYPES(Robot, S);
 
-  struct Params {
-    Vector gain_per_s = Vector::Zero();         // K_F,i [1/s], > 0 and finite
+  // gain_per_s = K_F,i, max_position_step on the motor position θ; residual_params.h.
+  struct Params : residual_detail::ResidualParams<Params, Vector> {
+    using Base = residual_detail::ResidualParams<Params, Vector>;
     Vector motor_inertia = Vector::Zero();      // B_i, link side [kg m^2|kg], > 0 and finite
-    Vector max_position_step = Vector::Zero();  // motor position θ, per update [rad|m], > 0
-    Vector max_velocity = Vector::Zero();       // |velocity| plausibility limit [rad/s|m/s], > 0
     TorqueSampling torque_sampling = TorqueSampling::kHeldOverInterval;  // of tau_Nm
 
     static Params uniform(S gain_per_s, const Vector& motor_inertia,
                           S max_position_step = scalar::from_double<S>(residual_detail::kDefaultMaxPositionStep)) {
-      Params p;
-      p.gain_per_s = Vector::Constant(gain_per_s);
+      Params p = Base::uniform(gain_per_s, max_position_step);
       p.motor_inertia = motor_inertia;
-      residual_detail::set_uniform_limits(p, max_position_step);
       return p;
     }
     // kOk, or kInvalidParameter with kBadGain (a gain or a motor inertia <= 0 / not finite)
     // and/or kBadThreshold (jump or velocity limit <= 0 / not finite) in `faults` (if given).
     Status validate(FaultWord* faults = nullptr) const {
-      std::uint32_t bits = 0;
-      if (!residual_detail::all_positive_finite(gain_per_s)) bits |= fault::kBadGain;
+      std::uint32_t bits = this->shared_faults();
       if (!residual_detail::all_positive_finite(motor_inertia)) bits |= fault::kBadGain;
-      bits |= residual_detail::limit_faults(max_position_step, max_velocity);
       return contract::report(bits, faults);
     }
   };

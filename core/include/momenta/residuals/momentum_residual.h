@@ -149,30 +149,19 @@ class MomentumResidual {
  public:
   MOMENTA_ROBOT_TYPES(Robot, S);
 
-  struct Params {
-    Vector gain_per_s = Vector::Zero();         // K_I,j [1/s], > 0 and finite
-    Vector max_position_step = Vector::Zero();  // per update [rad|m], > 0: larger |Δq| is a jump
-    Vector max_velocity = Vector::Zero();       // |velocity| plausibility limit [rad/s|m/s], > 0
+  // gain_per_s = K_I,j; the limits and uniform(): residual_params.h.
+  struct Params : residual_detail::ResidualParams<Params, Vector> {
     TorqueSampling torque_sampling = TorqueSampling::kHeldOverInterval;  // of tau_Nm
     // Fixed sample period T [s] (>= 0, finite): exp(-K_I T) and (1 - a)/T are computed once
     // in set_params and used by every update whose dt_s equals T exactly; 0 = none (every
     // update computes them from its dt_s). The result is the same bit for bit.
     S period_s = S(0);
 
-    // The same gain on every joint; jump limit default 0.1 rad per update, velocity limit
-    // 100 rad/s (residual_detail::kDefault*), both far beyond any arm.
-    static Params uniform(S gain_per_s, S max_position_step = scalar::from_double<S>(residual_detail::kDefaultMaxPositionStep)) {
-      Params p;
-      p.gain_per_s = Vector::Constant(gain_per_s);
-      residual_detail::set_uniform_limits(p, max_position_step);
-      return p;
-    }
     // kOk, or kInvalidParameter with the reasons in `faults` (if given): kBadGain for a gain
-    // <= 0 or not finite, kBadThreshold for a jump or velocity limit <= 0 or not finite.
+    // <= 0 or not finite, kBadThreshold for a jump or velocity limit <= 0 or not finite,
+    // kBadSampleTime for a period < 0 or not finite.
     MOMENTA_CONFIGURATION Status validate(FaultWord* faults = nullptr) const {
-      std::uint32_t bits = 0;
-      if (!residual_detail::all_positive_finite(gain_per_s)) bits |= fault::kBadGain;
-      bits |= residual_detail::limit_faults(max_position_step, max_velocity);
+      std::uint32_t bits = this->shared_faults();
       if (!checks::non_negative_finite(period_s)) bits |= fault::kBadSampleTime;
       return contract::report(bits, faults);
     }

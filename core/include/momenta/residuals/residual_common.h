@@ -49,6 +49,7 @@
 #include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/input_checks.h>
+#include <momenta/residuals/residual_params.h>  // the Params every residual shares
 #include <momenta/scalar.h>
 
 #include <cstdint>
@@ -95,26 +96,6 @@ Status gate_parameters_and_time(std::uint32_t params_faults, S dt_s, FaultWord& 
     if (status == Status::kOk) status = Status::kInvalidInput;
   }
   return status;
-}
-
-// Default plausibility limits of the Params::uniform() helpers: 0.1 rad per update (100 rad/s
-// at 1 kHz) and 100 rad/s; far beyond any arm, so they only catch sensor faults.
-constexpr double kDefaultMaxPositionStep = 0.1;
-constexpr double kDefaultMaxVelocity = 100.0;
-
-// The input gate's two limits, as every residual's Params holds them (max_position_step,
-// max_velocity). validate()'s row for them: a jump or velocity limit <= 0 or not finite ->
-// kBadThreshold (0 when both are valid).
-template <class V>
-std::uint32_t limit_faults(const V& max_position_step, const V& max_velocity) {
-  return all_positive_finite(max_position_step) && all_positive_finite(max_velocity) ? 0u : fault::kBadThreshold;
-}
-// uniform()'s limits: the jump limit given (default kDefaultMaxPositionStep) on every joint,
-// kDefaultMaxVelocity.
-template <class P, class S>
-void set_uniform_limits(P& p, S max_position_step) {
-  p.max_position_step.setConstant(max_position_step);
-  p.max_velocity.setConstant(scalar::from_double<S>(kDefaultMaxVelocity));
 }
 
 // The state checks after gate_parameters_and_time (header comment "Input gate"): `finite`
