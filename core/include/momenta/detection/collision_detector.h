@@ -73,6 +73,7 @@
 #include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/fixed_point.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 #include <Eigen/Core>
@@ -95,9 +96,8 @@ enum class ResidualCombination : std::uint8_t {
 template <class Robot, class S = double>
 class CollisionDetector {
  public:
-  static constexpr int kDof = Robot::kDof;
+  MOMENTA_ROBOT_TYPES(Robot, S);
   static_assert(kDof <= 32, "joint masks are 32-bit");
-  using Vector = typename Robot::template Vector<S>;
   static constexpr int kMaxSeverity = 4;
 
   // One threshold set (one phase). Units: r in Nm|N, σ in W.

@@ -44,6 +44,7 @@
 #include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/model_types.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 #include <Eigen/Core>
@@ -147,9 +148,8 @@ bool entry(ShapeType type, const double* dims, const Eigen::Matrix<S, 3, 1>& a,
 template <class Robot, class S = double>
 class ContactPointEstimator {
  public:
-  static constexpr int kDof = Robot::kDof;
+  MOMENTA_ROBOT_TYPES(Robot, S);
   static constexpr int kMinJoints = 6;  // unknowns of (1)
-  using Vector = typename Robot::template Vector<S>;
   using Vector3 = Eigen::Matrix<S, 3, 1>;
   using WrenchEstimator = ContactWrenchEstimator<Robot, S, ContactModel::kWrench>;
 

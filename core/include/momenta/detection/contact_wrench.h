@@ -40,6 +40,7 @@
 #include <momenta/faults.h>
 #include <momenta/fixed_point.h>
 #include <momenta/symmetric_eigen.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 #include <Eigen/Core>
@@ -53,9 +54,8 @@ enum class ContactModel : std::uint8_t { kForce = 0, kWrench = 1 };
 template <class Robot, class S = double, ContactModel Model = ContactModel::kForce>
 class ContactWrenchEstimator {
  public:
-  static constexpr int kDof = Robot::kDof;
+  MOMENTA_ROBOT_TYPES(Robot, S);
   static constexpr int kRows = Model == ContactModel::kForce ? 3 : 6;
-  using Vector = typename Robot::template Vector<S>;
   using Vector3 = Eigen::Matrix<S, 3, 1>;
   using Wrench = Eigen::Matrix<S, kRows, 1>;
   using RowsJacobian = Eigen::Matrix<S, kRows, kDof>;

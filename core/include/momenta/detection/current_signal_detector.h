@@ -48,6 +48,7 @@
 #include <momenta/estimation/input_checks.h>
 #include <momenta/contract.h>
 #include <momenta/faults.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 namespace momenta {
@@ -57,9 +58,8 @@ enum class ContactClass : std::uint8_t { kNone = 0, kIntentionalContact = 1, kCo
 template <class Robot, class S = double>
 class CurrentSignalDetector {
  public:
-  static_assert(Robot::kDof <= 32, "joint masks are 32 bits");
-  using Vector = typename Robot::template Vector<S>;
-  using Matrix = typename Robot::template Matrix<S>;
+  MOMENTA_ROBOT_TYPES(Robot, S);
+  static_assert(kDof <= 32, "joint masks are 32 bits");
 
   struct Params {
     Vector high_pass_cutoff_rad_s = Vector::Zero();  // w_H, > 0
@@ -74,29 +74,20 @@ class CurrentSignalDetector {
     S collision_hold_s = scalar::from_double<S>(0.2);  // quiet time that ends a collision, >= 0
 
     Status validate(FaultWord* faults = nullptr) const {
+      using checks::all_non_negative_finite;
+      using checks::all_positive_finite;
       std::uint32_t bits = 0u;
-      if (!positive(high_pass_cutoff_rad_s) || !positive(low_pass_cutoff_rad_s)) bits |= fault::kBadGain;
-      if (!positive(collision_base_A) || !positive(contact_base_A) || !positive(max_current_A) ||
-          !non_negative(collision_per_velocity_A_s_rad) || !non_negative(collision_per_acceleration_A_s2_rad) ||
-          !non_negative(contact_per_velocity_A_s_rad) || !non_negative(contact_per_acceleration_A_s2_rad) ||
-          !(scalar::isfinite(collision_hold_s) && !(collision_hold_s < S(0)))) {
+      if (!all_positive_finite(high_pass_cutoff_rad_s) || !all_positive_finite(low_pass_cutoff_rad_s)) {
+        bits |= fault::kBadGain;
+      }
+      if (!all_positive_finite(collision_base_A) || !all_positive_finite(contact_base_A) ||
+          !all_positive_finite(max_current_A) || !all_non_negative_finite(collision_per_velocity_A_s_rad) ||
+          !all_non_negative_finite(collision_per_acceleration_A_s2_rad) ||
+          !all_non_negative_finite(contact_per_velocity_A_s_rad) ||
+          !all_non_negative_finite(contact_per_acceleration_A_s2_rad) || !checks::non_negative_finite(collision_hold_s)) {
         bits |= fault::kBadThreshold;
       }
       return contract::report(bits, faults);
-    }
-
-   private:
-    static bool positive(const Vector& v) {
-      bool ok = true;
-      for (int i = 0; i < Robot::kDof; ++i) ok = scalar::isfinite(v(i)) && ok && S(0) < v(i);
-      return ok;
-    }
-    static bool non_negative(const Matrix& m) {
-      bool ok = true;
-      for (int i = 0; i < Robot::kDof; ++i) {
-        for (int j = 0; j < Robot::kDof; ++j) ok = scalar::isfinite(m(i, j)) && ok && !(m(i, j) < S(0));
-      }
-      return ok;
     }
   };
 

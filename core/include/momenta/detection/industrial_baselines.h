@@ -42,6 +42,7 @@
 #include <momenta/estimation/input_checks.h>
 #include <momenta/contract.h>
 #include <momenta/faults.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 namespace momenta {
@@ -73,7 +74,7 @@ void friction_torque(FrictionCompensation mode, const typename Robot::template V
 // sample is the first one again.
 template <class Robot, class S>
 struct SampleMemory {
-  using Vector = typename Robot::template Vector<S>;
+  MOMENTA_ROBOT_TYPES(Robot, S);
   bool anchored = false;
   Vector q = Vector::Zero(), qd = Vector::Zero();
 
@@ -99,7 +100,7 @@ struct SampleMemory {
 template <class Robot, class S = double>
 class TorqueVariationDetector {
  public:
-  using Vector = typename Robot::template Vector<S>;
+  MOMENTA_ROBOT_TYPES(Robot, S);
 
   struct Params {
     Vector threshold = Vector::Zero();  // eps_i per sample [Nm or A], > 0
@@ -145,7 +146,7 @@ class TorqueVariationDetector {
 template <class Robot, class S = double>
 class NominalTorqueDetector {
  public:
-  using Vector = typename Robot::template Vector<S>;
+  MOMENTA_ROBOT_TYPES(Robot, S);
 
   struct Params {
     Vector threshold_Nm = Vector::Zero();  // > 0
@@ -200,7 +201,7 @@ class NominalTorqueDetector {
 template <class Robot, class S = double>
 class ModelTorqueDetector {
  public:
-  using Vector = typename Robot::template Vector<S>;
+  MOMENTA_ROBOT_TYPES(Robot, S);
 
   struct Params {
     Vector threshold_Nm = Vector::Zero();  // > 0
@@ -272,7 +273,7 @@ class ModelTorqueDetector {
 template <class Robot, class S = double>
 class ParallelSimulationDetector {
  public:
-  using Vector = typename Robot::template Vector<S>;
+  MOMENTA_ROBOT_TYPES(Robot, S);
 
   struct Params {
     Vector velocity_threshold_rad_s = Vector::Zero();  // eps_qd, > 0

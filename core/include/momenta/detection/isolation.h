@@ -22,6 +22,7 @@
 #include <momenta/contract.h>
 #include <momenta/faults.h>
 #include <momenta/fixed_point.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 #include <array>
@@ -40,19 +41,14 @@ struct IsolationResult {
 template <class Robot, class S = double>
 class CollisionIsolator {
  public:
-  static constexpr int kDof = Robot::kDof;
+  MOMENTA_ROBOT_TYPES(Robot, S);
   static_assert(kDof <= 32, "joint masks are 32-bit");
-  using Vector = typename Robot::template Vector<S>;
 
   struct Params {
     Vector significance_threshold = Vector::Zero();  // per joint, > 0 [Nm|N]
     // kOk or kInvalidParameter (+ fault::kBadThreshold in *faults).
     MOMENTA_CONFIGURATION Status validate(FaultWord* faults = nullptr) const {
-      bool ok = true;
-      for (int j = 0; j < kDof; ++j) {
-        ok = ok && scalar::isfinite(significance_threshold(j)) && S(0) < significance_threshold(j);
-      }
-      return contract::report(ok ? 0u : fault::kBadThreshold, faults);
+      return contract::report(checks::all_positive_finite(significance_threshold) ? 0u : fault::kBadThreshold, faults);
     }
   };
 

@@ -46,6 +46,7 @@
 #include <momenta/estimation/input_checks.h>
 #include <momenta/contract.h>
 #include <momenta/faults.h>
+#include <momenta/robot_types.h>
 #include <momenta/scalar.h>
 
 namespace momenta {
@@ -62,8 +63,8 @@ enum class ContactLocation : std::uint8_t {
 template <class Robot, class S = double>
 class WristFtFusion {
  public:
-  static_assert(Robot::kDof <= 32, "joint masks are 32 bits");
-  using Vector = typename Robot::template Vector<S>;
+  MOMENTA_ROBOT_TYPES(Robot, S);
+  static_assert(kDof <= 32, "joint masks are 32 bits");
   using Wrench = typename Robot::template Vector6<S>;
 
   struct Params {
@@ -78,20 +79,12 @@ class WristFtFusion {
 
     Status validate(FaultWord* faults = nullptr) const {
       std::uint32_t bits = 0u;
-      bool thresholds_ok = true;
-      for (int i = 0; i < Robot::kDof; ++i) {
-        thresholds_ok = scalar::isfinite(residual_threshold_Nm(i)) && thresholds_ok &&
-                        S(0) < residual_threshold_Nm(i);
-      }
+      bool thresholds_ok = checks::all_positive_finite(residual_threshold_Nm);
       thresholds_ok = ordered(force_threshold_N, max_force_N) && thresholds_ok;
       thresholds_ok = ordered(moment_threshold_Nm, max_moment_Nm) && thresholds_ok;
       if (!thresholds_ok) bits |= fault::kBadThreshold;
-      if (residual_input == ResidualInput::kUncompensated) {
-        bool gains_ok = true;
-        for (int i = 0; i < Robot::kDof; ++i) {
-          gains_ok = scalar::isfinite(residual_gain_per_s(i)) && gains_ok && S(0) < residual_gain_per_s(i);
-        }
-        if (!gains_ok) bits |= fault::kBadGain;
+      if (residual_input == ResidualInput::kUncompensated && !checks::all_positive_finite(residual_gain_per_s)) {
+        bits |= fault::kBadGain;
       }
       return contract::report(bits, faults);
     }

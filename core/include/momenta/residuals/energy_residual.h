@@ -26,6 +26,7 @@
 
 #include <momenta/contract.h>
 #include <momenta/faults.h>
+#include <momenta/residuals/input_gate.h>
 #include <momenta/residuals/residual_common.h>
 #include <momenta/robot_types.h>
 #include <momenta/scalar.h>
@@ -65,18 +66,13 @@ class EnergyResidual {
 
   // Stores and validates; keeps σ; the next accepted update re-anchors (so a change of form
   // or torque_sampling is safe).
-  Status set_params(const Params& params, FaultWord* faults = nullptr) {
-    const Status status = contract::store_params(params_, params_faults_, params, faults);
-    anchored_ = false;
-    return status;
-  }
-  const Params& params() const { return params_; }
+  Status set_params(const Params& params, FaultWord* faults = nullptr) { return input_.set_params(params, faults); }
+  const Params& params() const { return input_.params(); }
 
   // σ := 0; the next accepted update anchors at its state (no kick). Cannot fail.
   void reset() {
     sigma_ = residual_detail::zero<S>();
-    anchored_ = false;
-    has_position_ = false;
+    input_.forget();
   }
 
   // One sample (same inputs as MomentumResidual::update). Statuses and faults:
@@ -90,15 +86,12 @@ class EnergyResidual {
       return residual_detail::all_finite(q) && residual_detail::all_finite(qd) && residual_detail::all_finite(tau_Nm) &&
              residual_detail::all_finite(known_tau_Nm);
     };
-    Status status = residual_detail::gate(params_faults_, dt_s, finite, q, has_position_, q_prev_,
-                                          params_.max_position_step, qd, params_.max_velocity, faults);
-    if (status != Status::kOk) {
-      anchored_ = false;
-      return status;
-    }
+    const Status status = input_.check(dt_s, finite, q, qd, faults);
+    if (status != Status::kOk) return status;
 
-    const bool held = params_.torque_sampling == TorqueSampling::kHeldOverInterval;
-    const bool kinetic = params_.form == EnergyForm::kKineticEnergy;
+    const Params& params = input_.params();
+    const bool held = params.torque_sampling == TorqueSampling::kHeldOverInterval;
+    const bool kinetic = params.form == EnergyForm::kKineticEnergy;
     // Energy and the power sampled at this instant (trapezoid part of the integral).
     S energy = Robot::kinetic_energy(q, qd);
     S power = qd.dot(known_tau_Nm);
@@ -112,23 +105,19 @@ class EnergyResidual {
     if (!held) power += qd.dot(tau_Nm);
 
     S sigma_next = sigma_;
-    if (anchored_) {
-      const S held_work = held ? tau_Nm.dot(q - q_prev_) : residual_detail::zero<S>();
+    if (input_.anchored()) {
+      const S held_work = held ? tau_Nm.dot(q - input_.last_position()) : residual_detail::zero<S>();
       const S work = held_work + residual_detail::half<S>() * dt_s * (power + power_prev_);
-      sigma_next = residual_detail::first_order_step(sigma_, params_.gain_per_s, dt_s,
+      sigma_next = residual_detail::first_order_step(sigma_, params.gain_per_s, dt_s,
                                                      residual_detail::one<S>() / dt_s, energy - energy_prev_ - work);
     }
-    if (contract::gate_result(scalar::isfinite(sigma_next) && scalar::isfinite(energy) && scalar::isfinite(power),
-                              faults) != Status::kOk) {
-      anchored_ = false;
-      return Status::kInvalidInput;
-    }
+    const Status result =
+        input_.check_result(scalar::isfinite(sigma_next) && scalar::isfinite(energy) && scalar::isfinite(power), faults);
+    if (result != Status::kOk) return result;
     sigma_ = sigma_next;
     energy_prev_ = energy;
     power_prev_ = power;
-    q_prev_ = q;
-    anchored_ = true;
-    has_position_ = true;
+    input_.accept(q);
     return Status::kOk;
   }
 
@@ -136,14 +125,10 @@ class EnergyResidual {
   S residual() const { return sigma_; }
 
  private:
-  Params params_;
-  std::uint32_t params_faults_ = 0;
+  residual_detail::InputGate<Params, Vector> input_;  // parameters, last position, anchor
   S sigma_ = residual_detail::zero<S>();
   S energy_prev_ = residual_detail::zero<S>();
   S power_prev_ = residual_detail::zero<S>();
-  Vector q_prev_ = Vector::Zero();
-  bool anchored_ = false;
-  bool has_position_ = false;
 };
 
 }  // namespace momenta

@@ -21,6 +21,7 @@
 
 #include <momenta/contract.h>
 #include <momenta/faults.h>
+#include <momenta/residuals/input_gate.h>
 #include <momenta/residuals/residual_common.h>
 #include <momenta/robot_types.h>
 #include <momenta/scalar.h>
@@ -58,18 +59,13 @@ class FrictionResidual {
   explicit FrictionResidual(const Params& params = Params{}) { set_params(params); }
 
   // Stores and validates; keeps r_F; the next accepted update re-anchors.
-  Status set_params(const Params& params, FaultWord* faults = nullptr) {
-    const Status status = contract::store_params(params_, params_faults_, params, faults);
-    anchored_ = false;
-    return status;
-  }
-  const Params& params() const { return params_; }
+  Status set_params(const Params& params, FaultWord* faults = nullptr) { return input_.set_params(params, faults); }
+  const Params& params() const { return input_.params(); }
 
   // r_F := 0; the next accepted update anchors at its state (no kick). Cannot fail.
   void reset() {
     r_.setZero();
-    anchored_ = false;
-    has_position_ = false;
+    input_.forget();
   }
 
   // One sample: motor position theta and velocity theta_dot (link side), motor torque tau_Nm
@@ -81,39 +77,32 @@ class FrictionResidual {
       return residual_detail::all_finite(theta) && residual_detail::all_finite(theta_dot) &&
              residual_detail::all_finite(tau_Nm) && residual_detail::all_finite(tau_J_Nm);
     };
-    Status status = residual_detail::gate(params_faults_, dt_s, finite, theta, has_position_, theta_prev_,
-                                          params_.max_position_step, theta_dot, params_.max_velocity, faults);
-    if (status != Status::kOk) {
-      anchored_ = false;
-      return status;
-    }
+    const Status status = input_.check(dt_s, finite, theta, theta_dot, faults);
+    if (status != Status::kOk) return status;
 
-    const bool held = params_.torque_sampling == TorqueSampling::kHeldOverInterval;
-    Vector momentum = params_.motor_inertia.cwiseProduct(theta_dot);
+    const Params& params = input_.params();
+    const bool held = params.torque_sampling == TorqueSampling::kHeldOverInterval;
+    Vector momentum = params.motor_inertia.cwiseProduct(theta_dot);
     Vector sampled = -tau_J_Nm;  // trapezoid part of the integrand τ − τ_J
     if (!held) sampled += tau_Nm;
     Vector r_next = r_;
-    if (anchored_) {
+    if (input_.anchored()) {
       const S h = residual_detail::half<S>();
       const S inv_dt = residual_detail::one<S>() / dt_s;
       for (int i = 0; i < kDof; ++i) {
         const S held_part = held ? dt_s * tau_Nm(i) : residual_detail::zero<S>();
         const S integral = held_part + h * dt_s * (sampled(i) + sampled_prev_(i));
-        r_next(i) = residual_detail::first_order_step(r_(i), params_.gain_per_s(i), dt_s, inv_dt,
+        r_next(i) = residual_detail::first_order_step(r_(i), params.gain_per_s(i), dt_s, inv_dt,
                                                       momentum(i) - momentum_prev_(i) - integral);
       }
     }
-    if (contract::gate_result(residual_detail::all_finite(r_next) && residual_detail::all_finite(momentum), faults) !=
-        Status::kOk) {
-      anchored_ = false;
-      return Status::kInvalidInput;
-    }
+    const Status result =
+        input_.check_result(residual_detail::all_finite(r_next) && residual_detail::all_finite(momentum), faults);
+    if (result != Status::kOk) return result;
     r_ = r_next;
     momentum_prev_ = momentum;
     sampled_prev_ = sampled;
-    theta_prev_ = theta;
-    anchored_ = true;
-    has_position_ = true;
+    input_.accept(theta);
     return Status::kOk;
   }
 
@@ -121,12 +110,9 @@ class FrictionResidual {
   const Vector& residual() const { return r_; }
 
  private:
-  Params params_;
-  std::uint32_t params_faults_ = 0;
+  residual_detail::InputGate<Params, Vector> input_;  // parameters, last θ, anchor
   Vector r_ = Vector::Zero();
-  Vector momentum_prev_ = Vector::Zero(), sampled_prev_ = Vector::Zero(), theta_prev_ = Vector::Zero();
-  bool anchored_ = false;
-  bool has_position_ = false;
+  Vector momentum_prev_ = Vector::Zero(), sampled_prev_ = Vector::Zero();
 };
 
 // Model-less friction compensation (seed): tau_out = tau_any − r_F. r_F is from the sample
