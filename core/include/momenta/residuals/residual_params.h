@@ -61,8 +61,9 @@ struct ResidualParams {
   }
 
   // validate()'s rows for these fields: kBadGain for a gain <= 0 or not finite, kBadThreshold
-  // for a jump or velocity limit <= 0 or not finite (0 when all are valid).
-  std::uint32_t shared_faults() const {
+  // for a jump or velocity limit <= 0 or not finite (0 when all are valid). Configuration
+  // code (faults.h): compiled for size, as the validate() that calls it.
+  MOMENTA_CONFIGURATION std::uint32_t shared_faults() const {
     std::uint32_t bits = 0u;
     if constexpr (kPerJointGain) {
       if (!checks::all_positive_finite(gain_per_s)) bits |= fault::kBadGain;
