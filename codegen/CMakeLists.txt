@@ -10,7 +10,7 @@ target_include_directories(momenta_strict_json INTERFACE include)
 target_link_libraries(momenta_strict_json INTERFACE nlohmann_json::nlohmann_json)
 
 set(MOMENTA_CODEGEN_SOURCES "")
-foreach(src urdf_chain.cpp robot_config.cpp symbolic.cpp emit_header.cpp schedule.cpp text_safety.cpp fixed_point_bounds.cpp)
+foreach(src urdf_chain.cpp robot_config.cpp symbolic.cpp sign_fold.cpp emit_header.cpp schedule.cpp text_safety.cpp fixed_point_bounds.cpp)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${src})
     list(APPEND MOMENTA_CODEGEN_SOURCES src/${src})
   endif()

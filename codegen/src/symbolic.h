@@ -50,6 +50,10 @@ class Graph {
 
   // The existing node for (op, a, b), or -1 (does not create one).
   int find(Op op, int a, int b = -1) const;
+  // The node (op, a, b) exactly as given (hash-consed, operands of + and * in canonical
+  // order, which IEEE arithmetic does not see), none of the algebraic simplifications above:
+  // for rewrites that must keep every operation's result (sign_fold.h).
+  int raw(Op op, int a, int b = -1) { return intern(op, a, b); }
 
   bool is_const(int id) const { return node(id).op == Op::kConst; }
   bool is_const(int id, double v) const { return is_const(id) && node(id).value == v; }

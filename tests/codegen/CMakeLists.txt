@@ -34,3 +34,12 @@ momenta_add_cpputest(codegen_schedule
   LABELS codegen)
 target_compile_definitions(codegen_schedule PRIVATE
   MOMENTA_PANDA_URDF="${PROJECT_SOURCE_DIR}/robots/panda/panda.urdf")
+
+# Sign folding (codegen/src/sign_fold.h): operation counts on hand-made graphs, bit-for-bit
+# results on those and on the Panda's cycle-terms graph.
+momenta_add_cpputest(codegen_sign_fold
+  SOURCES test_sign_fold.cpp
+  LIBS momenta_codegen_lib
+  LABELS codegen)
+target_compile_definitions(codegen_sign_fold PRIVATE
+  MOMENTA_PANDA_URDF="${PROJECT_SOURCE_DIR}/robots/panda/panda.urdf")
