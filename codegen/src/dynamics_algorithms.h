@@ -87,13 +87,97 @@ struct SpatialInertia {
   Mat3<T> I_o;   // rotational inertia about the origin
 };
 
-template <class T>
-SpatialInertia<T> constant_inertia(const BodyInertia& b) {
+// The same in numbers: a body's (or a part's) ten inertial parameters about its origin.
+struct InertiaParameters {
+  double mass = 0.0;
+  Eigen::Vector3d h = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d I_o = Eigen::Matrix3d::Zero();
+};
+
+inline InertiaParameters physical_parameters(const BodyInertia& b) {
   const Eigen::Vector3d& c = b.com;
   // I_o = I_c - m [c]x [c]x = I_c + m (c.c E - c c^T)
-  const Eigen::Matrix3d I_o = b.inertia_com + b.mass * (c.dot(c) * Eigen::Matrix3d::Identity() - c * c.transpose());
-  return {T(b.mass), constant_vector<T>(b.mass * c), constant_matrix<T>(I_o)};
+  return {b.mass, b.mass * c, b.inertia_com + b.mass * (c.dot(c) * Eigen::Matrix3d::Identity() - c * c.transpose())};
 }
+
+template <class T>
+SpatialInertia<T> constant_inertia(const InertiaParameters& p) {
+  return {T(p.mass), constant_vector<T>(p.h), constant_matrix<T>(p.I_o)};
+}
+
+// Parameters given in a child frame (rotation R, origin d in the parent frame) as parameters
+// about the parent's origin in parent coordinates (the step ChainAlgorithms::add_to_parent
+// takes symbolically): h' = R h + m d, I' = R I R^T - ([Rh]x[d]x + [d]x[Rh]x) - m [d]x[d]x,
+// [a]x[b]x = b a^T - (a.b) E.
+inline InertiaParameters parameters_in_parent(const InertiaParameters& c, const Eigen::Matrix3d& R, const Eigen::Vector3d& d) {
+  const Eigen::Matrix3d E = Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d Rh = R * c.h;
+  const auto cross_cross = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) -> Eigen::Matrix3d {
+    return b * a.transpose() - a.dot(b) * E;
+  };
+  InertiaParameters p;
+  p.mass = c.mass;
+  p.h = Rh + c.mass * d;
+  p.I_o = R * c.I_o * R.transpose() - (cross_cross(Rh, d) + cross_cross(d, Rh)) - c.mass * cross_cross(d, d);
+  return p;
+}
+
+// The coordinate axis a revolute joint turns about (axis = +-e_k exactly), or -1.
+inline int coordinate_axis(const Eigen::Vector3d& a) {
+  for (int k = 0; k < 3; ++k)
+    if (std::fabs(a[k]) == 1.0 && a[(k + 1) % 3] == 0.0 && a[(k + 2) % 3] == 0.0) return k;
+  return -1;
+}
+
+// Regrouped inertial parameters (the base-parameter grouping of Khalil & Kleinfinger 1987 /
+// Gautier & Khalil 1990, for revolute joints about a coordinate axis of their frame), which
+// give the same joint-space dynamics with fewer non-zero parameters.
+// A part P of body i that is symmetric about joint i's axis s = e_k through the origin --
+// mass m with its centre on the axis (first moment h_k e_k) and rotational inertia
+// A (E - s s^T) about the origin -- satisfies P S_i = (I_P s, s x h_P) = (0, 0) and
+// R P R^T = P for every rotation R about s. So its kinetic energy 1/2 v_i' P v_i, with
+// v_i = X_i v_i-1 + S_i qd_i, is 1/2 (X_i v_i-1)' P (X_i v_i-1), that of P fixed to body i-1
+// in its pose at q_i = 0, and its potential energy (centre on the axis) does not depend on
+// q_i either: moved to body i-1 (to the root when i = 0, where it is a constant), T(q, qd)
+// and U(q) + const are unchanged, hence M, c, g, p = M qd and S^T qd = dT/dq. Taking P with
+// body i's mass, its h_k and A = I_o(l, l) (l = k + 2 mod 3) leaves body i with m = 0,
+// h_k = 0 and I_o(l, l) = 0; from the tip to the root, each body first receives its child's
+// P. Every product by those zeros folds away in the generated code (and m = 0 makes the
+// composite masses zero: m^c d terms vanish). The identity suites check the outputs against
+// the physical parameters' KDL and closed forms; potential_energy keeps the physical ones.
+inline std::vector<InertiaParameters> regrouped_parameters(const Chain& chain) {
+  const int n = static_cast<int>(chain.joints.size());
+  std::vector<InertiaParameters> p;
+  for (const ChainJoint& j : chain.joints) p.push_back(physical_parameters(j.body));
+  for (int i = n - 1; i >= 0; --i) {
+    const ChainJoint& j = chain.joints[static_cast<std::size_t>(i)];
+    const int k = coordinate_axis(j.axis);
+    if (j.type != ChainJointType::kRevolute || k < 0) continue;
+    InertiaParameters& b = p[static_cast<std::size_t>(i)];
+    const int l = (k + 2) % 3, l2 = (k + 1) % 3;
+    InertiaParameters moved;
+    moved.mass = b.mass;
+    moved.h[k] = b.h[k];
+    moved.I_o(l, l) = b.I_o(l, l);
+    moved.I_o(l2, l2) = b.I_o(l, l);
+    b.mass = 0.0;
+    b.h[k] = 0.0;
+    b.I_o(l2, l2) -= b.I_o(l, l);
+    b.I_o(l, l) = 0.0;
+    if (i > 0) {
+      const InertiaParameters up = parameters_in_parent(moved, j.origin.R, j.origin.p);
+      InertiaParameters& parent = p[static_cast<std::size_t>(i - 1)];
+      parent.mass += up.mass;
+      parent.h += up.h;
+      parent.I_o += up.I_o;
+    }
+  }
+  return p;
+}
+
+// Which inertial parameters ChainAlgorithms computes with: the regrouped ones (the default:
+// the same dynamics, fewer operations) or the bodies' own (for tests, and potential_energy).
+enum class InertialParameters { kRegrouped, kPhysical };
 
 // Rotation about a constant unit axis a by an angle with cosine c and sine s, built entry by
 // entry as k0 + k1 c + k2 s with numeric k (Rodrigues: R = a a^T + (E - a a^T) c + [a]x s),
@@ -128,9 +212,11 @@ template <class T>
 class ChainAlgorithms {
  public:
   // q: joint positions as T (symbols or numbers); trig: sin/cos applied to q (by ADL).
-  ChainAlgorithms(const Chain& chain, const std::vector<T>& q) : chain_(chain), n_(static_cast<int>(chain.joints.size())) {
+  ChainAlgorithms(const Chain& chain, const std::vector<T>& q, InertialParameters parameters = InertialParameters::kRegrouped)
+      : chain_(chain), n_(static_cast<int>(chain.joints.size())) {
     using std::cos;
     using std::sin;
+    const std::vector<InertiaParameters> grouped = regrouped_parameters(chain);
     for (int i = 0; i < n_; ++i) {
       const ChainJoint& j = chain.joints[static_cast<std::size_t>(i)];
       JointMotion<T> m;
@@ -144,7 +230,9 @@ class ChainAlgorithms {
         m.d = p0 + m.R0 * (q[static_cast<std::size_t>(i)] * axis(i));
       }
       motion_.push_back(m);
-      inertia_.push_back(constant_inertia<T>(j.body));
+      const InertiaParameters physical = physical_parameters(j.body);
+      physical_.push_back(constant_inertia<T>(physical));
+      inertia_.push_back(constant_inertia<T>(parameters == InertialParameters::kRegrouped ? grouped[static_cast<std::size_t>(i)] : physical));
     }
   }
 
@@ -479,7 +567,7 @@ class ChainAlgorithms {
     T u = T(0.0);
     for (int i = 0; i < n_; ++i) {
       const std::size_t k = static_cast<std::size_t>(i);
-      u = u - dot(g, inertia_[k].mass * o[k] + R[k] * inertia_[k].h);
+      u = u - dot(g, physical_[k].mass * o[k] + R[k] * physical_[k].h);  // the absolute U: the bodies' own parameters
     }
     return u;
   }
@@ -605,7 +693,8 @@ class ChainAlgorithms {
   const Chain& chain_;
   int n_;
   std::vector<JointMotion<T>> motion_;
-  std::vector<SpatialInertia<T>> inertia_;
+  std::vector<SpatialInertia<T>> inertia_;    // the dynamics' parameters (regrouped_parameters by default)
+  std::vector<SpatialInertia<T>> physical_;   // the bodies' own
 };
 
 }  // namespace momenta::codegen

@@ -43,3 +43,14 @@ momenta_add_cpputest(codegen_sign_fold
   LABELS codegen)
 target_compile_definitions(codegen_sign_fold PRIVATE
   MOMENTA_PANDA_URDF="${PROJECT_SOURCE_DIR}/robots/panda/panda.urdf")
+
+# Regrouped inertial parameters (codegen/src/dynamics_algorithms.h regrouped_parameters):
+# the same dynamics as the bodies' own parameters, and the zeros the grouping promises.
+momenta_add_cpputest(codegen_inertia_regrouping
+  SOURCES test_inertia_regrouping.cpp
+  LIBS momenta_codegen_lib
+  LABELS codegen)
+target_compile_definitions(codegen_inertia_regrouping PRIVATE
+  MOMENTA_PANDA_URDF="${PROJECT_SOURCE_DIR}/robots/panda/panda.urdf"
+  MOMENTA_UR5_URDF="${PROJECT_SOURCE_DIR}/robots/ur5/ur5.urdf"
+  MOMENTA_PLANAR2R_URDF="${PROJECT_SOURCE_DIR}/robots/planar2r/planar2r.urdf")

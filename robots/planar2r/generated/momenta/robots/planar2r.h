@@ -109,19 +109,19 @@ struct planar2r {
     static constexpr int point_jacobian_dot_qd_body0 = 13;
     static constexpr int point_jacobian_dot_qd_body1 = 27;
     static constexpr int mass_matrix = 6;
-    static constexpr int gravity_torque = 24;
-    static constexpr int coriolis_torque = 16;
-    static constexpr int christoffel_matrix = 24;
+    static constexpr int gravity_torque = 14;
+    static constexpr int coriolis_torque = 10;
+    static constexpr int christoffel_matrix = 13;
     static constexpr int christoffel_transpose_qd = 5;
-    static constexpr int momentum = 19;
-    static constexpr int kinetic_energy = 19;
+    static constexpr int momentum = 13;
+    static constexpr int kinetic_energy = 11;
     static constexpr int potential_energy = 13;
-    static constexpr int inverse_dynamics = 36;
-    static constexpr int forward_dynamics = 46;
-    static constexpr int residual_terms = 38;
-    static constexpr int cycle_terms = 59;
-    static constexpr int gravity_jacobian = 32;
-    static constexpr int gravity_rate_terms = 94;
+    static constexpr int inverse_dynamics = 29;
+    static constexpr int forward_dynamics = 37;
+    static constexpr int residual_terms = 31;
+    static constexpr int cycle_terms = 50;
+    static constexpr int gravity_jacobian = 13;
+    static constexpr int gravity_rate_terms = 43;
   };
 
   // Fixed-point proof (momenta-codegen, codegen/src/fixed_point_bounds.h): interval enclosures
@@ -136,20 +136,20 @@ struct planar2r {
   struct FixedPointBounds {
     static constexpr double kLambdaMinLowerBound = 0.0008715303491204603;  // [kg m^2], 0: none
     static constexpr bool kResidualTermsBounded = true;
-    static constexpr int kResidualTermsNodes = 38;
+    static constexpr int kResidualTermsNodes = 31;
     static constexpr int kResidualTermsUnboundedNodes = 0;
-    static constexpr double kResidualTermsMaxAbs = 105.0000000000001;  // over the bounded nodes
+    static constexpr double kResidualTermsMaxAbs = 50.00000000000003;  // over the bounded nodes
     static constexpr bool kCycleTermsBounded = true;
-    static constexpr int kCycleTermsNodes = 60;
+    static constexpr int kCycleTermsNodes = 51;
     static constexpr int kCycleTermsUnboundedNodes = 0;
     static constexpr double kCycleTermsMaxAbs = 1147.4069732731512;  // over the bounded nodes
     static constexpr bool kWithSolveBounded = true;
-    static constexpr int kWithSolveNodes = 68;
+    static constexpr int kWithSolveNodes = 59;
     static constexpr int kWithSolveUnboundedNodes = 0;
-    static constexpr double kWithSolveMaxAbs = 256833.5556425295;  // over the bounded nodes
-    static constexpr std::array<double, kDof> kPMaxAbs = {{30.548958333333363, 6.209375000000004}};
-    static constexpr std::array<double, kDof> kGMaxAbs = {{36.29700000000003, 11.772000000000011}};
-    static constexpr std::array<double, kDof> kSTqdMaxAbs = {{0.0, 105.0000000000001}};
+    static constexpr double kWithSolveMaxAbs = 180578.24524636436;  // over the bounded nodes
+    static constexpr std::array<double, kDof> kPMaxAbs = {{23.04895833333335, 6.209375000000004}};
+    static constexpr std::array<double, kDof> kGMaxAbs = {{36.297000000000025, 11.772000000000011}};
+    static constexpr std::array<double, kDof> kSTqdMaxAbs = {{0.0, 30.000000000000025}};
     static constexpr std::array<double, kDof> kPErrorQ31 = {{-1.0, -1.0}};
     static constexpr std::array<double, kDof> kGErrorQ31 = {{-1.0, -1.0}};
     static constexpr std::array<double, kDof> kSTqdErrorQ31 = {{0.0, -1.0}};
@@ -543,7 +543,7 @@ struct planar2r {
   }
 
   // g(q): joint torques that hold the arm against gravity
-  // ops: 5 add, 15 mul, 0 div, 0 neg, 4 sin/cos (24 total)
+  // ops: 2 add, 7 mul, 0 div, 1 neg, 4 sin/cos (14 total)
   template <class S>
   static void gravity_torque(const Vector<S>& q, Vector<S>& g) {
     (void)q;
@@ -551,32 +551,22 @@ struct planar2r {
     momenta::trig::sincos(q(0), t0, t1);
     S t2, t3;
     momenta::trig::sincos(q(1), t2, t3);
-    const S t4 = t1 * t2;
+    const S t4 = t1 * t3;
     const S t5 = S(9.81) * t4;
-    const S t6 = t0 * t3;
-    const S t7 = S(9.81) * t6;
+    const S t6 = t0 * t2;
+    const S t7 = -(S(9.81) * t6);
     const S t8 = t5 + t7;
-    const S t9 = t1 * t3;
-    const S t10 = S(9.81) * t9;
-    const S t11 = t0 * t2;
-    const S t12 = -(S(9.81) * t11);
-    const S t13 = t10 + t12;
-    const S t14 = S(0.6000000000000001) * t13;
-    g(1) = t14;
-    const S t15 = -(S(0.6000000000000001) * t13);
-    const S t16 = -(S(9.81) * t1);
-    const S t17 = t3 * t13;
-    const S t18 = S(1.5) * t17;
-    const S t19 = t2 * t8;
-    const S t20 = S(1.5) * t19;
-    const S t21 = t18 + t20;
-    const S t22 = t15 + t16;
-    const S t23 = t21 - t22;
-    g(0) = t23;
+    const S t9 = S(0.6000000000000001) * t8;
+    g(1) = t9;
+    const S t10 = -(S(0.6000000000000001) * t8);
+    const S t11 = S(-24.525000000000002) * t1;
+    const S t12 = t10 + t11;
+    const S t13 = -t12;
+    g(0) = t13;
   }
 
   // c(q,qd) = S(q,qd) qd: Coriolis and centrifugal torques (RNEA, qdd = 0, no gravity)
-  // ops: 4 add, 10 mul, 0 div, 0 neg, 2 sin/cos (16 total)
+  // ops: 2 add, 6 mul, 0 div, 1 neg, 1 sin/cos (10 total)
   template <class S>
   static void coriolis_torque(const Vector<S>& q, const Vector<S>& qd, Vector<S>& c) {
     (void)q;
@@ -584,25 +574,20 @@ struct planar2r {
     S t0, t1;
     momenta::trig::sincos(q(1), t0, t1);
     const S t2 = qd(0) * qd(0);
-    const S t3 = t1 * t2;
-    const S t4 = t0 * t2;
-    const S t5 = qd(0) + qd(1);
-    const S t6 = t5 * t5;
-    const S t7 = S(1.5) * t3;
-    const S t8 = -(S(0.6000000000000001) * t6);
-    const S t9 = t8 - t7;
-    const S t10 = S(0.6000000000000001) * t4;
-    c(1) = t10;
-    const S t11 = t1 * t4;
-    const S t12 = S(1.5) * t11;
-    const S t13 = t0 * t9;
-    const S t14 = t12 + t13;
-    const S t15 = t10 + t14;
-    c(0) = t15;
+    const S t3 = t0 * t2;
+    const S t4 = qd(0) + qd(1);
+    const S t5 = t4 * t4;
+    const S t6 = S(0.6000000000000001) * t3;
+    c(1) = t6;
+    const S t7 = t0 * t5;
+    const S t8 = S(0.6000000000000001) * t7;
+    const S t9 = t8 - t6;
+    const S t10 = -t9;
+    c(0) = t10;
   }
 
   // S(q,qd) from the Christoffel symbols: c = S qd and Mdot - 2S skew-symmetric
-  // ops: 8 add, 14 mul, 0 div, 0 neg, 2 sin/cos (24 total)
+  // ops: 4 add, 8 mul, 0 div, 0 neg, 1 sin/cos (13 total)
   template <class S>
   static void christoffel_matrix(const Vector<S>& q, const Vector<S>& qd, Matrix<S>& Sm) {
     (void)q;
@@ -610,30 +595,20 @@ struct planar2r {
     S t0, t1;
     momenta::trig::sincos(q(1), t0, t1);
     const S t2 = qd(0) * t0;
-    const S t3 = qd(0) * t1;
-    const S t4 = qd(0) + qd(1);
+    const S t3 = qd(0) + qd(1);
+    const S t4 = t0 * t3;
     const S t5 = S(0.6000000000000001) * t4;
-    const S t6 = S(1.5) * t3;
+    const S t6 = S(0.6000000000000001) * t2;
     const S t7 = t5 + t6;
-    const S t8 = t0 * t7;
-    const S t9 = t1 * t2;
-    const S t10 = S(0.6000000000000001) * t2;
-    const S t11 = t0 * t3;
-    const S t12 = t9 + t11;
-    const S t13 = S(1.5) * t12;
-    const S t14 = -(S(1.5) * t9);
-    const S t15 = t14 - t8;
-    const S t16 = t13 + t15;
-    const S t17 = t16 - t10;
-    const S t18 = qd(1) * t0;
-    const S t19 = -(S(0.6000000000000001) * t18);
-    Sm(0, 0) = t19;
-    const S t20 = t17 + t19;
-    const S t21 = S(0.5) * t20;
-    Sm(0, 1) = t21;
-    const S t22 = t19 - t17;
-    const S t23 = S(0.5) * t22;
-    Sm(1, 0) = t23;
+    const S t8 = qd(1) * t0;
+    const S t9 = -(S(0.6000000000000001) * t8);
+    Sm(0, 0) = t9;
+    const S t10 = t9 - t7;
+    const S t11 = S(0.5) * t10;
+    Sm(0, 1) = t11;
+    const S t12 = t7 + t9;
+    const S t13 = S(0.5) * t12;
+    Sm(1, 0) = t13;
     Sm(1, 1) = S(0.0);
   }
 
@@ -654,60 +629,48 @@ struct planar2r {
   }
 
   // p = M(q) qd, generalised momentum (from subtree momenta)
-  // ops: 6 add, 10 mul, 0 div, 1 neg, 2 sin/cos (19 total)
+  // ops: 4 add, 6 mul, 0 div, 2 neg, 1 sin/cos (13 total)
   template <class S>
   static void momentum(const Vector<S>& q, const Vector<S>& qd, Vector<S>& p) {
     (void)q;
     (void)qd;
     S t0, t1;
     momenta::trig::sincos(q(1), t0, t1);
-    const S t2 = t0 * qd(0);
-    const S t3 = t1 * qd(0);
-    const S t4 = qd(0) + qd(1);
-    const S t5 = S(0.6000000000000001) * t4;
-    const S t6 = S(1.5) * t3;
-    const S t7 = t5 + t6;
-    const S t8 = -(S(0.6000000000000001) * t3);
-    const S t9 = S(-0.32093750000000004) * t4;
-    const S t10 = t8 + t9;
-    const S t11 = -t10;
-    p(1) = t11;
-    const S t12 = S(-0.6679166666666667) * qd(0);
-    const S t13 = t1 * t7;
-    const S t14 = t0 * t2;
-    const S t15 = S(1.5) * t14;
-    const S t16 = t13 + t15;
-    const S t17 = t10 + t12;
-    const S t18 = t16 - t17;
-    p(0) = t18;
+    const S t2 = t1 * qd(0);
+    const S t3 = qd(0) + qd(1);
+    const S t4 = S(-0.6000000000000001) * t2;
+    const S t5 = S(-0.32093750000000004) * t3;
+    const S t6 = t4 + t5;
+    const S t7 = -t6;
+    p(1) = t7;
+    const S t8 = S(-2.1679166666666667) * qd(0);
+    const S t9 = t1 * t3;
+    const S t10 = S(-0.6000000000000001) * t9;
+    const S t11 = t6 + t8;
+    const S t12 = t10 + t11;
+    const S t13 = -t12;
+    p(0) = t13;
   }
 
   // T = 1/2 qd^T M(q) qd
-  // ops: 5 add, 12 mul, 0 div, 0 neg, 2 sin/cos (19 total)
+  // ops: 3 add, 7 mul, 0 div, 0 neg, 1 sin/cos (11 total)
   template <class S>
   static S kinetic_energy(const Vector<S>& q, const Vector<S>& qd) {
     (void)q;
     (void)qd;
     S t0, t1;
     momenta::trig::sincos(q(1), t0, t1);
-    const S t2 = t0 * qd(0);
-    const S t3 = t1 * qd(0);
-    const S t4 = qd(0) + qd(1);
-    const S t5 = qd(0) * qd(0);
-    const S t6 = S(0.33395833333333336) * t5;
-    const S t7 = t3 * t4;
-    const S t8 = S(0.6000000000000001) * t7;
-    const S t9 = t4 * t4;
-    const S t10 = S(0.32093750000000004) * t9;
-    const S t11 = t3 * t3;
-    const S t12 = t2 * t2;
-    const S t13 = t11 + t12;
-    const S t14 = S(1.5) * t13;
-    const S t15 = t10 + t14;
-    const S t16 = S(0.5) * t15;
-    const S t17 = t6 + t16;
-    const S t18 = t8 + t17;
-    return t18;
+    const S t2 = t1 * qd(0);
+    const S t3 = qd(0) + qd(1);
+    const S t4 = qd(0) * qd(0);
+    const S t5 = S(1.0839583333333334) * t4;
+    const S t6 = t2 * t3;
+    const S t7 = S(0.6000000000000001) * t6;
+    const S t8 = t3 * t3;
+    const S t9 = S(0.16046875000000002) * t8;
+    const S t10 = t5 + t9;
+    const S t11 = t7 + t10;
+    return t11;
   }
 
   // U = -sum_i m_i gravity . c_i (zero with all centres of mass at the root origin)
@@ -732,7 +695,7 @@ struct planar2r {
   }
 
   // tau = M(q) qdd + c(q,qd) + g(q) (recursive Newton-Euler)
-  // ops: 13 add, 18 mul, 0 div, 1 neg, 4 sin/cos (36 total)
+  // ops: 10 add, 14 mul, 0 div, 1 neg, 4 sin/cos (29 total)
   template <class S>
   static void inverse_dynamics(const Vector<S>& q, const Vector<S>& qd, const Vector<S>& qdd, Vector<S>& tau) {
     (void)q;
@@ -747,39 +710,32 @@ struct planar2r {
     const S t6 = qd(0) * qd(0);
     const S t7 = qdd(0) + t5;
     const S t8 = t4 - t6;
-    const S t9 = t2 * t7;
-    const S t10 = t3 * t8;
-    const S t11 = t9 + t10;
-    const S t12 = t3 * t7;
-    const S t13 = t2 * t8;
-    const S t14 = t12 - t13;
-    const S t15 = qd(0) + qd(1);
-    const S t16 = qdd(0) + qdd(1);
-    const S t17 = t15 * t15;
-    const S t18 = -(S(0.6000000000000001) * t17);
-    const S t19 = S(0.6000000000000001) * t16;
-    const S t20 = S(1.5) * t11;
-    const S t21 = S(1.5) * t14;
-    const S t22 = t19 + t21;
-    const S t23 = t18 + t20;
-    const S t24 = -(S(0.6000000000000001) * t14);
-    const S t25 = S(-0.32093750000000004) * t16;
-    const S t26 = t24 + t25;
-    const S t27 = -t26;
-    tau(1) = t27;
-    const S t28 = -(S(9.81) * t1);
-    const S t29 = S(-0.6679166666666667) * qdd(0);
-    const S t30 = t28 + t29;
-    const S t31 = t3 * t22;
-    const S t32 = t2 * t23;
-    const S t33 = t31 + t32;
-    const S t34 = t26 + t30;
-    const S t35 = t33 - t34;
-    tau(0) = t35;
+    const S t9 = t3 * t7;
+    const S t10 = t2 * t8;
+    const S t11 = t9 - t10;
+    const S t12 = qd(0) + qd(1);
+    const S t13 = qdd(0) + qdd(1);
+    const S t14 = t12 * t12;
+    const S t15 = -(S(0.6000000000000001) * t11);
+    const S t16 = S(-0.32093750000000004) * t13;
+    const S t17 = t15 + t16;
+    const S t18 = -t17;
+    tau(1) = t18;
+    const S t19 = S(-24.525000000000002) * t1;
+    const S t20 = S(-2.1679166666666667) * qdd(0);
+    const S t21 = t19 + t20;
+    const S t22 = t3 * t13;
+    const S t23 = S(0.6000000000000001) * t22;
+    const S t24 = t2 * t14;
+    const S t25 = -(S(0.6000000000000001) * t24);
+    const S t26 = t23 + t25;
+    const S t27 = t17 + t21;
+    const S t28 = t26 - t27;
+    tau(0) = t28;
   }
 
   // qdd = M(q)^-1 (tau - c(q,qd) - g(q)) by an unrolled LDL^T factorisation
-  // ops: 15 add, 25 mul, 2 div, 0 neg, 4 sin/cos (46 total)
+  // ops: 12 add, 19 mul, 2 div, 0 neg, 4 sin/cos (37 total)
   template <class S>
   static void forward_dynamics(const Vector<S>& q, const Vector<S>& qd, const Vector<S>& tau, Vector<S>& qdd) {
     (void)q;
@@ -796,47 +752,38 @@ struct planar2r {
     const S t8 = S(9.81) * t0;
     const S t9 = qd(0) * qd(0);
     const S t10 = t8 - t9;
-    const S t11 = t1 * t2;
+    const S t11 = t1 * t3;
     const S t12 = S(9.81) * t11;
-    const S t13 = t3 * t10;
-    const S t14 = t12 + t13;
-    const S t15 = t1 * t3;
-    const S t16 = S(9.81) * t15;
-    const S t17 = t2 * t10;
-    const S t18 = t16 - t17;
-    const S t19 = qd(0) + qd(1);
-    const S t20 = t19 * t19;
-    const S t21 = -(S(0.6000000000000001) * t20);
-    const S t22 = S(1.5) * t14;
+    const S t13 = t2 * t10;
+    const S t14 = t12 - t13;
+    const S t15 = qd(0) + qd(1);
+    const S t16 = t15 * t15;
+    const S t17 = S(0.6000000000000001) * t14;
+    const S t18 = -(S(0.6000000000000001) * t14);
+    const S t19 = S(-24.525000000000002) * t1;
+    const S t20 = t2 * t16;
+    const S t21 = S(0.6000000000000001) * t20;
+    const S t22 = t18 + t19;
     const S t23 = t21 + t22;
-    const S t24 = S(0.6000000000000001) * t18;
-    const S t25 = -(S(0.6000000000000001) * t18);
-    const S t26 = -(S(9.81) * t1);
-    const S t27 = t3 * t18;
-    const S t28 = S(1.5) * t27;
-    const S t29 = t2 * t23;
-    const S t30 = t28 + t29;
-    const S t31 = t25 + t26;
-    const S t32 = t30 - t31;
-    const S t33 = S(1.0) / t5;
-    const S t34 = t7 * t33;
-    const S t35 = t7 * t34;
-    const S t36 = S(0.32093750000000004) - t35;
-    const S t37 = S(1.0) / t36;
-    const S t38 = tau(0) - t32;
-    const S t39 = tau(1) - t24;
-    const S t40 = t34 * t38;
-    const S t41 = t39 + t40;
-    const S t42 = t37 * t41;
-    qdd(1) = t42;
-    const S t43 = t33 * t38;
-    const S t44 = t34 * t42;
-    const S t45 = t43 + t44;
-    qdd(0) = t45;
+    const S t24 = S(1.0) / t5;
+    const S t25 = t7 * t24;
+    const S t26 = t7 * t25;
+    const S t27 = S(0.32093750000000004) - t26;
+    const S t28 = S(1.0) / t27;
+    const S t29 = tau(0) + t23;
+    const S t30 = tau(1) - t17;
+    const S t31 = t25 * t29;
+    const S t32 = t30 + t31;
+    const S t33 = t28 * t32;
+    qdd(1) = t33;
+    const S t34 = t24 * t29;
+    const S t35 = t25 * t33;
+    const S t36 = t34 + t35;
+    qdd(0) = t36;
   }
 
   // p = M qd, g(q) and S^T qd = dT/dq at one state, sharing trig and kinematics (momentum residual)
-  // ops: 11 add, 22 mul, 0 div, 1 neg, 4 sin/cos (38 total)
+  // ops: 7 add, 18 mul, 0 div, 2 neg, 4 sin/cos (31 total)
   template <class S>
   static void residual_terms(const Vector<S>& q, const Vector<S>& qd, Vector<S>& p, Vector<S>& g, Vector<S>& STqd) {
     (void)q;
@@ -848,47 +795,40 @@ struct planar2r {
     const S t4 = t2 * qd(0);
     const S t5 = t3 * qd(0);
     const S t6 = qd(0) + qd(1);
-    const S t7 = S(0.6000000000000001) * t6;
-    const S t8 = S(1.5) * t5;
+    const S t7 = -(S(0.6000000000000001) * t5);
+    const S t8 = S(-0.32093750000000004) * t6;
     const S t9 = t7 + t8;
-    const S t10 = -(S(0.6000000000000001) * t5);
-    const S t11 = S(-0.32093750000000004) * t6;
-    const S t12 = t10 + t11;
-    const S t13 = -t12;
-    p(1) = t13;
-    const S t14 = t4 * t9;
-    const S t15 = t4 * t5;
-    const S t16 = S(1.5) * t15;
-    const S t17 = t16 - t14;
-    STqd(1) = t17;
-    const S t18 = S(-0.6679166666666667) * qd(0);
-    const S t19 = t3 * t9;
-    const S t20 = t2 * t4;
-    const S t21 = S(1.5) * t20;
-    const S t22 = t19 + t21;
-    const S t23 = t12 + t18;
-    const S t24 = t22 - t23;
-    p(0) = t24;
-    const S t25 = S(0.6000000000000001) * t3;
-    const S t26 = S(1.0) + t25;
-    const S t27 = S(1.5) + t26;
-    const S t28 = t1 * t27;
-    const S t29 = S(9.81) * t28;
-    const S t30 = t0 * t2;
-    const S t31 = S(5.886000000000001) * t30;
-    const S t32 = t29 - t31;
-    g(0) = t32;
-    const S t33 = t1 * t3;
-    const S t34 = S(9.81) * t33;
-    const S t35 = -(S(9.81) * t30);
-    const S t36 = t34 + t35;
-    const S t37 = S(0.6000000000000001) * t36;
-    g(1) = t37;
+    const S t10 = -t9;
+    p(1) = t10;
+    const S t11 = t4 * t6;
+    const S t12 = -(S(0.6000000000000001) * t11);
+    STqd(1) = t12;
+    const S t13 = S(-2.1679166666666667) * qd(0);
+    const S t14 = t3 * t6;
+    const S t15 = -(S(0.6000000000000001) * t14);
+    const S t16 = t9 + t13;
+    const S t17 = t15 + t16;
+    const S t18 = -t17;
+    p(0) = t18;
+    const S t19 = S(0.6000000000000001) * t3;
+    const S t20 = S(2.5) + t19;
+    const S t21 = t1 * t20;
+    const S t22 = S(9.81) * t21;
+    const S t23 = t0 * t2;
+    const S t24 = S(5.886000000000001) * t23;
+    const S t25 = t22 - t24;
+    g(0) = t25;
+    const S t26 = t1 * t3;
+    const S t27 = S(9.81) * t26;
+    const S t28 = -(S(9.81) * t23);
+    const S t29 = t27 + t28;
+    const S t30 = S(0.6000000000000001) * t29;
+    g(1) = t30;
     STqd(0) = S(0.0);
   }
 
   // p, g, S^T qd, h = c + g and the LDL^T factors of M at one state (CycleTerms), sharing trig and kinematics
-  // ops: 19 add, 32 mul, 2 div, 2 neg, 4 sin/cos (59 total)
+  // ops: 14 add, 27 mul, 2 div, 3 neg, 4 sin/cos (50 total)
   template <class S>
   static void cycle_terms(const Vector<S>& q, const Vector<S>& qd, CycleTerms<S>& w) {
     (void)q;
@@ -900,73 +840,64 @@ struct planar2r {
     const S t4 = qd(0) * t2;
     const S t5 = qd(0) * t3;
     const S t6 = qd(0) + qd(1);
-    const S t7 = qd(1) * t5;
-    const S t8 = qd(1) * t4;
-    const S t9 = S(0.6000000000000001) * t6;
-    const S t10 = S(1.5) * t5;
-    const S t11 = t9 + t10;
-    const S t12 = S(0.32093750000000004) * t6;
-    const S t13 = -(S(0.6000000000000001) * t5);
-    const S t14 = t13 - t12;
-    const S t15 = S(0.6000000000000001) * t8;
-    const S t16 = S(1.5) * t7;
-    const S t17 = t4 * t11;
-    const S t18 = t4 * t5;
-    const S t19 = S(1.5) * t18;
-    const S t20 = t19 - t17;
-    w.STqd(1) = t20;
-    const S t21 = -(S(0.6000000000000001) * t8);
-    const S t22 = t21 - t20;
-    const S t23 = S(0.6679166666666667) * qd(0);
-    const S t24 = t3 * t11;
-    const S t25 = t2 * t4;
-    const S t26 = S(1.5) * t25;
-    const S t27 = t24 + t26;
-    const S t28 = t14 - t23;
-    const S t29 = qd(1) * t11;
-    const S t30 = t16 - t29;
-    const S t31 = t2 * t30;
-    const S t32 = t27 - t28;
-    w.p(0) = t32;
-    const S t33 = t31 - t15;
-    const S t34 = S(0.6000000000000001) * t3;
-    const S t35 = S(1.2000000000000002) * t3;
-    const S t36 = S(2.4888541666666666) + t35;
-    const S t37 = S(1.0) + t34;
-    const S t38 = S(1.5) + t37;
-    const S t39 = t1 * t38;
-    const S t40 = S(9.81) * t39;
-    const S t41 = t0 * t2;
-    const S t42 = S(5.886000000000001) * t41;
-    const S t43 = t40 - t42;
-    w.g(0) = t43;
-    const S t44 = t1 * t3;
-    const S t45 = S(9.81) * t44;
-    const S t46 = S(9.81) * t41;
-    const S t47 = t45 - t46;
-    const S t48 = S(0.6000000000000001) * t47;
-    w.g(1) = t48;
-    const S t49 = S(-0.32093750000000004) - t34;
-    const S t50 = t33 + t43;
-    w.h(0) = t50;
-    const S t51 = t22 + t48;
-    w.h(1) = t51;
-    const S t52 = S(1.0) / t36;
-    w.d_inv(0) = t52;
-    const S t53 = t49 * t52;
-    const S t54 = t49 * t53;
-    const S t55 = S(0.32093750000000004) - t54;
-    const S t56 = S(1.0) / t55;
-    w.d_inv(1) = t56;
-    const S t57 = -t14;
-    w.p(1) = t57;
-    const S t58 = -t53;
-    w.L(1, 0) = t58;
+    const S t7 = qd(1) * t4;
+    const S t8 = S(0.32093750000000004) * t6;
+    const S t9 = -(S(0.6000000000000001) * t5);
+    const S t10 = t9 - t8;
+    const S t11 = S(0.6000000000000001) * t7;
+    const S t12 = t4 * t6;
+    const S t13 = S(0.6000000000000001) * t12;
+    const S t14 = t13 - t11;
+    const S t15 = S(2.1679166666666667) * qd(0);
+    const S t16 = t3 * t6;
+    const S t17 = S(0.6000000000000001) * t16;
+    const S t18 = t10 - t15;
+    const S t19 = t18 - t17;
+    const S t20 = qd(1) * t6;
+    const S t21 = t2 * t20;
+    const S t22 = S(0.6000000000000001) * t21;
+    const S t23 = t11 + t22;
+    const S t24 = S(0.6000000000000001) * t3;
+    const S t25 = S(1.2000000000000002) * t3;
+    const S t26 = S(2.4888541666666666) + t25;
+    const S t27 = S(2.5) + t24;
+    const S t28 = t1 * t27;
+    const S t29 = S(9.81) * t28;
+    const S t30 = t0 * t2;
+    const S t31 = S(5.886000000000001) * t30;
+    const S t32 = t29 - t31;
+    w.g(0) = t32;
+    const S t33 = t1 * t3;
+    const S t34 = S(9.81) * t33;
+    const S t35 = S(9.81) * t30;
+    const S t36 = t34 - t35;
+    const S t37 = S(0.6000000000000001) * t36;
+    w.g(1) = t37;
+    const S t38 = S(-0.32093750000000004) - t24;
+    const S t39 = t32 - t23;
+    w.h(0) = t39;
+    const S t40 = t14 + t37;
+    w.h(1) = t40;
+    const S t41 = S(1.0) / t26;
+    w.d_inv(0) = t41;
+    const S t42 = t38 * t41;
+    const S t43 = t38 * t42;
+    const S t44 = S(0.32093750000000004) - t43;
+    const S t45 = S(1.0) / t44;
+    w.d_inv(1) = t45;
+    const S t46 = -t19;
+    w.p(0) = t46;
+    const S t47 = -t10;
+    w.p(1) = t47;
+    const S t48 = -(S(0.6000000000000001) * t12);
+    w.STqd(1) = t48;
+    const S t49 = -t42;
+    w.L(1, 0) = t49;
     w.STqd(0) = S(0.0);
   }
 
   // G(q) = dg/dq, G(i, j) = d g_i / d q_j (symmetric: the Hessian of U)
-  // ops: 10 add, 18 mul, 0 div, 0 neg, 4 sin/cos (32 total)
+  // ops: 2 add, 6 mul, 0 div, 1 neg, 4 sin/cos (13 total)
   template <class S>
   static void gravity_jacobian(const Vector<S>& q, Matrix<S>& G) {
     (void)q;
@@ -974,42 +905,23 @@ struct planar2r {
     momenta::trig::sincos(q(0), t0, t1);
     S t2, t3;
     momenta::trig::sincos(q(1), t2, t3);
-    const S t4 = S(9.81) * t0;
-    const S t5 = t1 * t2;
-    const S t6 = S(9.81) * t5;
-    const S t7 = t0 * t3;
-    const S t8 = S(9.81) * t7;
-    const S t9 = t6 + t8;
-    const S t10 = t1 * t3;
-    const S t11 = S(9.81) * t10;
-    const S t12 = t0 * t2;
-    const S t13 = S(9.81) * t12;
-    const S t14 = t11 - t13;
-    const S t15 = t2 * t14;
-    const S t16 = S(1.5) * t15;
-    const S t17 = t3 * t9;
-    const S t18 = -(S(9.81) * t5);
-    const S t19 = t18 - t8;
-    const S t20 = S(0.6000000000000001) * t19;
-    G(1, 0) = t20;
-    G(1, 1) = t20;
-    const S t21 = t4 - t20;
-    const S t22 = t3 * t19;
-    const S t23 = S(1.5) * t22;
-    const S t24 = t16 + t23;
-    const S t25 = t24 - t21;
-    G(0, 0) = t25;
-    const S t26 = t15 + t17;
-    const S t27 = S(1.5) * t26;
-    const S t28 = t22 - t15;
-    const S t29 = S(1.5) * t28;
-    const S t30 = t27 + t29;
-    const S t31 = t20 + t30;
-    G(0, 1) = t31;
+    const S t4 = t1 * t2;
+    const S t5 = t0 * t3;
+    const S t6 = S(24.525000000000002) * t0;
+    const S t7 = S(9.81) * t5;
+    const S t8 = -(S(9.81) * t4);
+    const S t9 = t8 - t7;
+    const S t10 = S(0.6000000000000001) * t9;
+    G(0, 1) = t10;
+    G(1, 0) = t10;
+    G(1, 1) = t10;
+    const S t11 = t6 - t10;
+    const S t12 = -t11;
+    G(0, 0) = t12;
   }
 
   // G = dg/dq, gdot = G qd and g2 = sum_i (d^2 g/dq dq_i) qd qd_i at one state (g_ddot = G qdd + g2)
-  // ops: 31 add, 59 mul, 0 div, 0 neg, 4 sin/cos (94 total)
+  // ops: 10 add, 28 mul, 0 div, 1 neg, 4 sin/cos (43 total)
   template <class S>
   static void gravity_rate_terms(const Vector<S>& q, const Vector<S>& qd, Matrix<S>& G, Vector<S>& gdot, Vector<S>& g2) {
     (void)q;
@@ -1018,104 +930,53 @@ struct planar2r {
     momenta::trig::sincos(q(0), t0, t1);
     S t2, t3;
     momenta::trig::sincos(q(1), t2, t3);
-    const S t4 = t1 * t3;
-    const S t5 = S(9.81) * t4;
-    const S t6 = t0 * t2;
-    const S t7 = S(9.81) * t6;
-    const S t8 = t5 - t7;
-    const S t9 = t0 * t3;
-    const S t10 = S(9.81) * t9;
-    const S t11 = t1 * t2;
-    const S t12 = S(9.81) * t11;
-    const S t13 = t12 + t10;
-    const S t14 = -(S(9.81) * t11);
-    const S t15 = t14 - t10;
-    const S t16 = t2 * t8;
-    const S t17 = S(1.5) * t16;
-    const S t18 = t3 * t15;
-    const S t19 = S(1.5) * t18;
-    const S t20 = t17 + t19;
-    const S t21 = S(9.81) * t0;
-    const S t22 = S(0.6000000000000001) * t15;
-    G(1, 0) = t22;
-    G(1, 1) = t22;
-    const S t23 = t21 - t22;
-    const S t24 = t20 - t23;
-    G(0, 0) = t24;
-    const S t25 = t3 * t13;
-    const S t26 = t16 + t25;
-    const S t27 = t18 - t16;
-    const S t28 = S(1.5) * t26;
-    const S t29 = S(1.5) * t27;
-    const S t30 = t28 + t29;
-    const S t31 = t22 + t30;
-    G(0, 1) = t31;
-    const S t32 = qd(0) * t24;
-    const S t33 = qd(1) * t31;
-    const S t34 = t32 + t33;
-    gdot(0) = t34;
-    const S t35 = qd(0) * t15;
-    const S t36 = S(0.6000000000000001) * t35;
-    const S t37 = qd(1) * t15;
-    const S t38 = S(0.6000000000000001) * t37;
-    const S t39 = t36 + t38;
-    gdot(1) = t39;
-    const S t40 = qd(1) * t2;
-    const S t41 = t0 * t40;
-    const S t42 = qd(0) * t1;
-    const S t43 = t3 * t42;
-    const S t44 = t43 - t41;
-    const S t45 = qd(1) * t3;
-    const S t46 = t1 * t45;
-    const S t47 = qd(0) * t0;
-    const S t48 = t2 * t47;
-    const S t49 = t46 - t48;
-    const S t50 = t0 * t45;
-    const S t51 = t2 * t42;
-    const S t52 = t50 + t51;
-    const S t53 = t1 * t40;
-    const S t54 = t3 * t47;
-    const S t55 = t53 + t54;
-    const S t56 = S(9.81) * t55;
-    const S t57 = -(S(9.81) * t52);
-    const S t58 = t57 - t56;
-    const S t59 = t2 * t58;
-    const S t60 = t8 * t45;
-    const S t61 = t59 + t60;
-    const S t62 = S(9.81) * t49;
-    const S t63 = -(S(9.81) * t44);
-    const S t64 = t63 - t62;
-    const S t65 = t15 * t40;
-    const S t66 = t3 * t64;
-    const S t67 = t66 - t65;
-    const S t68 = S(9.81) * t44;
-    const S t69 = t68 + t62;
-    const S t70 = t3 * t69;
-    const S t71 = t13 * t40;
-    const S t72 = t70 - t71;
-    const S t73 = t67 - t61;
-    const S t74 = S(1.5) * t73;
-    const S t75 = t61 + t72;
-    const S t76 = S(1.5) * t75;
-    const S t77 = t74 + t76;
-    const S t78 = S(0.6000000000000001) * t64;
-    const S t79 = t78 + t77;
-    const S t80 = S(9.81) * t42;
-    const S t81 = t80 - t78;
-    const S t82 = S(1.5) * t67;
-    const S t83 = S(1.5) * t61;
-    const S t84 = t82 + t83;
-    const S t85 = t84 - t81;
-    const S t86 = qd(1) * t79;
-    const S t87 = qd(0) * t85;
-    const S t88 = t86 + t87;
-    g2(0) = t88;
-    const S t89 = qd(1) * t64;
-    const S t90 = S(0.6000000000000001) * t89;
-    const S t91 = qd(0) * t64;
-    const S t92 = S(0.6000000000000001) * t91;
-    const S t93 = t90 + t92;
-    g2(1) = t93;
+    const S t4 = t1 * t2;
+    const S t5 = t0 * t3;
+    const S t6 = S(24.525000000000002) * t0;
+    const S t7 = S(9.81) * t5;
+    const S t8 = -(S(9.81) * t4);
+    const S t9 = t8 - t7;
+    const S t10 = S(0.6000000000000001) * t9;
+    G(0, 1) = t10;
+    G(1, 0) = t10;
+    G(1, 1) = t10;
+    const S t11 = t6 - t10;
+    const S t12 = qd(0) * t11;
+    const S t13 = qd(1) * t9;
+    const S t14 = S(0.6000000000000001) * t13;
+    const S t15 = t14 - t12;
+    gdot(0) = t15;
+    const S t16 = qd(0) * t9;
+    const S t17 = S(0.6000000000000001) * t16;
+    const S t18 = t14 + t17;
+    gdot(1) = t18;
+    const S t19 = qd(1) * t2;
+    const S t20 = t0 * t19;
+    const S t21 = qd(0) * t1;
+    const S t22 = t3 * t21;
+    const S t23 = t22 - t20;
+    const S t24 = qd(1) * t3;
+    const S t25 = t1 * t24;
+    const S t26 = qd(0) * t0;
+    const S t27 = t2 * t26;
+    const S t28 = t25 - t27;
+    const S t29 = S(9.81) * t28;
+    const S t30 = -(S(9.81) * t23);
+    const S t31 = t30 - t29;
+    const S t32 = S(0.6000000000000001) * t31;
+    const S t33 = S(24.525000000000002) * t21;
+    const S t34 = t33 - t32;
+    const S t35 = qd(0) * t34;
+    const S t36 = qd(1) * t31;
+    const S t37 = S(0.6000000000000001) * t36;
+    const S t38 = t37 - t35;
+    g2(0) = t38;
+    const S t39 = qd(0) * t31;
+    const S t40 = S(0.6000000000000001) * t39;
+    const S t41 = t37 + t40;
+    g2(1) = t41;
+    const S t42 = -t11;
+    G(0, 0) = t42;
   }
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)
