@@ -203,6 +203,11 @@ template <class T>
 struct JointMotion {
   Mat3<T> R0, RJ;
   Vec3<T> d;
+  // A revolute joint about a coordinate axis of its frame (axis = sigma e_k): k, sigma and
+  // cos q, sin q (rotate_symmetric_about_axis); k = -1 otherwise.
+  int k = -1;
+  double sigma = 1.0;
+  T c = T(1.0), s = T(0.0);
   Vec3<T> to_child(const Vec3<T>& v_parent) const { return transpose_times(RJ, transpose_times(R0, v_parent)); }
   Vec3<T> to_parent(const Vec3<T>& v_child) const { return R0 * (RJ * v_child); }
   Mat3<T> rotation() const { return R0 * RJ; }
@@ -223,8 +228,12 @@ class ChainAlgorithms {
       m.R0 = constant_matrix<T>(j.origin.R);
       const Vec3<T> p0 = constant_vector<T>(j.origin.p);
       if (j.type == ChainJointType::kRevolute) {
-        m.RJ = axis_rotation<T>(j.axis, cos(q[static_cast<std::size_t>(i)]), sin(q[static_cast<std::size_t>(i)]));
+        m.c = cos(q[static_cast<std::size_t>(i)]);
+        m.s = sin(q[static_cast<std::size_t>(i)]);
+        m.RJ = axis_rotation<T>(j.axis, m.c, m.s);
         m.d = p0;
+        m.k = coordinate_axis(j.axis);
+        if (m.k >= 0) m.sigma = j.axis[m.k];
       } else {
         m.RJ = Mat3<T>();
         m.d = p0 + m.R0 * (q[static_cast<std::size_t>(i)] * axis(i));
@@ -665,13 +674,41 @@ class ChainAlgorithms {
     return B;
   }
 
+  // RJ A RJ^T for a symmetric A and RJ the rotation by q about sigma e_k (m.k >= 0), from
+  // the double-angle form: in the plane (i, j) = (k + 1, k + 2) mod 3 RJ = [c, -S; S, c] with
+  // S = sigma s, and with D = A_ii - A_jj, t = s^2, u = c s, C2 = 1 - 2 t (= cos 2q):
+  //   A'_ii = A_ii - E,  A'_jj = A_jj + E,  E = t D + 2 sigma u A_ij,
+  //   A'_ij = sigma u D + C2 A_ij,
+  //   A'_ik = c A_ik - S A_jk,  A'_jk = S A_ik + c A_jk,  A'_kk = A_kk
+  // (expand c^2 = 1 - t: A'_ii = c^2 A_ii - 2 c S A_ij + t A_jj). 20 operations against the
+  // 27 of the general product; the same value up to rounding.
+  static Mat3<T> rotate_symmetric_about_axis(const JointMotion<T>& m, const Mat3<T>& A) {
+    const int k = m.k, i = (k + 1) % 3, j = (k + 2) % 3;
+    const T sg = T(m.sigma);
+    const T S = sg * m.s;
+    const T D = A(i, i) - A(j, j);
+    const T t = m.s * m.s;
+    const T u = m.c * m.s;
+    const T C2 = T(1.0) - T(2.0) * t;
+    const T E = t * D + T(2.0 * m.sigma) * (u * A(i, j));
+    Mat3<T> B;
+    B(i, i) = A(i, i) - E;
+    B(j, j) = A(j, j) + E;
+    B(i, j) = B(j, i) = sg * (u * D) + C2 * A(i, j);
+    B(i, k) = B(k, i) = m.c * A(i, k) - S * A(j, k);
+    B(j, k) = B(k, j) = S * A(i, k) + m.c * A(j, k);
+    B(k, k) = A(k, k);
+    return B;
+  }
+
   // Adds the composite inertia of body i (its frame) to its parent's (parent frame).
   void add_to_parent(int i, const SpatialInertia<T>& child, SpatialInertia<T>& parent) const {
     const JointMotion<T>& m = motion_[static_cast<std::size_t>(i)];
     const Vec3<T> Rh = m.to_parent(child.h);
     // R I_o R^T in two steps (R = R0 RJ: RJ the structured joint rotation, R0 constant), each
     // symmetric: the result is symmetric by construction, one node per pair (r, c), (c, r).
-    const Mat3<T> RIRt = rotate_symmetric(m.R0, rotate_symmetric(m.RJ, child.I_o));
+    const Mat3<T> RIRt =
+        rotate_symmetric(m.R0, m.k >= 0 ? rotate_symmetric_about_axis(m, child.I_o) : rotate_symmetric(m.RJ, child.I_o));
     // I_o' = R I_o R^T - ([Rh]x[d]x + [d]x[Rh]x) - m [d]x[d]x ;  h' = R h + m d.
     // With [a]x[b]x = b a^T - (a.b) E. The parent's own I_o and the m [d]x[d]x term are
     // constants (the composite mass is), summed first so that they fold into one.

@@ -9,7 +9,11 @@
 //    has mass 0, no first moment along the axis and one zero diagonal inertia entry; a body
 //    of a skew-axis or prismatic joint keeps its own mass;
 //  - on an arm whose joints all turn about coordinate axes (the Panda) every body's mass
-//    ends on the root.
+//    ends on the root;
+//  - the CRBA's M (composite inertias, rotated about coordinate axes in the double-angle form,
+//    rotate_symmetric_about_axis) equals M column by column from the RNEA (M e_j = tau at
+//    qd = 0, qdd = e_j, no gravity: no composite inertias, no rotation of a matrix), with
+//    either parameter set.
 #include "chain.h"
 #include "dynamics_algorithms.h"
 
@@ -166,4 +170,33 @@ TEST(InertiaRegrouping, EveryMassLeavesAnAllCoordinateAxisArm) {
   const cg::Chain chain = load(MOMENTA_PANDA_URDF, "panda_link0", "panda_link8");
   const std::vector<cg::InertiaParameters> p = cg::regrouped_parameters(chain);
   for (const cg::InertiaParameters& b : p) CHECK_EQUAL(0.0, b.mass);
+}
+
+TEST(InertiaRegrouping, CompositeMassMatrixEqualsRneaColumns) {
+  const cg::Chain chains[3] = {mixed_chain(), load(MOMENTA_PANDA_URDF, "panda_link0", "panda_link8"),
+                               load(MOMENTA_UR5_URDF, "base", "tool0")};
+  std::mt19937_64 rng(4711);
+  std::uniform_real_distribution<double> u(-2.5, 2.5);
+  for (const cg::Chain& chain : chains) {
+    const std::size_t n = chain.joints.size();
+    for (int k = 0; k < 100; ++k) {
+      std::vector<double> q(n);
+      for (double& x : q) x = u(rng);
+      for (cg::InertialParameters which : {cg::InertialParameters::kRegrouped, cg::InertialParameters::kPhysical}) {
+        const cg::ChainAlgorithms<double> alg(chain, q, which);
+        const std::vector<std::vector<double>> M = alg.mass_matrix();
+        std::vector<double> crba, rnea;
+        for (std::size_t j = 0; j < n; ++j) {
+          std::vector<double> e(n, 0.0);
+          e[j] = 1.0;
+          const std::vector<double> col = alg.inverse_dynamics(std::vector<double>(n, 0.0), e, Eigen::Vector3d::Zero());
+          for (std::size_t i = 0; i < n; ++i) {
+            crba.push_back(M[i][j]);
+            rnea.push_back(col[i]);
+          }
+        }
+        CHECK_TRUE(max_diff(crba, rnea) <= kRelative * norm(rnea));
+      }
+    }
+  }
 }
