@@ -16,7 +16,6 @@
 
 #include "dynamics_algorithms.h"
 #include "schedule.h"
-#include "sign_fold.h"
 #include "text_safety.h"
 #include "symbolic.h"
 
@@ -287,18 +286,9 @@ class Generator {
     f.doc = std::move(doc);
     f.signature = std::move(signature);
     f.params = std::move(params);
-    // Sign folding (sign_fold.h): bit for bit the same outputs, emitted when it saves operations.
-    std::vector<int> roots;
-    for (const Output& o : outputs) roots.push_back(o.node);
-    Graph folded;
-    const std::vector<int> folded_roots = fold_signs(g, roots, folded, SignFoldMode::kExact);
-    if (count_operations(folded, folded_roots) < count_operations(g, roots)) {
-      std::vector<Output> folded_outputs = outputs;
-      for (std::size_t k = 0; k < outputs.size(); ++k) folded_outputs[k].node = folded_roots[k];
-      f.body = emit_statements(folded, folded_outputs);
-    } else {
-      f.body = emit_statements(g, outputs);
-    }
+    // Not sign_fold.h here: it saves 2 of the Panda cycle_terms' 1,403 operations and its
+    // rebuilt graph changes the emission order, +52 instructions per M7 cycle (measured).
+    f.body = emit_statements(g, outputs);
     return f;
   }
 

@@ -110,7 +110,7 @@ struct planar2r {
     static constexpr int point_jacobian_dot_qd_body1 = 27;
     static constexpr int mass_matrix = 6;
     static constexpr int gravity_torque = 14;
-    static constexpr int coriolis_torque = 10;
+    static constexpr int coriolis_torque = 11;
     static constexpr int christoffel_matrix = 13;
     static constexpr int christoffel_transpose_qd = 5;
     static constexpr int momentum = 13;
@@ -119,9 +119,9 @@ struct planar2r {
     static constexpr int inverse_dynamics = 29;
     static constexpr int forward_dynamics = 37;
     static constexpr int residual_terms = 31;
-    static constexpr int cycle_terms = 50;
-    static constexpr int gravity_jacobian = 13;
-    static constexpr int gravity_rate_terms = 43;
+    static constexpr int cycle_terms = 51;
+    static constexpr int gravity_jacobian = 14;
+    static constexpr int gravity_rate_terms = 44;
   };
 
   // Fixed-point proof (momenta-codegen, codegen/src/fixed_point_bounds.h): interval enclosures
@@ -566,7 +566,7 @@ struct planar2r {
   }
 
   // c(q,qd) = S(q,qd) qd: Coriolis and centrifugal torques (RNEA, qdd = 0, no gravity)
-  // ops: 2 add, 6 mul, 0 div, 1 neg, 1 sin/cos (10 total)
+  // ops: 2 add, 7 mul, 0 div, 1 neg, 1 sin/cos (11 total)
   template <class S>
   static void coriolis_torque(const Vector<S>& q, const Vector<S>& qd, Vector<S>& c) {
     (void)q;
@@ -579,11 +579,12 @@ struct planar2r {
     const S t5 = t4 * t4;
     const S t6 = S(0.6000000000000001) * t3;
     c(1) = t6;
-    const S t7 = t0 * t5;
-    const S t8 = S(0.6000000000000001) * t7;
-    const S t9 = t8 - t6;
-    const S t10 = -t9;
-    c(0) = t10;
+    const S t7 = -(S(0.6000000000000001) * t3);
+    const S t8 = t0 * t5;
+    const S t9 = S(0.6000000000000001) * t8;
+    const S t10 = t7 + t9;
+    const S t11 = -t10;
+    c(0) = t11;
   }
 
   // S(q,qd) from the Christoffel symbols: c = S qd and Mdot - 2S skew-symmetric
@@ -828,7 +829,7 @@ struct planar2r {
   }
 
   // p, g, S^T qd, h = c + g and the LDL^T factors of M at one state (CycleTerms), sharing trig and kinematics
-  // ops: 14 add, 27 mul, 2 div, 3 neg, 4 sin/cos (50 total)
+  // ops: 14 add, 28 mul, 2 div, 3 neg, 4 sin/cos (51 total)
   template <class S>
   static void cycle_terms(const Vector<S>& q, const Vector<S>& qd, CycleTerms<S>& w) {
     (void)q;
@@ -837,67 +838,68 @@ struct planar2r {
     momenta::trig::sincos(q(0), t0, t1);
     S t2, t3;
     momenta::trig::sincos(q(1), t2, t3);
-    const S t4 = qd(0) * t2;
-    const S t5 = qd(0) * t3;
+    const S t4 = t2 * qd(0);
+    const S t5 = t3 * qd(0);
     const S t6 = qd(0) + qd(1);
     const S t7 = qd(1) * t4;
-    const S t8 = S(0.32093750000000004) * t6;
-    const S t9 = -(S(0.6000000000000001) * t5);
-    const S t10 = t9 - t8;
-    const S t11 = S(0.6000000000000001) * t7;
-    const S t12 = t4 * t6;
-    const S t13 = S(0.6000000000000001) * t12;
-    const S t14 = t13 - t11;
-    const S t15 = S(2.1679166666666667) * qd(0);
-    const S t16 = t3 * t6;
-    const S t17 = S(0.6000000000000001) * t16;
-    const S t18 = t10 - t15;
-    const S t19 = t18 - t17;
-    const S t20 = qd(1) * t6;
-    const S t21 = t2 * t20;
-    const S t22 = S(0.6000000000000001) * t21;
-    const S t23 = t11 + t22;
-    const S t24 = S(0.6000000000000001) * t3;
-    const S t25 = S(1.2000000000000002) * t3;
-    const S t26 = S(2.4888541666666666) + t25;
-    const S t27 = S(2.5) + t24;
-    const S t28 = t1 * t27;
-    const S t29 = S(9.81) * t28;
-    const S t30 = t0 * t2;
-    const S t31 = S(5.886000000000001) * t30;
-    const S t32 = t29 - t31;
-    w.g(0) = t32;
-    const S t33 = t1 * t3;
-    const S t34 = S(9.81) * t33;
-    const S t35 = S(9.81) * t30;
-    const S t36 = t34 - t35;
-    const S t37 = S(0.6000000000000001) * t36;
-    w.g(1) = t37;
-    const S t38 = S(-0.32093750000000004) - t24;
-    const S t39 = t32 - t23;
-    w.h(0) = t39;
-    const S t40 = t14 + t37;
-    w.h(1) = t40;
-    const S t41 = S(1.0) / t26;
-    w.d_inv(0) = t41;
-    const S t42 = t38 * t41;
-    const S t43 = t38 * t42;
-    const S t44 = S(0.32093750000000004) - t43;
-    const S t45 = S(1.0) / t44;
-    w.d_inv(1) = t45;
-    const S t46 = -t19;
-    w.p(0) = t46;
-    const S t47 = -t10;
-    w.p(1) = t47;
-    const S t48 = -(S(0.6000000000000001) * t12);
-    w.STqd(1) = t48;
-    const S t49 = -t42;
-    w.L(1, 0) = t49;
+    const S t8 = -(S(0.6000000000000001) * t5);
+    const S t9 = -(S(0.32093750000000004) * t6);
+    const S t10 = t8 + t9;
+    const S t11 = -(S(0.6000000000000001) * t7);
+    const S t12 = S(0.6000000000000001) * t7;
+    const S t13 = -t10;
+    w.p(1) = t13;
+    const S t14 = t4 * t6;
+    const S t15 = -(S(0.6000000000000001) * t14);
+    w.STqd(1) = t15;
+    const S t16 = t11 - t15;
+    const S t17 = S(-2.1679166666666667) * qd(0);
+    const S t18 = t3 * t6;
+    const S t19 = -(S(0.6000000000000001) * t18);
+    const S t20 = t10 + t17;
+    const S t21 = t19 + t20;
+    const S t22 = qd(1) * t6;
+    const S t23 = t2 * t22;
+    const S t24 = S(0.6000000000000001) * t23;
+    const S t25 = t12 + t24;
+    const S t26 = -t21;
+    w.p(0) = t26;
+    const S t27 = S(0.6000000000000001) * t3;
+    const S t28 = S(-1.2000000000000002) * t3;
+    const S t29 = S(2.4888541666666666) - t28;
+    const S t30 = S(2.5) + t27;
+    const S t31 = t1 * t30;
+    const S t32 = S(9.81) * t31;
+    const S t33 = t0 * t2;
+    const S t34 = S(5.886000000000001) * t33;
+    const S t35 = t32 - t34;
+    w.g(0) = t35;
+    const S t36 = t1 * t3;
+    const S t37 = S(9.81) * t36;
+    const S t38 = -(S(9.81) * t33);
+    const S t39 = t37 + t38;
+    const S t40 = S(0.6000000000000001) * t39;
+    w.g(1) = t40;
+    const S t41 = -(S(0.6000000000000001) * t3);
+    const S t42 = t41 - S(0.32093750000000004);
+    const S t43 = t35 - t25;
+    w.h(0) = t43;
+    const S t44 = t16 + t40;
+    w.h(1) = t44;
+    const S t45 = S(1.0) / t29;
+    w.d_inv(0) = t45;
+    const S t46 = t42 * t45;
+    const S t47 = -t46;
+    w.L(1, 0) = t47;
+    const S t48 = t42 * t46;
+    const S t49 = S(0.32093750000000004) - t48;
+    const S t50 = S(1.0) / t49;
+    w.d_inv(1) = t50;
     w.STqd(0) = S(0.0);
   }
 
   // G(q) = dg/dq, G(i, j) = d g_i / d q_j (symmetric: the Hessian of U)
-  // ops: 2 add, 6 mul, 0 div, 1 neg, 4 sin/cos (13 total)
+  // ops: 2 add, 7 mul, 0 div, 1 neg, 4 sin/cos (14 total)
   template <class S>
   static void gravity_jacobian(const Vector<S>& q, Matrix<S>& G) {
     (void)q;
@@ -908,20 +910,21 @@ struct planar2r {
     const S t4 = t1 * t2;
     const S t5 = t0 * t3;
     const S t6 = S(24.525000000000002) * t0;
-    const S t7 = S(9.81) * t5;
-    const S t8 = -(S(9.81) * t4);
-    const S t9 = t8 - t7;
-    const S t10 = S(0.6000000000000001) * t9;
-    G(0, 1) = t10;
-    G(1, 0) = t10;
-    G(1, 1) = t10;
-    const S t11 = t6 - t10;
+    const S t7 = S(-9.81) * t4;
+    const S t8 = S(-9.81) * t5;
+    const S t9 = t7 + t8;
+    const S t10 = -(S(0.6000000000000001) * t9);
+    const S t11 = t6 + t10;
     const S t12 = -t11;
     G(0, 0) = t12;
+    const S t13 = S(0.6000000000000001) * t9;
+    G(0, 1) = t13;
+    G(1, 0) = t13;
+    G(1, 1) = t13;
   }
 
   // G = dg/dq, gdot = G qd and g2 = sum_i (d^2 g/dq dq_i) qd qd_i at one state (g_ddot = G qdd + g2)
-  // ops: 10 add, 28 mul, 0 div, 1 neg, 4 sin/cos (43 total)
+  // ops: 10 add, 29 mul, 0 div, 1 neg, 4 sin/cos (44 total)
   template <class S>
   static void gravity_rate_terms(const Vector<S>& q, const Vector<S>& qd, Matrix<S>& G, Vector<S>& gdot, Vector<S>& g2) {
     (void)q;
@@ -933,50 +936,51 @@ struct planar2r {
     const S t4 = t1 * t2;
     const S t5 = t0 * t3;
     const S t6 = S(24.525000000000002) * t0;
-    const S t7 = S(9.81) * t5;
-    const S t8 = -(S(9.81) * t4);
-    const S t9 = t8 - t7;
-    const S t10 = S(0.6000000000000001) * t9;
-    G(0, 1) = t10;
-    G(1, 0) = t10;
-    G(1, 1) = t10;
-    const S t11 = t6 - t10;
-    const S t12 = qd(0) * t11;
-    const S t13 = qd(1) * t9;
-    const S t14 = S(0.6000000000000001) * t13;
-    const S t15 = t14 - t12;
-    gdot(0) = t15;
-    const S t16 = qd(0) * t9;
-    const S t17 = S(0.6000000000000001) * t16;
-    const S t18 = t14 + t17;
-    gdot(1) = t18;
-    const S t19 = qd(1) * t2;
-    const S t20 = t0 * t19;
-    const S t21 = qd(0) * t1;
-    const S t22 = t3 * t21;
-    const S t23 = t22 - t20;
-    const S t24 = qd(1) * t3;
-    const S t25 = t1 * t24;
-    const S t26 = qd(0) * t0;
-    const S t27 = t2 * t26;
-    const S t28 = t25 - t27;
-    const S t29 = S(9.81) * t28;
-    const S t30 = -(S(9.81) * t23);
-    const S t31 = t30 - t29;
-    const S t32 = S(0.6000000000000001) * t31;
-    const S t33 = S(24.525000000000002) * t21;
-    const S t34 = t33 - t32;
-    const S t35 = qd(0) * t34;
-    const S t36 = qd(1) * t31;
-    const S t37 = S(0.6000000000000001) * t36;
-    const S t38 = t37 - t35;
-    g2(0) = t38;
-    const S t39 = qd(0) * t31;
-    const S t40 = S(0.6000000000000001) * t39;
-    const S t41 = t37 + t40;
-    g2(1) = t41;
-    const S t42 = -t11;
-    G(0, 0) = t42;
+    const S t7 = S(-9.81) * t4;
+    const S t8 = S(-9.81) * t5;
+    const S t9 = t7 + t8;
+    const S t10 = -(S(0.6000000000000001) * t9);
+    const S t11 = t6 + t10;
+    const S t12 = -t11;
+    G(0, 0) = t12;
+    const S t13 = S(0.6000000000000001) * t9;
+    G(0, 1) = t13;
+    G(1, 0) = t13;
+    G(1, 1) = t13;
+    const S t14 = qd(0) * t11;
+    const S t15 = qd(1) * t9;
+    const S t16 = S(0.6000000000000001) * t15;
+    const S t17 = t16 - t14;
+    gdot(0) = t17;
+    const S t18 = qd(0) * t9;
+    const S t19 = S(0.6000000000000001) * t18;
+    const S t20 = t16 + t19;
+    gdot(1) = t20;
+    const S t21 = qd(1) * t2;
+    const S t22 = t0 * t21;
+    const S t23 = qd(0) * t1;
+    const S t24 = t3 * t23;
+    const S t25 = t24 - t22;
+    const S t26 = S(-9.81) * t25;
+    const S t27 = qd(1) * t3;
+    const S t28 = t1 * t27;
+    const S t29 = qd(0) * t0;
+    const S t30 = t2 * t29;
+    const S t31 = t28 - t30;
+    const S t32 = S(-9.81) * t31;
+    const S t33 = t26 + t32;
+    const S t34 = -(S(0.6000000000000001) * t33);
+    const S t35 = S(24.525000000000002) * t23;
+    const S t36 = t34 + t35;
+    const S t37 = qd(0) * t36;
+    const S t38 = qd(1) * t33;
+    const S t39 = S(0.6000000000000001) * t38;
+    const S t40 = t39 - t37;
+    g2(0) = t40;
+    const S t41 = qd(0) * t33;
+    const S t42 = S(0.6000000000000001) * t41;
+    const S t43 = t39 + t42;
+    g2(1) = t43;
   }
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)
