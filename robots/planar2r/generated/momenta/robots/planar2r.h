@@ -110,19 +110,19 @@ struct planar2r {
     static constexpr int point_jacobian_dot_qd_body0 = 13;
     static constexpr int point_jacobian_dot_qd_body1 = 27;
     static constexpr int mass_matrix = 6;
-    static constexpr int gravity_torque = 24;
-    static constexpr int coriolis_torque = 17;
-    static constexpr int christoffel_matrix = 24;
+    static constexpr int gravity_torque = 14;
+    static constexpr int coriolis_torque = 11;
+    static constexpr int christoffel_matrix = 13;
     static constexpr int christoffel_transpose_qd = 5;
-    static constexpr int momentum = 19;
-    static constexpr int kinetic_energy = 19;
+    static constexpr int momentum = 13;
+    static constexpr int kinetic_energy = 11;
     static constexpr int potential_energy = 13;
-    static constexpr int inverse_dynamics = 36;
-    static constexpr int forward_dynamics = 46;
-    static constexpr int residual_terms = 38;
-    static constexpr int cycle_terms = 60;
-    static constexpr int gravity_jacobian = 34;
-    static constexpr int gravity_rate_terms = 97;
+    static constexpr int inverse_dynamics = 29;
+    static constexpr int forward_dynamics = 37;
+    static constexpr int residual_terms = 31;
+    static constexpr int cycle_terms = 51;
+    static constexpr int gravity_jacobian = 14;
+    static constexpr int gravity_rate_terms = 44;
   };
 
   // Fixed-point proof (momenta-codegen, codegen/src/fixed_point_bounds.h): interval enclosures
@@ -137,20 +137,20 @@ struct planar2r {
   struct FixedPointBounds {
     static constexpr double kLambdaMinLowerBound = 0.0008715303491204603;  // [kg m^2], 0: none
     static constexpr bool kResidualTermsBounded = true;
-    static constexpr int kResidualTermsNodes = 38;
+    static constexpr int kResidualTermsNodes = 31;
     static constexpr int kResidualTermsUnboundedNodes = 0;
-    static constexpr double kResidualTermsMaxAbs = 105.0000000000001;  // over the bounded nodes
+    static constexpr double kResidualTermsMaxAbs = 50.00000000000003;  // over the bounded nodes
     static constexpr bool kCycleTermsBounded = true;
-    static constexpr int kCycleTermsNodes = 60;
+    static constexpr int kCycleTermsNodes = 51;
     static constexpr int kCycleTermsUnboundedNodes = 0;
     static constexpr double kCycleTermsMaxAbs = 1147.4069732731512;  // over the bounded nodes
     static constexpr bool kWithSolveBounded = true;
-    static constexpr int kWithSolveNodes = 68;
+    static constexpr int kWithSolveNodes = 59;
     static constexpr int kWithSolveUnboundedNodes = 0;
-    static constexpr double kWithSolveMaxAbs = 256833.5556425295;  // over the bounded nodes
-    static constexpr std::array<double, kDof> kPMaxAbs = {{30.548958333333363, 6.209375000000004}};
-    static constexpr std::array<double, kDof> kGMaxAbs = {{36.29700000000003, 11.772000000000011}};
-    static constexpr std::array<double, kDof> kSTqdMaxAbs = {{0.0, 105.0000000000001}};
+    static constexpr double kWithSolveMaxAbs = 180578.24524636436;  // over the bounded nodes
+    static constexpr std::array<double, kDof> kPMaxAbs = {{23.04895833333335, 6.209375000000004}};
+    static constexpr std::array<double, kDof> kGMaxAbs = {{36.297000000000025, 11.772000000000011}};
+    static constexpr std::array<double, kDof> kSTqdMaxAbs = {{0.0, 30.000000000000025}};
     static constexpr std::array<double, kDof> kPErrorQ31 = {{-1.0, -1.0}};
     static constexpr std::array<double, kDof> kGErrorQ31 = {{-1.0, -1.0}};
     static constexpr std::array<double, kDof> kSTqdErrorQ31 = {{0.0, -1.0}};
@@ -545,7 +545,7 @@ struct planar2r {
   }
 
   // g(q): joint torques that hold the arm against gravity
-  // ops: 5 add, 15 mul, 0 div, 0 neg, 4 sin/cos (24 total)
+  // ops: 2 add, 7 mul, 0 div, 1 neg, 4 sin/cos (14 total)
   template <class S>
   static void gravity_torque(const Vector<S>& q, Vector<S>& g) {
     (void)q;
@@ -553,32 +553,22 @@ struct planar2r {
     momenta::trig::sincos(q(0), t0, t1);
     S t2, t3;
     momenta::trig::sincos(q(1), t2, t3);
-    const S t4 = t1 * t2;
+    const S t4 = t1 * t3;
     const S t5 = S(9.81) * t4;
-    const S t6 = t0 * t3;
-    const S t7 = S(9.81) * t6;
+    const S t6 = t0 * t2;
+    const S t7 = -(S(9.81) * t6);
     const S t8 = t5 + t7;
-    const S t9 = t1 * t3;
-    const S t10 = S(9.81) * t9;
-    const S t11 = t0 * t2;
-    const S t12 = -(S(9.81) * t11);
-    const S t13 = t10 + t12;
-    const S t14 = S(0.6000000000000001) * t13;
-    g(1) = t14;
-    const S t15 = -(S(0.6000000000000001) * t13);
-    const S t16 = -(S(9.81) * t1);
-    const S t17 = t3 * t13;
-    const S t18 = S(1.5) * t17;
-    const S t19 = t2 * t8;
-    const S t20 = S(1.5) * t19;
-    const S t21 = t18 + t20;
-    const S t22 = t15 + t16;
-    const S t23 = t21 - t22;
-    g(0) = t23;
+    const S t9 = S(0.6000000000000001) * t8;
+    g(1) = t9;
+    const S t10 = -(S(0.6000000000000001) * t8);
+    const S t11 = S(-24.525000000000002) * t1;
+    const S t12 = t10 + t11;
+    const S t13 = -t12;
+    g(0) = t13;
   }
 
   // c(q,qd) = S(q,qd) qd: Coriolis and centrifugal torques (RNEA, qdd = 0, no gravity)
-  // ops: 4 add, 11 mul, 0 div, 0 neg, 2 sin/cos (17 total)
+  // ops: 2 add, 7 mul, 0 div, 1 neg, 1 sin/cos (11 total)
   template <class S>
   static void coriolis_torque(const Vector<S>& q, const Vector<S>& qd, Vector<S>& c) {
     (void)q;
@@ -586,26 +576,21 @@ struct planar2r {
     S t0, t1;
     momenta::trig::sincos(q(1), t0, t1);
     const S t2 = qd(0) * qd(0);
-    const S t3 = t1 * t2;
-    const S t4 = t0 * t2;
-    const S t5 = qd(0) + qd(1);
-    const S t6 = t5 * t5;
-    const S t7 = -(S(0.6000000000000001) * t6);
-    const S t8 = -(S(1.5) * t3);
-    const S t9 = t7 + t8;
-    const S t10 = S(0.6000000000000001) * t4;
-    c(1) = t10;
-    const S t11 = -(S(0.6000000000000001) * t4);
-    const S t12 = t1 * t4;
-    const S t13 = S(1.5) * t12;
-    const S t14 = t0 * t9;
-    const S t15 = t13 + t14;
-    const S t16 = t15 - t11;
-    c(0) = t16;
+    const S t3 = t0 * t2;
+    const S t4 = qd(0) + qd(1);
+    const S t5 = t4 * t4;
+    const S t6 = S(0.6000000000000001) * t3;
+    c(1) = t6;
+    const S t7 = -(S(0.6000000000000001) * t3);
+    const S t8 = t0 * t5;
+    const S t9 = S(0.6000000000000001) * t8;
+    const S t10 = t7 + t9;
+    const S t11 = -t10;
+    c(0) = t11;
   }
 
   // S(q,qd) from the Christoffel symbols: c = S qd and Mdot - 2S skew-symmetric
-  // ops: 8 add, 14 mul, 0 div, 0 neg, 2 sin/cos (24 total)
+  // ops: 4 add, 8 mul, 0 div, 0 neg, 1 sin/cos (13 total)
   template <class S>
   static void christoffel_matrix(const Vector<S>& q, const Vector<S>& qd, Matrix<S>& Sm) {
     (void)q;
@@ -613,30 +598,20 @@ struct planar2r {
     S t0, t1;
     momenta::trig::sincos(q(1), t0, t1);
     const S t2 = qd(0) * t0;
-    const S t3 = qd(0) * t1;
-    const S t4 = qd(0) + qd(1);
+    const S t3 = qd(0) + qd(1);
+    const S t4 = t0 * t3;
     const S t5 = S(0.6000000000000001) * t4;
-    const S t6 = S(1.5) * t3;
+    const S t6 = S(0.6000000000000001) * t2;
     const S t7 = t5 + t6;
-    const S t8 = t0 * t7;
-    const S t9 = t1 * t2;
-    const S t10 = S(0.6000000000000001) * t2;
-    const S t11 = t0 * t3;
-    const S t12 = t9 + t11;
-    const S t13 = S(1.5) * t12;
-    const S t14 = -(S(1.5) * t9);
-    const S t15 = t14 - t8;
-    const S t16 = t13 + t15;
-    const S t17 = t16 - t10;
-    const S t18 = qd(1) * t0;
-    const S t19 = -(S(0.6000000000000001) * t18);
-    Sm(0, 0) = t19;
-    const S t20 = t17 + t19;
-    const S t21 = S(0.5) * t20;
-    Sm(0, 1) = t21;
-    const S t22 = t19 - t17;
-    const S t23 = S(0.5) * t22;
-    Sm(1, 0) = t23;
+    const S t8 = qd(1) * t0;
+    const S t9 = -(S(0.6000000000000001) * t8);
+    Sm(0, 0) = t9;
+    const S t10 = t9 - t7;
+    const S t11 = S(0.5) * t10;
+    Sm(0, 1) = t11;
+    const S t12 = t7 + t9;
+    const S t13 = S(0.5) * t12;
+    Sm(1, 0) = t13;
     Sm(1, 1) = S(0.0);
   }
 
@@ -657,60 +632,48 @@ struct planar2r {
   }
 
   // p = M(q) qd, generalised momentum (from subtree momenta)
-  // ops: 6 add, 10 mul, 0 div, 1 neg, 2 sin/cos (19 total)
+  // ops: 4 add, 6 mul, 0 div, 2 neg, 1 sin/cos (13 total)
   template <class S>
   static void momentum(const Vector<S>& q, const Vector<S>& qd, Vector<S>& p) {
     (void)q;
     (void)qd;
     S t0, t1;
     momenta::trig::sincos(q(1), t0, t1);
-    const S t2 = t0 * qd(0);
-    const S t3 = t1 * qd(0);
-    const S t4 = qd(0) + qd(1);
-    const S t5 = S(0.6000000000000001) * t4;
-    const S t6 = S(1.5) * t3;
-    const S t7 = t5 + t6;
-    const S t8 = -(S(0.6000000000000001) * t3);
-    const S t9 = S(-0.32093750000000004) * t4;
-    const S t10 = t8 + t9;
-    const S t11 = -t10;
-    p(1) = t11;
-    const S t12 = S(-0.6679166666666667) * qd(0);
-    const S t13 = t1 * t7;
-    const S t14 = t0 * t2;
-    const S t15 = S(1.5) * t14;
-    const S t16 = t13 + t15;
-    const S t17 = t10 + t12;
-    const S t18 = t16 - t17;
-    p(0) = t18;
+    const S t2 = t1 * qd(0);
+    const S t3 = qd(0) + qd(1);
+    const S t4 = S(-0.6000000000000001) * t2;
+    const S t5 = S(-0.32093750000000004) * t3;
+    const S t6 = t4 + t5;
+    const S t7 = -t6;
+    p(1) = t7;
+    const S t8 = S(-2.1679166666666667) * qd(0);
+    const S t9 = t1 * t3;
+    const S t10 = S(-0.6000000000000001) * t9;
+    const S t11 = t6 + t8;
+    const S t12 = t10 + t11;
+    const S t13 = -t12;
+    p(0) = t13;
   }
 
   // T = 1/2 qd^T M(q) qd
-  // ops: 5 add, 12 mul, 0 div, 0 neg, 2 sin/cos (19 total)
+  // ops: 3 add, 7 mul, 0 div, 0 neg, 1 sin/cos (11 total)
   template <class S>
   static S kinetic_energy(const Vector<S>& q, const Vector<S>& qd) {
     (void)q;
     (void)qd;
     S t0, t1;
     momenta::trig::sincos(q(1), t0, t1);
-    const S t2 = t0 * qd(0);
-    const S t3 = t1 * qd(0);
-    const S t4 = qd(0) + qd(1);
-    const S t5 = qd(0) * qd(0);
-    const S t6 = S(0.33395833333333336) * t5;
-    const S t7 = t3 * t4;
-    const S t8 = S(0.6000000000000001) * t7;
-    const S t9 = t4 * t4;
-    const S t10 = S(0.32093750000000004) * t9;
-    const S t11 = t3 * t3;
-    const S t12 = t2 * t2;
-    const S t13 = t11 + t12;
-    const S t14 = S(1.5) * t13;
-    const S t15 = t10 + t14;
-    const S t16 = S(0.5) * t15;
-    const S t17 = t6 + t16;
-    const S t18 = t8 + t17;
-    return t18;
+    const S t2 = t1 * qd(0);
+    const S t3 = qd(0) + qd(1);
+    const S t4 = qd(0) * qd(0);
+    const S t5 = S(1.0839583333333334) * t4;
+    const S t6 = t2 * t3;
+    const S t7 = S(0.6000000000000001) * t6;
+    const S t8 = t3 * t3;
+    const S t9 = S(0.16046875000000002) * t8;
+    const S t10 = t5 + t9;
+    const S t11 = t7 + t10;
+    return t11;
   }
 
   // U = -sum_i m_i gravity . c_i (zero with all centres of mass at the root origin)
@@ -735,7 +698,7 @@ struct planar2r {
   }
 
   // tau = M(q) qdd + c(q,qd) + g(q) (recursive Newton-Euler)
-  // ops: 13 add, 18 mul, 0 div, 1 neg, 4 sin/cos (36 total)
+  // ops: 10 add, 14 mul, 0 div, 1 neg, 4 sin/cos (29 total)
   template <class S>
   static void inverse_dynamics(const Vector<S>& q, const Vector<S>& qd, const Vector<S>& qdd, Vector<S>& tau) {
     (void)q;
@@ -750,39 +713,32 @@ struct planar2r {
     const S t6 = qd(0) * qd(0);
     const S t7 = qdd(0) + t5;
     const S t8 = t4 - t6;
-    const S t9 = t2 * t7;
-    const S t10 = t3 * t8;
-    const S t11 = t9 + t10;
-    const S t12 = t3 * t7;
-    const S t13 = t2 * t8;
-    const S t14 = t12 - t13;
-    const S t15 = qd(0) + qd(1);
-    const S t16 = qdd(0) + qdd(1);
-    const S t17 = t15 * t15;
-    const S t18 = -(S(0.6000000000000001) * t17);
-    const S t19 = S(0.6000000000000001) * t16;
-    const S t20 = S(1.5) * t11;
-    const S t21 = S(1.5) * t14;
-    const S t22 = t19 + t21;
-    const S t23 = t18 + t20;
-    const S t24 = -(S(0.6000000000000001) * t14);
-    const S t25 = S(-0.32093750000000004) * t16;
-    const S t26 = t24 + t25;
-    const S t27 = -t26;
-    tau(1) = t27;
-    const S t28 = -(S(9.81) * t1);
-    const S t29 = S(-0.6679166666666667) * qdd(0);
-    const S t30 = t28 + t29;
-    const S t31 = t3 * t22;
-    const S t32 = t2 * t23;
-    const S t33 = t31 + t32;
-    const S t34 = t26 + t30;
-    const S t35 = t33 - t34;
-    tau(0) = t35;
+    const S t9 = t3 * t7;
+    const S t10 = t2 * t8;
+    const S t11 = t9 - t10;
+    const S t12 = qd(0) + qd(1);
+    const S t13 = qdd(0) + qdd(1);
+    const S t14 = t12 * t12;
+    const S t15 = -(S(0.6000000000000001) * t11);
+    const S t16 = S(-0.32093750000000004) * t13;
+    const S t17 = t15 + t16;
+    const S t18 = -t17;
+    tau(1) = t18;
+    const S t19 = S(-24.525000000000002) * t1;
+    const S t20 = S(-2.1679166666666667) * qdd(0);
+    const S t21 = t19 + t20;
+    const S t22 = t3 * t13;
+    const S t23 = S(0.6000000000000001) * t22;
+    const S t24 = t2 * t14;
+    const S t25 = -(S(0.6000000000000001) * t24);
+    const S t26 = t23 + t25;
+    const S t27 = t17 + t21;
+    const S t28 = t26 - t27;
+    tau(0) = t28;
   }
 
   // qdd = M(q)^-1 (tau - c(q,qd) - g(q)) by an unrolled LDL^T factorisation
-  // ops: 15 add, 25 mul, 2 div, 0 neg, 4 sin/cos (46 total)
+  // ops: 12 add, 19 mul, 2 div, 0 neg, 4 sin/cos (37 total)
   template <class S>
   static void forward_dynamics(const Vector<S>& q, const Vector<S>& qd, const Vector<S>& tau, Vector<S>& qdd) {
     (void)q;
@@ -799,47 +755,38 @@ struct planar2r {
     const S t8 = S(9.81) * t0;
     const S t9 = qd(0) * qd(0);
     const S t10 = t8 - t9;
-    const S t11 = t1 * t2;
+    const S t11 = t1 * t3;
     const S t12 = S(9.81) * t11;
-    const S t13 = t3 * t10;
-    const S t14 = t12 + t13;
-    const S t15 = t1 * t3;
-    const S t16 = S(9.81) * t15;
-    const S t17 = t2 * t10;
-    const S t18 = t16 - t17;
-    const S t19 = qd(0) + qd(1);
-    const S t20 = t19 * t19;
-    const S t21 = -(S(0.6000000000000001) * t20);
-    const S t22 = S(1.5) * t14;
+    const S t13 = t2 * t10;
+    const S t14 = t12 - t13;
+    const S t15 = qd(0) + qd(1);
+    const S t16 = t15 * t15;
+    const S t17 = S(0.6000000000000001) * t14;
+    const S t18 = -(S(0.6000000000000001) * t14);
+    const S t19 = S(-24.525000000000002) * t1;
+    const S t20 = t2 * t16;
+    const S t21 = S(0.6000000000000001) * t20;
+    const S t22 = t18 + t19;
     const S t23 = t21 + t22;
-    const S t24 = S(0.6000000000000001) * t18;
-    const S t25 = -(S(0.6000000000000001) * t18);
-    const S t26 = -(S(9.81) * t1);
-    const S t27 = t3 * t18;
-    const S t28 = S(1.5) * t27;
-    const S t29 = t2 * t23;
-    const S t30 = t28 + t29;
-    const S t31 = t25 + t26;
-    const S t32 = t30 - t31;
-    const S t33 = S(1.0) / t5;
-    const S t34 = t7 * t33;
-    const S t35 = t7 * t34;
-    const S t36 = S(0.32093750000000004) - t35;
-    const S t37 = S(1.0) / t36;
-    const S t38 = tau(0) - t32;
-    const S t39 = tau(1) - t24;
-    const S t40 = t34 * t38;
-    const S t41 = t39 + t40;
-    const S t42 = t37 * t41;
-    qdd(1) = t42;
-    const S t43 = t33 * t38;
-    const S t44 = t34 * t42;
-    const S t45 = t43 + t44;
-    qdd(0) = t45;
+    const S t24 = S(1.0) / t5;
+    const S t25 = t7 * t24;
+    const S t26 = t7 * t25;
+    const S t27 = S(0.32093750000000004) - t26;
+    const S t28 = S(1.0) / t27;
+    const S t29 = tau(0) + t23;
+    const S t30 = tau(1) - t17;
+    const S t31 = t25 * t29;
+    const S t32 = t30 + t31;
+    const S t33 = t28 * t32;
+    qdd(1) = t33;
+    const S t34 = t24 * t29;
+    const S t35 = t25 * t33;
+    const S t36 = t34 + t35;
+    qdd(0) = t36;
   }
 
   // p = M qd, g(q) and S^T qd = dT/dq at one state, sharing trig and kinematics (momentum residual)
-  // ops: 11 add, 22 mul, 0 div, 1 neg, 4 sin/cos (38 total)
+  // ops: 7 add, 18 mul, 0 div, 2 neg, 4 sin/cos (31 total)
   template <class S>
   static void residual_terms(const Vector<S>& q, const Vector<S>& qd, Vector<S>& p, Vector<S>& g, Vector<S>& STqd) {
     (void)q;
@@ -851,200 +798,110 @@ struct planar2r {
     const S t4 = t2 * qd(0);
     const S t5 = t3 * qd(0);
     const S t6 = qd(0) + qd(1);
-    const S t7 = S(0.6000000000000001) * t6;
-    const S t8 = S(1.5) * t5;
+    const S t7 = -(S(0.6000000000000001) * t5);
+    const S t8 = S(-0.32093750000000004) * t6;
     const S t9 = t7 + t8;
-    const S t10 = -(S(0.6000000000000001) * t5);
-    const S t11 = S(-0.32093750000000004) * t6;
-    const S t12 = t10 + t11;
-    const S t13 = -t12;
-    p(1) = t13;
-    const S t14 = t4 * t9;
-    const S t15 = t4 * t5;
-    const S t16 = S(1.5) * t15;
-    const S t17 = t16 - t14;
-    STqd(1) = t17;
-    const S t18 = S(-0.6679166666666667) * qd(0);
-    const S t19 = t3 * t9;
-    const S t20 = t2 * t4;
-    const S t21 = S(1.5) * t20;
-    const S t22 = t19 + t21;
-    const S t23 = t12 + t18;
-    const S t24 = t22 - t23;
-    p(0) = t24;
-    const S t25 = S(0.6000000000000001) * t3;
-    const S t26 = S(1.0) + t25;
-    const S t27 = S(1.5) + t26;
-    const S t28 = t1 * t27;
-    const S t29 = S(9.81) * t28;
-    const S t30 = t0 * t2;
-    const S t31 = S(5.886000000000001) * t30;
-    const S t32 = t29 - t31;
-    g(0) = t32;
-    const S t33 = t1 * t3;
-    const S t34 = S(9.81) * t33;
-    const S t35 = -(S(9.81) * t30);
-    const S t36 = t34 + t35;
-    const S t37 = S(0.6000000000000001) * t36;
-    g(1) = t37;
+    const S t10 = -t9;
+    p(1) = t10;
+    const S t11 = t4 * t6;
+    const S t12 = -(S(0.6000000000000001) * t11);
+    STqd(1) = t12;
+    const S t13 = S(-2.1679166666666667) * qd(0);
+    const S t14 = t3 * t6;
+    const S t15 = -(S(0.6000000000000001) * t14);
+    const S t16 = t9 + t13;
+    const S t17 = t15 + t16;
+    const S t18 = -t17;
+    p(0) = t18;
+    const S t19 = S(0.6000000000000001) * t3;
+    const S t20 = S(2.5) + t19;
+    const S t21 = t1 * t20;
+    const S t22 = S(9.81) * t21;
+    const S t23 = t0 * t2;
+    const S t24 = S(5.886000000000001) * t23;
+    const S t25 = t22 - t24;
+    g(0) = t25;
+    const S t26 = t1 * t3;
+    const S t27 = S(9.81) * t26;
+    const S t28 = -(S(9.81) * t23);
+    const S t29 = t27 + t28;
+    const S t30 = S(0.6000000000000001) * t29;
+    g(1) = t30;
     STqd(0) = S(0.0);
   }
 
   // p, g, S^T qd, h = c + g and the LDL^T factors of M at one state (CycleTerms), sharing trig and kinematics
-  // ops: 19 add, 33 mul, 2 div, 2 neg, 4 sin/cos (60 total)
+  // ops: 14 add, 28 mul, 2 div, 3 neg, 4 sin/cos (51 total)
   template <class S>
   static void cycle_terms(const Vector<S>& q, const Vector<S>& qd, CycleTerms<S>& w) {
     (void)q;
     (void)qd;
-    if constexpr (std::is_same<S, float>::value) {  // 32 single-precision registers
-      S t0, t1;
-      momenta::trig::sincos(q(0), t0, t1);
-      S t2, t3;
-      momenta::trig::sincos(q(1), t2, t3);
-      const S t4 = t2 * qd(0);
-      const S t5 = t3 * qd(0);
-      const S t6 = qd(0) + qd(1);
-      const S t7 = qd(1) * t5;
-      const S t8 = qd(1) * t4;
-      const S t9 = S(0.6000000000000001) * t6;
-      const S t10 = S(1.5) * t5;
-      const S t11 = t9 + t10;
-      const S t12 = -(S(0.6000000000000001) * t5);
-      const S t13 = -(S(0.32093750000000004) * t6);
-      const S t14 = t12 + t13;
-      const S t15 = -(S(0.6000000000000001) * t8);
-      const S t16 = S(0.6000000000000001) * t8;
-      const S t17 = S(1.5) * t7;
-      const S t18 = -t14;
-      w.p(1) = t18;
-      const S t19 = t4 * t11;
-      const S t20 = t4 * t5;
-      const S t21 = S(1.5) * t20;
-      const S t22 = t21 - t19;
-      w.STqd(1) = t22;
-      const S t23 = t15 - t22;
-      const S t24 = S(-0.6679166666666667) * qd(0);
-      const S t25 = t3 * t11;
-      const S t26 = t2 * t4;
-      const S t27 = S(1.5) * t26;
-      const S t28 = t25 + t27;
-      const S t29 = t14 + t24;
-      const S t30 = qd(1) * t11;
-      const S t31 = t17 - t30;
-      const S t32 = t2 * t31;
-      const S t33 = t28 - t29;
-      w.p(0) = t33;
-      const S t34 = t32 - t16;
-      const S t35 = S(0.6000000000000001) * t3;
-      const S t36 = S(-1.2000000000000002) * t3;
-      const S t37 = S(2.4888541666666666) - t36;
-      const S t38 = S(1.0) + t35;
-      const S t39 = S(1.5) + t38;
-      const S t40 = t1 * t39;
-      const S t41 = S(9.81) * t40;
-      const S t42 = t0 * t2;
-      const S t43 = S(5.886000000000001) * t42;
-      const S t44 = t41 - t43;
-      w.g(0) = t44;
-      const S t45 = t1 * t3;
-      const S t46 = S(9.81) * t45;
-      const S t47 = -(S(9.81) * t42);
-      const S t48 = t46 + t47;
-      const S t49 = S(0.6000000000000001) * t48;
-      w.g(1) = t49;
-      const S t50 = -(S(0.6000000000000001) * t3);
-      const S t51 = t50 - S(0.32093750000000004);
-      const S t52 = t34 + t44;
-      w.h(0) = t52;
-      const S t53 = t23 + t49;
-      w.h(1) = t53;
-      const S t54 = S(1.0) / t37;
-      w.d_inv(0) = t54;
-      const S t55 = t51 * t54;
-      const S t56 = -t55;
-      w.L(1, 0) = t56;
-      const S t57 = t51 * t55;
-      const S t58 = S(0.32093750000000004) - t57;
-      const S t59 = S(1.0) / t58;
-      w.d_inv(1) = t59;
-      w.STqd(0) = S(0.0);
-    } else {  // 16 double-precision registers (and any other scalar)
-      S t0, t1;
-      momenta::trig::sincos(q(1), t0, t1);
-      const S t2 = t1 * qd(0);
-      const S t3 = qd(0) + qd(1);
-      const S t4 = S(0.6000000000000001) * t3;
-      const S t5 = S(1.5) * t2;
-      const S t6 = t4 + t5;
-      const S t7 = -(S(0.32093750000000004) * t3);
-      const S t8 = -(S(0.6000000000000001) * t2);
-      const S t9 = t8 + t7;
-      const S t10 = t0 * qd(0);
-      const S t11 = t0 * t10;
-      const S t12 = S(1.5) * t11;
-      const S t13 = t1 * t6;
-      const S t14 = t13 + t12;
-      const S t15 = S(-0.6679166666666667) * qd(0);
-      const S t16 = t9 + t15;
-      const S t17 = t14 - t16;
-      w.p(0) = t17;
-      const S t18 = qd(1) * t2;
-      const S t19 = S(1.5) * t18;
-      const S t20 = qd(1) * t6;
-      const S t21 = t19 - t20;
-      const S t22 = t0 * t21;
-      const S t23 = qd(1) * t10;
-      const S t24 = S(0.6000000000000001) * t23;
-      const S t25 = t22 - t24;
-      S t26, t27;
-      momenta::trig::sincos(q(0), t26, t27);
-      const S t28 = t26 * t0;
-      const S t29 = S(0.6000000000000001) * t1;
-      const S t30 = S(1.0) + t29;
-      const S t31 = S(1.5) + t30;
-      const S t32 = t27 * t31;
-      const S t33 = S(9.81) * t32;
-      const S t34 = S(5.886000000000001) * t28;
-      const S t35 = t33 - t34;
-      w.g(0) = t35;
-      const S t36 = t25 + t35;
-      w.h(0) = t36;
-      const S t37 = t10 * t6;
-      const S t38 = t10 * t2;
-      const S t39 = S(1.5) * t38;
-      const S t40 = t39 - t37;
-      w.STqd(1) = t40;
-      const S t41 = -(S(0.6000000000000001) * t23);
-      const S t42 = t41 - t40;
-      const S t43 = t27 * t1;
-      const S t44 = S(9.81) * t43;
-      const S t45 = -(S(9.81) * t28);
-      const S t46 = t44 + t45;
-      const S t47 = S(0.6000000000000001) * t46;
-      w.g(1) = t47;
-      const S t48 = t42 + t47;
-      w.h(1) = t48;
-      const S t49 = -t9;
-      w.p(1) = t49;
-      const S t50 = S(-1.2000000000000002) * t1;
-      const S t51 = S(2.4888541666666666) - t50;
-      const S t52 = -(S(0.6000000000000001) * t1);
-      const S t53 = t52 - S(0.32093750000000004);
-      const S t54 = S(1.0) / t51;
-      w.d_inv(0) = t54;
-      const S t55 = t53 * t54;
-      const S t56 = -t55;
-      w.L(1, 0) = t56;
-      const S t57 = t53 * t55;
-      const S t58 = S(0.32093750000000004) - t57;
-      const S t59 = S(1.0) / t58;
-      w.d_inv(1) = t59;
-      w.STqd(0) = S(0.0);
-    }
+    S t0, t1;
+    momenta::trig::sincos(q(0), t0, t1);
+    S t2, t3;
+    momenta::trig::sincos(q(1), t2, t3);
+    const S t4 = t2 * qd(0);
+    const S t5 = t3 * qd(0);
+    const S t6 = qd(0) + qd(1);
+    const S t7 = qd(1) * t4;
+    const S t8 = -(S(0.6000000000000001) * t5);
+    const S t9 = -(S(0.32093750000000004) * t6);
+    const S t10 = t8 + t9;
+    const S t11 = -(S(0.6000000000000001) * t7);
+    const S t12 = S(0.6000000000000001) * t7;
+    const S t13 = -t10;
+    w.p(1) = t13;
+    const S t14 = t4 * t6;
+    const S t15 = -(S(0.6000000000000001) * t14);
+    w.STqd(1) = t15;
+    const S t16 = t11 - t15;
+    const S t17 = S(-2.1679166666666667) * qd(0);
+    const S t18 = t3 * t6;
+    const S t19 = -(S(0.6000000000000001) * t18);
+    const S t20 = t10 + t17;
+    const S t21 = t19 + t20;
+    const S t22 = qd(1) * t6;
+    const S t23 = t2 * t22;
+    const S t24 = S(0.6000000000000001) * t23;
+    const S t25 = t12 + t24;
+    const S t26 = -t21;
+    w.p(0) = t26;
+    const S t27 = S(0.6000000000000001) * t3;
+    const S t28 = S(-1.2000000000000002) * t3;
+    const S t29 = S(2.4888541666666666) - t28;
+    const S t30 = S(2.5) + t27;
+    const S t31 = t1 * t30;
+    const S t32 = S(9.81) * t31;
+    const S t33 = t0 * t2;
+    const S t34 = S(5.886000000000001) * t33;
+    const S t35 = t32 - t34;
+    w.g(0) = t35;
+    const S t36 = t1 * t3;
+    const S t37 = S(9.81) * t36;
+    const S t38 = -(S(9.81) * t33);
+    const S t39 = t37 + t38;
+    const S t40 = S(0.6000000000000001) * t39;
+    w.g(1) = t40;
+    const S t41 = -(S(0.6000000000000001) * t3);
+    const S t42 = t41 - S(0.32093750000000004);
+    const S t43 = t35 - t25;
+    w.h(0) = t43;
+    const S t44 = t16 + t40;
+    w.h(1) = t44;
+    const S t45 = S(1.0) / t29;
+    w.d_inv(0) = t45;
+    const S t46 = t42 * t45;
+    const S t47 = -t46;
+    w.L(1, 0) = t47;
+    const S t48 = t42 * t46;
+    const S t49 = S(0.32093750000000004) - t48;
+    const S t50 = S(1.0) / t49;
+    w.d_inv(1) = t50;
+    w.STqd(0) = S(0.0);
   }
 
   // G(q) = dg/dq, G(i, j) = d g_i / d q_j (symmetric: the Hessian of U)
-  // ops: 10 add, 20 mul, 0 div, 0 neg, 4 sin/cos (34 total)
+  // ops: 2 add, 7 mul, 0 div, 1 neg, 4 sin/cos (14 total)
   template <class S>
   static void gravity_jacobian(const Vector<S>& q, Matrix<S>& G) {
     (void)q;
@@ -1052,44 +909,24 @@ struct planar2r {
     momenta::trig::sincos(q(0), t0, t1);
     S t2, t3;
     momenta::trig::sincos(q(1), t2, t3);
-    const S t4 = S(9.81) * t0;
-    const S t5 = t1 * t2;
-    const S t6 = S(9.81) * t5;
-    const S t7 = t0 * t3;
-    const S t8 = S(9.81) * t7;
-    const S t9 = t6 + t8;
-    const S t10 = t1 * t3;
-    const S t11 = S(9.81) * t10;
-    const S t12 = t0 * t2;
-    const S t13 = -(S(9.81) * t12);
-    const S t14 = t11 + t13;
-    const S t15 = t2 * t14;
-    const S t16 = S(1.5) * t15;
-    const S t17 = t3 * t9;
-    const S t18 = -(S(9.81) * t5);
-    const S t19 = -(S(9.81) * t7);
-    const S t20 = t18 + t19;
-    const S t21 = -(S(0.6000000000000001) * t20);
-    const S t22 = t4 + t21;
-    const S t23 = t3 * t20;
-    const S t24 = S(1.5) * t23;
-    const S t25 = t16 + t24;
-    const S t26 = t25 - t22;
-    G(0, 0) = t26;
-    const S t27 = S(0.6000000000000001) * t20;
-    G(1, 0) = t27;
-    G(1, 1) = t27;
-    const S t28 = t15 + t17;
-    const S t29 = S(1.5) * t28;
-    const S t30 = t23 - t15;
-    const S t31 = S(1.5) * t30;
-    const S t32 = t29 + t31;
-    const S t33 = t32 - t21;
-    G(0, 1) = t33;
+    const S t4 = t1 * t2;
+    const S t5 = t0 * t3;
+    const S t6 = S(24.525000000000002) * t0;
+    const S t7 = S(-9.81) * t4;
+    const S t8 = S(-9.81) * t5;
+    const S t9 = t7 + t8;
+    const S t10 = -(S(0.6000000000000001) * t9);
+    const S t11 = t6 + t10;
+    const S t12 = -t11;
+    G(0, 0) = t12;
+    const S t13 = S(0.6000000000000001) * t9;
+    G(0, 1) = t13;
+    G(1, 0) = t13;
+    G(1, 1) = t13;
   }
 
   // G = dg/dq, gdot = G qd and g2 = sum_i (d^2 g/dq dq_i) qd qd_i at one state (g_ddot = G qdd + g2)
-  // ops: 31 add, 62 mul, 0 div, 0 neg, 4 sin/cos (97 total)
+  // ops: 10 add, 29 mul, 0 div, 1 neg, 4 sin/cos (44 total)
   template <class S>
   static void gravity_rate_terms(const Vector<S>& q, const Vector<S>& qd, Matrix<S>& G, Vector<S>& gdot, Vector<S>& g2) {
     (void)q;
@@ -1099,106 +936,53 @@ struct planar2r {
     S t2, t3;
     momenta::trig::sincos(q(1), t2, t3);
     const S t4 = t1 * t2;
-    const S t5 = S(9.81) * t4;
-    const S t6 = t0 * t3;
-    const S t7 = S(9.81) * t6;
-    const S t8 = t5 + t7;
-    const S t9 = t1 * t3;
-    const S t10 = S(9.81) * t9;
-    const S t11 = t0 * t2;
-    const S t12 = -(S(9.81) * t11);
-    const S t13 = t10 + t12;
-    const S t14 = -(S(9.81) * t4);
-    const S t15 = -(S(9.81) * t6);
-    const S t16 = t14 + t15;
-    const S t17 = t2 * t13;
-    const S t18 = S(1.5) * t17;
-    const S t19 = t3 * t16;
-    const S t20 = S(1.5) * t19;
-    const S t21 = t18 + t20;
-    const S t22 = S(9.81) * t0;
-    const S t23 = -(S(0.6000000000000001) * t16);
-    const S t24 = t22 + t23;
-    const S t25 = t21 - t24;
-    G(0, 0) = t25;
-    const S t26 = t3 * t8;
-    const S t27 = t17 + t26;
-    const S t28 = t19 - t17;
-    const S t29 = S(1.5) * t27;
-    const S t30 = S(1.5) * t28;
-    const S t31 = t29 + t30;
-    const S t32 = t31 - t23;
-    G(0, 1) = t32;
-    const S t33 = qd(0) * t25;
-    const S t34 = qd(1) * t32;
-    const S t35 = t33 + t34;
-    gdot(0) = t35;
-    const S t36 = qd(0) * t16;
-    const S t37 = S(0.6000000000000001) * t36;
-    const S t38 = qd(1) * t16;
+    const S t5 = t0 * t3;
+    const S t6 = S(24.525000000000002) * t0;
+    const S t7 = S(-9.81) * t4;
+    const S t8 = S(-9.81) * t5;
+    const S t9 = t7 + t8;
+    const S t10 = -(S(0.6000000000000001) * t9);
+    const S t11 = t6 + t10;
+    const S t12 = -t11;
+    G(0, 0) = t12;
+    const S t13 = S(0.6000000000000001) * t9;
+    G(0, 1) = t13;
+    G(1, 0) = t13;
+    G(1, 1) = t13;
+    const S t14 = qd(0) * t11;
+    const S t15 = qd(1) * t9;
+    const S t16 = S(0.6000000000000001) * t15;
+    const S t17 = t16 - t14;
+    gdot(0) = t17;
+    const S t18 = qd(0) * t9;
+    const S t19 = S(0.6000000000000001) * t18;
+    const S t20 = t16 + t19;
+    gdot(1) = t20;
+    const S t21 = qd(1) * t2;
+    const S t22 = t0 * t21;
+    const S t23 = qd(0) * t1;
+    const S t24 = t3 * t23;
+    const S t25 = t24 - t22;
+    const S t26 = S(-9.81) * t25;
+    const S t27 = qd(1) * t3;
+    const S t28 = t1 * t27;
+    const S t29 = qd(0) * t0;
+    const S t30 = t2 * t29;
+    const S t31 = t28 - t30;
+    const S t32 = S(-9.81) * t31;
+    const S t33 = t26 + t32;
+    const S t34 = -(S(0.6000000000000001) * t33);
+    const S t35 = S(24.525000000000002) * t23;
+    const S t36 = t34 + t35;
+    const S t37 = qd(0) * t36;
+    const S t38 = qd(1) * t33;
     const S t39 = S(0.6000000000000001) * t38;
-    const S t40 = t37 + t39;
-    gdot(1) = t40;
-    const S t41 = qd(1) * t2;
-    const S t42 = t0 * t41;
-    const S t43 = qd(0) * t1;
-    const S t44 = t3 * t43;
-    const S t45 = t44 - t42;
-    const S t46 = qd(1) * t3;
-    const S t47 = t1 * t46;
-    const S t48 = qd(0) * t0;
-    const S t49 = t2 * t48;
-    const S t50 = t47 - t49;
-    const S t51 = -(S(9.81) * t45);
-    const S t52 = -(S(9.81) * t50);
-    const S t53 = t51 + t52;
-    const S t54 = t0 * t46;
-    const S t55 = t2 * t43;
-    const S t56 = t54 + t55;
-    const S t57 = t1 * t41;
-    const S t58 = t3 * t48;
-    const S t59 = t57 + t58;
-    const S t60 = -(S(9.81) * t56);
-    const S t61 = -(S(9.81) * t59);
-    const S t62 = t60 + t61;
-    const S t63 = t2 * t62;
-    const S t64 = t13 * t46;
-    const S t65 = t63 + t64;
-    const S t66 = t3 * t53;
-    const S t67 = t16 * t41;
-    const S t68 = t66 - t67;
-    const S t69 = S(9.81) * t45;
-    const S t70 = S(9.81) * t50;
-    const S t71 = t69 + t70;
-    const S t72 = t3 * t71;
-    const S t73 = t8 * t41;
-    const S t74 = t72 - t73;
-    const S t75 = t68 - t65;
-    const S t76 = S(1.5) * t75;
-    const S t77 = t65 + t74;
-    const S t78 = S(1.5) * t77;
-    const S t79 = t76 + t78;
-    const S t80 = -(S(0.6000000000000001) * t53);
-    const S t81 = t79 - t80;
-    const S t82 = S(9.81) * t43;
-    const S t83 = t80 + t82;
-    const S t84 = S(1.5) * t68;
-    const S t85 = S(1.5) * t65;
-    const S t86 = t84 + t85;
-    const S t87 = t86 - t83;
-    const S t88 = qd(1) * t81;
-    const S t89 = qd(0) * t87;
-    const S t90 = t88 + t89;
-    g2(0) = t90;
-    const S t91 = qd(1) * t53;
-    const S t92 = S(0.6000000000000001) * t91;
-    const S t93 = qd(0) * t53;
-    const S t94 = S(0.6000000000000001) * t93;
-    const S t95 = t92 + t94;
-    g2(1) = t95;
-    const S t96 = S(0.6000000000000001) * t16;
-    G(1, 0) = t96;
-    G(1, 1) = t96;
+    const S t40 = t39 - t37;
+    g2(0) = t40;
+    const S t41 = qd(0) * t33;
+    const S t42 = S(0.6000000000000001) * t41;
+    const S t43 = t39 + t42;
+    g2(1) = t43;
   }
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)
