@@ -111,14 +111,12 @@ class EnergyResidual {
       sigma_next = residual_detail::first_order_step(sigma_, params.gain_per_s, dt_s,
                                                      residual_detail::one<S>() / dt_s, energy - energy_prev_ - work);
     }
-    const Status result =
-        input_.check_result(scalar::isfinite(sigma_next) && scalar::isfinite(energy) && scalar::isfinite(power), faults);
-    if (result != Status::kOk) return result;
-    sigma_ = sigma_next;
-    energy_prev_ = energy;
-    power_prev_ = power;
-    input_.accept(q);
-    return Status::kOk;
+    const bool result_finite = scalar::isfinite(sigma_next) && scalar::isfinite(energy) && scalar::isfinite(power);
+    return input_.commit_if_finite(result_finite, q, faults, [&] {
+      sigma_ = sigma_next;
+      energy_prev_ = energy;
+      power_prev_ = power;
+    });
   }
 
   // σ [W]: ≈ q̇ᵀτ_K filtered by k_D/(s + k_D). Held on a rejected sample.

@@ -96,14 +96,12 @@ class FrictionResidual {
                                                       momentum(i) - momentum_prev_(i) - integral);
       }
     }
-    const Status result =
-        input_.check_result(residual_detail::all_finite(r_next) && residual_detail::all_finite(momentum), faults);
-    if (result != Status::kOk) return result;
-    r_ = r_next;
-    momentum_prev_ = momentum;
-    sampled_prev_ = sampled;
-    input_.accept(theta);
-    return Status::kOk;
+    const bool result_finite = residual_detail::all_finite(r_next) && residual_detail::all_finite(momentum);
+    return input_.commit_if_finite(result_finite, theta, faults, [&] {
+      r_ = r_next;
+      momentum_prev_ = momentum;
+      sampled_prev_ = sampled;
+    });
   }
 
   // r_F [Nm|N]: ≈ τ_F filtered by K_F/(s + K_F). Held on a rejected sample.

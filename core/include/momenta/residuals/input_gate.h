@@ -47,18 +47,23 @@ class InputGate {
     if (status != Status::kOk) anchored_ = false;
     return status;
   }
-  // The overflow row for finite inputs: `result_finite` false -> kInvalidInput +
-  // kResultOverflow, unanchored (the output is held by the caller).
-  Status check_result(bool result_finite, FaultWord& faults) {
+  // The end of an update: the overflow row for finite inputs, then the commit. With
+  // `result_finite` false: kInvalidInput + kResultOverflow, unanchored, and `commit` is not
+  // called (the residual's output and memory are held). Otherwise `commit()` stores the
+  // residual's new output and memory, and the sample at position q is accepted: the next
+  // update integrates from here.
+  template <class Commit>
+  Status commit_if_finite(bool result_finite, const V& q, FaultWord& faults, const Commit& commit) {
     const Status status = contract::gate_result(result_finite, faults);
-    if (status != Status::kOk) anchored_ = false;
-    return status;
-  }
-  // An accepted sample at position q: the next update integrates from here.
-  void accept(const V& q) {
+    if (status != Status::kOk) {
+      anchored_ = false;
+      return status;
+    }
+    commit();
     q_prev_ = q;
     anchored_ = true;
     has_position_ = true;
+    return Status::kOk;
   }
 
   bool anchored() const { return anchored_; }           // the previous sample is the integral's start
