@@ -200,7 +200,8 @@ class ReducedOrderVelocityObserver {
   // robot is known to be at rest), at the lowest gain. Fails (nothing changed) with
   // kInvalidParameter (+ the parameters' bits) or kInvalidInput + kNonFiniteInput.
   Status reset(const Vector& q0_rad, const Vector& qd0_rad_s, FaultWord& faults) {
-    const Status gate = estimation::detail::estimator_start(params_faults_, q0_rad, qd0_rad_s, q_prev_, qd_hat_,
+    const Status gate = estimation::detail::estimator_start(params_faults_, q0_rad, qd0_rad_s, q_prev_,
+                                                            qd_hat_[qd_hat_index_],
                                                             pending_s_, initialised_, faults);
     if (gate != Status::kOk) return gate;
     level_ = 0;
@@ -232,18 +233,26 @@ class ReducedOrderVelocityObserver {
   // finite, no joint beyond max_joint_speed_rad_s * (pending_s() + dt_s) from position()):
   // those two rows are not evaluated again, every other row is, with the same statuses and
   // bits (CollisionPipeline's constant-time form, which screens once for all its stages).
+  // reject = 1: the screening rejected the real sample and (q_rad, tau_Nm) is a stand-in
+  // (q_rad = position(), a finite torque); the step runs in full (the same instructions) and
+  // then leaves the estimate and the carried-over time as the gate's early return would have
+  // (estimate held, pending_s() = pending_s() + dt_s), by an index and a table read, no
+  // branch and no copy (the estimate is double-buffered). The stand-in step leaves the
+  // position as it was; the status returned is the stand-in's (the caller reports the
+  // rejection). reject = 0: update(q, tau, dt, faults, terms) without the two rows.
   Status update_screened(const Vector& q_rad, const Vector& tau_Nm, S dt_s, FaultWord& faults,
-                         const typename Robot::template CycleTerms<S>& terms) {
-    return update_impl<true, true>(q_rad, tau_Nm, dt_s, faults, &terms);
+                         const typename Robot::template CycleTerms<S>& terms, std::uint32_t reject) {
+    return update_impl<true, true>(q_rad, tau_Nm, dt_s, faults, &terms, reject);
   }
 
  private:
   // kTerms: a from `terms`, else from forward_dynamics; a compile-time choice, so a caller
   // of one form does not link the other's model function (flash on a target).
   // kScreened: the caller screened NaN and jumps (update_screened).
+  // reject (kScreened only): update_screened's.
   template <bool kTerms, bool kScreened = false>
   Status update_impl(const Vector& q_rad, const Vector& tau_Nm, S dt_s, FaultWord& faults,
-                     const typename Robot::template CycleTerms<S>* terms) {
+                     const typename Robot::template CycleTerms<S>* terms, std::uint32_t reject = 0u) {
     using estimation::detail::all_finite;
     S h = S(0);
     Status gate = Status::kOk;
@@ -265,13 +274,19 @@ class ReducedOrderVelocityObserver {
           [&] { return all_finite(q_rad) && all_finite(tau_Nm); }, q_rad, q_prev_, h, faults, !kScreened);
     }
     if (gate != Status::kOk) return gate;
+    // The estimate is double-buffered: v_{k-1} is read from the current buffer, v_k written
+    // into the other one, which becomes current only when the step is kept (a held estimate
+    // is then an index left as it is, not a copy back).
+    const std::uint32_t current = qd_hat_index_;
+    const Vector& v_before = qd_hat_[current];
+    Vector& next = qd_hat_[current ^ 1u];
 
     // a_{k-1} = M^-1(q_{k-1}) (tau - S(q_{k-1}, v) v - g(q_{k-1}) - f(v))
     const Vector* tau_rigid = &tau_Nm;  // no copy without friction compensation
     Vector tau_compensated;
     if (params_.friction == FrictionCompensation::kDriveModel) {
       Vector tau_F;
-      estimation::DriveFriction<Robot, S>::torque(qd_hat_, tau_F);
+      estimation::DriveFriction<Robot, S>::torque(v_before, tau_F);
       tau_compensated = tau_Nm - tau_F;
       tau_rigid = &tau_compensated;
     }
@@ -280,10 +295,9 @@ class ReducedOrderVelocityObserver {
       Robot::forward_dynamics_from_terms(*terms, *tau_rigid, acc);
     } else {
       (void)terms;
-      Robot::forward_dynamics(q_prev_, qd_hat_, *tau_rigid, acc);
+      Robot::forward_dynamics(q_prev_, v_before, *tau_rigid, acc);
     }
 
-    Vector next;
     // h == T exactly (no rejected sample carried over): the coefficients of set_params.
     const auto level = static_cast<std::size_t>(level_);
     // h == 2T (one rejected sample carried over: pending_s + dt = T + T, the same addition
@@ -295,8 +309,18 @@ class ReducedOrderVelocityObserver {
         static_cast<std::uint32_t>(fixed_period_) & (static_cast<std::uint32_t>(h == params_.period_s) | after_reject);
     const Coefficients<S>* const table[2] = {&fixed_[level], &fixed_after_reject_[level]};
     const Coefficients<S> c = tabled != 0u ? *table[after_reject] : Coefficients<S>::of(gains_[level], h);
-    integrate_step(c, qd_hat_, q_rad, q_prev_, acc, next);
-    pending_s_ = S(0);
+    integrate_step(c, v_before, q_rad, q_prev_, acc, next);
+    // Kept unless the caller's screening rejected the sample (kScreened): then the rejected
+    // time is carried over, h (the gate's own sum, the bits it would have stored).
+    std::uint32_t keep = 1u;
+    if constexpr (kScreened) {
+      keep = (reject & 1u) ^ 1u;
+      const S pending[2] = {h, S(0)};
+      pending_s_ = pending[keep];
+    } else {
+      (void)reject;
+      pending_s_ = S(0);
+    }
     // not finite or above the speed limit, in one comparison per joint (checks::all_within)
     if (!checks::all_within(next, params_.max_joint_speed_rad_s)) {
       faults.set(fault::kObserverDiverged);
@@ -304,8 +328,8 @@ class ReducedOrderVelocityObserver {
       start_window(q_rad);
       return Status::kIllConditioned;
     }
-    if (levels_ > 1) switching_logic(q_rad, h, next, faults);
-    qd_hat_ = next;
+    if (levels_ > 1) switching_logic(q_rad, h, v_before, next, faults);
+    qd_hat_index_ = current ^ keep;
     q_prev_ = q_rad;
     return Status::kOk;
   }
@@ -348,9 +372,11 @@ class ReducedOrderVelocityObserver {
     }
   }
 
-  const Vector& velocity() const { return qd_hat_; }  // qd_hat(t_k) [rad/s]
+  // qd_hat(t_k) [rad/s]; the reference is to the current buffer of the double-buffered
+  // estimate: valid until the next update() or reset() (read it again after each).
+  const Vector& velocity() const { return qd_hat_[qd_hat_index_]; }
   const Vector& position() const { return q_prev_; }  // q of the last accepted sample [rad]
-  Vector z() const { return qd_hat_ - gain_per_s() * q_prev_; }  // the seed's state z
+  Vector z() const { return velocity() - gain_per_s() * q_prev_; }  // the seed's state z
   S gain_per_s() const { return gains_[static_cast<std::size_t>(level_)]; }
   int gain_level() const { return level_; }
   int switch_count() const { return switches_; }
@@ -359,17 +385,6 @@ class ReducedOrderVelocityObserver {
   // The time of rejected samples carried over to the next accepted one [s] (the gate's h is
   // pending_s() + dt_s).
   S pending_s() const { return pending_s_; }
-  // CollisionPipeline's constant-time rejected sample (collision_pipeline.h, "Rejected
-  // samples"): it runs update() on a stand-in sample (q = position(), a finite torque) and
-  // then, with undo = 1, puts back the estimate and the carried-over time that rejecting the
-  // real sample would have left (qd_hat before the update, pending_s = the gate's h); with
-  // undo = 0 the update stands. A table read, not a branch.
-  void restore_if(std::uint32_t undo, const Vector& qd_hat_before, S pending_s_rejected) {
-    const Vector* const estimate[2] = {&qd_hat_, &qd_hat_before};
-    qd_hat_ = *estimate[undo & 1u];
-    const S pending[2] = {pending_s_, pending_s_rejected};
-    pending_s_ = pending[undo & 1u];
-  }
 
  private:
   void start_window(const Vector& q) {
@@ -380,9 +395,9 @@ class ReducedOrderVelocityObserver {
   }
 
   // Theorem 2's hybrid gain logic (header comment), evaluated once per dwell window.
-  void switching_logic(const Vector& q, S h, const Vector& next, FaultWord& faults) {
+  void switching_logic(const Vector& q, S h, const Vector& v_before, const Vector& next, FaultWord& faults) {
     const S half_h = h * scalar::from_double<S>(0.5);
-    for (int i = 0; i < kDof; ++i) window_integral_(i) += half_h * (qd_hat_(i) + next(i));
+    for (int i = 0; i < kDof; ++i) window_integral_(i) += half_h * (v_before(i) + next(i));
     window_elapsed_ += h;
     window_peak_sq_ = scalar::max(window_peak_sq_, next.squaredNorm());
     if (window_elapsed_ < params_.dwell_s) return;
@@ -430,7 +445,9 @@ class ReducedOrderVelocityObserver {
   std::array<S, kMaxGainLevels> speed_bound_sq_{};
   S pending_s_ = S(0);
   Vector q_prev_ = Vector::Zero();
-  Vector qd_hat_ = Vector::Zero();
+  // The estimate, double-buffered: qd_hat_[qd_hat_index_] is current (update_impl).
+  std::array<Vector, 2> qd_hat_{Vector::Zero(), Vector::Zero()};
+  std::uint32_t qd_hat_index_ = 0u;
   Vector window_q0_ = Vector::Zero();
   Vector window_integral_ = Vector::Zero();
   S window_elapsed_ = S(0);

@@ -59,8 +59,9 @@
 //   2. every stage runs, on the sample or, when rejected, on a stand-in: the observer's
 //      last accepted position and a zero torque (finite, no jump);
 //   3. what the stand-in changed is put back by table reads (index 0/1, no branch):
-//      observer.restore_if (the estimate and the carried-over time the gate's early return
-//      would have left; the stand-in step leaves the position as it was, q = position()),
+//      the observer's update_screened(..., reject) (the estimate and the carried-over time the
+//      gate's early return would have left: its double-buffered estimate's index held; the
+//      stand-in step leaves the position as it was, q = position()),
 //      residual commit_if (not committed: the state of reanchor()), detector.restore_if
 //      (its whole decision state saved before the update: level states, run starts, Output,
 //      sample count), the isolator from its own last mask (isolate_from_mask is a function
@@ -408,17 +409,16 @@ class CollisionPipeline {
     const Vector& known_in = *known_or_zero[reject];
     // 3. Observer, on the stand-in (finite, no jump: its own NaN and jump rows, screened in
     //    1., are not evaluated again). Rejected (its gate passed, so the rows before NaN/jump
-    //    did not fire): the estimate and carried-over time are put back as the gate's early
-    //    return would have left them (restore_if); the stand-in step left the position as it
-    //    was (q_in = its position) and touched nothing else a fixed-gain observer reads (the
-    //    divergence path's dwell window is read only by the switching gain, which takes run_branchy()).
-    held_velocity_ = observer_.velocity();
+    //    did not fire): update_screened leaves the estimate and carried-over time as the
+    //    gate's early return would have (its double-buffered estimate's index held, pending =
+    //    h); the stand-in step left the position as it was (q_in = its position) and touched
+    //    nothing else a fixed-gain observer reads (the divergence path's dwell window is read
+    //    only by the switching gain, which takes run_branchy()).
     FaultWord f_observer;
-    const Status observed = observer_.update_screened(q_in, torque_in, dt, f_observer, terms_);
+    const Status observed = observer_.update_screened(q_in, torque_in, dt, f_observer, terms_, reject);
     const std::uint32_t gate_passed = static_cast<std::uint32_t>(observed == Status::kOk) |
                                       static_cast<std::uint32_t>(observed == Status::kIllConditioned);
     const std::uint32_t rejected = reject & gate_passed;
-    observer_.restore_if(rejected, held_velocity_, h);
     const Status observer_status[2] = {observed, Status::kInvalidInput};
     out.observer = observer_status[rejected];
     const std::uint32_t observer_bits[2] = {f_observer.raw, reject_bit};
@@ -621,8 +621,7 @@ class CollisionPipeline {
   bool velocity_in_range_ = false;  // speed_within_velocity_limit(params_)
   bool constant_time_ = false;      // constant_time_applies(params_): run_screened
   bool constant_time_given_ = false;  // constant_time_given_applies(params_): run_screened_given
-  // run_screened's copies: what a rejected sample puts back, tau + known_tau.
-  Vector held_velocity_ = Vector::Zero();
+  // run_screened's tau + known_tau.
   Vector applied_ = Vector::Zero();
   typename Detector::DecisionState held_decision_{};
 };
