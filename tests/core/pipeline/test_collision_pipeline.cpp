@@ -719,3 +719,61 @@ TEST(CollisionPipeline, GivenVelocityRejectionsInConstantTimeAreTheBranchyFormDo
 TEST(CollisionPipeline, GivenVelocityRejectionsInConstantTimeAreTheBranchyFormFloat) {
   check_given_rejections_exact<float>();
 }
+
+// The observer's screened step (reduced_order_velocity_observer.h, update_screened), which
+// run_screened relies on: with reject = 0 it is update(q, tau, dt, faults, terms) bit for
+// bit; with reject = 1 on the stand-in (q = position(), zero torque) it leaves the estimate,
+// the position and the carried-over time exactly as update() leaves them when its gate
+// rejects the real sample (the estimate is double-buffered: held by its index, not copied
+// back); the next good sample then spans 2T in both and they still agree.
+TEST(CollisionPipeline, ObserverScreenedStepWithRejectIsItsGatesRejection) {
+  using Obs = momenta::ReducedOrderVelocityObserver<Panda, double>;
+  using V = Panda::Vector<double>;
+  const std::vector<Sample> s = script();
+  Obs::Params p;
+  p.gain_per_s = 200.0;
+  p.period_s = kT;
+  Obs a(p), b(p);
+  FaultWord fa, fb;
+  CHECK(a.reset(s[0].q, V::Zero(), fa) == Status::kOk);
+  CHECK(b.reset(s[0].q, V::Zero(), fb) == Status::kOk);
+  Panda::CycleTerms<double> ta, tb;
+  auto agree = [&] {
+    CHECK(same_bits(a.velocity(), b.velocity()));
+    CHECK(same_bits(a.position(), b.position()));
+    CHECK(same_scalar_bits(a.pending_s(), b.pending_s()));
+    CHECK_EQUAL(fa.raw, fb.raw);
+  };
+  auto step_both = [&](int k, std::uint32_t reject_b) {
+    Panda::cycle_terms(a.position(), a.velocity(), ta);
+    Panda::cycle_terms(b.position(), b.velocity(), tb);
+    const Status sa = a.update(s[static_cast<std::size_t>(k)].q, s[static_cast<std::size_t>(k)].tau, kT, fa, ta);
+    const Status sb = b.update_screened(s[static_cast<std::size_t>(k)].q, s[static_cast<std::size_t>(k)].tau, kT, fb,
+                                        tb, reject_b);
+    CHECK(sa == Status::kOk);
+    CHECK(sb == Status::kOk);
+  };
+  for (int k = 1; k < 60; ++k) step_both(k, 0u), agree();
+  // sample 60 with a jump of 0.3 rad (beyond 20 rad/s * 1 ms): a's gate rejects it; b runs the
+  // stand-in with reject = 1.
+  V jumped = s[60].q;
+  jumped(0) -= 0.3;
+  const V held = b.velocity();
+  const V position = b.position();
+  Panda::cycle_terms(a.position(), a.velocity(), ta);
+  Panda::cycle_terms(b.position(), b.velocity(), tb);
+  CHECK(a.update(jumped, s[60].tau, kT, fa, ta) == Status::kInvalidInput);
+  FaultWord f_stand_in;
+  CHECK(b.update_screened(position, V::Zero(), kT, f_stand_in, tb, 1u) == Status::kOk);
+  CHECK_EQUAL(0u, f_stand_in.raw);  // the stand-in passes every row (the caller reports the rejection)
+  fb.set(fault::kPositionJump);     // as run_screened reports it
+  agree();
+  CHECK(same_bits(held, b.velocity()));
+  CHECK(same_bits(position, b.position()));
+  CHECK(same_scalar_bits(0.0 + kT, b.pending_s()));  // the gate's h = pending (0) + dt, carried over
+  // the next sample spans 2T (a's gate adds the carried-over time; b's too) and is kept
+  step_both(61, 0u);
+  agree();
+  CHECK(!same_bits(held, b.velocity()));
+  CHECK(same_scalar_bits(0.0, b.pending_s()));
+}

@@ -180,10 +180,10 @@ class ReducedOrderVelocityObserver {
     // Every step bound max_joint_speed * h (h <= max_gap) finite: the folded gate applies.
     fold_gate_ = std::is_floating_point<S>::value && scalar::isfinite(params.max_joint_speed_rad_s * params.max_gap_s);
     fixed_period_ = S(0) < params.period_s;
+    two_periods_s_ = params.period_s + params.period_s;  // 2T, the sum the gate's h is compared with
     for (int j = 0; j < kMaxGainLevels && fixed_period_; ++j) {
-      fixed_[static_cast<std::size_t>(j)] = Coefficients<S>::of(gains_[static_cast<std::size_t>(j)], params.period_s);
-      fixed_after_reject_[static_cast<std::size_t>(j)] =
-          Coefficients<S>::of(gains_[static_cast<std::size_t>(j)], params.period_s + params.period_s);
+      fixed_[static_cast<std::size_t>(j)][0] = Coefficients<S>::of(gains_[static_cast<std::size_t>(j)], params.period_s);
+      fixed_[static_cast<std::size_t>(j)][1] = Coefficients<S>::of(gains_[static_cast<std::size_t>(j)], two_periods_s_);
     }
     // windows at the top gain k spanning >= 5 time constants 1/k (at most 1000 windows)
     top_windows_ = 1;
@@ -304,23 +304,25 @@ class ReducedOrderVelocityObserver {
     // as in set_params, so the same bits): those of set_params too, by the same table read,
     // so the sample after a rejected one takes the usual count (issue 10 item 5); any other h
     // (several rejected in a row, lost periods) computes them for that span.
-    const std::uint32_t after_reject = static_cast<std::uint32_t>(h == params_.period_s + params_.period_s);
+    const std::uint32_t after_reject = static_cast<std::uint32_t>(h == two_periods_s_);
     const std::uint32_t tabled =
         static_cast<std::uint32_t>(fixed_period_) & (static_cast<std::uint32_t>(h == params_.period_s) | after_reject);
-    const Coefficients<S>* const table[2] = {&fixed_[level], &fixed_after_reject_[level]};
-    const Coefficients<S> c = tabled != 0u ? *table[after_reject] : Coefficients<S>::of(gains_[level], h);
-    integrate_step(c, v_before, q_rad, q_prev_, acc, next);
+    const Coefficients<S> c = tabled != 0u ? fixed_[level][after_reject] : Coefficients<S>::of(gains_[level], h);
     // Kept unless the caller's screening rejected the sample (kScreened): then the rejected
-    // time is carried over, h (the gate's own sum, the bits it would have stored).
+    // time is carried over, h (the gate's own sum, the bits it would have stored): h * 1 = h
+    // and h * 0 = +0 = S(0) exactly (h > 0 and finite: the gate checked h <= max_gap_s), a
+    // multiply instead of a table on the stack. Stored before the integrator writes v_k, so
+    // that nothing is stored between writing v_k and checking it (the check then reads v_k
+    // from registers, not again from memory).
     std::uint32_t keep = 1u;
     if constexpr (kScreened) {
       keep = (reject & 1u) ^ 1u;
-      const S pending[2] = {h, S(0)};
-      pending_s_ = pending[keep];
+      pending_s_ = h * static_cast<S>(reject & 1u);
     } else {
       (void)reject;
       pending_s_ = S(0);
     }
+    integrate_step(c, v_before, q_rad, q_prev_, acc, next);
     // not finite or above the speed limit, in one comparison per joint (checks::all_within)
     if (!checks::all_within(next, params_.max_joint_speed_rad_s)) {
       faults.set(fault::kObserverDiverged);
@@ -439,8 +441,9 @@ class ReducedOrderVelocityObserver {
   bool speed_proxy_on_ = false;
   bool fold_gate_ = false;  // update_impl's gate: estimator_gate_folded (set_params)
   bool fixed_period_ = false;
-  std::array<Coefficients<S>, kMaxGainLevels> fixed_{};
-  std::array<Coefficients<S>, kMaxGainLevels> fixed_after_reject_{};  // for h = 2T
+  S two_periods_s_ = S(0);  // period_s + period_s (set_params)
+  // per gain level, for h = T ([0]) and h = 2T ([1]): one indexed read, no table of pointers
+  std::array<std::array<Coefficients<S>, 2>, kMaxGainLevels> fixed_{};
   std::array<S, kMaxGainLevels> gains_{};
   std::array<S, kMaxGainLevels> speed_bound_sq_{};
   S pending_s_ = S(0);
