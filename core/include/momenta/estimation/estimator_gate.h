@@ -18,6 +18,23 @@ namespace momenta {
 namespace estimation {
 namespace detail {
 
+// The rows both gates below start with (parameters -> initialisation -> dt_s -> the gap to
+// bridge); on kOk, h = pending_s + dt_s is the interval this step spans. Inlined: each gate's
+// code is the same as with the rows written in place.
+template <class S>
+[[gnu::always_inline]] inline Status estimator_time_rows(std::uint32_t params_faults, bool& initialised, S pending_s,
+                                                         S max_gap_s, S dt_s, S& h, FaultWord& faults) {
+  if (params_faults != 0u) return contract::fail(params_faults, Status::kInvalidParameter, faults);
+  if (!initialised) return contract::fail(fault::kNotInitialised, Status::kNotInitialised, faults);
+  if (!checks::sample_time_ok(dt_s)) return contract::fail(fault::kBadSampleTime, Status::kInvalidInput, faults);
+  h = pending_s + dt_s;
+  if (max_gap_s < h) {
+    initialised = false;
+    return contract::fail(fault::kNotInitialised, Status::kNotInitialised, faults);
+  }
+  return Status::kOk;
+}
+
 // pending_s: the time of the rejected samples carried over (the next good sample spans it);
 // on kOk, h is the interval this step spans (pending_s + dt_s). A gap longer than
 // max_gap_s cannot be bridged: initialised := false, kNotInitialised (reset() needed).
@@ -31,14 +48,8 @@ Status estimator_gate(std::uint32_t params_faults, bool& initialised, S& pending
                       FaultWord& faults, bool check_sample = true) {
   // One row of the table per line (contract.h), early returns as before: the cycle's code
   // does not change.
-  if (params_faults != 0u) return contract::fail(params_faults, Status::kInvalidParameter, faults);
-  if (!initialised) return contract::fail(fault::kNotInitialised, Status::kNotInitialised, faults);
-  if (!checks::sample_time_ok(dt_s)) return contract::fail(fault::kBadSampleTime, Status::kInvalidInput, faults);
-  h = pending_s + dt_s;
-  if (max_gap_s < h) {
-    initialised = false;
-    return contract::fail(fault::kNotInitialised, Status::kNotInitialised, faults);
-  }
+  const Status time_rows = estimator_time_rows(params_faults, initialised, pending_s, max_gap_s, dt_s, h, faults);
+  if (time_rows != Status::kOk) return time_rows;
   if (!check_sample) return Status::kOk;
   if (!finite()) {
     pending_s = h;
@@ -65,14 +76,8 @@ Status estimator_gate_folded(std::uint32_t params_faults, bool& initialised, S& 
                              S max_joint_speed_rad_s, S dt_s, const FiniteRest& finite_rest, const V& q,
                              const V& q_prev, S& h, FaultWord& faults) {
   static_assert(std::is_floating_point<S>::value, "the folded gate is for IEEE scalars");
-  if (params_faults != 0u) return contract::fail(params_faults, Status::kInvalidParameter, faults);
-  if (!initialised) return contract::fail(fault::kNotInitialised, Status::kNotInitialised, faults);
-  if (!checks::sample_time_ok(dt_s)) return contract::fail(fault::kBadSampleTime, Status::kInvalidInput, faults);
-  h = pending_s + dt_s;
-  if (max_gap_s < h) {
-    initialised = false;
-    return contract::fail(fault::kNotInitialised, Status::kNotInitialised, faults);
-  }
+  const Status time_rows = estimator_time_rows(params_faults, initialised, pending_s, max_gap_s, dt_s, h, faults);
+  if (time_rows != Status::kOk) return time_rows;
   const S bound = max_joint_speed_rad_s * h;
   bool steps_ok = true;
   for (int i = 0; i < static_cast<int>(V::RowsAtCompileTime); ++i) {
