@@ -277,41 +277,57 @@ class CollisionDetector {
 
   // Forget the decision state and the sample count. Cannot fail.
   void reset() {
-    level_state_ = {};
-    out_ = Output{};
-    sample_ = 0;
+    slots_[0] = DecisionState{};
+    slots_[1] = DecisionState{};
+    current_ = 0u;
     hold_left_ = 0;
-    last_raw_start_ = -1;
   }
 
   // Momentum residual only (combination must be kMomentumOnly, else kInvalidParameter +
   // kBadThreshold: a σ-based combination without σ is a configuration error).
   Status update(const Vector& r, MotionPhase phase, FaultWord& faults) {
-    return momentum_only<false>(r, phase, faults);
+    const Status status = momentum_only<false>(r, phase, faults);
+    commit_if(1u);
+    return status;
   }
   // The same for a residual the caller has already found finite (CollisionPipeline: the
   // momentum residual accepted its update, which includes that check), so the NaN/Inf row is
   // not evaluated again; the rest is update()'s, with the same statuses, bits and output.
   Status update_prechecked(const Vector& r, MotionPhase phase, FaultWord& faults) {
+    const Status status = momentum_only<true>(r, phase, faults);
+    commit_if(1u);
+    return status;
+  }
+  // update_prechecked in two halves, for CollisionPipeline's constant-time rejected sample
+  // (collision_pipeline.h, "Rejected samples"): the decision state is double-buffered (two
+  // slots, one index); stage_prechecked writes the whole new state (level states, run start,
+  // Output, sample count) to the slot not in force and leaves the one in force untouched, and
+  // commit_if(1) makes it the one in force (an index flip), commit_if(0) drops it: the
+  // detector is then exactly as if it had not run. Nothing is copied on either path.
+  // Between the two calls output() and samples() still show the state in force.
+  Status stage_prechecked(const Vector& r, MotionPhase phase, FaultWord& faults) {
     return momentum_only<true>(r, phase, faults);
   }
+  void commit_if(std::uint32_t accept) { current_ ^= accept & 1u; }
   // Momentum and energy residuals, combined as Params::combination says.
   Status update(const Vector& r, S sigma, MotionPhase phase, FaultWord& faults) {
-    return step<true, false>(r, sigma, phase, faults);
+    const Status status = step<true, false>(r, sigma, phase, faults);
+    commit_if(1u);
+    return status;
   }
   // Phase derived from the desired acceleration (header comment).
   Status update_with_desired_acceleration(const Vector& r, S sigma, const Vector& qdd_desired,
                                           FaultWord& faults) {
     bool finite = true;
     for (int j = 0; j < kDof; ++j) finite = finite && scalar::isfinite(qdd_desired(j));
-    if (!finite) return reject_input(faults);
-    const MotionPhase phase = derive_phase(qdd_desired);
-    return step<true, false>(r, sigma, phase, faults);
+    const Status status = finite ? step<true, false>(r, sigma, derive_phase(qdd_desired), faults) : reject_input(faults);
+    commit_if(1u);
+    return status;
   }
 
-  const Output& output() const { return out_; }
+  const Output& output() const { return slots_[current_].out; }
   // Samples seen since reset() (the index the next update() will have).
-  std::int64_t samples() const { return sample_; }
+  std::int64_t samples() const { return slots_[current_].sample; }
 
  private:
   struct LevelState {
@@ -319,37 +335,22 @@ class CollisionDetector {
     int over_run = 0;   // consecutive samples with raw_L
     int under_run = 0;  // consecutive samples without
   };
-
- public:
-  // What a momentum-only update (update / update_prechecked) writes, for CollisionPipeline's
-  // constant-time rejected sample (collision_pipeline.h, "Rejected samples"): it saves this,
-  // runs the update on the held residual and, with undo = 1, puts it back, so the detector is
-  // left exactly as if it had not run; undo = 0 keeps the update. Table reads, no branch.
+  // Everything an update writes but the phase hold (one slot of the double buffer).
   struct DecisionState {
     std::array<LevelState, 2> level_state{};
-    std::int64_t last_raw_start = -1;
+    std::int64_t last_raw_start = -1;  // where level 0's current run of raw began
     Output out;
     std::int64_t sample = 0;
   };
-  void save(DecisionState& s) const {
-    s.level_state = level_state_;
-    s.last_raw_start = last_raw_start_;
-    s.out = out_;
-    s.sample = sample_;
-  }
-  void restore_if(std::uint32_t undo, const DecisionState& s) {
-    const std::size_t u = undo & 1u;
-    const std::array<LevelState, 2>* const levels[2] = {&level_state_, &s.level_state};
-    const std::int64_t starts[2] = {last_raw_start_, s.last_raw_start};
-    const Output* const outs[2] = {&out_, &s.out};
-    const std::int64_t samples[2] = {sample_, s.sample};
-    level_state_ = *levels[u];
-    last_raw_start_ = starts[u];
-    out_ = *outs[u];
-    sample_ = samples[u];
+  // A failed update: held output and debounce state, one more sample (header "Sample
+  // index"), as the candidate every update leaves in the slot not in force.
+  Status refuse(Status status) {
+    DecisionState& next = slots_[current_ ^ 1u];
+    next = slots_[current_];
+    ++next.sample;
+    return status;
   }
 
- private:
   // Phase from q̈_d with the hold time; only advances when the sample is accepted by the
   // caller path (called right before step()).
   MotionPhase derive_phase(const Vector& qdd_desired) {
@@ -368,23 +369,21 @@ class CollisionDetector {
   }
 
   Status reject_input(FaultWord& faults) {
-    ++sample_;
     Status status = Status::kInvalidInput;
     if (params_faults_ != 0u) {
       faults.set(params_faults_);
       status = Status::kInvalidParameter;
     }
     faults.set(fault::kNonFiniteInput);
-    return status;
+    return refuse(status);
   }
 
   // The two momentum-only updates: a σ-based combination without σ is refused.
   template <bool kPrechecked>
   [[gnu::always_inline]] Status momentum_only(const Vector& r, MotionPhase phase, FaultWord& faults) {
     if (params_.combination != ResidualCombination::kMomentumOnly) {
-      ++sample_;
       faults.set(fault::kBadThreshold);
-      return Status::kInvalidParameter;
+      return refuse(Status::kInvalidParameter);
     }
     return step<false, kPrechecked>(r, S(0), phase, faults);
   }
@@ -396,8 +395,8 @@ class CollisionDetector {
   // Always inlined (one call site per form): see MomentumResidual::update_impl.
   // kPrechecked: r is known finite (update_prechecked), the NaN/Inf row is left out.
   template <bool kSigma, bool kPrechecked>
+  // Writes the candidate state to the slot not in force (the caller commits it or not).
   [[gnu::always_inline]] Status step(const Vector& r, S sigma, MotionPhase phase, FaultWord& faults) {
-    const std::int64_t k = sample_++;
     Status status = Status::kOk;
     if (params_faults_ != 0u) {
       faults.set(params_faults_);
@@ -412,7 +411,10 @@ class CollisionDetector {
       faults.set(fault::kNonFiniteInput);
       if (status == Status::kOk) status = Status::kInvalidInput;
     }
-    if (status != Status::kOk) return status;
+    if (status != Status::kOk) return refuse(status);
+    const DecisionState& was = slots_[current_];
+    DecisionState& next = slots_[current_ ^ 1u];
+    const std::int64_t k = was.sample;
 
     // From here on the same instructions run whatever the residual, the level state and the
     // phase (constant time, issue 10 item 5): flags are 0/1 words combined with & and |,
@@ -492,8 +494,8 @@ class CollisionDetector {
         ratio = ratio < rj ? rj : ratio;
       }
     }
-    const std::uint32_t held0 = static_cast<std::uint32_t>(level_state_[0].asserted);
-    const std::uint32_t held1 = static_cast<std::uint32_t>(level_state_[1].asserted);
+    const std::uint32_t held0 = static_cast<std::uint32_t>(was.level_state[0].asserted);
+    const std::uint32_t held1 = static_cast<std::uint32_t>(was.level_state[1].asserted);
     std::uint32_t raw[2] = {select(held0, held_contact, static_cast<std::uint32_t>(contact_mask != 0u)),
                             select(held1, held_collision, static_cast<std::uint32_t>(collision_mask != 0u))};
     std::uint32_t edges_over = 0u;  // how many severity edges ρ reaches
@@ -524,12 +526,14 @@ class CollisionDetector {
       for (int e = 0; e < kMaxSeverity - 1; ++e) edges_over += r_edge_over[e];
     }
 
-    const std::uint32_t was_detected = static_cast<std::uint32_t>(out_.detected);
-    const std::uint32_t contact_on = advance<true>(0, raw[0], k);
-    const std::uint32_t collision_on = advance<false>(1, raw[1], k);
-
-    // Written in place (every field of out_ is set or kept here, none is read after it is set).
-    Output& o = out_;
+    // The candidate: every field of the slot not in force is written here (from the one in
+    // force where it is held), so that committing it is the index flip alone.
+    const Output& old = was.out;
+    const std::uint32_t was_detected = static_cast<std::uint32_t>(old.detected);
+    next.sample = k + 1;
+    const std::uint32_t contact_on = advance<true>(was, next, 0, raw[0], k);
+    const std::uint32_t collision_on = advance<false>(was, next, 1, raw[1], k);
+    Output& o = next.out;
     const std::uint32_t detected = collision_on | contact_on;
     // collision if asserted, else contact if asserted, else none (enum values 2, 1, 0)
     o.level = static_cast<ContactLevel>((collision_on << 1u) | (contact_on & (collision_on ^ 1u)));
@@ -542,24 +546,24 @@ class CollisionDetector {
       o.sigma_over_contact = (sigma_contact_plain & use_s_) != 0u;
       o.sigma_over_collision = (sigma_collision_plain & use_s_) != 0u;
     } else {
-      // kMomentumOnly (use_r_ = 1, use_s_ = 0): the σ flags are false and stay so: reset()
-      // clears them, and with this combination (fixed until set_params, which resets) every
-      // update writes (flag & use_s_) = false.
+      // kMomentumOnly (use_r_ = 1, use_s_ = 0): the σ flags are (flag & use_s_) = false.
       o.contact_joints = contact_mask;
       o.collision_joints = collision_mask;
+      o.sigma_over_contact = false;
+      o.sigma_over_collision = false;
     }
     // Severity counted always, then zeroed when nothing is detected (no branch on the level).
     const int severity = (1 + static_cast<int>(edges_over)) * static_cast<int>(detected);
     o.severity = severity;
     const std::uint32_t rose = detected & (was_detected ^ 1u);
-    o.first_detection_sample = select(rose, k, o.first_detection_sample);
+    o.first_detection_sample = select(rose, k, old.first_detection_sample);
     // contact is asserted no later than collision
-    o.onset_sample = select(rose, last_raw_start_, o.onset_sample);
+    o.onset_sample = select(rose, next.last_raw_start, old.onset_sample);
     // The peak since the event began: the running maximum of the event so far (none at
     // the rise: 0 < severity), held while nothing is detected.
-    const int base = select(was_detected, o.peak_severity, 0);
+    const int base = select(was_detected, old.peak_severity, 0);
     const int peak = base < severity ? severity : base;
-    o.peak_severity = select(detected, peak, o.peak_severity);
+    o.peak_severity = select(detected, peak, old.peak_severity);
     faults.set(fixed_point::take_saturation_fault_for<S>());
     return Status::kOk;
   }
@@ -586,20 +590,23 @@ class CollisionDetector {
   // (the same as "assert when !asserted & raw & over >= on, release when asserted & !raw &
   // under >= off": with raw only the first can happen, without it only the second).
   template <bool kStart>
-  std::uint32_t advance(int level, std::uint32_t raw, std::int64_t k) {
-    LevelState& s = level_state_[static_cast<std::size_t>(level)];
+  std::uint32_t advance(const DecisionState& was, DecisionState& next, int level, std::uint32_t raw, std::int64_t k) {
+    const LevelState& s = was.level_state[static_cast<std::size_t>(level)];
+    LevelState& n = next.level_state[static_cast<std::size_t>(level)];
     const int on = params_.debounce_on_samples;
     const int off = params_.debounce_off_samples;
     const int over = s.over_run + static_cast<int>(s.over_run < on);
     const int under = s.under_run + static_cast<int>(s.under_run < off);
-    if constexpr (kStart) last_raw_start_ = select(raw & static_cast<std::uint32_t>(s.over_run == 0), k, last_raw_start_);
+    if constexpr (kStart) {
+      next.last_raw_start = select(raw & static_cast<std::uint32_t>(s.over_run == 0), k, was.last_raw_start);
+    }
     const int raw_mask = -static_cast<int>(raw);
-    s.over_run = over & raw_mask;
-    s.under_run = under & ~raw_mask;
     const std::uint32_t asserted = static_cast<std::uint32_t>(s.asserted);
+    n.over_run = over & raw_mask;
+    n.under_run = under & ~raw_mask;
     const std::uint32_t stays = select(raw, asserted | static_cast<std::uint32_t>(over >= on),
                                        asserted & static_cast<std::uint32_t>(under < off));
-    s.asserted = stays != 0u;
+    n.asserted = stays != 0u;
     return stays;
   }
 
@@ -620,10 +627,10 @@ class CollisionDetector {
   S held_sigma_[2][2];                  // [phase][level]: hysteresis_ratio·σ thresholds
   std::uint32_t both_ = 0u, only_r_ = 1u, only_s_ = 0u;  // combination masks (set_params)
   std::uint32_t use_r_ = 1u, use_s_ = 0u;
-  std::array<LevelState, 2> level_state_{};
-  std::int64_t last_raw_start_ = -1;  // where level 0's current run of raw began
-  Output out_;
-  std::int64_t sample_ = 0;
+  // The decision state, double-buffered (stage_prechecked): slots_[current_] is in force,
+  // every update writes the other one, and commit_if flips current_.
+  std::array<DecisionState, 2> slots_{};
+  std::uint32_t current_ = 0u;
   int hold_left_ = 0;
 };
 

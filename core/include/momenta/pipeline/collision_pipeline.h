@@ -61,13 +61,15 @@
 //   3. what the stand-in changed is put back by table reads (index 0/1, no branch):
 //      observer.restore_if (the estimate and the carried-over time the gate's early return
 //      would have left; the stand-in step leaves the position as it was, q = position()),
-//      residual commit_if (not committed: the state of reanchor()), detector.restore_if
-//      (its whole decision state saved before the update: level states, run starts, Output,
-//      sample count), the isolator from its own last mask (isolate_from_mask is a function
+//      residual commit_if (not committed: the state of reanchor()), detector commit_if
+//      (its decision state is double-buffered: the update writes level states, run start,
+//      Output and sample count to the slot not in force, kept by an index flip or dropped;
+//      nothing copied), the isolator from its own last mask (isolate_from_mask is a function
 //      of the mask: the same result again). Statuses and bits of the stages that would not
 //      have run are dropped (masks), those of the rejection reported as the observer's.
 // Why this is exact: each put-back restores every member the stage's update writes on the
-// path taken (listed at each restore), from a copy taken before it, and the only inputs that
+// path taken (listed at each restore), from a copy taken before it (the detector: its update
+// writes only the slot not in force, which is kept or dropped whole), and the only inputs that
 // differ from the branchy form's (the stand-in) are never kept. tests/core/pipeline proves it
 // bit for bit against the stages wired by hand the branchy way, on every sample of a script
 // with NaN in q and in tau, jumps, rejections right after the initial sample, two and three
@@ -80,7 +82,7 @@
 // Any other configuration, and the initial sample, take the branchy form (run_branchy): the
 // stages after the rejecting one do not run, so that cycle is shorter. What it costs on the
 // Cortex-M7 image (the screening, the stand-in selects, the copies put back, the detector's
-// decision state saved and put back every cycle): tools/firmware/README.md, "Constant time".
+// double-buffered decision state): tools/firmware/README.md, "Constant time".
 //
 // Timing: step() once per period T with the newest encoder positions and the torque the
 // drive applied over the interval that just ended (zero-order hold). `periods` > 1 tells
@@ -500,13 +502,13 @@ class CollisionPipeline {
   }
 
   // Detector and isolator of the constant-time forms: run on the residual (held when not
-  // accepted, and finite: it was accepted once) and put back when the sample is not decided
-  // on, so that they are left as if they had not run (run_screened step 5 and 6).
+  // accepted, and finite: it was accepted once); the detector's new decision state is
+  // committed only when the sample is decided on (its double buffer: an index flip), so that
+  // otherwise both are left as if they had not run (run_screened step 5 and 6).
   [[gnu::always_inline]] void decide(std::uint32_t accepted, Output& out, std::uint32_t& bits) {
-    detector_.save(held_decision_);
     FaultWord f_detector;
-    const Status detected = detector_.update_prechecked(residual_.residual(), params_.phase, f_detector);
-    detector_.restore_if(accepted ^ 1u, held_decision_);
+    const Status detected = detector_.stage_prechecked(residual_.residual(), params_.phase, f_detector);
+    detector_.commit_if(accepted);
     const Status detector_status[2] = {Status::kOk, detected};
     out.detector = detector_status[accepted];
     bits |= f_detector.raw & (0u - accepted);
@@ -624,7 +626,6 @@ class CollisionPipeline {
   // run_screened's copies: what a rejected sample puts back, tau + known_tau.
   Vector held_velocity_ = Vector::Zero();
   Vector applied_ = Vector::Zero();
-  typename Detector::DecisionState held_decision_{};
 };
 
 namespace pipeline_detail {
