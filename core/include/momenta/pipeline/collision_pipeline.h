@@ -352,7 +352,12 @@ class CollisionPipeline {
     // A gap the observer cannot bridge (kNotInitialised): the next sample starts again.
     started_ = out.observer == Status::kNotInitialised ? false : (started_ || out.observer == Status::kOk);
     // An accepted residual is finite (its update checks that): the detector need not again.
-    if (accepted) out.detector = detector_.update_prechecked(residual_.residual(), params_.phase, f);
+    // (update_prechecked in its two halves: the constant-time forms' one out-of-line copy of
+    // the detector's step serves this form too; a second copy cost 1.3 KB of M7 flash.)
+    if (accepted) {
+      out.detector = detector_.stage_prechecked(residual_.residual(), params_.phase, f);
+      detector_.commit_if(1u);
+    }
     StageHook::done(PipelineStage::kDetector);
     // The detector compared every |r_j| with its contact thresholds of this phase already:
     // when those are the isolator's significance thresholds (the default), its mask is the
