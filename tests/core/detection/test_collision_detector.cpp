@@ -335,3 +335,57 @@ TEST(CollisionDetector, ResetForgetsTheEventAndTheSampleCount) {
   CHECK_EQUAL(-1, d.output().first_detection_sample);
   CHECK_EQUAL(0, d.samples());
 }
+
+namespace {
+void check_same_output(const Detector& a, const Detector& b) {
+  const Detector::Output &x = a.output(), &y = b.output();
+  CHECK_EQUAL(a.samples(), b.samples());
+  CHECK_EQUAL(x.detected, y.detected);
+  CHECK(x.level == y.level);
+  CHECK_EQUAL(x.severity, y.severity);
+  CHECK_EQUAL(x.peak_severity, y.peak_severity);
+  CHECK(x.ratio == y.ratio);  // bit for bit: the same operations on the same values
+  CHECK(x.phase == y.phase);
+  CHECK_EQUAL(x.first_detection_sample, y.first_detection_sample);
+  CHECK_EQUAL(x.onset_sample, y.onset_sample);
+  CHECK_EQUAL(x.contact_joints, y.contact_joints);
+  CHECK_EQUAL(x.collision_joints, y.collision_joints);
+  CHECK_EQUAL(x.sigma_over_contact, y.sigma_over_contact);
+  CHECK_EQUAL(x.sigma_over_collision, y.sigma_over_collision);
+}
+}  // namespace
+
+// stage_prechecked + commit_if (the pipeline's constant-time rejected sample): a staged update
+// that is dropped leaves the detector as if it had never been run, one that is kept is
+// update_prechecked. Reference: a twin that is simply not given the dropped samples. The
+// script crosses both levels both ways under debounce 2/2 and hysteresis 0.8, with drops at a
+// rise, inside a debounce run and at a release, so every piece of state (level states, run
+// start, peak, first detection, sample count) is exercised across a drop.
+TEST(CollisionDetector, DroppedStagedUpdatesLeaveTheDetectorAsIfNotRun) {
+  Detector::Params p = base_params();
+  p.hysteresis_ratio = 0.8;
+  p.debounce_on_samples = 2;
+  p.debounce_off_samples = 2;
+  Detector staged(p), reference(p);
+  // |r| on joint 4 per sample: contact at 1 Nm, collision at 2 Nm (base_params)
+  const double script[] = {0.0, 1.2, 1.2, 1.3, 2.5, 2.6, 2.7, 4.5, 1.7, 1.5, 0.9, 0.85,
+                           0.5, 0.2, 0.0, 1.1, 1.1, 2.2, 2.2, 0.0, 0.0, 0.0, 0.0, 0.0};
+  const bool drop[] = {false, false, true,  false, true,  false, false, false, false, true,  false, false,
+                       false, true,  false, true,  false, false, true,  false, true,  false, false, false};
+  int dropped = 0, levels_seen = 0;
+  for (std::size_t k = 0; k < sizeof script / sizeof script[0]; ++k) {
+    const V r = joint_value(4, script[k]);
+    FaultWord fs, fr;
+    CHECK(staged.stage_prechecked(r, MotionPhase::kCruising, fs) == Status::kOk);
+    check_same_output(staged, reference);  // staging alone changes nothing visible
+    staged.commit_if(drop[k] ? 0u : 1u);
+    if (!drop[k]) CHECK(reference.update_prechecked(r, MotionPhase::kCruising, fr) == Status::kOk);
+    dropped += drop[k] ? 1 : 0;
+    levels_seen |= 1 << static_cast<int>(reference.output().level);
+    check_same_output(staged, reference);
+  }
+  // the script exercises what it claims: drops made, every level reached, the count is the kept samples
+  CHECK_EQUAL(7, dropped);
+  CHECK_EQUAL(7, levels_seen);
+  CHECK_EQUAL(24 - 7, staged.samples());
+}
