@@ -99,9 +99,9 @@ int Graph::neg(int a) {
   switch (n.op) {
     case Op::kConst: return constant(-n.value);
     case Op::kNeg: return n.a;
-    case Op::kSub: return sub(n.b, n.a);                 // -(x - y) = y - x
-    case Op::kMul:                                        // -(c x) = (-c) x
-      if (is_const(n.a)) return mul(constant(-node(n.a).value), n.b);
+    case Op::kSub: return sub(n.b, n.a);  // -(x - y): sub finds x - y and returns its negation
+    case Op::kMul:  // -(c x) with c > 0 stays a negation (mul's sign rule below)
+      if (is_const(n.a) && node(n.a).value < 0.0) return mul(constant(-node(n.a).value), n.b);
       break;
     default: break;
   }
@@ -134,6 +134,12 @@ int Graph::sub(int a, int b) {
   if (xa == xb) return mul(constant(ca - cb), xa);
   if (node(b).op == Op::kNeg) return add(a, node(b).a);   // x - (-y) = x + y
   if (node(a).op == Op::kNeg) return neg(add(node(a).a, b));  // -x - y = -(x + y)
+  // x - y when y - x exists: -(y - x), one node for both (the negation absorbed as above).
+  // The same value up to the sign of an exact zero (x = y: x - y = +0, -(y - x) = -0), as
+  // neg's own rule -(x - y) = y - x always was; zeros compare equal and leave every sum with a
+  // non-zero term unchanged (tests/codegen/test_sign_sharing.cpp).
+  const int mirror = find(Op::kSub, b, a);
+  if (mirror >= 0) return intern(Op::kNeg, mirror, -1);
   return intern(Op::kSub, a, b);
 }
 
@@ -148,6 +154,10 @@ int Graph::mul(int a, int b) {
     const Node nb = node(b);
     if (nb.op == Op::kNeg) return mul(constant(-c), nb.a);                 // c (-x) = (-c) x
     if (nb.op == Op::kMul && is_const(nb.a)) return mul(constant(c * node(nb.a).value), nb.b);
+    // (-c) x = -(c x), exact in IEEE 754 (the sign of a product is the XOR of the signs, the
+    // magnitude rounds alike), zeros included: c x and (-c) x are one node, the negation is
+    // absorbed by the consumer (x + (-y) = x - y, c (-x) = (-c) x, (-x)(-y) = xy; all exact).
+    if (c < 0.0) return neg(mul(constant(-c), b));
   } else {
     const Node na = node(a);
     const Node nb = node(b);

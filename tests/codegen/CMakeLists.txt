@@ -45,3 +45,13 @@ target_compile_definitions(codegen_inertia_regrouping PRIVATE
   MOMENTA_PANDA_URDF="${PROJECT_SOURCE_DIR}/robots/panda/panda.urdf"
   MOMENTA_UR5_URDF="${PROJECT_SOURCE_DIR}/robots/ur5/ur5.urdf"
   MOMENTA_PLANAR2R_URDF="${PROJECT_SOURCE_DIR}/robots/planar2r/planar2r.urdf")
+
+# Sign sharing in the expression graph (codegen/src/symbolic.cpp): x - y and y - x, c x and
+# (-c) x as one node and a negation the consumer absorbs; the Panda's cycle terms against the
+# same algorithm in plain double.
+momenta_add_cpputest(codegen_sign_sharing
+  SOURCES test_sign_sharing.cpp
+  LIBS momenta_codegen_lib
+  LABELS codegen)
+target_compile_definitions(codegen_sign_sharing PRIVATE
+  MOMENTA_PANDA_URDF="${PROJECT_SOURCE_DIR}/robots/panda/panda.urdf")

@@ -102,27 +102,27 @@ struct planar2r {
   struct OpCounts {
     static constexpr int forward_kinematics = 12;
     static constexpr int tip_pose = 15;
-    static constexpr int tip_jacobian = 17;
-    static constexpr int tip_pose_and_jacobian = 18;
-    static constexpr int tip_jacobian_dot_qd = 23;
+    static constexpr int tip_jacobian = 18;
+    static constexpr int tip_pose_and_jacobian = 19;
+    static constexpr int tip_jacobian_dot_qd = 24;
     static constexpr int point_jacobian_body0 = 9;
-    static constexpr int point_jacobian_body1 = 21;
+    static constexpr int point_jacobian_body1 = 22;
     static constexpr int point_jacobian_dot_qd_body0 = 13;
     static constexpr int point_jacobian_dot_qd_body1 = 27;
     static constexpr int mass_matrix = 6;
-    static constexpr int gravity_torque = 14;
-    static constexpr int coriolis_torque = 11;
-    static constexpr int christoffel_matrix = 13;
-    static constexpr int christoffel_transpose_qd = 5;
-    static constexpr int momentum = 13;
+    static constexpr int gravity_torque = 12;
+    static constexpr int coriolis_torque = 10;
+    static constexpr int christoffel_matrix = 15;
+    static constexpr int christoffel_transpose_qd = 6;
+    static constexpr int momentum = 11;
     static constexpr int kinetic_energy = 11;
     static constexpr int potential_energy = 13;
-    static constexpr int inverse_dynamics = 29;
-    static constexpr int forward_dynamics = 37;
+    static constexpr int inverse_dynamics = 28;
+    static constexpr int forward_dynamics = 36;
     static constexpr int residual_terms = 31;
-    static constexpr int cycle_terms = 51;
+    static constexpr int cycle_terms = 50;
     static constexpr int gravity_jacobian = 14;
-    static constexpr int gravity_rate_terms = 44;
+    static constexpr int gravity_rate_terms = 48;
   };
 
   // Fixed-point proof (momenta-codegen, codegen/src/fixed_point_bounds.h): interval enclosures
@@ -141,11 +141,11 @@ struct planar2r {
     static constexpr int kResidualTermsUnboundedNodes = 0;
     static constexpr double kResidualTermsMaxAbs = 50.00000000000003;  // over the bounded nodes
     static constexpr bool kCycleTermsBounded = true;
-    static constexpr int kCycleTermsNodes = 51;
+    static constexpr int kCycleTermsNodes = 50;
     static constexpr int kCycleTermsUnboundedNodes = 0;
     static constexpr double kCycleTermsMaxAbs = 1147.4069732731512;  // over the bounded nodes
     static constexpr bool kWithSolveBounded = true;
-    static constexpr int kWithSolveNodes = 59;
+    static constexpr int kWithSolveNodes = 58;
     static constexpr int kWithSolveUnboundedNodes = 0;
     static constexpr double kWithSolveMaxAbs = 180578.24524636436;  // over the bounded nodes
     static constexpr std::array<double, kDof> kPMaxAbs = {{23.04895833333335, 6.209375000000004}};
@@ -265,7 +265,7 @@ struct planar2r {
   }
 
   // Geometric Jacobian of the tip frame origin, root frame, linear rows first
-  // ops: 6 add, 6 mul, 0 div, 1 neg, 4 sin/cos (17 total)
+  // ops: 6 add, 6 mul, 0 div, 2 neg, 4 sin/cos (18 total)
   template <class S>
   static void tip_jacobian(const Vector<S>& q, Jacobian<S>& J) {
     (void)q;
@@ -288,8 +288,9 @@ struct planar2r {
     J(0, 0) = t14;
     const S t15 = t12 - t1;
     J(2, 1) = t15;
-    const S t16 = t0 - t13;
-    J(0, 1) = t16;
+    const S t16 = t13 - t0;
+    const S t17 = -t16;
+    J(0, 1) = t17;
     J(1, 0) = S(0.0);
     J(1, 1) = S(0.0);
     J(3, 0) = S(0.0);
@@ -301,7 +302,7 @@ struct planar2r {
   }
 
   // tip_pose and tip_jacobian sharing one forward pass
-  // ops: 6 add, 6 mul, 0 div, 2 neg, 4 sin/cos (18 total)
+  // ops: 6 add, 6 mul, 0 div, 3 neg, 4 sin/cos (19 total)
   template <class S>
   static void tip_pose_and_jacobian(const Vector<S>& q, Pose<S>& tip, Jacobian<S>& J) {
     (void)q;
@@ -331,8 +332,9 @@ struct planar2r {
     J(0, 0) = t15;
     const S t16 = t13 - t1;
     J(2, 1) = t16;
-    const S t17 = t0 - t14;
-    J(0, 1) = t17;
+    const S t17 = t14 - t0;
+    const S t18 = -t17;
+    J(0, 1) = t18;
     tip.R(0, 1) = S(0.0);
     tip.R(1, 0) = S(0.0);
     tip.R(1, 1) = S(1.0);
@@ -350,7 +352,7 @@ struct planar2r {
   }
 
   // Jdot(q,qd) qd of the tip Jacobian: tip acceleration at qdd = 0, linear rows first
-  // ops: 6 add, 13 mul, 0 div, 0 neg, 4 sin/cos (23 total)
+  // ops: 6 add, 13 mul, 0 div, 1 neg, 4 sin/cos (24 total)
   template <class S>
   static void tip_jacobian_dot_qd(const Vector<S>& q, const Vector<S>& qd, Vector6<S>& Jdot_qd) {
     (void)q;
@@ -370,16 +372,17 @@ struct planar2r {
     const S t12 = t1 * t2;
     const S t13 = t11 + t12;
     const S t14 = t7 * t7;
-    const S t15 = S(-0.8) * t14;
-    const S t16 = t15 - t5;
+    const S t15 = S(0.8) * t14;
+    const S t16 = t5 + t15;
     const S t17 = t6 * t13;
     const S t18 = t10 * t16;
-    const S t19 = t18 - t17;
-    Jdot_qd(0) = t19;
-    const S t20 = t6 * t10;
-    const S t21 = t13 * t16;
-    const S t22 = t20 + t21;
-    Jdot_qd(2) = t22;
+    const S t19 = t17 + t18;
+    const S t20 = -t19;
+    Jdot_qd(0) = t20;
+    const S t21 = t6 * t10;
+    const S t22 = t13 * t16;
+    const S t23 = t21 - t22;
+    Jdot_qd(2) = t23;
     Jdot_qd(1) = S(0.0);
     Jdot_qd(3) = S(0.0);
     Jdot_qd(4) = S(0.0);
@@ -416,7 +419,7 @@ struct planar2r {
   }
 
   // point_jacobian for body 1 ('link2')
-  // ops: 8 add, 8 mul, 0 div, 1 neg, 4 sin/cos (21 total)
+  // ops: 8 add, 8 mul, 0 div, 2 neg, 4 sin/cos (22 total)
   template <class S>
   static void point_jacobian_body1(const Vector3<S>& point_in_body, const Vector<S>& q, Jacobian<S>& J) {
     (void)point_in_body;
@@ -444,8 +447,9 @@ struct planar2r {
     J(0, 0) = t18;
     const S t19 = t16 - t1;
     J(2, 1) = t19;
-    const S t20 = t0 - t17;
-    J(0, 1) = t20;
+    const S t20 = t17 - t0;
+    const S t21 = -t20;
+    J(0, 1) = t21;
     J(1, 0) = S(0.0);
     J(1, 1) = S(0.0);
     J(3, 0) = S(0.0);
@@ -533,11 +537,11 @@ struct planar2r {
     (void)q;
     S t0, t1;
     momenta::trig::sincos(q(1), t0, t1);
-    const S t2 = S(-1.2000000000000002) * t1;
-    const S t3 = S(2.4888541666666666) - t2;
-    M(0, 0) = t3;
-    const S t4 = S(-0.6000000000000001) * t1;
-    const S t5 = S(-0.32093750000000004) + t4;
+    const S t2 = S(0.6000000000000001) * t1;
+    const S t3 = S(1.2000000000000002) * t1;
+    const S t4 = S(2.4888541666666666) + t3;
+    M(0, 0) = t4;
+    const S t5 = S(-0.32093750000000004) - t2;
     const S t6 = -t5;
     M(0, 1) = t6;
     M(1, 0) = t6;
@@ -545,7 +549,7 @@ struct planar2r {
   }
 
   // g(q): joint torques that hold the arm against gravity
-  // ops: 2 add, 7 mul, 0 div, 1 neg, 4 sin/cos (14 total)
+  // ops: 2 add, 6 mul, 0 div, 0 neg, 4 sin/cos (12 total)
   template <class S>
   static void gravity_torque(const Vector<S>& q, Vector<S>& g) {
     (void)q;
@@ -556,19 +560,17 @@ struct planar2r {
     const S t4 = t1 * t3;
     const S t5 = S(9.81) * t4;
     const S t6 = t0 * t2;
-    const S t7 = -(S(9.81) * t6);
-    const S t8 = t5 + t7;
+    const S t7 = S(9.81) * t6;
+    const S t8 = t5 - t7;
     const S t9 = S(0.6000000000000001) * t8;
     g(1) = t9;
-    const S t10 = -(S(0.6000000000000001) * t8);
-    const S t11 = S(-24.525000000000002) * t1;
-    const S t12 = t10 + t11;
-    const S t13 = -t12;
-    g(0) = t13;
+    const S t10 = S(24.525000000000002) * t1;
+    const S t11 = t9 + t10;
+    g(0) = t11;
   }
 
   // c(q,qd) = S(q,qd) qd: Coriolis and centrifugal torques (RNEA, qdd = 0, no gravity)
-  // ops: 2 add, 7 mul, 0 div, 1 neg, 1 sin/cos (11 total)
+  // ops: 2 add, 6 mul, 0 div, 1 neg, 1 sin/cos (10 total)
   template <class S>
   static void coriolis_torque(const Vector<S>& q, const Vector<S>& qd, Vector<S>& c) {
     (void)q;
@@ -581,16 +583,15 @@ struct planar2r {
     const S t5 = t4 * t4;
     const S t6 = S(0.6000000000000001) * t3;
     c(1) = t6;
-    const S t7 = -(S(0.6000000000000001) * t3);
-    const S t8 = t0 * t5;
-    const S t9 = S(0.6000000000000001) * t8;
-    const S t10 = t7 + t9;
-    const S t11 = -t10;
-    c(0) = t11;
+    const S t7 = t0 * t5;
+    const S t8 = S(0.6000000000000001) * t7;
+    const S t9 = t8 - t6;
+    const S t10 = -t9;
+    c(0) = t10;
   }
 
   // S(q,qd) from the Christoffel symbols: c = S qd and Mdot - 2S skew-symmetric
-  // ops: 4 add, 8 mul, 0 div, 0 neg, 1 sin/cos (13 total)
+  // ops: 4 add, 8 mul, 0 div, 2 neg, 1 sin/cos (15 total)
   template <class S>
   static void christoffel_matrix(const Vector<S>& q, const Vector<S>& qd, Matrix<S>& Sm) {
     (void)q;
@@ -604,19 +605,21 @@ struct planar2r {
     const S t6 = S(0.6000000000000001) * t2;
     const S t7 = t5 + t6;
     const S t8 = qd(1) * t0;
-    const S t9 = -(S(0.6000000000000001) * t8);
-    Sm(0, 0) = t9;
-    const S t10 = t9 - t7;
-    const S t11 = S(0.5) * t10;
-    Sm(0, 1) = t11;
-    const S t12 = t7 + t9;
-    const S t13 = S(0.5) * t12;
-    Sm(1, 0) = t13;
+    const S t9 = S(0.6000000000000001) * t8;
+    const S t10 = -t9;
+    Sm(0, 0) = t10;
+    const S t11 = t7 + t9;
+    const S t12 = S(0.5) * t11;
+    const S t13 = -t12;
+    Sm(0, 1) = t13;
+    const S t14 = t7 - t9;
+    const S t15 = S(0.5) * t14;
+    Sm(1, 0) = t15;
     Sm(1, 1) = S(0.0);
   }
 
   // S(q,qd)^T qd = dT/dq, the term the momentum residual integrates
-  // ops: 1 add, 3 mul, 0 div, 0 neg, 1 sin/cos (5 total)
+  // ops: 1 add, 3 mul, 0 div, 1 neg, 1 sin/cos (6 total)
   template <class S>
   static void christoffel_transpose_qd(const Vector<S>& q, const Vector<S>& qd, Vector<S>& STqd) {
     (void)q;
@@ -626,13 +629,14 @@ struct planar2r {
     const S t2 = t0 * qd(0);
     const S t3 = qd(0) + qd(1);
     const S t4 = t2 * t3;
-    const S t5 = S(-0.6000000000000001) * t4;
-    STqd(1) = t5;
+    const S t5 = S(0.6000000000000001) * t4;
+    const S t6 = -t5;
+    STqd(1) = t6;
     STqd(0) = S(0.0);
   }
 
   // p = M(q) qd, generalised momentum (from subtree momenta)
-  // ops: 4 add, 6 mul, 0 div, 2 neg, 1 sin/cos (13 total)
+  // ops: 4 add, 6 mul, 0 div, 0 neg, 1 sin/cos (11 total)
   template <class S>
   static void momentum(const Vector<S>& q, const Vector<S>& qd, Vector<S>& p) {
     (void)q;
@@ -641,18 +645,16 @@ struct planar2r {
     momenta::trig::sincos(q(1), t0, t1);
     const S t2 = t1 * qd(0);
     const S t3 = qd(0) + qd(1);
-    const S t4 = S(-0.6000000000000001) * t2;
-    const S t5 = S(-0.32093750000000004) * t3;
+    const S t4 = S(0.6000000000000001) * t2;
+    const S t5 = S(0.32093750000000004) * t3;
     const S t6 = t4 + t5;
-    const S t7 = -t6;
-    p(1) = t7;
-    const S t8 = S(-2.1679166666666667) * qd(0);
-    const S t9 = t1 * t3;
-    const S t10 = S(-0.6000000000000001) * t9;
-    const S t11 = t6 + t8;
-    const S t12 = t10 + t11;
-    const S t13 = -t12;
-    p(0) = t13;
+    p(1) = t6;
+    const S t7 = S(2.1679166666666667) * qd(0);
+    const S t8 = t1 * t3;
+    const S t9 = S(0.6000000000000001) * t8;
+    const S t10 = t6 + t7;
+    const S t11 = t9 + t10;
+    p(0) = t11;
   }
 
   // T = 1/2 qd^T M(q) qd
@@ -692,13 +694,13 @@ struct planar2r {
     const S t8 = S(0.6000000000000001) * t6;
     const S t9 = S(1.5) * t0;
     const S t10 = t8 + t9;
-    const S t11 = -(S(9.81) * t10);
-    const S t12 = t7 - t11;
+    const S t11 = S(9.81) * t10;
+    const S t12 = t7 + t11;
     return t12;
   }
 
   // tau = M(q) qdd + c(q,qd) + g(q) (recursive Newton-Euler)
-  // ops: 10 add, 14 mul, 0 div, 1 neg, 4 sin/cos (29 total)
+  // ops: 10 add, 14 mul, 0 div, 0 neg, 4 sin/cos (28 total)
   template <class S>
   static void inverse_dynamics(const Vector<S>& q, const Vector<S>& qd, const Vector<S>& qdd, Vector<S>& tau) {
     (void)q;
@@ -719,26 +721,25 @@ struct planar2r {
     const S t12 = qd(0) + qd(1);
     const S t13 = qdd(0) + qdd(1);
     const S t14 = t12 * t12;
-    const S t15 = -(S(0.6000000000000001) * t11);
-    const S t16 = S(-0.32093750000000004) * t13;
+    const S t15 = S(0.6000000000000001) * t11;
+    const S t16 = S(0.32093750000000004) * t13;
     const S t17 = t15 + t16;
-    const S t18 = -t17;
-    tau(1) = t18;
-    const S t19 = S(-24.525000000000002) * t1;
-    const S t20 = S(-2.1679166666666667) * qdd(0);
-    const S t21 = t19 + t20;
-    const S t22 = t3 * t13;
-    const S t23 = S(0.6000000000000001) * t22;
-    const S t24 = t2 * t14;
-    const S t25 = -(S(0.6000000000000001) * t24);
-    const S t26 = t23 + t25;
-    const S t27 = t17 + t21;
-    const S t28 = t26 - t27;
-    tau(0) = t28;
+    tau(1) = t17;
+    const S t18 = S(24.525000000000002) * t1;
+    const S t19 = S(2.1679166666666667) * qdd(0);
+    const S t20 = t18 + t19;
+    const S t21 = t3 * t13;
+    const S t22 = S(0.6000000000000001) * t21;
+    const S t23 = t2 * t14;
+    const S t24 = S(0.6000000000000001) * t23;
+    const S t25 = t22 - t24;
+    const S t26 = t17 + t20;
+    const S t27 = t25 + t26;
+    tau(0) = t27;
   }
 
   // qdd = M(q)^-1 (tau - c(q,qd) - g(q)) by an unrolled LDL^T factorisation
-  // ops: 12 add, 19 mul, 2 div, 0 neg, 4 sin/cos (37 total)
+  // ops: 12 add, 18 mul, 2 div, 0 neg, 4 sin/cos (36 total)
   template <class S>
   static void forward_dynamics(const Vector<S>& q, const Vector<S>& qd, const Vector<S>& tau, Vector<S>& qdd) {
     (void)q;
@@ -748,10 +749,10 @@ struct planar2r {
     momenta::trig::sincos(q(0), t0, t1);
     S t2, t3;
     momenta::trig::sincos(q(1), t2, t3);
-    const S t4 = S(-1.2000000000000002) * t3;
-    const S t5 = S(2.4888541666666666) - t4;
-    const S t6 = -(S(0.6000000000000001) * t3);
-    const S t7 = t6 - S(0.32093750000000004);
+    const S t4 = S(0.6000000000000001) * t3;
+    const S t5 = S(1.2000000000000002) * t3;
+    const S t6 = S(2.4888541666666666) + t5;
+    const S t7 = S(-0.32093750000000004) - t4;
     const S t8 = S(9.81) * t0;
     const S t9 = qd(0) * qd(0);
     const S t10 = t8 - t9;
@@ -762,27 +763,26 @@ struct planar2r {
     const S t15 = qd(0) + qd(1);
     const S t16 = t15 * t15;
     const S t17 = S(0.6000000000000001) * t14;
-    const S t18 = -(S(0.6000000000000001) * t14);
-    const S t19 = S(-24.525000000000002) * t1;
-    const S t20 = t2 * t16;
-    const S t21 = S(0.6000000000000001) * t20;
-    const S t22 = t18 + t19;
-    const S t23 = t21 + t22;
-    const S t24 = S(1.0) / t5;
+    const S t18 = S(24.525000000000002) * t1;
+    const S t19 = t2 * t16;
+    const S t20 = S(0.6000000000000001) * t19;
+    const S t21 = t17 + t18;
+    const S t22 = t20 - t21;
+    const S t23 = S(1.0) / t6;
+    const S t24 = t7 * t23;
     const S t25 = t7 * t24;
-    const S t26 = t7 * t25;
-    const S t27 = S(0.32093750000000004) - t26;
-    const S t28 = S(1.0) / t27;
-    const S t29 = tau(0) + t23;
-    const S t30 = tau(1) - t17;
-    const S t31 = t25 * t29;
-    const S t32 = t30 + t31;
-    const S t33 = t28 * t32;
-    qdd(1) = t33;
-    const S t34 = t24 * t29;
-    const S t35 = t25 * t33;
-    const S t36 = t34 + t35;
-    qdd(0) = t36;
+    const S t26 = S(0.32093750000000004) - t25;
+    const S t27 = S(1.0) / t26;
+    const S t28 = tau(0) + t22;
+    const S t29 = tau(1) - t17;
+    const S t30 = t24 * t28;
+    const S t31 = t29 + t30;
+    const S t32 = t27 * t31;
+    qdd(1) = t32;
+    const S t33 = t23 * t28;
+    const S t34 = t24 * t32;
+    const S t35 = t33 + t34;
+    qdd(0) = t35;
   }
 
   // p = M qd, g(q) and S^T qd = dT/dq at one state, sharing trig and kinematics (momentum residual)
@@ -798,40 +798,40 @@ struct planar2r {
     const S t4 = t2 * qd(0);
     const S t5 = t3 * qd(0);
     const S t6 = qd(0) + qd(1);
-    const S t7 = -(S(0.6000000000000001) * t5);
-    const S t8 = S(-0.32093750000000004) * t6;
+    const S t7 = S(0.6000000000000001) * t5;
+    const S t8 = S(0.32093750000000004) * t6;
     const S t9 = t7 + t8;
-    const S t10 = -t9;
-    p(1) = t10;
-    const S t11 = t4 * t6;
-    const S t12 = -(S(0.6000000000000001) * t11);
+    p(1) = t9;
+    const S t10 = t4 * t6;
+    const S t11 = S(0.6000000000000001) * t10;
+    const S t12 = -t11;
     STqd(1) = t12;
-    const S t13 = S(-2.1679166666666667) * qd(0);
+    const S t13 = S(2.1679166666666667) * qd(0);
     const S t14 = t3 * t6;
-    const S t15 = -(S(0.6000000000000001) * t14);
+    const S t15 = S(0.6000000000000001) * t14;
     const S t16 = t9 + t13;
     const S t17 = t15 + t16;
-    const S t18 = -t17;
-    p(0) = t18;
-    const S t19 = S(0.6000000000000001) * t3;
-    const S t20 = S(2.5) + t19;
-    const S t21 = t1 * t20;
-    const S t22 = S(9.81) * t21;
-    const S t23 = t0 * t2;
-    const S t24 = S(5.886000000000001) * t23;
-    const S t25 = t22 - t24;
-    g(0) = t25;
-    const S t26 = t1 * t3;
-    const S t27 = S(9.81) * t26;
-    const S t28 = -(S(9.81) * t23);
-    const S t29 = t27 + t28;
+    p(0) = t17;
+    const S t18 = S(0.6000000000000001) * t3;
+    const S t19 = S(2.5) + t18;
+    const S t20 = t1 * t19;
+    const S t21 = S(9.81) * t20;
+    const S t22 = t0 * t2;
+    const S t23 = S(9.81) * t22;
+    const S t24 = S(5.886000000000001) * t22;
+    const S t25 = t24 - t21;
+    const S t26 = -t25;
+    g(0) = t26;
+    const S t27 = t1 * t3;
+    const S t28 = S(9.81) * t27;
+    const S t29 = t28 - t23;
     const S t30 = S(0.6000000000000001) * t29;
     g(1) = t30;
     STqd(0) = S(0.0);
   }
 
   // p, g, S^T qd, h = c + g and the LDL^T factors of M at one state (CycleTerms), sharing trig and kinematics
-  // ops: 14 add, 28 mul, 2 div, 3 neg, 4 sin/cos (51 total)
+  // ops: 14 add, 26 mul, 2 div, 4 neg, 4 sin/cos (50 total)
   template <class S>
   static void cycle_terms(const Vector<S>& q, const Vector<S>& qd, CycleTerms<S>& w) {
     (void)q;
@@ -844,64 +844,63 @@ struct planar2r {
     const S t5 = t3 * qd(0);
     const S t6 = qd(0) + qd(1);
     const S t7 = qd(1) * t4;
-    const S t8 = -(S(0.6000000000000001) * t5);
-    const S t9 = -(S(0.32093750000000004) * t6);
+    const S t8 = S(0.6000000000000001) * t5;
+    const S t9 = S(0.32093750000000004) * t6;
     const S t10 = t8 + t9;
-    const S t11 = -(S(0.6000000000000001) * t7);
-    const S t12 = S(0.6000000000000001) * t7;
-    const S t13 = -t10;
-    w.p(1) = t13;
-    const S t14 = t4 * t6;
-    const S t15 = -(S(0.6000000000000001) * t14);
-    w.STqd(1) = t15;
-    const S t16 = t11 - t15;
-    const S t17 = S(-2.1679166666666667) * qd(0);
-    const S t18 = t3 * t6;
-    const S t19 = -(S(0.6000000000000001) * t18);
-    const S t20 = t10 + t17;
-    const S t21 = t19 + t20;
-    const S t22 = qd(1) * t6;
-    const S t23 = t2 * t22;
-    const S t24 = S(0.6000000000000001) * t23;
-    const S t25 = t12 + t24;
-    const S t26 = -t21;
-    w.p(0) = t26;
-    const S t27 = S(0.6000000000000001) * t3;
-    const S t28 = S(-1.2000000000000002) * t3;
-    const S t29 = S(2.4888541666666666) - t28;
-    const S t30 = S(2.5) + t27;
-    const S t31 = t1 * t30;
+    w.p(1) = t10;
+    const S t11 = S(0.6000000000000001) * t7;
+    const S t12 = t4 * t6;
+    const S t13 = S(0.6000000000000001) * t12;
+    const S t14 = -t13;
+    w.STqd(1) = t14;
+    const S t15 = t13 - t11;
+    const S t16 = S(2.1679166666666667) * qd(0);
+    const S t17 = t3 * t6;
+    const S t18 = S(0.6000000000000001) * t17;
+    const S t19 = t10 + t16;
+    const S t20 = t18 + t19;
+    w.p(0) = t20;
+    const S t21 = qd(1) * t6;
+    const S t22 = t2 * t21;
+    const S t23 = S(0.6000000000000001) * t22;
+    const S t24 = t11 + t23;
+    const S t25 = S(0.6000000000000001) * t3;
+    const S t26 = S(1.2000000000000002) * t3;
+    const S t27 = S(2.4888541666666666) + t26;
+    const S t28 = S(2.5) + t25;
+    const S t29 = t1 * t28;
+    const S t30 = S(9.81) * t29;
+    const S t31 = t0 * t2;
     const S t32 = S(9.81) * t31;
-    const S t33 = t0 * t2;
-    const S t34 = S(5.886000000000001) * t33;
-    const S t35 = t32 - t34;
+    const S t33 = S(5.886000000000001) * t31;
+    const S t34 = t33 - t30;
+    const S t35 = -t34;
     w.g(0) = t35;
     const S t36 = t1 * t3;
     const S t37 = S(9.81) * t36;
-    const S t38 = -(S(9.81) * t33);
-    const S t39 = t37 + t38;
-    const S t40 = S(0.6000000000000001) * t39;
-    w.g(1) = t40;
-    const S t41 = -(S(0.6000000000000001) * t3);
-    const S t42 = t41 - S(0.32093750000000004);
-    const S t43 = t35 - t25;
-    w.h(0) = t43;
-    const S t44 = t16 + t40;
-    w.h(1) = t44;
-    const S t45 = S(1.0) / t29;
-    w.d_inv(0) = t45;
-    const S t46 = t42 * t45;
-    const S t47 = -t46;
-    w.L(1, 0) = t47;
-    const S t48 = t42 * t46;
-    const S t49 = S(0.32093750000000004) - t48;
-    const S t50 = S(1.0) / t49;
-    w.d_inv(1) = t50;
+    const S t38 = t37 - t32;
+    const S t39 = S(0.6000000000000001) * t38;
+    w.g(1) = t39;
+    const S t40 = S(-0.32093750000000004) - t25;
+    const S t41 = t24 + t34;
+    const S t42 = -t41;
+    w.h(0) = t42;
+    const S t43 = t15 + t39;
+    w.h(1) = t43;
+    const S t44 = S(1.0) / t27;
+    w.d_inv(0) = t44;
+    const S t45 = t40 * t44;
+    const S t46 = -t45;
+    w.L(1, 0) = t46;
+    const S t47 = t40 * t45;
+    const S t48 = S(0.32093750000000004) - t47;
+    const S t49 = S(1.0) / t48;
+    w.d_inv(1) = t49;
     w.STqd(0) = S(0.0);
   }
 
   // G(q) = dg/dq, G(i, j) = d g_i / d q_j (symmetric: the Hessian of U)
-  // ops: 2 add, 7 mul, 0 div, 1 neg, 4 sin/cos (14 total)
+  // ops: 2 add, 6 mul, 0 div, 2 neg, 4 sin/cos (14 total)
   template <class S>
   static void gravity_jacobian(const Vector<S>& q, Matrix<S>& G) {
     (void)q;
@@ -910,23 +909,23 @@ struct planar2r {
     S t2, t3;
     momenta::trig::sincos(q(1), t2, t3);
     const S t4 = t1 * t2;
-    const S t5 = t0 * t3;
-    const S t6 = S(24.525000000000002) * t0;
-    const S t7 = S(-9.81) * t4;
-    const S t8 = S(-9.81) * t5;
-    const S t9 = t7 + t8;
-    const S t10 = -(S(0.6000000000000001) * t9);
-    const S t11 = t6 + t10;
-    const S t12 = -t11;
-    G(0, 0) = t12;
-    const S t13 = S(0.6000000000000001) * t9;
-    G(0, 1) = t13;
-    G(1, 0) = t13;
-    G(1, 1) = t13;
+    const S t5 = S(9.81) * t4;
+    const S t6 = t0 * t3;
+    const S t7 = S(9.81) * t6;
+    const S t8 = t5 + t7;
+    const S t9 = S(24.525000000000002) * t0;
+    const S t10 = S(0.6000000000000001) * t8;
+    const S t11 = -t10;
+    G(0, 1) = t11;
+    G(1, 0) = t11;
+    G(1, 1) = t11;
+    const S t12 = t9 + t10;
+    const S t13 = -t12;
+    G(0, 0) = t13;
   }
 
   // G = dg/dq, gdot = G qd and g2 = sum_i (d^2 g/dq dq_i) qd qd_i at one state (g_ddot = G qdd + g2)
-  // ops: 10 add, 29 mul, 0 div, 1 neg, 4 sin/cos (44 total)
+  // ops: 10 add, 28 mul, 0 div, 6 neg, 4 sin/cos (48 total)
   template <class S>
   static void gravity_rate_terms(const Vector<S>& q, const Vector<S>& qd, Matrix<S>& G, Vector<S>& gdot, Vector<S>& g2) {
     (void)q;
@@ -936,53 +935,57 @@ struct planar2r {
     S t2, t3;
     momenta::trig::sincos(q(1), t2, t3);
     const S t4 = t1 * t2;
-    const S t5 = t0 * t3;
-    const S t6 = S(24.525000000000002) * t0;
-    const S t7 = S(-9.81) * t4;
-    const S t8 = S(-9.81) * t5;
-    const S t9 = t7 + t8;
-    const S t10 = -(S(0.6000000000000001) * t9);
-    const S t11 = t6 + t10;
-    const S t12 = -t11;
-    G(0, 0) = t12;
-    const S t13 = S(0.6000000000000001) * t9;
-    G(0, 1) = t13;
-    G(1, 0) = t13;
-    G(1, 1) = t13;
-    const S t14 = qd(0) * t11;
-    const S t15 = qd(1) * t9;
+    const S t5 = S(9.81) * t4;
+    const S t6 = t0 * t3;
+    const S t7 = S(9.81) * t6;
+    const S t8 = t5 + t7;
+    const S t9 = S(24.525000000000002) * t0;
+    const S t10 = S(0.6000000000000001) * t8;
+    const S t11 = -t10;
+    G(0, 1) = t11;
+    G(1, 0) = t11;
+    G(1, 1) = t11;
+    const S t12 = t9 + t10;
+    const S t13 = -t12;
+    G(0, 0) = t13;
+    const S t14 = qd(0) * t12;
+    const S t15 = qd(1) * t8;
     const S t16 = S(0.6000000000000001) * t15;
-    const S t17 = t16 - t14;
-    gdot(0) = t17;
-    const S t18 = qd(0) * t9;
-    const S t19 = S(0.6000000000000001) * t18;
-    const S t20 = t16 + t19;
-    gdot(1) = t20;
-    const S t21 = qd(1) * t2;
-    const S t22 = t0 * t21;
-    const S t23 = qd(0) * t1;
-    const S t24 = t3 * t23;
-    const S t25 = t24 - t22;
-    const S t26 = S(-9.81) * t25;
-    const S t27 = qd(1) * t3;
-    const S t28 = t1 * t27;
-    const S t29 = qd(0) * t0;
-    const S t30 = t2 * t29;
-    const S t31 = t28 - t30;
-    const S t32 = S(-9.81) * t31;
-    const S t33 = t26 + t32;
-    const S t34 = -(S(0.6000000000000001) * t33);
-    const S t35 = S(24.525000000000002) * t23;
-    const S t36 = t34 + t35;
-    const S t37 = qd(0) * t36;
-    const S t38 = qd(1) * t33;
-    const S t39 = S(0.6000000000000001) * t38;
-    const S t40 = t39 - t37;
-    g2(0) = t40;
-    const S t41 = qd(0) * t33;
-    const S t42 = S(0.6000000000000001) * t41;
-    const S t43 = t39 + t42;
-    g2(1) = t43;
+    const S t17 = t14 + t16;
+    const S t18 = -t17;
+    gdot(0) = t18;
+    const S t19 = qd(0) * t8;
+    const S t20 = S(0.6000000000000001) * t19;
+    const S t21 = t16 + t20;
+    const S t22 = -t21;
+    gdot(1) = t22;
+    const S t23 = qd(1) * t2;
+    const S t24 = t0 * t23;
+    const S t25 = qd(0) * t1;
+    const S t26 = t3 * t25;
+    const S t27 = t26 - t24;
+    const S t28 = S(9.81) * t27;
+    const S t29 = qd(1) * t3;
+    const S t30 = t1 * t29;
+    const S t31 = qd(0) * t0;
+    const S t32 = t2 * t31;
+    const S t33 = t30 - t32;
+    const S t34 = S(9.81) * t33;
+    const S t35 = t28 + t34;
+    const S t36 = qd(1) * t35;
+    const S t37 = S(0.6000000000000001) * t36;
+    const S t38 = S(0.6000000000000001) * t35;
+    const S t39 = S(24.525000000000002) * t25;
+    const S t40 = t38 + t39;
+    const S t41 = qd(0) * t40;
+    const S t42 = t37 + t41;
+    const S t43 = -t42;
+    g2(0) = t43;
+    const S t44 = qd(0) * t35;
+    const S t45 = S(0.6000000000000001) * t44;
+    const S t46 = t37 + t45;
+    const S t47 = -t46;
+    g2(1) = t47;
   }
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)
