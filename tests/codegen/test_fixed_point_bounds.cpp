@@ -28,6 +28,8 @@
 
 #include <Eigen/Dense>
 
+#include "panda_chain.h"
+
 #include <CppUTest/TestHarness.h>
 
 namespace cg = momenta::codegen;
@@ -49,12 +51,7 @@ struct Built {
 };
 
 void build(Built& b) {
-  cg::ChainRequest req;
-  req.urdf_path = MOMENTA_PANDA_URDF;
-  req.root_link = "panda_link0";
-  req.tip_link = "panda_link8";
-  cg::InputError err;
-  CHECK_TRUE_TEXT(cg::load_chain(req, b.chain, err), "the Panda URDF must load");
+  b.chain = codegen_test::load_panda_chain();
   sym::GraphScope scope(b.g);
   const int n = static_cast<int>(b.chain.joints.size());
   std::vector<sym::Sym> q, qd;

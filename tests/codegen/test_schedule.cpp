@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "panda_chain.h"
+
 #include <CppUTest/TestHarness.h>
 
 namespace cg = momenta::codegen;
@@ -28,13 +30,7 @@ namespace sym = momenta::codegen::sym;
 namespace {
 
 void build_cycle_terms(sym::Graph& g, std::vector<int>& roots) {
-  cg::ChainRequest req;
-  req.urdf_path = MOMENTA_PANDA_URDF;
-  req.root_link = "panda_link0";
-  req.tip_link = "panda_link8";
-  cg::Chain chain;
-  cg::InputError err;
-  CHECK_TRUE_TEXT(cg::load_chain(req, chain, err), "the Panda URDF must load");
+  const cg::Chain chain = codegen_test::load_panda_chain();
   sym::GraphScope scope(g);
   const int n = static_cast<int>(chain.joints.size());
   std::vector<sym::Sym> q, qd;

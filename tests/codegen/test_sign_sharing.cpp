@@ -19,6 +19,8 @@
 
 #include <Eigen/Dense>
 
+#include "panda_chain.h"
+
 #include <CppUTest/TestHarness.h>
 
 namespace cg = momenta::codegen;
@@ -108,13 +110,7 @@ TEST(SignSharing, NegativeConstantProductIsTheNegatedPositiveOneBitForBit) {
 }
 
 TEST(SignSharing, PandaCycleTermsHaveNoMirroredPairAndEqualThePlainDoubleAlgorithm) {
-  cg::ChainRequest req;
-  req.urdf_path = MOMENTA_PANDA_URDF;
-  req.root_link = "panda_link0";
-  req.tip_link = "panda_link8";
-  cg::Chain chain;
-  cg::InputError err;
-  CHECK_TRUE_TEXT(cg::load_chain(req, chain, err), "the Panda URDF must load");
+  const cg::Chain chain = codegen_test::load_panda_chain();
   const int n = static_cast<int>(chain.joints.size());
   const Eigen::Vector3d gravity(0.0, 0.0, -9.81);
   sym::Graph g;
